@@ -1,9 +1,13 @@
 // Internal helpers of src/certificate (not installed).
 #pragma once
 #include <Eigen/Eigenvalues>
+#include <functional>
+#include <memory>
+#include <string>
 
 #include "coevo/certificate/lmi_certificate.hpp"
 #include "coevo/core/errors.hpp"
+#include "coevo/dynamics/case_study.hpp"
 
 namespace coevo::certificate::detail {
 
@@ -19,5 +23,18 @@ double spectral_radius_dense(const Mat& A);
 void fill_from_solution(Certificate& c, const lmi::Solution& s);
 
 inline SpMat sp(const Mat& M) { return SpMat(M.sparseView()); }
+
+/// The game constants every market certificate uses (prop:controller-omega-BMI): theta_hat and
+/// eta(omega) of the instance's game, the latter evaluated on a shared copy of the instance.
+struct MarketConstants {
+  double theta_hat = 0.0;
+  std::function<double(double)> eta;
+  std::string source;
+};
+inline MarketConstants market_constants(const dynamics::MarketInstance& inst) {
+  auto shared = std::make_shared<dynamics::MarketInstance>(inst);
+  return {dynamics::theta_hat(inst), [shared](double omega) { return dynamics::eta(*shared, omega); },
+          "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I"};
+}
 
 }  // namespace coevo::certificate::detail

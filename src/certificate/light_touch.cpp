@@ -19,10 +19,10 @@ LightTouchProblem LightTouchProblem::from(const dynamics::MarketInstance& inst) 
   p.A = inst.A_F_dense();
   p.B = inst.B_F_dense();
   p.N = inst.N;
-  p.theta_hat = dynamics::theta_hat(inst);
-  auto shared = std::make_shared<dynamics::MarketInstance>(inst);
-  p.eta = [shared](double omega) { return dynamics::eta(*shared, omega); };
-  p.constants_source = "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I";
+  auto constants = detail::market_constants(inst);
+  p.theta_hat = constants.theta_hat;
+  p.eta = std::move(constants.eta);
+  p.constants_source = std::move(constants.source);
   return p;
 }
 

@@ -24,10 +24,10 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   p.tau_L = SpMat(inst.alpha * I - inst.A_F);  // A_F = alpha I - tau L_F
   p.B_F = inst.B_F;
   p.N = inst.N;
-  p.theta_hat = dynamics::theta_hat(inst);
-  auto shared = std::make_shared<dynamics::MarketInstance>(inst);
-  p.eta = [shared](double omega) { return dynamics::eta(*shared, omega); };
-  p.constants_source = "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I";
+  auto constants = detail::market_constants(inst);
+  p.theta_hat = constants.theta_hat;
+  p.eta = std::move(constants.eta);
+  p.constants_source = std::move(constants.source);
   return p;
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/QR>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "coevo/core/errors.hpp"
 
@@ -22,6 +23,50 @@ PolyhedralProjector::PolyhedralProjector(const SpMat& G, const SpMat& G_eq) {
   for (int k = 0; k < m_G.outerSize(); ++k) m_row_norm(k) = m_G.row(k).norm();
   m_row_norm_eq.resize(m_Geq.rows());
   for (int k = 0; k < m_Geq.outerSize(); ++k) m_row_norm_eq(k) = m_Geq.row(k).norm();
+  group_parallel_rows();
+}
+
+void PolyhedralProjector::group_parallel_rows() {
+  // Rows with the same direction (bitwise-equal normalised coefficients on the same pattern)
+  // bound the same linear form; at any h only the tightest one, min_k h_k / ||g_k||, matters.
+  // Case-study state bounds (rem:state_constraints) have one row per follower but at most
+  // 2^m directions (a follower's row is fixed by the set of influencers it follows).
+  const Index l = m_G.rows();
+  m_group_of_row.assign(static_cast<std::size_t>(l), -1);
+  std::unordered_map<std::size_t, std::vector<Index>> by_hash;  // hash -> groups
+  std::vector<Triplet> t;
+  auto same_direction = [&](Index a, Index b) {
+    decltype(m_G)::InnerIterator ia(m_G, static_cast<int>(a)), ib(m_G, static_cast<int>(b));
+    for (; ia && ib; ++ia, ++ib)
+      if (ia.col() != ib.col() || ia.value() / m_row_norm(a) != ib.value() / m_row_norm(b)) return false;
+    return !ia && !ib;
+  };
+  for (Index k = 0; k < l; ++k) {
+    if (m_row_norm(k) == 0) continue;  // zero rows: checked against h directly in project()
+    std::size_t hsh = 0;
+    for (decltype(m_G)::InnerIterator it(m_G, static_cast<int>(k)); it; ++it) {
+      hsh = hsh * 1000003u ^ std::hash<int>{}(it.col());
+      hsh = hsh * 1000003u ^ std::hash<double>{}(it.value() / m_row_norm(k));
+    }
+    auto& cands = by_hash[hsh];
+    Index g = -1;
+    for (Index c : cands)
+      if (same_direction(m_group_rep[static_cast<std::size_t>(c)], k)) g = c;
+    if (g < 0) {
+      g = static_cast<Index>(m_group_rep.size());
+      m_group_rep.push_back(k);
+      cands.push_back(g);
+      for (decltype(m_G)::InnerIterator it(m_G, static_cast<int>(k)); it; ++it)
+        t.emplace_back(static_cast<int>(g), it.col(), it.value() / m_row_norm(k));
+    }
+    m_group_of_row[static_cast<std::size_t>(k)] = g;
+  }
+  const Index groups = static_cast<Index>(m_group_rep.size());
+  m_reduced = groups < l;
+  if (!m_reduced) return;
+  m_Gred.resize(groups, m_p);
+  m_Gred.setFromTriplets(t.begin(), t.end());
+  m_Gred.makeCompressed();
 }
 
 namespace {
@@ -84,12 +129,51 @@ struct Active {
 }  // namespace
 
 PolyhedralProjection PolyhedralProjector::project(const Vec& z, const Vec& h, const Vec& h_eq, double tol) const {
-  PolyhedralProjection out;
   if (z.size() != m_p) throw invalid_input("PolyhedralProjector::project: z must have size " + std::to_string(m_p));
   if (h.size() != m_G.rows() || h_eq.size() != m_Geq.rows())
     throw invalid_input("PolyhedralProjector::project: h must have size " + std::to_string(m_G.rows()) +
                         " and h_eq size " + std::to_string(m_Geq.rows()));
-  const Index l = m_G.rows(), le = m_Geq.rows();
+  const Index l = m_G.rows();
+  // A zero row 0 <= h_k is a condition on the data (in the market: on the state), not on y.
+  for (Index k = 0; k < l; ++k)
+    if (m_row_norm(k) == 0 && h(k) < -tol * std::max(1.0, std::abs(h(k)))) {
+      PolyhedralProjection out;
+      out.status = Status::PrimalInfeasible;
+      out.message = "the polyhedron is empty: row " + std::to_string(k) + " is zero but its right-hand side is " +
+                    std::to_string(h(k)) + " < 0";
+      out.y = z;
+      out.lambda = Vec::Zero(l);
+      out.mu = Vec::Zero(m_Geq.rows());
+      out.conflicting_rows.push_back(k);
+      return out;
+    }
+  if (!m_reduced) return project_rows(m_G, m_row_norm, z, h, h_eq, tol);
+  // tightest row of every group of parallel rows, in the normalised scale of m_Gred
+  const Index groups = m_Gred.rows();
+  Vec hred(groups);
+  std::vector<Index> tightest(static_cast<std::size_t>(groups), -1);
+  for (Index k = 0; k < l; ++k) {
+    const Index g = m_group_of_row[static_cast<std::size_t>(k)];
+    if (g < 0) continue;
+    const double v = h(k) / m_row_norm(k);
+    auto& tk = tightest[static_cast<std::size_t>(g)];
+    if (tk < 0 || v < hred(g)) hred(g) = v, tk = k;
+  }
+  PolyhedralProjection out = project_rows(m_Gred, Vec::Ones(groups), z, hred, h_eq, tol);
+  const Vec lambda_groups = std::move(out.lambda);
+  out.lambda = Vec::Zero(l);  // the group's multiplier sits on its tightest row (KKT unchanged)
+  for (Index g = 0; g < groups; ++g) {
+    const Index k = tightest[static_cast<std::size_t>(g)];
+    out.lambda(k) = lambda_groups(g) / m_row_norm(k);
+  }
+  for (auto& r : out.conflicting_rows) r = tightest[static_cast<std::size_t>(r)];
+  return out;
+}
+
+PolyhedralProjection PolyhedralProjector::project_rows(const RowSpMat& G, const Vec& row_norm, const Vec& z,
+                                                       const Vec& h, const Vec& h_eq, double tol) const {
+  PolyhedralProjection out;
+  const Index l = G.rows(), le = m_Geq.rows();
   Vec y = z;
   Active act;
   std::vector<char> is_active(static_cast<std::size_t>(l), 0), is_active_eq(static_cast<std::size_t>(le), 0);
@@ -120,17 +204,17 @@ PolyhedralProjection PolyhedralProjector::project(const Vec& z, const Vec& h, co
   for (int it = 0; it < max_iter; ++it) {
     out.iterations = it;
     // most violated constraint (scaled by the row norm)
-    gy.noalias() = m_G * y;
+    gy.noalias() = G * y;
     gy_eq.noalias() = m_Geq * y;
     const double ynorm = y.norm();
     Index p = -1;
     bool peq = false;
     double best = 0.0, sp = 0.0, sgn = 1.0;
     for (Index k = 0; k < l; ++k) {
-      if (is_active[static_cast<std::size_t>(k)] || m_row_norm(k) == 0) continue;
+      if (is_active[static_cast<std::size_t>(k)] || row_norm(k) == 0) continue;
       const double v = gy(k) - h(k);
-      const double scale = std::max({1.0, std::abs(h(k)), m_row_norm(k) * ynorm});
-      if (v > tol * scale && v / m_row_norm(k) > best) best = v / m_row_norm(k), p = k, peq = false, sp = v, sgn = 1.0;
+      const double scale = std::max({1.0, std::abs(h(k)), row_norm(k) * ynorm});
+      if (v > tol * scale && v / row_norm(k) > best) best = v / row_norm(k), p = k, peq = false, sp = v, sgn = 1.0;
     }
     for (Index k = 0; k < le; ++k) {
       if (is_active_eq[static_cast<std::size_t>(k)]) continue;
@@ -147,7 +231,7 @@ PolyhedralProjection PolyhedralProjector::project(const Vec& z, const Vec& h, co
         best = std::abs(v) / m_row_norm_eq(k), p = k, peq = true, sp = std::abs(v), sgn = v > 0 ? 1.0 : -1.0;
     }
     if (p < 0) return finish(Status::Solved, "projection computed");
-    const Vec np = sgn * (peq ? Vec(m_Geq.row(p).transpose()) : Vec(m_G.row(p).transpose()));
+    const Vec np = sgn * (peq ? Vec(m_Geq.row(p).transpose()) : Vec(G.row(p).transpose()));
     double uplus = 0.0;
     bool added = false;
     for (int inner = 0; inner < max_iter && !added; ++inner) {

@@ -11,6 +11,9 @@
 // cannot be satisfied (its normal is a nonnegative combination of active normals that already
 // block it) proves that P is empty: the result then names the conflicting rows.
 // Work per iteration: one pass over G (sparse) and a QR of the q active normals (dense, p x q).
+// Parallel rows (the same normalised coefficients) are merged once at construction: at a given h
+// only the tightest of each group enters the iteration, and its multiplier carries the group's.
+// A zero row with a negative right-hand side is reported as an empty polyhedron.
 #pragma once
 #include <string>
 #include <vector>
@@ -44,9 +47,19 @@ class PolyhedralProjector {
   [[nodiscard]] PolyhedralProjection project(const Vec& z, const Vec& h, const Vec& h_eq, double tol = 1e-13) const;
 
  private:
+  using RowSpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+  void group_parallel_rows();
+  [[nodiscard]] PolyhedralProjection project_rows(const RowSpMat& G, const Vec& row_norm, const Vec& z,
+                                                  const Vec& h, const Vec& h_eq, double tol) const;
+
   Index m_p = 0;
-  Eigen::SparseMatrix<double, Eigen::RowMajor, int> m_G, m_Geq;
+  RowSpMat m_G, m_Geq;
   Vec m_row_norm, m_row_norm_eq;
+  // parallel inequality rows (same normalised coefficients): one row of m_Gred per group
+  bool m_reduced = false;
+  RowSpMat m_Gred;
+  std::vector<Index> m_group_of_row;  ///< -1 for zero rows
+  std::vector<Index> m_group_rep;     ///< first row of each group
 };
 
 }  // namespace coevo::gne

@@ -14,25 +14,16 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "shared_data.hpp"
+#include "generators.hpp"
 
 namespace {
+
+using coevo::test::random_matrix;
+using coevo::test::spectral_radius;
 
 using coevo::Mat;
 using coevo::SpMat;
 namespace cc = coevo::certificate;
-
-Mat random_matrix(int n, int m, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> nd;
-  Mat M(n, m);
-  for (int j = 0; j < m; ++j)
-    for (int i = 0; i < n; ++i) M(i, j) = nd(gen);
-  return M;
-}
-
-double spectral_radius(const Mat& A) {
-  return Eigen::EigenSolver<Mat>(A, false).eigenvalues().cwiseAbs().maxCoeff();
-}
 
 // ---- the two reference instances ------------------------------------------------------------
 

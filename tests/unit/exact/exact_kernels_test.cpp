@@ -9,31 +9,17 @@
 
 #include "coevo/certificate/detail/exact_kernels.hpp"
 #include "coevo/certificate/exact_design.hpp"
+#include "generators.hpp"
 
 namespace {
+
+using coevo::test::random_matrix;
+using coevo::test::random_stable;
+using coevo::test::spectral_radius;
 
 using coevo::Mat;
 using coevo::Vec;
 namespace cd = coevo::certificate::detail;
-
-Mat random_matrix(int n, int m, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> nd;
-  Mat M(n, m);
-  for (int j = 0; j < m; ++j)
-    for (int i = 0; i < n; ++i) M(i, j) = nd(gen);
-  return M;
-}
-
-double spectral_radius(const Mat& A) {
-  return Eigen::EigenSolver<Mat>(A, false).eigenvalues().cwiseAbs().maxCoeff();
-}
-
-/// Random stable non-symmetric A with spectral radius sr.
-Mat random_stable(int n, unsigned seed, double sr) {
-  Mat A = random_matrix(n, n, seed);
-  return A * (sr / spectral_radius(A));
-}
 
 TEST(ExactKernels, ScalarClosedForm) {
   // n = 1: ||(rho z - a)^{-1} b|| is largest at z = sign(a): |b| / (rho - |a|).

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <random>
 
 #include "coevo/core/errors.hpp"
@@ -152,6 +154,58 @@ TEST(GnePolyhedralProjection, KktOnRandomPolyhedra) {
     EXPECT_LE((r.y - z + Gd.transpose() * r.lambda + Ge.transpose() * r.mu).norm(), tol);
     EXPECT_LE(std::abs(r.lambda.dot(h - Gd * r.y)), tol);
   }
+}
+
+// Many parallel rows (positive multiples of a few directions, as the case study's state bounds
+// are): merged internally; checked against the full KKT system of the original rows and
+// against the projection onto the directions alone with the tightest right-hand sides.
+TEST(GnePolyhedralProjection, ParallelRowsKeepKktOfTheOriginalRows) {
+  std::mt19937 g(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int rep = 0; rep < 20; ++rep) {
+    const Index p = 3 + rep % 5, dirs = 2 + rep % 4, copies = 30;
+    const Mat D = Eigen::MatrixXd::NullaryExpr(dirs, p, [&]() { return u(g) * 2 - 1; });
+    const Vec y0 = random_vec(g, p, 1.0);
+    Mat Gd(dirs * copies + 1, p);
+    Vec h(dirs * copies + 1);
+    for (Index c = 0; c < copies; ++c)
+      for (Index d = 0; d < dirs; ++d) {
+        const double s = 0.5 + 2 * u(g);  // positive scale: same direction
+        Gd.row(c * dirs + d) = s * D.row(d);
+        h(c * dirs + d) = s * (D.row(d).dot(y0) + 0.1 + u(g));
+      }
+    Gd.row(dirs * copies).setZero();  // a zero row with a nonnegative right-hand side
+    h(dirs * copies) = 0.0;
+    PolyhedralProjector P(Gd.sparseView(), SpMat(0, p));
+    const Vec z = random_vec(g, p, 3.0);
+    const auto r = P.project(z, h, Vec(0));
+    ASSERT_EQ(r.status, Status::Solved) << r.message;
+    const double tol = 1e-10;
+    EXPECT_LE((Gd * r.y - h).maxCoeff(), tol);
+    EXPECT_GE(r.lambda.minCoeff(), 0.0);
+    EXPECT_LE((r.y - z + Gd.transpose() * r.lambda).norm(), tol);
+    EXPECT_LE(std::abs(r.lambda.dot(h - Gd * r.y)), tol);
+    // the same point from the distinct directions with the tightest bound of each
+    Vec hd(dirs);
+    for (Index d = 0; d < dirs; ++d) {
+      hd(d) = std::numeric_limits<double>::infinity();
+      for (Index c = 0; c < copies; ++c)
+        hd(d) = std::min(hd(d), h(c * dirs + d) / Gd.row(c * dirs + d).norm() * D.row(d).norm());
+    }
+    const auto rd = PolyhedralProjector(D.sparseView(), SpMat(0, p)).project(z, hd, Vec(0));
+    ASSERT_EQ(rd.status, Status::Solved);
+    EXPECT_LE((r.y - rd.y).norm(), 1e-10 * std::max(1.0, rd.y.norm()));
+  }
+}
+
+TEST(GnePolyhedralProjection, ZeroRowWithNegativeRightHandSideIsEmpty) {
+  Mat Gd(2, 2);
+  Gd << 1, 0, 0, 0;  // y0 <= 1 and 0 <= -1
+  PolyhedralProjector P(Gd.sparseView(), SpMat(0, 2));
+  const auto r = P.project(Vec::Zero(2), (Vec(2) << 1, -1).finished(), Vec(0));
+  ASSERT_EQ(r.status, Status::PrimalInfeasible) << r.message;
+  ASSERT_EQ(r.conflicting_rows.size(), 1u);
+  EXPECT_EQ(r.conflicting_rows[0], 1);
 }
 
 TEST(GnePolyhedralProjection, EmptyPolyhedronNamesRows) {

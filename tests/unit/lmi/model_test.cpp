@@ -13,28 +13,18 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/sdp/problem.hpp"
 #include "tolerances.hpp"
+#include "generators.hpp"
 
 namespace {
+
+using coevo::test::random_matrix;
+using coevo::test::random_symmetric;
 
 using coevo::Index;
 using coevo::Mat;
 using coevo::SpMat;
 using coevo::Vec;
 namespace lmi = coevo::lmi;
-
-Mat random_mat(Index r, Index c, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> d;
-  Mat M(r, c);
-  for (Index j = 0; j < c; ++j)
-    for (Index i = 0; i < r; ++i) M(i, j) = d(gen);
-  return M;
-}
-
-Mat random_sym(Index n, unsigned seed) {
-  const Mat M = random_mat(n, n, seed);
-  return 0.5 * (M + M.transpose());
-}
 
 Mat dense_kron(const Mat& A, const Mat& B) {
   Mat K(A.rows() * B.rows(), A.cols() * B.cols());
@@ -49,9 +39,9 @@ TEST(LmiExpr, EvaluationMatchesDenseAlgebra) {
   const auto X = m.symmetric(n, "X");
   const auto D = m.diagonal(3, "D");
   const auto s = m.scalar("s");
-  const Mat A = random_mat(n, n, 1), B = random_mat(n, 3, 2), M = random_mat(3, 5, 3);
+  const Mat A = random_matrix(n, n, 1), B = random_matrix(n, 3, 2), M = random_matrix(3, 5, 3);
   lmi::Values v;
-  v.of = {random_sym(n, 4), Mat(random_mat(3, 1, 5).asDiagonal()), Mat::Constant(1, 1, 0.7)};
+  v.of = {random_symmetric(n, 4), Mat(random_matrix(3, 1, 5).asDiagonal()), Mat::Constant(1, 1, 0.7)};
 
   const lmi::Expr e1 = A.transpose() * lmi::Expr(X) * A - 0.3 * lmi::Expr(X);
   EXPECT_LE((m.evaluate(e1, v) - (A.transpose() * v[X] * A - 0.3 * v[X])).norm(), 1e-12);
@@ -72,7 +62,7 @@ TEST(LmiCompile, CoefficientBlocksAreTheExpandedBasis) {
   lmi::Model m;
   const Index n = 3;
   const auto X = m.symmetric(n, "X");
-  const Mat A = random_mat(n, n, 7);
+  const Mat A = random_matrix(n, n, 7);
   m.add_lmi(-(A.transpose() * lmi::Expr(X) * A), lmi::Sense::NegativeSemidefinite, "L");
   m.minimize(lmi::trace(X));
   const auto c = m.compile();
@@ -133,7 +123,7 @@ TEST(LmiCompile, RejectsBadInput) {
 TEST(LmiVerify, ClosedFormLyapunovHoldsAndPerturbationFails) {
   // X solves A'XA - X = -I exactly (vec form): the Lyapunov LMI holds with margin 1.
   const Index n = 4;
-  Mat A = random_mat(n, n, 11);
+  Mat A = random_matrix(n, n, 11);
   A *= 0.8 / Eigen::EigenSolver<Mat>(A).eigenvalues().cwiseAbs().maxCoeff();
   const Mat K = dense_kron(A.transpose(), A.transpose()) - Mat::Identity(n * n, n * n);
   const Vec vecX = K.lu().solve(-Vec(Mat::Identity(n, n).reshaped()));
@@ -160,7 +150,7 @@ TEST(LmiVerify, ClosedFormLyapunovHoldsAndPerturbationFails) {
 TEST(LmiSolve, OursAndCsdpAgreeOnTheExportedProblem) {
   if (std::system("command -v csdp > /dev/null 2>&1") != 0) GTEST_SKIP() << "csdp not installed";
   const Index n = 5;
-  Mat A = random_mat(n, n, 21);
+  Mat A = random_matrix(n, n, 21);
   A *= 0.9 / Eigen::EigenSolver<Mat>(A).eigenvalues().cwiseAbs().maxCoeff();
   lmi::Model m;
   const auto X = m.symmetric(n, "X");

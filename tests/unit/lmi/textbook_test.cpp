@@ -12,24 +12,17 @@
 #include <random>
 
 #include "coevo/lmi/model.hpp"
+#include "generators.hpp"
 
 namespace {
+
+using coevo::test::random_matrix;
+using coevo::test::spectral_radius;
 
 using coevo::Index;
 using coevo::Mat;
 using coevo::Vec;
 namespace lmi = coevo::lmi;
-
-Mat random_mat(Index r, Index c, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> d;
-  Mat M(r, c);
-  for (Index j = 0; j < c; ++j)
-    for (Index i = 0; i < r; ++i) M(i, j) = d(gen);
-  return M;
-}
-
-double spectral_radius(const Mat& A) { return Eigen::EigenSolver<Mat>(A).eigenvalues().cwiseAbs().maxCoeff(); }
 
 bool lyapunov_feasible(const Mat& A) {
   const Index n = A.rows();
@@ -46,7 +39,7 @@ bool lyapunov_feasible(const Mat& A) {
 TEST(Textbook, LyapunovFeasibleExactlyWhenSchur) {
   for (unsigned seed = 1; seed <= 8; ++seed) {
     const Index n = 3 + seed % 4;
-    Mat A = random_mat(n, n, seed);
+    Mat A = random_matrix(n, n, seed);
     const double sr = spectral_radius(A);
     EXPECT_TRUE(lyapunov_feasible(A * (0.98 / sr))) << "seed " << seed << ": Schur A not certified";
     EXPECT_FALSE(lyapunov_feasible(A * (1.02 / sr))) << "seed " << seed << ": unstable A certified";
@@ -103,9 +96,9 @@ bool bounded_real_feasible(const Mat& A, const Mat& B, const Mat& C, double gamm
 TEST(Textbook, BoundedRealFeasibleExactlyBelowTheHinfNorm) {
   for (unsigned seed = 1; seed <= 5; ++seed) {
     const Index n = 3 + seed % 3, m = 1 + seed % 2, p = 2;
-    Mat A = random_mat(n, n, 100 + seed);
+    Mat A = random_matrix(n, n, 100 + seed);
     A *= 0.85 / spectral_radius(A);
-    const Mat B = random_mat(n, m, 200 + seed), C = random_mat(p, n, 300 + seed);
+    const Mat B = random_matrix(n, m, 200 + seed), C = random_matrix(p, n, 300 + seed);
     const double g = hinf_norm(A, B, C);
     EXPECT_TRUE(bounded_real_feasible(A, B, C, g * (1.0 + 1e-3))) << "seed " << seed << ", norm " << g;
     EXPECT_FALSE(bounded_real_feasible(A, B, C, g * (1.0 - 1e-3))) << "seed " << seed << ", norm " << g;
