@@ -12,6 +12,7 @@
 #include <string>
 
 #include "coevo/coevolution/market_game.hpp"
+#include "coevo/core/timer.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/gne/extragradient.hpp"
 
@@ -77,9 +78,16 @@ void step(benchmark::State& state, bool state_bounds) {
   gne::Settings gs;
   gs.eps_abs = 1e-9;
   gne::SolodovTseng<gne::QuadraticGame> solver(gs);
+  const coevo::Vec& x = s.x;
+  // The loop keeps one solver for the whole run: its first solve assembles the rows of K(x)
+  // (O(nnz(C)), reported separately); later steps only update the right-hand side.
+  const double before_first = rss_kb();
+  coevo::Timer first;
+  (void)solver.solve(*s.game, x, s.y_prev);
+  state.counters["first_solve_ms"] = 1e3 * first.seconds();
+  state.counters["first_solve_rss_MB"] = (rss_kb() - before_first) / 1024.0;
   const double before = rss_kb();
   int its = 0;
-  const coevo::Vec& x = s.x;
   for (auto _ : state) {
     // paper alg:two_layer: y_k = GNE(x_k), warm-started at y_{k-1} as in the loop
     const auto& r = solver.solve(*s.game, x, s.y_prev);

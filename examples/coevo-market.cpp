@@ -290,11 +290,20 @@ int main(int argc, char** argv) {
       if (o.json_out) {
         std::cout << json{{"tables", rows}}.dump(1) << "\n";
       } else {
-        std::cout << "| table | n_F | m | method | CPU time [s] | omega | rho | found/instances |\n|---|---|---|---|---|---|---|---|\n";
+        auto num = [](const json& v, int digits, bool fixed) {
+          if (v.is_null()) return std::string("—");
+          std::ostringstream os;
+          if (fixed) os << std::fixed;
+          os << std::setprecision(digits) << v.get<double>();
+          return os.str();
+        };
+        std::cout << "| table | n_F | m | method | CPU time [s] | omega | rho | found / verified / instances |\n"
+                     "|---|---|---|---|---|---|---|---|\n";
         for (const auto& r : rows)
           std::cout << "| " << r["table"].get<std::string>() << " | " << r["nF"] << " | " << r["m"] << " | "
-                    << r["method"].get<std::string>() << " | " << r["cpu_time_s"] << " | " << r["omega"] << " | "
-                    << r["rho"] << " | " << r["designs_found"] << "/" << r["instances"] << " |\n";
+                    << r["method"].get<std::string>() << " | " << num(r["cpu_time_s"], 3, false) << " | "
+                    << num(r["omega"], 3, true) << " | " << num(r["rho"], 3, true) << " | " << r["designs_found"]
+                    << " / " << r["verified"] << " / " << r["instances"] << " |\n";
         if (rows.empty()) std::cout << "(no certificate method in this build)\n";
       }
       return 0;

@@ -7,7 +7,15 @@
 namespace coevo::gne {
 
 void FeasibleSetProjector::setup(const ProductSet& Y, const SharedConstraints& S, Index n, double tol) {
+  // The same rows as the last setup (the owning game says so through S.revision): keep the
+  // assembled rows and their grouping, which cost O(nnz(C)) to build; only the state changes.
+  if (S.revision != 0 && S.revision == m_revision && &S == m_S && &Y == m_Y && tol == m_tol && n == m_x.size()) {
+    m_lambda.setZero();
+    m_mu.setZero();
+    return;
+  }
   S.validate(Y.dimension(), n);
+  m_revision = 0;
   m_Y = &Y;
   m_S = &S;
   m_tol = tol;
@@ -50,6 +58,7 @@ void FeasibleSetProjector::setup(const ProductSet& Y, const SharedConstraints& S
     m_route = Route::Ipopt;
   }
   set_state(m_x);
+  m_revision = S.revision;
 }
 
 void FeasibleSetProjector::set_state(const Vec& x) {

@@ -118,9 +118,11 @@ struct Active {
       qr.compute(N);
       qr_valid = true;
     }
-    const Mat Qf = qr.householderQ() * Mat::Identity(N.rows(), q);
-    const Vec c = Qf.transpose() * n;
-    z = n - Qf * c;
+    // apply the q Householder reflectors to vectors (O(p q)); never form Q
+    Vec w = qr.householderQ().adjoint() * n;
+    const Vec c = w.head(q);
+    w.head(q).setZero();
+    z = qr.householderQ() * w;  // the component of n orthogonal to the active normals
     const auto R = qr.matrixQR().topLeftCorner(q, q).template triangularView<Eigen::Upper>();
     r = R.solve(c);
   }

@@ -1,6 +1,9 @@
 // QuadraticGame and AffineGame (gne/quadratic_game.hpp).
 #include "coevo/gne/quadratic_game.hpp"
 
+#include <atomic>
+#include <cstdint>
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <cmath>
@@ -254,6 +257,8 @@ const SharedConstraints& QuadraticGame::shared_constraints() const {
     m_shared.E.setFromTriplets(te.begin(), te.end());
     m_shared.d = Eigen::Map<const Vec>(dd.data(), static_cast<Index>(dd.size()));
   }
+  static std::atomic<std::uint64_t> revisions{0};
+  m_shared.revision = ++revisions;  // new content: projectors set up on the old one rebuild
   m_shared_valid = true;
   return m_shared;
 }

@@ -5,6 +5,7 @@
 // The multipliers of the shared rows of the last projection are kept: at a fixed point
 // y = P_K(y - F(y)) they are the shared multipliers of the v-GNE (the same for all agents).
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,8 @@ class FeasibleSetProjector {
 
   FeasibleSetProjector() = default;
   /// Keeps references to Y and S (they must outlive the projector). Throws invalid_input on
-  /// inconsistent sizes.
+  /// inconsistent sizes. A second setup with the same Y and S whose nonzero S.revision has not
+  /// changed reuses the assembled rows (a co-evolution run sets up once per step).
   void setup(const ProductSet& Y, const SharedConstraints& S, Index state_dimension, double tol = 1e-13);
   /// Computes the right-hand sides d + E x, d_eq + E_eq x.
   void set_state(const Vec& x);
@@ -39,6 +41,7 @@ class FeasibleSetProjector {
  private:
   const ProductSet* m_Y = nullptr;
   const SharedConstraints* m_S = nullptr;
+  std::uint64_t m_revision = 0;  ///< S.revision at the last full setup (0: none)
   Route m_route = Route::Local;
   double m_tol = 1e-13;
   Vec m_x;

@@ -13,6 +13,7 @@
 //   GameWithConstants  constants()   = eta, ell, theta -> step sizes from the theory
 //   QuadraticCosts     agent_hessian(i) = d^2 J_i / dy_i^2 (constant) -> best response by the in-house QP
 #pragma once
+#include <cstdint>
 #include <concepts>
 #include <functional>
 #include <string>
@@ -41,6 +42,10 @@ struct SharedConstraints {
   SpMat E_eq;   ///< l_eq x n, or empty
   std::vector<SharedNonlinear> nonlinear;
   std::vector<std::string> names, names_eq;  ///< optional row names for diagnostics
+  /// Set by a game that owns these rows (QuadraticGame): a value unique to this content of
+  /// C, C_eq and the game's local set, so projectors may reuse their setup between solves.
+  /// 0 (the default, e.g. rows built by hand) means unknown: projectors rebuild every time.
+  std::uint64_t revision = 0;
 
   [[nodiscard]] Index rows() const { return d.size(); }
   [[nodiscard]] Index rows_eq() const { return d_eq.size(); }
