@@ -68,7 +68,7 @@ json run_tables(const Options& o, const std::vector<const co::CertificateMethod*
   json rows = json::array();
   for (const auto& c : cols)
     for (const auto* m : methods) {
-      double t = 0, w = 0, r = 0;
+      double t = 0, w = 0, r = 0, sr = 0;
       int found = 0, verified = 0;
       for (int k = 1; k <= K; ++k) {
         dyn::MarketSettings s;
@@ -81,6 +81,7 @@ json run_tables(const Options& o, const std::vector<const co::CertificateMethod*
         log(c.table + ": n_F = " + std::to_string(c.n_F) + ", m = " + std::to_string(c.m) + ", instance " +
             std::to_string(k) + "/" + std::to_string(K) + ", method " + m->name);
         const auto d = co::design(*m, inst);
+        sr += dyn::spectral_radius(inst.A_F);  // no rho <= sr(A_F) can be certified
         t += d.time_s;
         if (d.found) {
           ++found;
@@ -91,7 +92,8 @@ json run_tables(const Options& o, const std::vector<const co::CertificateMethod*
       }
       rows.push_back({{"table", c.table}, {"nF", c.n_F}, {"m", c.m}, {"N", 10}, {"E", 4 * c.n_F},
                       {"method", m->name}, {"instances", K}, {"designs_found", found}, {"verified", verified},
-                      {"cpu_time_s", t / K}, {"omega", found ? json(w / found) : json(nullptr)},
+                      {"cpu_time_s", t / K}, {"spectral_radius_A_F", sr / K},
+                      {"omega", found ? json(w / found) : json(nullptr)},
                       {"rho", found ? json(r / found) : json(nullptr)}});
     }
   return rows;
@@ -297,12 +299,13 @@ int main(int argc, char** argv) {
           os << std::setprecision(digits) << v.get<double>();
           return os.str();
         };
-        std::cout << "| table | n_F | m | method | CPU time [s] | omega | rho | found / verified / instances |\n"
-                     "|---|---|---|---|---|---|---|---|\n";
+        std::cout << "| table | n_F | m | method | CPU time [s] | omega | rho | sr(A_F) | found / verified / instances |\n"
+                     "|---|---|---|---|---|---|---|---|---|\n";
         for (const auto& r : rows)
           std::cout << "| " << r["table"].get<std::string>() << " | " << r["nF"] << " | " << r["m"] << " | "
                     << r["method"].get<std::string>() << " | " << num(r["cpu_time_s"], 3, false) << " | "
-                    << num(r["omega"], 3, true) << " | " << num(r["rho"], 3, true) << " | " << r["designs_found"]
+                    << num(r["omega"], 3, true) << " | " << num(r["rho"], 3, true) << " | "
+                    << num(r["spectral_radius_A_F"], 3, true) << " | " << r["designs_found"]
                     << " / " << r["verified"] << " / " << r["instances"] << " |\n";
         if (rows.empty()) std::cout << "(no certificate method in this build)\n";
       }
