@@ -18,12 +18,21 @@ option(COEVO_BUILD_BENCHMARKS "Build bench/ (google-benchmark)" OFF)
 option(COEVO_INSTALL "Generate install and package files" ${PROJECT_IS_TOP_LEVEL})
 option(COEVO_WERROR "Warnings are errors in coevo's own code" ${PROJECT_IS_TOP_LEVEL})
 option(COEVO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(COEVO_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(COEVO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared test data (sdplib/, gnep/, reference/, graphs/, paper/); tests skip when absent")
 
 include(coevoWarnings)
 if(COEVO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(COEVO_BUILD_FUZZERS)  # instrument everything for coverage; tests/fuzz links -fsanitize=fuzzer
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "COEVO_BUILD_FUZZERS=ON needs clang (libFuzzer), found ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++ (Debian: clang, libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

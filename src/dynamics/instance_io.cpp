@@ -1,12 +1,16 @@
 // Instance files: JSON + Matrix Market + edge lists (docs/instance-format.md).
 #include "coevo/dynamics/instance_io.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <istream>
 #include <iomanip>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
@@ -27,11 +31,23 @@ std::string strip_comment(const std::string& line) {
 
 bool blank(const std::string& s) { return s.find_first_not_of(" \t\r\n") == std::string::npos; }
 
+// Where file-valued fields are looked up: the JSON file's folder, or nothing (JSON from memory
+// without a base directory: file-valued fields are refused).
+using BaseDir = std::optional<fs::path>;
+
+fs::path referenced_file(const detail::JsonFields& f, const std::string& key, const BaseDir& base) {
+  const std::string name = f.get(key).get<std::string>();
+  if (!base)
+    f.fail(key, "names the file '" + name +
+                    "', but this instance was parsed from memory without a base directory");
+  return *base / name;
+}
+
 // A matrix field: inline rows, or the name of a .mtx file relative to the JSON file's folder.
-Mat matrix_field(const detail::JsonFields& f, const std::string& key, Index rows, Index cols) {
+Mat matrix_field(const detail::JsonFields& f, const std::string& key, Index rows, Index cols, const BaseDir& base) {
   const json& v = f.get(key);
   if (!v.is_string()) return f.matrix(key, rows, cols);
-  const fs::path file = fs::path(f.path()).parent_path() / v.get<std::string>();
+  const fs::path file = referenced_file(f, key, base);
   SpMat M;
   try {
     M = read_matrix_market(file.string());
@@ -44,10 +60,10 @@ Mat matrix_field(const detail::JsonFields& f, const std::string& key, Index rows
   return Mat(M);
 }
 
-SpMat sparse_field(const detail::JsonFields& f, const std::string& key, Index rows, Index cols) {
+SpMat sparse_field(const detail::JsonFields& f, const std::string& key, Index rows, Index cols, const BaseDir& base) {
   const json& v = f.get(key);
   if (!v.is_string()) return f.matrix(key, rows, cols).sparseView();
-  const fs::path file = fs::path(f.path()).parent_path() / v.get<std::string>();
+  const fs::path file = referenced_file(f, key, base);
   SpMat M;
   try {
     M = read_matrix_market(file.string());
@@ -60,10 +76,10 @@ SpMat sparse_field(const detail::JsonFields& f, const std::string& key, Index ro
   return M;
 }
 
-std::vector<std::pair<Index, Index>> edges_field(const detail::JsonFields& f, Index n_F) {
+std::vector<std::pair<Index, Index>> edges_field(const detail::JsonFields& f, Index n_F, const BaseDir& base) {
   const json& v = f.get("edges");
   if (!v.is_string()) return f.edges("edges", n_F);
-  const fs::path file = fs::path(f.path()).parent_path() / v.get<std::string>();
+  const fs::path file = referenced_file(f, "edges", base);
   std::vector<EdgeListEntry> list;
   try {
     list = read_edge_list(file.string());
@@ -86,7 +102,7 @@ std::vector<std::pair<Index, Index>> edges_field(const detail::JsonFields& f, In
 }
 
 // xbar: N x n_F rows, or N numbers (xbar_i = c_i 1), or a .mtx file.
-Mat xbar_field(const detail::JsonFields& f, Index N, Index n_F) {
+Mat xbar_field(const detail::JsonFields& f, Index N, Index n_F, const BaseDir& base) {
   const json& v = f.get("xbar");
   if (v.is_array() && !v.empty() && v[0].is_number()) {
     const Vec c = f.vector("xbar", N);
@@ -94,14 +110,14 @@ Mat xbar_field(const detail::JsonFields& f, Index N, Index n_F) {
     for (Index i = 0; i < N; ++i) X.row(i).setConstant(c(i));
     return X;
   }
-  return matrix_field(f, "xbar", N, n_F);
+  return matrix_field(f, "xbar", N, n_F, base);
 }
 
 // xmax: one number (constant bound), n_F numbers, or a .mtx file (n_F x 1).
-Vec xmax_field(const detail::JsonFields& f, Index n_F) {
+Vec xmax_field(const detail::JsonFields& f, Index n_F, const BaseDir& base) {
   const json& v = f.get("xmax");
   if (v.is_number()) return Vec::Constant(n_F, f.number("xmax"));
-  if (v.is_string()) return matrix_field(f, "xmax", n_F, 1).col(0);
+  if (v.is_string()) return matrix_field(f, "xmax", n_F, 1, base).col(0);
   return f.vector("xmax", n_F);
 }
 
@@ -117,24 +133,28 @@ json to_list(const Vec& v) {
   return a;
 }
 
-}  // namespace
-
-MarketInstance read_instance(const std::string& path_in) {
-  std::string path = path_in;
-  if (fs::is_directory(path)) path = (fs::path(path) / "instance.json").string();
-  detail::JsonFields f(path);
+// The reader proper, over a parsed document; `base` resolves file-valued fields.
+MarketInstance instance_from(const detail::JsonFields& f, const BaseDir& base) {
+  const std::string& path = f.path();
   MarketInstance inst;
   inst.N = f.positive_int("N");
   inst.m = f.positive_int("m");
   inst.n_F = f.positive_int("nF");
+  for (const auto& [key, value] : {std::pair<const char*, Index>{"N", inst.N}, {"m", inst.m}, {"nF", inst.n_F}})
+    if (value > max_dimension)
+      f.fail(key, std::to_string(value) + " is above the limit max_dimension = " + std::to_string(max_dimension));
+  // xbar is stored dense (N x n_F): refuse what cannot be stored (docs/fuzzing.md).
+  if (inst.N * inst.n_F > max_dense_entries)
+    f.fail("nF", "N x nF = " + std::to_string(inst.N) + " x " + std::to_string(inst.n_F) +
+                     " dense targets exceed the limit max_dense_entries = " + std::to_string(max_dense_entries));
   inst.alpha = f.number("alpha");
   inst.seed = f.has("seed") ? static_cast<std::uint64_t>(f.nonnegative_int("seed")) : 0;
-  inst.edges = edges_field(f, inst.n_F);
+  inst.edges = edges_field(f, inst.n_F, base);
   if (f.has("E") && f.nonnegative_int("E") != inst.num_edges())
     f.fail("E", "says " + std::to_string(f.nonnegative_int("E")) + " edges but 'edges' lists " +
                     std::to_string(inst.num_edges()));
   if (f.has("infl_type")) inst.influencer_type = f.strings("infl_type", inst.m);
-  inst.W_FI = sparse_field(f, "W_FI", inst.n_F, inst.m);
+  inst.W_FI = sparse_field(f, "W_FI", inst.n_F, inst.m, base);
   for (int h = 0; h < inst.W_FI.outerSize(); ++h)
     for (SpMat::InnerIterator it(inst.W_FI, h); it; ++it)
       if (!(it.value() >= 0.0))
@@ -149,8 +169,8 @@ MarketInstance read_instance(const std::string& path_in) {
   inst.budget = f.has("budget") ? f.vector("budget", inst.N)
                                 : Vec(inst.p.cwiseProduct(inst.upsilon).cwiseProduct(inst.varrho));
   inst.iota = f.vector("iota", inst.m);
-  inst.xbar = xbar_field(f, inst.N, inst.n_F);
-  inst.xmax = xmax_field(f, inst.n_F);
+  inst.xbar = xbar_field(f, inst.N, inst.n_F, base);
+  inst.xmax = xmax_field(f, inst.n_F, base);
 
   // Dynamics: tau given, or from the rule; A and B given, or built from the network.
   Network net;
@@ -176,9 +196,9 @@ MarketInstance read_instance(const std::string& path_in) {
     inst.tau_rule = rule;
   }
   if (!(inst.tau > 0) || !std::isfinite(inst.tau)) f.fail("tau", "must be finite and > 0, got " + fmt(inst.tau));
-  inst.A_F = f.has("A") ? sparse_field(f, "A", inst.n_F, inst.n_F)
+  inst.A_F = f.has("A") ? sparse_field(f, "A", inst.n_F, inst.n_F, base)
                         : follower_matrix(net, Vec::Constant(inst.n_F, inst.alpha), inst.tau);
-  inst.B_F = f.has("B") ? sparse_field(f, "B", inst.n_F, inst.m) : influencer_matrix(net, inst.tau);
+  inst.B_F = f.has("B") ? sparse_field(f, "B", inst.n_F, inst.m, base) : influencer_matrix(net, inst.tau);
   try {
     inst.validate();
   } catch (const invalid_input& e) {
@@ -190,6 +210,21 @@ MarketInstance read_instance(const std::string& path_in) {
     f.fail(f.has("A") ? "A" : "tau", e.what());
   }
   return inst;
+}
+
+}  // namespace
+
+MarketInstance read_instance(const std::string& path_in) {
+  std::string path = path_in;
+  if (fs::is_directory(path)) path = (fs::path(path) / "instance.json").string();
+  const detail::JsonFields f(path);
+  return instance_from(f, fs::path(path).parent_path());
+}
+
+MarketInstance parse_instance(const std::string& json_text, const std::string& source,
+                              const std::string& base_dir) {
+  const detail::JsonFields f(source, detail::JsonFields::parse(json_text, source));
+  return instance_from(f, base_dir.empty() ? BaseDir{} : BaseDir{fs::path(base_dir)});
 }
 
 void write_instance(const MarketInstance& inst, const std::string& dir) {
@@ -239,9 +274,32 @@ void write_instance(const MarketInstance& inst, const std::string& dir) {
   out << j.dump(1) << "\n";  // nlohmann writes doubles in shortest round-trip form
 }
 
+namespace {
+
+// Whole-token numbers: "2.5" is not a node id and "1e" is not a weight.
+bool parse_node_id(const std::string& tok, long long& out) {
+  if (tok.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  out = std::strtoll(tok.c_str(), &end, 10);
+  return end != tok.c_str() && *end == '\0' && errno != ERANGE;
+}
+bool parse_number(const std::string& tok, double& out) {
+  if (tok.empty()) return false;
+  char* end = nullptr;
+  out = std::strtod(tok.c_str(), &end);
+  return end != tok.c_str() && *end == '\0';
+}
+
+}  // namespace
+
 std::vector<EdgeListEntry> read_edge_list(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw parse_error(path + ": cannot open file for reading");
+  return parse_edge_list(in, path);
+}
+
+std::vector<EdgeListEntry> parse_edge_list(std::istream& in, const std::string& source) {
   std::vector<EdgeListEntry> out;
   std::string line;
   long lineno = 0;
@@ -249,19 +307,25 @@ std::vector<EdgeListEntry> read_edge_list(const std::string& path) {
     ++lineno;
     const std::string s = strip_comment(line);
     if (blank(s)) continue;
+    const auto where = source + ":" + std::to_string(lineno) + ": ";
     std::istringstream is(s);
+    std::vector<std::string> tok;
+    for (std::string t; is >> t;) tok.push_back(t);
+    if (tok.size() < 2 || tok.size() > 3)
+      throw parse_error(where + "expected 'i j' or 'i j w', found " + std::to_string(tok.size()) + " field(s)");
     long long i = -1, j = -1;
     double w = 1.0;
-    if (!(is >> i >> j))
-      throw parse_error(path + ":" + std::to_string(lineno) + ": expected 'i j' or 'i j w', got '" + line + "'");
-    if (!(is >> w)) w = 1.0;
-    std::string rest;
-    if (is.clear(), is >> rest)
-      throw parse_error(path + ":" + std::to_string(lineno) + ": unexpected '" + rest + "' after the edge");
+    if (!parse_node_id(tok[0], i) || !parse_node_id(tok[1], j))
+      throw parse_error(where + "expected two integer node ids, got '" + tok[0] + "' '" + tok[1] + "'");
+    if (tok.size() == 3 && !parse_number(tok[2], w))
+      throw parse_error(where + "expected a number as the weight, got '" + tok[2] + "'");
     if (i < 0 || j < 0)
-      throw parse_error(path + ":" + std::to_string(lineno) + ": node ids must be >= 0 (0-based)");
+      throw parse_error(where + "node ids must be >= 0 (0-based), got " + std::to_string(i) + " " + std::to_string(j));
+    if (i >= max_dimension || j >= max_dimension)
+      throw parse_error(where + "node id " + std::to_string(std::max(i, j)) +
+                        " is above the limit max_dimension - 1 = " + std::to_string(max_dimension - 1));
     if (!std::isfinite(w) || !(w > 0))
-      throw parse_error(path + ":" + std::to_string(lineno) + ": weight must be finite and > 0");
+      throw parse_error(where + "weight must be finite and > 0, got '" + tok[2] + "'");
     out.push_back({static_cast<Index>(i), static_cast<Index>(j), w});
   }
   return out;
@@ -274,9 +338,13 @@ void write_edge_list(const std::string& path, const std::vector<std::pair<Index,
   for (const auto& [i, j] : edges) out << i << ' ' << j << '\n';
 }
 
-SpMat read_matrix_market(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw parse_error(path + ": cannot open file for reading");
+SpMat read_matrix_market(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw parse_error(file + ": cannot open file for reading");
+  return parse_matrix_market(in, file);
+}
+
+SpMat parse_matrix_market(std::istream& in, const std::string& path) {
   std::string line;
   long lineno = 1;
   if (!std::getline(in, line) || line.rfind("%%MatrixMarket", 0) != 0)
@@ -299,6 +367,9 @@ SpMat read_matrix_market(const std::string& path) {
   if (layout == "coordinate") size >> nnz;
   if (rows < 0 || cols < 0 || (layout == "coordinate" && nnz < 0))
     throw parse_error(path + ":" + std::to_string(lineno) + ": expected the size line, got '" + line + "'");
+  if (rows > max_dimension || cols > max_dimension)
+    throw parse_error(path + ":" + std::to_string(lineno) + ": size " + std::to_string(rows) + " x " +
+                      std::to_string(cols) + " is above the limit max_dimension = " + std::to_string(max_dimension));
   std::vector<Triplet> t;
   const bool sym = symmetry == "symmetric";
   if (layout == "coordinate") {

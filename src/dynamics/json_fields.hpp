@@ -20,12 +20,19 @@ class JsonFields {
   explicit JsonFields(std::string path) : m_path(std::move(path)) {
     std::ifstream in(m_path);
     if (!in) throw parse_error(m_path + ": cannot open file for reading");
-    try {
-      m_doc = json::parse(in);
-    } catch (const json::parse_error& e) {
-      throw parse_error(m_path + ": not valid JSON: " + e.what());
-    }
+    m_doc = parse(in, m_path);
     if (!m_doc.is_object()) throw parse_error(m_path + ": top level must be a JSON object");
+  }
+
+  /// Parses JSON text (a string or a stream); every nlohmann error (syntax, but also
+  /// out_of_range such as a number overflowing a double) becomes a coevo::parse_error.
+  template <typename Input>
+  [[nodiscard]] static json parse(Input&& in, const std::string& source) {
+    try {
+      return json::parse(std::forward<Input>(in));
+    } catch (const json::exception& e) {
+      throw parse_error(source + ": not valid JSON: " + e.what());
+    }
   }
   JsonFields(std::string path, json doc) : m_path(std::move(path)), m_doc(std::move(doc)) {
     if (!m_doc.is_object()) throw parse_error(m_path + ": top level must be a JSON object");

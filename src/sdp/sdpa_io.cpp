@@ -142,12 +142,23 @@ Problem parse_sdpa(std::istream& in, const std::string& source) {
   for (long k = 0; k < nb; ++k) {
     const long s = tk.parse_int(tk.next(), "the size of block " + std::to_string(k + 1));
     if (s == 0) tk.fail("block " + std::to_string(k + 1) + " has size 0 (expected nonzero)");
+    // Limits (sdpa_io.hpp): a dense block's n x n storage must be possible at all.
+    if (s > 0 && s > max_dense_block_size)
+      tk.fail("block " + std::to_string(k + 1) + " has size " + std::to_string(s) +
+              ", above the limit " + std::to_string(max_dense_block_size) + " for a dense block");
+    if (s < 0 && s < -max_diagonal_block_size)  // also keeps -s from overflowing
+      tk.fail("block " + std::to_string(k + 1) + " has size " + std::to_string(s) +
+              ", above the limit " + std::to_string(max_diagonal_block_size) +
+              " for a diagonal (LP) block");
     p.blocks.push_back({s < 0 ? BlockKind::Diagonal : BlockKind::Dense, s < 0 ? -s : s});
   }
   tk.skip_rest_of_line();
-  p.resize_variables(m);
-  for (long i = 0; i < m; ++i) p.c(i) = tk.parse_double(tk.next(), "c_" + std::to_string(i + 1));
+  // c is read before anything of size m is allocated: m is then bounded by the data present.
+  std::vector<double> c;
+  for (long i = 0; i < m; ++i) c.push_back(tk.parse_double(tk.next(), "c_" + std::to_string(i + 1)));
   tk.skip_rest_of_line();
+  p.resize_variables(m);
+  for (long i = 0; i < m; ++i) p.c(i) = c[static_cast<std::size_t>(i)];
 
   for (;;) {
     const auto toks = tk.next_line_tokens();

@@ -9,6 +9,9 @@
 //   matno blkno i j value  (one entry per line; matno 0 = F_0; upper triangle, i > j is swapped)
 // The punctuation `{ } ( ) ,` is treated as white space, a leading '+' is accepted.
 // Malformed input throws coevo::parse_error naming the source, the line and what was expected.
+// Limits: a dense block has size <= max_dense_block_size (2^16: its n x n storage alone is
+// 32 GiB; SDPLIB's largest is 7000) and a diagonal block <= max_diagonal_block_size (2^26);
+// m is bounded by the data present (c_1 ... c_m is read before anything of size m is allocated).
 #pragma once
 #include <filesystem>
 #include <iosfwd>
@@ -17,6 +20,11 @@
 #include "coevo/sdp/problem.hpp"
 
 namespace coevo::sdp {
+
+/// Largest dense block (|s_k| of a block with s_k > 0) parse_sdpa accepts.
+inline constexpr long max_dense_block_size = 1L << 16;
+/// Largest diagonal (LP) block (|s_k| of a block with s_k < 0) parse_sdpa accepts.
+inline constexpr long max_diagonal_block_size = 1L << 26;
 
 /// Parses SDPA sparse text from `in`; `source` names it in error messages.
 Problem parse_sdpa(std::istream& in, const std::string& source = "<stream>");

@@ -1,0 +1,41 @@
+# Fuzzing of the file readers (docs/fuzzing.md).
+# Always: one replay driver per target (the target's LLVMFuzzerTestOneInput + replay_main.cpp),
+# run by ctest (label unit) over corpus/<target>/ and regressions/<target>/, so that every build,
+# including CI's gcc + ASan/UBSan pass, replays the seed corpus and every crash ever found.
+# With -DCOEVO_BUILD_FUZZERS=ON (clang; the top-level CMakeLists.txt instruments everything):
+# the libFuzzer executables fuzz_<target>, run by scripts/fuzz.sh.
+set(_coevo_fuzz_targets sdpa instance edge_list)
+if(COEVO_BUILD_FUZZERS)
+  # The fuzzers link only the readers and what they call (src/sdp/sdpa_io.cpp, src/dynamics/,
+  # the CHOLMOD adapter), instrumented: the whole library under ASan + coverage builds for over
+  # an hour on two cores and none of the rest is reached from a reader.
+  file(GLOB _coevo_fuzz_dynamics CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/dynamics/*.cpp")
+  add_library(coevo_fuzz_readers STATIC "${PROJECT_SOURCE_DIR}/src/sdp/sdpa_io.cpp"
+              ${_coevo_fuzz_dynamics} "${PROJECT_SOURCE_DIR}/src/linalg/cholmod.cpp")
+  target_compile_features(coevo_fuzz_readers PUBLIC cxx_std_20)
+  target_include_directories(coevo_fuzz_readers PUBLIC "${PROJECT_SOURCE_DIR}/include"
+                                                       "${PROJECT_BINARY_DIR}/include")
+  target_link_libraries(coevo_fuzz_readers PUBLIC Eigen3::Eigen
+                        PRIVATE nlohmann_json::nlohmann_json Spectra::Spectra)
+  if(COEVO_HAS_CHOLMOD)
+    target_link_libraries(coevo_fuzz_readers PRIVATE SuiteSparse::CHOLMOD)
+  endif()
+endif()
+foreach(t IN LISTS _coevo_fuzz_targets)
+  add_executable(coevo_fuzz_replay_${t} fuzz_${t}.cpp replay_main.cpp)
+  target_link_libraries(coevo_fuzz_replay_${t} PRIVATE coevo::coevo)
+  coevo_set_warnings(coevo_fuzz_replay_${t})
+  add_test(NAME fuzz.replay.${t}
+           COMMAND coevo_fuzz_replay_${t} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t}"
+                   "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t}")
+  set_tests_properties(fuzz.replay.${t} PROPERTIES LABELS unit TIMEOUT 120)
+  if(COEVO_BUILD_FUZZERS)
+    add_executable(fuzz_${t} fuzz_${t}.cpp)
+    target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_readers)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    coevo_set_warnings(fuzz_${t})
+  endif()
+endforeach()
+
+# The in-memory entry points and the limits the fuzz targets rely on.
+coevo_add_gtest(coevo_fuzz_reader_tests SOURCES reader_limits_test.cpp LABELS unit)
