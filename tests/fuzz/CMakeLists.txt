@@ -39,3 +39,4 @@ endforeach()
 
 # The in-memory entry points and the limits the fuzz targets rely on.
 coevo_add_gtest(coevo_fuzz_reader_tests SOURCES reader_limits_test.cpp LABELS unit)
+target_compile_definitions(coevo_fuzz_reader_tests PRIVATE COEVO_FUZZ_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/corpus")

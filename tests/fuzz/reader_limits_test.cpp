@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <iterator>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -145,6 +146,43 @@ TEST(InstanceParse, HostileSizesAndNumbersAreClearErrors) {
   // A number that overflows a double is nlohmann's out_of_range, not its parse_error.
   EXPECT_HAS(with("\"alpha\": 0.75", "\"alpha\": 1e999"), "mem: not valid JSON");
   EXPECT_HAS(error_of([] { (void)dyn::parse_instance("{\"N\": ", "mem"); }), "mem: not valid JSON");
+}
+
+}  // namespace
+
+namespace {
+
+// The seed corpus is meaningful: every file named bad_* is refused with a clear error, every
+// other file is accepted (so the fuzzers start from inputs that reach the whole reader).
+TEST(SeedCorpus, GoodFilesParseAndBadFilesAreClearErrors) {
+  const fs::path root = COEVO_FUZZ_CORPUS_DIR;
+  int good = 0, bad = 0;
+  for (const auto& f : fs::recursive_directory_iterator(root)) {
+    if (!f.is_regular_file()) continue;
+    const std::string target = f.path().parent_path().filename().string();
+    const bool expect_bad = f.path().filename().string().rfind("bad_", 0) == 0;
+    std::ifstream in(f.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::istringstream is(text);
+    std::string error;
+    try {
+      if (target == "sdpa") (void)coevo::sdp::parse_sdpa(is, f.path().string());
+      else if (target == "edge_list") (void)dyn::parse_edge_list(is, f.path().string());
+      else if (f.path().extension() == ".mtx") (void)dyn::parse_matrix_market(is, f.path().string());
+      else (void)dyn::parse_instance(text, f.path().string());
+    } catch (const coevo::invalid_input& e) {
+      error = e.what();
+    }
+    if (expect_bad) {
+      EXPECT_FALSE(error.empty()) << f.path() << " was accepted";
+      ++bad;
+    } else {
+      EXPECT_TRUE(error.empty()) << f.path() << ": " << error;
+      ++good;
+    }
+  }
+  EXPECT_GE(good, 10);
+  EXPECT_GE(bad, 10);
 }
 
 }  // namespace
