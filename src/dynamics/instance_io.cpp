@@ -1,6 +1,7 @@
 // Instance files: JSON + Matrix Market + edge lists (docs/instance-format.md).
 #include "coevo/dynamics/instance_io.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -372,7 +373,20 @@ SpMat parse_matrix_market(std::istream& in, const std::string& path) {
                       std::to_string(cols) + " is above the limit max_dimension = " + std::to_string(max_dimension));
   std::vector<Triplet> t;
   const bool sym = symmetry == "symmetric";
+  if (sym && rows != cols)
+    throw parse_error(path + ":" + std::to_string(lineno) + ": a symmetric matrix must be square, got " +
+                      std::to_string(rows) + " x " + std::to_string(cols));
+  auto trailing = [&](std::istringstream& is) {
+    std::string rest;
+    if (is >> rest)
+      throw parse_error(path + ":" + std::to_string(lineno) + ": unexpected '" + rest + "' after the entry");
+  };
   if (layout == "coordinate") {
+    struct Position {
+      long long col, row;
+      long line;
+    };
+    std::vector<Position> seen;  // positions as given, to refuse an entry given twice
     for (long long k = 0; k < nnz; ++k) {
       if (!std::getline(in, line))
         throw parse_error(path + ": expected " + std::to_string(nnz) + " entries, found " + std::to_string(k));
@@ -384,9 +398,23 @@ SpMat parse_matrix_market(std::istream& in, const std::string& path) {
         throw parse_error(path + ":" + std::to_string(lineno) + ": expected 'i j value' with 1 <= i <= " +
                           std::to_string(rows) + ", 1 <= j <= " + std::to_string(cols) +
                           " and a finite value, got '" + line + "'");
+      trailing(is);
+      if (sym && i < j)
+        throw parse_error(path + ":" + std::to_string(lineno) + ": entry (" + std::to_string(i) + ", " +
+                          std::to_string(j) + ") lies above the diagonal of a symmetric matrix (only the lower "
+                          "triangle is stored)");
+      seen.push_back({j, i, lineno});
       t.emplace_back(static_cast<int>(i - 1), static_cast<int>(j - 1), v);
       if (sym && i != j) t.emplace_back(static_cast<int>(j - 1), static_cast<int>(i - 1), v);
     }
+    std::sort(seen.begin(), seen.end(), [](const Position& a, const Position& b) {
+      return a.col != b.col ? a.col < b.col : a.row != b.row ? a.row < b.row : a.line < b.line;
+    });
+    for (std::size_t k = 1; k < seen.size(); ++k)
+      if (seen[k].col == seen[k - 1].col && seen[k].row == seen[k - 1].row)
+        throw parse_error(path + ":" + std::to_string(seen[k].line) + ": entry (" + std::to_string(seen[k].row) +
+                          ", " + std::to_string(seen[k].col) + ") was already given on line " +
+                          std::to_string(seen[k - 1].line));
   } else {
     for (long long j = 0; j < cols; ++j)
       for (long long i = sym ? j : 0; i < rows; ++i) {
@@ -401,6 +429,7 @@ SpMat parse_matrix_market(std::istream& in, const std::string& path) {
         std::istringstream is(line);
         if (!(is >> v) || !std::isfinite(v))
           throw parse_error(path + ":" + std::to_string(lineno) + ": expected a finite value, got '" + line + "'");
+        trailing(is);
         if (v != 0.0) {
           t.emplace_back(static_cast<int>(i), static_cast<int>(j), v);
           if (sym && i != j) t.emplace_back(static_cast<int>(j), static_cast<int>(i), v);

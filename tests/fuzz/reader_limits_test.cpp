@@ -102,6 +102,30 @@ TEST(MatrixMarketParse, SizesAboveTheLimitAreRefusedBeforeAllocation) {
   EXPECT_EQ(M.coeff(1, 2), -1.5);
 }
 
+// Found by fuzz_instance (regressions/instance/mtx-symmetric-nonsquare-setfromtriplets-oob): a
+// "symmetric" 4 x 3 matrix mirrored entry (4, 3) to (3, 4), outside the matrix, which Eigen's
+// setFromTriplets writes out of bounds (an assertion with assertions on, memory corruption without).
+TEST(MatrixMarketParse, SymmetricMustBeSquareLowerTriangleAndEntriesUnique) {
+  EXPECT_HAS(mtx_error("%%MatrixMarket matrix coordinate real symmetric\n4 3 1\n4 3 1\n"),
+             "M:2: a symmetric matrix must be square, got 4 x 3");
+  EXPECT_HAS(mtx_error("%%MatrixMarket matrix array real symmetric\n2 3\n1\n"), "must be square");
+  // The upper triangle of a symmetric file was mirrored too, so (1, 2) and (2, 1) added up.
+  EXPECT_HAS(mtx_error("%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n2 1 1\n1 2 1\n"),
+             "M:4: entry (1, 2) lies above the diagonal of a symmetric matrix");
+  // Repeated entries were summed silently.
+  EXPECT_HAS(mtx_error("%%MatrixMarket matrix coordinate real general\n2 2 3\n1 2 1\n2 2 5\n1 2 1\n"),
+             "M:5: entry (1, 2) was already given on line 3");
+  EXPECT_HAS(mtx_error("%%MatrixMarket matrix coordinate real general\n2 2 1\n1 2 1.5x\n"),
+             "M:3: unexpected 'x' after the entry");
+  EXPECT_HAS(mtx_error("%%MatrixMarket matrix array real general\n1 1\n1 2\n"), "M:3: unexpected '2'");
+  std::istringstream in("%%MatrixMarket matrix coordinate real symmetric\n2 2 2\n2 1 -3\n2 2 4\n");
+  const coevo::Mat S(dyn::parse_matrix_market(in));
+  EXPECT_EQ(S(0, 1), -3.0);
+  EXPECT_EQ(S(1, 0), -3.0);
+  EXPECT_EQ(S(1, 1), 4.0);
+  EXPECT_EQ(S(0, 0), 0.0);
+}
+
 const char* kInline = R"({"N": 2, "m": 1, "nF": 4, "alpha": 0.75,
  "edges": [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]], "W_FI": [[12], [0], [0], [1.2]],
  "r": [1.5, 1.2], "q": [0.01, 0.05], "p": [400, 800], "upsilon": [2, 2], "varrho": [0.05, 0.05],
