@@ -59,7 +59,9 @@ for t in $targets; do
   runs=$(grep -Eo 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -Eo '[0-9]+$' | tail -1 || true)
   [ -n "$runs" ] || runs=$(grep -Eo '^#[0-9]+' "$log" | tail -1 | tr -d '#' || true)
   rate=$(grep -Eo 'stat::average_exec_per_sec: *[0-9]+' "$log" | grep -Eo '[0-9]+$' | tail -1 || true)
-  size=$(find "$dir/corpus" -type f | wc -l)
+  # libFuzzer's own corpus count (the directory also keeps inputs that were later reduced)
+  size=$(grep -Eo 'DONE +cov: [0-9]+ ft: [0-9]+ corp: [0-9]+' "$log" | grep -Eo '[0-9]+$' | tail -1 || true)
+  [ -n "$size" ] || size=$(find "$dir/corpus" -type f | wc -l)
   found=$(( $(find "$dir/artifacts" -type f | wc -l) - before ))
   summary+=("$(printf '%-10s %6ss %12s %8s %8s %9s' "$t" "$secs" "${runs:-?}" "${rate:-?}" "$size" "$found")")
   if [ "$found" -gt 0 ]; then
