@@ -2,7 +2,9 @@
 //   coevo-gne FILE.json [--solver NAME] [--tol T] [--max-iter K] [--json]
 // Solvers: solodov-tseng (default), extragradient, pfb. Classes jointly_convex_gnep, nep and vi
 // are solved; gnep_player_convex has no variational reformulation and is reported as
-// not_applicable. Exit code: 0 converged, 2 not_applicable, 1 otherwise.
+// not_applicable. Exit code: 0 converged, 1 not converged (iteration limit, infeasible, solver
+// error), 2 not_applicable, 10 bad input (flags, file, settings; status "bad_input"), 11 internal
+// error (an unexpected exception; status "internal_error").
 #include <CLI/CLI.hpp>
 #include <iomanip>
 #include <iostream>
@@ -12,8 +14,12 @@
 #include "coevo/gne/best_response.hpp"
 #include "coevo/gne/file_game.hpp"
 #include "coevo/gne/solve.hpp"
+#include "coevo/gne/standing.hpp"
 
 namespace {
+
+constexpr int kExitBadInput = 10;
+constexpr int kExitInternal = 11;
 
 std::string status_word(coevo::Status s) {
   switch (s) {
@@ -43,7 +49,14 @@ int main(int argc, char** argv) {
   app.add_option("--max-iter", max_iter, "iteration limit");
   app.add_flag("--json", as_json, "print one JSON object");
   app.add_flag("--verbose", verbose, "print the solver's progress");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "coevo-gne: " << e.what() << " (see --help)\n";
+    return kExitBadInput;
+  }
 
   nlohmann::json out{{"file", file}, {"solver", solver_name}};
   auto emit = [&](int code) {
@@ -68,9 +81,9 @@ int main(int argc, char** argv) {
   };
   const auto method = coevo::gne::method_from_string(solver_name);
   if (!method) {
-    out["status"] = "error";
-    out["message"] = "unknown solver '" + solver_name + "' (use solodov-tseng, extragradient or pfb)";
-    return emit(1);
+    out["status"] = "bad_input";
+    out["message"] = "--solver: expected solodov-tseng, extragradient or pfb, found '" + solver_name + "'";
+    return emit(kExitBadInput);
   }
   out["solver"] = std::string(coevo::gne::to_string(*method));
   try {
@@ -94,6 +107,10 @@ int main(int argc, char** argv) {
       out["note"] = "F is not affine: pFB steps use eta, ell estimated at the starting point";
     }
     // start: P_Y(1) (inside the domain of every F in ../shared/gnep; 0 is not, for Cournot games)
+    // paper standing:basic (ii): report a feasible set without a Slater point (the solvers report
+    // an empty one as "infeasible")
+    const auto fs = coevo::gne::check_feasible_set(game, coevo::Vec());
+    if (fs.verdict == coevo::gne::FeasibleSetCheck::Verdict::NoInterior) out["standing_basic"] = fs.message;
     coevo::Vec y0(game.dimension());
     game.local_set().project(coevo::Vec::Ones(game.dimension()), y0);
     const coevo::gne::Result r = coevo::gne::solve(game, coevo::Vec(), *method, s, y0);
@@ -116,12 +133,12 @@ int main(int argc, char** argv) {
     }
     return emit(r.status == coevo::Status::Solved ? 0 : 1);
   } catch (const coevo::invalid_input& e) {
-    out["status"] = "error";
+    out["status"] = "bad_input";
     out["message"] = e.what();
-    return emit(1);
+    return emit(kExitBadInput);
   } catch (const std::exception& e) {
-    out["status"] = "error";
+    out["status"] = "internal_error";
     out["message"] = std::string("internal error: ") + e.what();
-    return emit(1);
+    return emit(kExitInternal);
   }
 }

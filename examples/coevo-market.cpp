@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "coevo/core/validate.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/coevolution/coevolution.hpp"
 #include "coevo/coevolution/market_game.hpp"
@@ -269,9 +270,21 @@ int main(int argc, char** argv) {
   app.add_flag("--tables", o.tables, "reproduce Tables tab:procedures_fol and tab:procedures_inf with the selected methods");
   app.add_flag("--quick", o.quick, "with --tables: n_F in {50, 100}, m in {1, 5}, 2 instances (small enough for CI)");
   app.add_option("--table-instances", o.table_instances, "with --tables: instances per column")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "coevo-market: " << e.what() << " (see --help)\n";
+    return 1;  // bad input, as an invalid instance
+  }
 
   try {
+    // paper: omega in [0, 1] (prop:controller-omega-BMI), rho in (0, 1] (Theorem th:stability, with
+    // rho = 1 the marginal check of Algorithm alg:bisection's last grid point)
+    if (app.count("--omega") > 0) coevo::validate::in_range(o.omega, 0.0, 1.0, "--omega");
+    if (app.count("--rho") > 0 && !(o.rho > 0.0 && o.rho <= 1.0))
+      coevo::validate::fail("--rho", "a value in (0, 1]", std::to_string(o.rho));
     coevo::Timer total;
     auto log = [&](const std::string& s) {
       if (!o.quiet) std::cerr << "[coevo-market] " << s << "\n";
@@ -461,5 +474,8 @@ int main(int argc, char** argv) {
   } catch (const coevo::invalid_input& e) {
     std::cerr << "coevo-market: " << e.what() << "\n";
     return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "coevo-market: internal error: " << e.what() << "\n";
+    return 3;
   }
 }

@@ -14,6 +14,7 @@
 namespace {
 
 constexpr int kExitBadInput = 10;
+constexpr int kExitInternal = 11;
 
 int exit_code(coevo::Status s) {
   switch (s) {
@@ -40,7 +41,8 @@ int main(int argc, char** argv) {
       "primal_objective = c^T x, dual_objective = <F_0, Y>; 'primal/dual infeasible' refer to\n"
       "(P)/(D).\n\n"
       "Exit codes: 0 optimal, 2 primal_infeasible, 3 dual_infeasible, 4 max_iterations,\n"
-      "5 time_limit, 6 numerical_error (includes 'only reduced accuracy reached'), 10 bad input."};
+      "5 time_limit, 6 numerical_error (includes 'only reduced accuracy reached'), 10 bad input,\n"
+      "11 internal error."};
   std::string file, solution_out;
   double tol = 1e-8;
   int max_iter = 100;
@@ -59,7 +61,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "coevo-sdp: " << e.what() << "\n";
+    std::cerr << "coevo-sdp: " << e.what() << " (see --help)\n";
     return kExitBadInput;
   }
 
@@ -89,6 +91,16 @@ int main(int argc, char** argv) {
       std::cerr << "coevo-sdp: " << e.what() << "\n";
     }
     return kExitBadInput;
+  } catch (const std::exception& e) {
+    if (json) {
+      nlohmann::json j;
+      j["status"] = "internal_error";
+      j["message"] = e.what();
+      std::cout << j.dump() << "\n";
+    } else {
+      std::cerr << "coevo-sdp: internal error: " << e.what() << "\n";
+    }
+    return kExitInternal;
   }
 
   if (!solution_out.empty()) {

@@ -288,6 +288,7 @@ struct ExactDesigner::Impl {
       spec.lanczos_iterations = lz.iterations;
       spec.spectral_radius = std::max(std::abs(lz.lambda_max), std::abs(lz.lambda_min));
     }
+    validate::schur_radius(spec.spectral_radius, "A");  // Theorem th:stability: Lambda(A) in B_1
     // Method choice.
     h_method = s.h_method;
     if (h_method == HMethod::Auto) h_method = spec.symmetric ? HMethod::TwoPoint : HMethod::LevelSet;

@@ -46,6 +46,7 @@ void LightTouchProblem::validate() const {
   if (!(theta_hat >= 0.0) || !std::isfinite(theta_hat))
     throw invalid_input("LightTouchProblem::theta_hat must be finite and >= 0, got " + std::to_string(theta_hat));
   if (!eta) throw invalid_input("LightTouchProblem::eta is empty (expected a callable eta(omega) > 0)");
+  validate::schur_stable(A, "LightTouchProblem::A");  // Theorem th:stability: Lambda(A) in B_1
 }
 
 namespace {

@@ -50,6 +50,10 @@ NetworkDeltas network_deltas(const NetworkProblem& p) {
   p.validate();
   NetworkDeltas d;
   d.delta1 = dynamics::spectral_radius_symmetric(p.tau_L);  // sigma_max of a symmetric matrix
+  // A_F = alpha I - tau_L, tau_L >= 0 (grounded Laplacian), alpha <= 1: every eigenvalue of A_F
+  // lies in [alpha - delta1, alpha], so A_F is Schur iff delta1 - alpha < 1 (prop:stab).
+  if (!(d.delta1 - p.alpha < 1.0))
+    validate::schur_radius(d.delta1 - p.alpha, "NetworkProblem::A_F = alpha I - tau_L");
   d.delta2 = std::sqrt(static_cast<double>(p.N)) * dynamics::spectral_norm(p.B_F);  // ||[B ... B]||
   return d;
 }

@@ -22,6 +22,7 @@ void StabilityData::validate() const {
                         std::to_string(K.rows()) + " x " + std::to_string(K.cols()));
   if (!(theta_over_eta >= 0.0) || !std::isfinite(theta_over_eta))
     throw invalid_input("StabilityData::theta_over_eta must be finite and >= 0, got " + std::to_string(theta_over_eta));
+  validate::schur_stable(A, "StabilityData::A");  // Theorem th:stability: Lambda(A) in B_1
 }
 
 namespace {

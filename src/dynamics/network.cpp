@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/core/validate.hpp"
 #include "coevo/dynamics/spectral.hpp"
 
 namespace coevo::dynamics {
@@ -178,7 +179,8 @@ double require_schur(const SpMat& A, const std::string& name, double margin) {
     os << name << " must be Schur (spectral radius <= 1 - " << margin << ", prop:stab), but its spectral radius is " << rho
        << "; tau is at or beyond prop:stab's bound (1 + alpha) / lambda_max(L_F). The literal reading "
           "tau = 1.75 / lambda_max(L_F) with alpha = 0.75 sits exactly on that bound: use "
-          "tau_rule 'full' (lambda_max of the whole graph's Laplacian) or a smaller factor";
+          "tau_rule 'full' (lambda_max of the whole graph's Laplacian) or a smaller factor"
+       << validate::kPreStabilizingHint;
     throw invalid_input(os.str());
   }
   return rho;

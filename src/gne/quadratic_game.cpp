@@ -63,6 +63,10 @@ void Weight::apply(const Vec& v, Vec& out) const {
   }
 }
 
+namespace {
+Mat btqb(const SpMat& B, const Weight& Q);  // below
+}  // namespace
+
 QuadraticGame::QuadraticGame(SpMat A, SpMat B) : m_A(std::move(A)), m_B(std::move(B)) {
   validate::square(m_A, "QuadraticGame: A");
   if (m_B.rows() != m_A.rows())
@@ -103,10 +107,15 @@ void QuadraticGame::add_agent(QuadraticAgent a) {
       break;
     case Weight::Kind::Dense:
       validate::dimensions(a.Q.dense, n, n, "dense Q_i of " + who);
-      validate::symmetric(a.Q.dense, "Q_i of " + who);
+      validate::positive_semidefinite(a.Q.dense, "Q_i of " + who);
       m_all_scalar = false;
       break;
   }
+  validate::finite(a.R, "R_i of " + who);
+  validate::finite(a.r, "r_i of " + who);
+  // paper standing:basic (i): J_i(., y_-i, x) convex, i.e. its Hessian H_i = K_i' B' Q_i B K_i + R_i is PSD
+  validate::positive_semidefinite(Mat(a.K.transpose() * btqb(m_B, a.Q) * a.K + a.R),
+                                  "H_i = K_i' B' Q_i B K_i + R_i of " + who + " (standing:basic (i): J_i convex in y_i)");
   if (gne::dimension(a.local) != pi)
     fail("QuadraticGame::add_agent(" + who + "): the local set has dimension " + std::to_string(gne::dimension(a.local)) +
          ", but K_i has " + std::to_string(pi) + " columns");
@@ -416,6 +425,8 @@ AffineGame::AffineGame(Mat M, Vec q, std::vector<Index> block_sizes, Mat E_F)
   for (std::size_t i = 0; i < m_sizes.size(); ++i) {
     const Index o = m_offsets[i], b = m_sizes[i];
     validate::symmetric(Mat(m_M.block(o, o, b, b)), "AffineGame: diagonal block " + std::to_string(i) + " of M (a cost exists only if it is symmetric)", 1e-12);
+    // paper standing:basic (i): J_i convex in y_i, i.e. M_ii PSD
+    validate::positive_semidefinite(Mat(m_M.block(o, o, b, b)), "AffineGame: diagonal block " + std::to_string(i) + " of M (standing:basic (i): J_i convex in y_i)");
   }
   for (Index b : m_sizes) {
     const double inf = std::numeric_limits<double>::infinity();

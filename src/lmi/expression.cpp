@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/core/validate.hpp"
 
 namespace coevo::lmi {
 namespace {
@@ -51,6 +52,7 @@ Expr::Expr(const Variable& v) : Expr(v.n, v.n) {
 }
 
 Expr Expr::constant(const SpMat& C) {
+  validate::finite(C, "lmi::Expr::constant");  // entry check (docs/reliability.md)
   Expr e(C.rows(), C.cols());
   e.m_constant = C;
   return e;
@@ -73,6 +75,7 @@ Expr& Expr::operator-=(const Expr& other) {
 }
 
 Expr& Expr::operator*=(double s) {
+  validate::finite(s, "lmi::Expr: scalar factor");  // entry check (docs/reliability.md)
   m_constant *= s;
   for (auto& t : m_terms) t.coef *= s;
   return *this;
@@ -156,13 +159,20 @@ Expr operator-(Expr a, const Expr& b) { return a -= b; }
 Expr operator-(Expr a) { return a *= -1.0; }
 Expr operator*(double s, Expr a) { return a *= s; }
 Expr operator*(Expr a, double s) { return a *= s; }
-Expr operator*(const SpMat& L, const Expr& e) { return e.left_multiplied(L); }
-Expr operator*(const Expr& e, const SpMat& R) { return e.right_multiplied(R); }
-Expr operator*(const Mat& L, const Expr& e) { return e.left_multiplied(SpMat(L.sparseView())); }
-Expr operator*(const Expr& e, const Mat& R) { return e.right_multiplied(SpMat(R.sparseView())); }
+Expr operator*(const SpMat& L, const Expr& e) {
+  validate::finite(L, "lmi: left matrix factor");  // entry check (docs/reliability.md)
+  return e.left_multiplied(L);
+}
+Expr operator*(const Expr& e, const SpMat& R) {
+  validate::finite(R, "lmi: right matrix factor");  // entry check (docs/reliability.md)
+  return e.right_multiplied(R);
+}
+Expr operator*(const Mat& L, const Expr& e) { return SpMat(L.sparseView()) * e; }
+Expr operator*(const Expr& e, const Mat& R) { return e * SpMat(R.sparseView()); }
 
 Expr operator*(const Variable& s, const SpMat& M) {
   if (s.n != 1) throw invalid_input("lmi: scalar * matrix needs a 1 x 1 variable");
+  validate::finite(M, "lmi: scalar variable * matrix");  // entry check (docs/reliability.md)
   Expr e(M.rows(), M.cols());
   Term t;
   t.var = s;

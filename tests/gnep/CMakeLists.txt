@@ -8,5 +8,5 @@ if(COEVO_BUILD_EXAMPLES AND EXISTS "${_coevo_shared}/gnep/harker1991.json")
   set_tests_properties(coevo_gne_cli_pfb_saddle PROPERTIES LABELS gnep
     PASS_REGULAR_EXPRESSION "\"status\":\"max_iterations\"" WILL_FAIL FALSE)
   add_test(NAME coevo_gne_cli_bad_file COMMAND coevo-gne "${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt" --json)
-  set_tests_properties(coevo_gne_cli_bad_file PROPERTIES LABELS gnep PASS_REGULAR_EXPRESSION "\"status\":\"error\"")
+  set_tests_properties(coevo_gne_cli_bad_file PROPERTIES LABELS gnep PASS_REGULAR_EXPRESSION "\"status\":\"bad_input\"")
 endif()

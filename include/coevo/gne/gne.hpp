@@ -12,3 +12,4 @@
 #include "coevo/gne/sets.hpp"
 #include "coevo/gne/settings.hpp"
 #include "coevo/gne/solve.hpp"
+#include "coevo/gne/standing.hpp"

@@ -24,13 +24,13 @@ TEST(Validate, FiniteNamesTheEntry) {
   EXPECT_NO_THROW(coevo::validate::finite(m, "A"));
   m(2, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(message_of([&] { coevo::validate::finite(m, "A"); }),
-              HasSubstr("A must be finite, but entry (2, 1) is nan"));
+              HasSubstr("A: expected finite entries, found entry (2, 1) = nan"));
 }
 
 TEST(Validate, SparseFinite) {
   coevo::SpMat s(3, 3);
   s.insert(1, 2) = std::numeric_limits<double>::infinity();
-  EXPECT_THAT(message_of([&] { coevo::validate::finite(s, "B"); }), HasSubstr("entry (1, 2) is inf"));
+  EXPECT_THAT(message_of([&] { coevo::validate::finite(s, "B"); }), HasSubstr("B: expected finite entries, found entry (1, 2) = inf"));
 }
 
 TEST(Validate, SymmetricReportsTheAsymmetry) {
@@ -38,18 +38,18 @@ TEST(Validate, SymmetricReportsTheAsymmetry) {
   EXPECT_NO_THROW(coevo::validate::symmetric(m, "X"));
   m(2, 0) = 1e-3;
   EXPECT_THAT(message_of([&] { coevo::validate::symmetric(m, "X"); }),
-              HasSubstr("X must be symmetric, but |X(2, 0) - X(0, 2)| = 0.001"));
+              HasSubstr("X: expected a symmetric matrix, found |X(2, 0) - X(0, 2)| = 0.001"));
   EXPECT_THAT(message_of([&] { coevo::validate::symmetric(coevo::Mat(2, 3), "Y"); }),
-              HasSubstr("Y must be square, got 2 x 3"));
+              HasSubstr("Y: expected a square matrix, found 2 x 3"));
 }
 
 TEST(Validate, DimensionsAndRange) {
   EXPECT_THAT(message_of([] { coevo::validate::dimensions(coevo::Mat(2, 3), 3, 3, "B"); }),
-              HasSubstr("B must be 3 x 3, got 2 x 3"));
+              HasSubstr("B: expected 3 x 3, found 2 x 3"));
   EXPECT_THAT(message_of([] { coevo::validate::in_range(1.5, 0.0, 1.0, "omega"); }),
-              HasSubstr("omega must lie in [0, 1], got 1.5"));
+              HasSubstr("omega: expected a value in [0, 1], found 1.5"));
   EXPECT_THAT(message_of([] { coevo::validate::in_range(std::nan(""), 0.0, 1.0, "rho"); }),
-              HasSubstr("rho must lie in [0, 1], got nan"));
+              HasSubstr("rho: expected a value in [0, 1], found nan"));
   EXPECT_NO_THROW(coevo::validate::in_range(1.0, 0.0, 1.0, "omega"));
 }
 

@@ -142,7 +142,7 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
     r.message = why + note;
     r.info.time_s = timer.seconds();
   } else {
-    detail::finish(game, x, m_proj, s, r, ok, why + note, timer);
+    detail::finish(game, x, m_proj, s, r, ok, why, timer, note);
   }
   m_result = std::move(r);
   return m_result;

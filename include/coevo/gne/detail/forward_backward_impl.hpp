@@ -162,7 +162,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   }
   r.multipliers = lam;
   r.multipliers_eq = mu;
-  detail::finish(game, x, m_proj, s, r, ok, why + note, timer);
+  detail::finish(game, x, m_proj, s, r, ok, why, timer, note);
   if (r.status == Status::MaxIterations && std::isnan(r.info.natural_residual) && m_proj.route() != FeasibleSetProjector::Route::Ipopt &&
       !m_proj.conflicting().empty())
     detail::report_infeasible(r, m_proj);

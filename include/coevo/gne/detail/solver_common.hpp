@@ -69,10 +69,11 @@ inline void report_infeasible(Result& r, const FeasibleSetProjector& proj) {
 }
 
 /// Final natural and KKT residuals and the status from them. `converged_test` is the solver's own
-/// stopping outcome; the status is downgraded honestly when the final check disagrees.
+/// stopping outcome; the status is downgraded honestly when the final check disagrees. `note`
+/// (e.g. "F is not strongly monotone") ends the message whatever the outcome.
 template <Game G>
 void finish(const G& game, const Vec& x, FeasibleSetProjector& proj, const Settings& s, Result& r, bool stopped_ok,
-            const std::string& why, const Timer& timer) {
+            const std::string& why, const Timer& timer, const std::string& note = {}) {
   r.info.natural_residual = natural_residual(game, r.y, x, proj);
   if (r.multipliers.size() == 0) {
     // multipliers of the projection at the fixed point (step 1)
@@ -93,6 +94,7 @@ void finish(const G& game, const Vec& x, FeasibleSetProjector& proj, const Setti
     if (r.status == Status::Unsolved || r.status == Status::Solved) r.status = Status::MaxIterations;
     os << why << "; natural residual " << nat << " > " << tol << " (not a solution)";
   }
+  os << note;
   r.message = os.str();
   r.info.time_s = timer.seconds();
 }

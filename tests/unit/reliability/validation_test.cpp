@@ -1,0 +1,261 @@
+// Issue 8 part 1: the entry checks of every public module, one test per row group of the table in
+// docs/reliability.md. Each error must name the argument, the expected property and what was
+// found ("<argument>: expected <property>, found <what>" for core/validate.hpp).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "coevo/certificate/exact_design.hpp"
+#include "coevo/certificate/light_touch.hpp"
+#include "coevo/certificate/network.hpp"
+#include "coevo/certificate/stability.hpp"
+#include "coevo/coevolution/certificates.hpp"
+#include "coevo/coevolution/coevolution.hpp"
+#include "coevo/coevolution/market_game.hpp"
+#include "coevo/core/validate.hpp"
+#include "coevo/dynamics/case_study.hpp"
+#include "coevo/dynamics/lti.hpp"
+#include "coevo/dynamics/market_generator.hpp"
+#include "coevo/dynamics/network.hpp"
+#include "coevo/lmi/expression.hpp"
+
+namespace {
+
+using coevo::Index;
+using coevo::Mat;
+using coevo::SpMat;
+using coevo::Vec;
+using ::testing::HasSubstr;
+namespace cert = coevo::certificate;
+namespace v = coevo::validate;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+template <typename F>
+std::string message_of(F&& f) {
+  try {
+    f();
+  } catch (const coevo::invalid_input& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("<other exception> ") + e.what();
+  }
+  return "<no exception>";
+}
+
+Mat unstable_A() {
+  Mat A(2, 2);
+  A << 1.1, 0.2, 0.0, 0.5;  // eigenvalues 1.1, 0.5
+  return A;
+}
+
+// ---- core/validate.hpp: the helpers ----
+
+TEST(ValidateHelpers, PositiveDefiniteAndSemidefinite) {
+  Mat Q = Mat::Identity(3, 3);
+  EXPECT_NO_THROW(v::positive_definite(Q, "Q_1"));
+  Q(2, 2) = 0.0;
+  EXPECT_NO_THROW(v::positive_semidefinite(Q, "Q_1"));
+  EXPECT_THAT(message_of([&] { v::positive_definite(Q, "Q_1"); }),
+              HasSubstr("Q_1: expected a symmetric positive definite matrix, found lambda_min = 0"));
+  Q(2, 2) = -0.5;
+  EXPECT_THAT(message_of([&] { v::positive_semidefinite(Q, "R_2"); }),
+              HasSubstr("R_2: expected a symmetric positive semidefinite matrix, found lambda_min = -0.5"));
+  Q(0, 1) = 1.0;  // asymmetric is reported as such, before definiteness
+  EXPECT_THAT(message_of([&] { v::positive_definite(Q, "X"); }), HasSubstr("X: expected a symmetric matrix"));
+  Q = Mat::Identity(2, 2);
+  Q(1, 1) = kNaN;
+  EXPECT_THAT(message_of([&] { v::positive_definite(Q, "X"); }), HasSubstr("X: expected finite entries"));
+  EXPECT_THAT(message_of([&] { v::positive_definite(Mat(0, 0), "X"); }), HasSubstr("X: expected at least 1 x 1"));
+}
+
+TEST(ValidateHelpers, SchurStablePointsToThePreStabilizingGain) {
+  Mat A = 0.5 * Mat::Identity(2, 2);
+  EXPECT_NO_THROW(v::schur_stable(A, "A"));
+  const std::string msg = message_of([] { v::schur_stable(unstable_A(), "A"); });
+  EXPECT_THAT(msg, HasSubstr("A: expected a Schur matrix (spectral radius < 1), found spectral radius 1.1"));
+  EXPECT_THAT(msg, HasSubstr("pre-stabilizing gain H"));
+  EXPECT_THAT(msg, HasSubstr("remark after Theorem th:stability"));
+  // a rotation with |lambda| = 1 is not Schur either (marginal)
+  Mat R(2, 2);
+  R << 0, -1, 1, 0;
+  EXPECT_THAT(message_of([&] { v::schur_stable(R, "A"); }), HasSubstr("found spectral radius 1"));
+  EXPECT_THAT(message_of([] { v::schur_stable(Mat(2, 3), "A"); }), HasSubstr("A: expected a square matrix"));
+  EXPECT_NEAR(v::spectral_radius(unstable_A()), 1.1, 1e-14);
+}
+
+TEST(ValidateHelpers, RangesAndScalars) {
+  EXPECT_NO_THROW(v::in_half_open(0.0, 0.0, 1.0, "rho"));
+  EXPECT_THAT(message_of([] { v::in_half_open(1.0, 0.0, 1.0, "rho"); }),
+              HasSubstr("rho: expected a value in [0, 1), found 1"));
+  EXPECT_THAT(message_of([] { v::in_half_open(kNaN, 0.0, 1.0, "rho"); }), HasSubstr("found nan"));
+  EXPECT_THAT(message_of([] { v::in_range(-0.1, 0.0, 1.0, "omega"); }),
+              HasSubstr("omega: expected a value in [0, 1], found -0.1"));
+  EXPECT_THAT(message_of([] { v::finite(kInf, "tol"); }), HasSubstr("tol: expected a finite value, found inf"));
+  EXPECT_THAT(message_of([] { v::greater_than(0.0, 0.0, "margin"); }),
+              HasSubstr("margin: expected a finite value > 0, found 0"));
+  EXPECT_THAT(message_of([] { v::at_least(kInf, 0.0, "theta"); }), HasSubstr("theta: expected a finite value >= 0"));
+  EXPECT_THAT(message_of([] { v::size(Vec(3), 4, "xbar_1"); }), HasSubstr("xbar_1: expected 4 entries, found 3 entries"));
+}
+
+// ---- certificate: Theorem th:stability needs A Schur; omega in [0, 1]; rho in (0, 1] ----
+
+TEST(CertificateValidation, StabilityRejectsNonSchurAWithThePreStabilizingHint) {
+  cert::StabilityData d{unstable_A(), Mat::Ones(2, 1), Mat::Ones(1, 1), 0.1};
+  const std::string msg = message_of([&] { (void)cert::certify_stability(d, 0.9); });
+  EXPECT_THAT(msg, HasSubstr("StabilityData::A: expected a Schur matrix"));
+  EXPECT_THAT(msg, HasSubstr("pre-stabilizing gain"));
+  EXPECT_THAT(message_of([&] { (void)cert::best_rate(d); }), HasSubstr("StabilityData::A: expected a Schur matrix"));
+  // the remedy of the remark: A + B H Schur, then the same data certify
+  Mat H(1, 2);
+  H << -0.8, -0.2;  // A + B H = [[0.3, 0], [-0.8, 0.3]]: eigenvalues 0.3
+  d.A = unstable_A() + d.B * H;
+  EXPECT_NO_THROW((void)cert::certify_stability(d, 0.9));
+  d.A = 0.5 * Mat::Identity(2, 2);
+  for (double rho : {0.0, -0.1, 1.5, kNaN})
+    EXPECT_THROW((void)cert::certify_stability(d, rho), coevo::invalid_input) << rho;
+  d.theta_over_eta = kNaN;
+  EXPECT_THROW((void)cert::certify_stability(d, 0.9), coevo::invalid_input);
+}
+
+cert::LightTouchProblem light_touch(const Mat& A) {
+  cert::LightTouchProblem p;
+  p.A = A;
+  p.B = Mat::Ones(A.rows(), 1);
+  p.N = 2;
+  p.theta_hat = 0.1;
+  p.eta = [](double) { return 1.0; };
+  return p;
+}
+
+TEST(CertificateValidation, LightTouchChecksSchurOmegaRho) {
+  EXPECT_THAT(message_of([] { (void)cert::certify_light_touch(light_touch(unstable_A()), 0.5, 0.9); }),
+              HasSubstr("LightTouchProblem::A: expected a Schur matrix"));
+  const auto p = light_touch(0.5 * Mat::Identity(2, 2));
+  for (double omega : {-0.1, 1.1, kNaN})
+    EXPECT_THAT(message_of([&] { (void)cert::certify_light_touch(p, omega, 0.9); }), HasSubstr("omega must lie in [0, 1]"));
+  for (double rho : {0.0, 1.01, kNaN})
+    EXPECT_THAT(message_of([&] { (void)cert::certify_light_touch(p, 0.5, rho); }), HasSubstr("rho must lie in (0, 1]"));
+  auto q = p;
+  q.eta = [](double) { return -1.0; };
+  EXPECT_THAT(message_of([&] { (void)cert::certify_light_touch(q, 0.5, 0.9); }), HasSubstr("eta(omega) must be positive"));
+  q = p;
+  q.B = Mat::Ones(3, 1);
+  EXPECT_THROW((void)cert::certify_light_touch(q, 0.5, 0.9), coevo::invalid_input);
+}
+
+TEST(CertificateValidation, NetworkChecksSchurThroughDelta1) {
+  cert::NetworkProblem p;
+  p.alpha = 0.75;
+  p.tau_L = (2.0 * Mat::Identity(3, 3)).sparseView();  // A_F = -1.25 I: not Schur
+  p.B_F = Mat::Ones(3, 1).sparseView();
+  p.N = 2;
+  p.theta_hat = 0.1;
+  p.eta = [](double) { return 1.0; };
+  const std::string msg = message_of([&] { (void)cert::network_deltas(p); });
+  EXPECT_THAT(msg, HasSubstr("NetworkProblem::A_F = alpha I - tau_L: expected a Schur matrix"));
+  EXPECT_THAT(msg, HasSubstr("found spectral radius 1.25"));
+  p.tau_L = (0.5 * Mat::Identity(3, 3)).sparseView();  // A_F = 0.25 I
+  EXPECT_NO_THROW((void)cert::network_deltas(p));
+  Mat asym = 0.5 * Mat::Identity(3, 3);
+  asym(0, 1) = 0.1;
+  p.tau_L = asym.sparseView();
+  EXPECT_THROW(p.validate(), coevo::invalid_input);
+}
+
+TEST(CertificateValidation, ExactDesignChecksSchurAndArguments) {
+  const Mat B = Mat::Ones(2, 1);
+  cert::ExactDesigner d;
+  EXPECT_THAT(message_of([&] { d.setup(unstable_A(), B, 2, 0.1, cert::constant_eta(1.0)); }),
+              HasSubstr("A: expected a Schur matrix (spectral radius < 1), found spectral radius 1.1"));
+  Mat An(2, 2);
+  An << 1.5, 0.1, 0.0, 0.2;  // not symmetric: the dense level-set route
+  const SpMat As = An.sparseView();
+  EXPECT_THAT(message_of([&] { d.setup(As, B, 2, 0.1, cert::constant_eta(1.0)); }), HasSubstr("expected a Schur matrix"));
+  d.setup(Mat(0.5 * Mat::Identity(2, 2)), B, 2, 0.1, cert::constant_eta(1.0));
+  EXPECT_THROW((void)d.solve(-0.5), coevo::invalid_input);
+  EXPECT_THROW((void)d.solve(kNaN), coevo::invalid_input);
+  EXPECT_THAT(message_of([&] { (void)d.rho_min(1.5); }), HasSubstr("omega: expected a value in [0, 1], found 1.5"));
+}
+
+// ---- dynamics ----
+
+TEST(DynamicsValidation, LtiNetworkMarket) {
+  EXPECT_THROW(coevo::dynamics::LtiSystem(Mat::Identity(2, 2), Mat::Ones(3, 1)), coevo::invalid_input);
+  Mat A = Mat::Identity(2, 2) * 0.5;
+  A(0, 1) = kNaN;
+  EXPECT_THROW(coevo::dynamics::LtiSystem(A, Mat::Ones(2, 1)), coevo::invalid_input);
+  // I - A singular: no unique equilibrium
+  EXPECT_THROW(coevo::dynamics::SteadyStateSolver(SpMat(Mat::Identity(2, 2).sparseView())), coevo::invalid_input);
+  // network edges
+  EXPECT_THROW(coevo::dynamics::Network(3, 1, {{0, 0, 1.0}}), coevo::invalid_input);       // self-loop
+  EXPECT_THROW(coevo::dynamics::Network(3, 1, {{0, 5, 1.0}}), coevo::invalid_input);       // out of range
+  EXPECT_THROW(coevo::dynamics::Network(3, 1, {{0, 1, -1.0}}), coevo::invalid_input);      // weight
+  EXPECT_THROW(coevo::dynamics::Network(3, 1, {{0, 1, kNaN}}), coevo::invalid_input);
+  // A_F not Schur (tau beyond prop:stab's bound): the message points to the pre-stabilizing gain too
+  coevo::dynamics::MarketSettings s;
+  s.n_F = 20;
+  s.num_edges = 40;
+  s.tau_rule = coevo::dynamics::TauRule::Follower;
+  s.tau_factor = 2.5;  // > 1 + alpha
+  const std::string msg = message_of([&] { (void)coevo::dynamics::generate_market(s); });
+  EXPECT_THAT(msg, HasSubstr("must be Schur"));
+  EXPECT_THAT(msg, HasSubstr("pre-stabilizing gain"));
+  s = {};
+  s.alpha = 1.5;
+  EXPECT_THAT(message_of([&] { (void)coevo::dynamics::generate_market(s); }), HasSubstr("alpha must lie in (0, 1]"));
+  // MarketInstance: Q_i = q_i I > 0 and R_i = r_i I > 0 (paper: positive definite weights)
+  auto inst = coevo::dynamics::default_instance();
+  inst.q(1) = 0.0;
+  EXPECT_THAT(message_of([&] { inst.validate(); }), HasSubstr("q(1) must be finite and > 0"));
+  inst = coevo::dynamics::default_instance();
+  inst.r(0) = -1.0;
+  EXPECT_THAT(message_of([&] { inst.validate(); }), HasSubstr("r(0) must be finite and > 0"));
+  inst = coevo::dynamics::default_instance();
+  inst.budget(0) = kNaN;
+  EXPECT_THROW(inst.validate(), coevo::invalid_input);
+}
+
+// ---- coevolution ----
+
+TEST(CoevolutionValidation, GameSettingsRegistry) {
+  const auto inst = coevo::dynamics::default_instance();
+  EXPECT_THAT(message_of([&] { (void)coevo::coevolution::make_market_game(inst, -0.5); }),
+              HasSubstr("omega must be finite and >= 0"));
+  EXPECT_THROW((void)coevo::coevolution::make_market_game(inst, kNaN), coevo::invalid_input);
+  coevo::coevolution::Settings s;
+  s.tol = 0.0;
+  ASSERT_TRUE(s.validate().has_value());
+  EXPECT_THAT(*s.validate(), HasSubstr("tol"));
+  s = {};
+  s.max_steps = 0;
+  EXPECT_THAT(*s.validate(), HasSubstr("max_steps"));
+  coevo::coevolution::CertificateRegistry reg;
+  EXPECT_THROW(reg.add({}), coevo::invalid_input);
+  coevo::coevolution::DesignSettings ds;
+  ds.rho_step = -1.0;
+  EXPECT_TRUE(ds.validate().has_value());
+}
+
+// ---- lmi: model building ----
+
+TEST(LmiValidation, ModelBuildingChecks) {
+  Mat C = Mat::Identity(2, 2);
+  C(0, 0) = kNaN;
+  EXPECT_THAT(message_of([&] { (void)coevo::lmi::Expr::constant(C); }),
+              HasSubstr("lmi::Expr::constant: expected finite entries, found entry (0, 0) = nan"));
+  coevo::lmi::Model m;
+  const auto X = m.symmetric(2, "X");
+  EXPECT_THAT(message_of([&] { (void)(kInf * coevo::lmi::Expr(X)); }), HasSubstr("lmi::Expr: scalar factor: expected a finite value"));
+  EXPECT_THAT(message_of([&] { (void)(C * coevo::lmi::Expr(X)); }), HasSubstr("lmi: left matrix factor: expected finite entries"));
+  EXPECT_THROW((void)m.symmetric(0, "Z"), coevo::invalid_input);
+  coevo::lmi::SymmetricBlocks M({2, 1});
+  EXPECT_THROW(M.set(0, 0, coevo::lmi::Expr::constant(Mat::Identity(3, 3))), coevo::invalid_input);  // wrong block size
+  EXPECT_THROW((void)coevo::lmi::SymmetricBlocks::single(coevo::lmi::Expr::constant(Mat::Ones(2, 3))),
+               coevo::invalid_input);  // not square
+}
+
+}  // namespace
