@@ -65,6 +65,11 @@ void check_point(const LightTouchProblem& p, double omega, double rho, const cha
 PrintedCheck check_lmi_test(const LightTouchProblem& p, double omega, double rho, const Mat& X,
                             double lambda, double rel_tol) {
   const Index n = p.A.rows();
+  // entry checks (docs/reliability.md): X is the candidate under test, so X not PD is a finding
+  // (holds = false), but a wrong size or a NaN is bad input
+  validate::dimensions(X, n, n, "check_lmi_test: X");
+  validate::finite(X, "check_lmi_test: X");
+  validate::finite(lambda, "check_lmi_test: lambda");
   const Mat Bb = p.Bbar();
   const Index nu = Bb.cols();
   const double c = p.c(omega);

@@ -104,11 +104,11 @@ FeasibleSetCheck check_feasible_set(const ProductSet& Y, const SharedConstraints
   for (Index k = 0; k < le; ++k)
     if (T.names_eq[static_cast<std::size_t>(k)].empty()) T.names_eq[static_cast<std::size_t>(k)] = S.row_name_eq(k);
   T.names_eq.insert(T.names_eq.end(), lr.names_eq.begin(), lr.names_eq.end());
-  ProductSet free;
+  ProductSet whole;
   const double inf = std::numeric_limits<double>::infinity();
-  free.add(Box{Vec::Constant(p, -inf), Vec::Constant(p, inf)}, "R^p");
+  whole.add(Box{Vec::Constant(p, -inf), Vec::Constant(p, inf)}, "R^p");
   FeasibleSetProjector proj;
-  proj.setup(free, T, 0);
+  proj.setup(whole, T, 0);
   proj.set_state(Vec());
   Vec z = Vec::Zero(p), y(p);
   const Status st = proj.project(z, y);

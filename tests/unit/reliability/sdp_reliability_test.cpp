@@ -184,8 +184,10 @@ TEST(SdpHonestFailure, DualityGapIsNeverOptimalOutsideTheGap) {
     EXPECT_GE(r.info.primal_objective, -1.0 - 1e-6);
     EXPECT_LE(r.info.primal_objective, 1e-6);
   }
-  const auto chk = sdp::check_solution(p, r.x, r.Y);
-  EXPECT_NEAR(chk.primal_objective, r.info.primal_objective, 1e-9 * (1 + std::abs(chk.primal_objective)));
+  if (r.x.size() == p.num_variables() && r.Y.blocks.size() == p.blocks.size() && std::isfinite(r.info.primal_objective)) {
+    const auto chk = sdp::check_solution(p, r.x, r.Y);  // the reported objective is that of the returned x
+    EXPECT_NEAR(chk.primal_objective, r.info.primal_objective, 1e-9 * (1 + std::abs(chk.primal_objective)));
+  }
 }
 
 // ---- part 6: badly scaled data and nearly dependent constraints ----

@@ -82,7 +82,7 @@ TEST(ValidateHelpers, SchurStablePointsToThePreStabilizingGain) {
   // a rotation with |lambda| = 1 is not Schur either (marginal)
   Mat R(2, 2);
   R << 0, -1, 1, 0;
-  EXPECT_THAT(message_of([&] { v::schur_stable(R, "A"); }), HasSubstr("found spectral radius 1"));
+  EXPECT_THAT(message_of([&] { v::schur_stable(R, "A"); }), HasSubstr("A: expected a Schur matrix"));
   EXPECT_THAT(message_of([] { v::schur_stable(Mat(2, 3), "A"); }), HasSubstr("A: expected a square matrix"));
   EXPECT_NEAR(v::spectral_radius(unstable_A()), 1.1, 1e-14);
 }
@@ -145,6 +145,10 @@ TEST(CertificateValidation, LightTouchChecksSchurOmegaRho) {
   q = p;
   q.B = Mat::Ones(3, 1);
   EXPECT_THROW((void)cert::certify_light_touch(q, 0.5, 0.9), coevo::invalid_input);
+  // the independent check: X is the candidate (not PD -> holds = false), but its size is checked
+  EXPECT_THAT(message_of([&] { (void)cert::check_lmi_test(p, 0.5, 0.9, Mat::Identity(3, 3), 1.0); }),
+              HasSubstr("check_lmi_test: X: expected 2 x 2, found 3 x 3"));
+  EXPECT_FALSE(cert::check_lmi_test(p, 0.5, 0.9, -Mat::Identity(2, 2), 1.0).holds);
 }
 
 TEST(CertificateValidation, NetworkChecksSchurThroughDelta1) {
