@@ -35,14 +35,15 @@ void NetworkProblem::validate() const {
   validate::square(tau_L, "NetworkProblem::tau_L");
   validate::finite(tau_L, "NetworkProblem::tau_L");
   validate::finite(B_F, "NetworkProblem::B_F");
-  if (tau_L.rows() < 1) throw invalid_input("NetworkProblem::tau_L must be at least 1 x 1");
-  if (!dynamics::is_symmetric(tau_L)) throw invalid_input("NetworkProblem::tau_L must be symmetric");
+  validate::nonempty(tau_L, "NetworkProblem::tau_L");
+  if (!dynamics::is_symmetric(tau_L))
+    validate::fail("NetworkProblem::tau_L", "a symmetric matrix (tau L_F)", "an asymmetric one");
   if (B_F.rows() != tau_L.rows() || B_F.cols() < 1)
     throw invalid_input("NetworkProblem::B_F must be " + std::to_string(tau_L.rows()) + " x m, got " +
                         std::to_string(B_F.rows()) + " x " + std::to_string(B_F.cols()));
-  if (N < 1) throw invalid_input("NetworkProblem::N must be >= 1");
-  if (!std::isfinite(alpha)) throw invalid_input("NetworkProblem::alpha must be finite");
-  if (!(theta_hat >= 0.0) || !std::isfinite(theta_hat)) throw invalid_input("NetworkProblem::theta_hat must be finite and >= 0");
+  if (N < 1) validate::fail("NetworkProblem::N", ">= 1 firm", std::to_string(N));
+  validate::finite(alpha, "NetworkProblem::alpha");
+  validate::at_least(theta_hat, 0.0, "NetworkProblem::theta_hat");
   if (!eta) throw invalid_input("NetworkProblem::eta is empty (expected a callable eta(omega) > 0)");
 }
 
