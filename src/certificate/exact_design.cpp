@@ -649,7 +649,13 @@ struct ExactDesigner::Impl {
     const double ub = std::sqrt(static_cast<double>(N)) * (1.0 + 4.0 * kU) *
                       std::max(side_bound(Ym, Rm, -1.0, gap_minus), side_bound(Yp, Rp, 1.0, gap_plus));
     r.h_upper = ub;
-    const double wc = omega_star(ub, 1.0, nullptr);
+    // The same slack as the Riccati certificate (docs/exact-design.md section 6): the root of
+    // theta_hat w^2 h_upper = (1 - certificate_margin) eta(w). The bound on h is rigorous but
+    // theta_hat and eta(w) are floating-point values (SVD / eigenvalues); at the bare root (scale 1)
+    // the condition held with a relative margin of ~1e-14, below their accuracy, so the certificate
+    // rested on rounding (found by tests/soundness, regression test
+    // Soundness.ExactFrequencyBoundKeepsCertificateMargin).
+    const double wc = omega_star(ub, 1.0 - s.certificate_margin, nullptr);
     r.omega_certified = wc;
     return wc > 0;
   }
