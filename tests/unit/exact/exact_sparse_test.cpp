@@ -83,7 +83,9 @@ TEST(ExactSparse, FrequencyBoundCertificateForLargeN) {
       EXPECT_GE(r.h_upper, r.h);
       EXPECT_LE(r.h_upper, r.h * (1 + 1e-8));
       EXPECT_LE(r.omega_certified, r.omega);
-      EXPECT_GE(r.omega_certified, r.omega * (1 - 1e-8));
+      // (b) keeps the same slack as (a): the root of theta_hat w^2 h_upper = (1 - margin) eta
+      // (docs/exact-design.md section 6), so omega_c >= omega (1 - margin) up to h_upper / h.
+      EXPECT_GE(r.omega_certified, r.omega * (1 - s.certificate_margin - 1e-8));
     }
   }
 }
