@@ -183,8 +183,14 @@ inline double product_length(const Mat& F, const Mat& M) {
 /// bounds |fl(M) - M| entrywise (from the magnitudes of the terms that form M, and the accuracy
 /// of the game constants); the allowance is ||D E D||_F plus the eigensolver's backward error
 /// 64 n eps ||S||_F.
+/// Two sufficient tests, and the block holds when either does: the scaled one, and the unscaled
+/// lambda_max(M) < -(||E||_F + 64 n eps ||M||_F) (better when a diagonal entry of M is small
+/// through cancellation, which the scaling would amplify). `excess` > 0 means it holds.
 struct Block {
-  double margin = 0.0, allowance = 0.0, raw = 0.0;
+  double margin = 0.0, allowance = 0.0, raw = 0.0, raw_allowance = 0.0;
+  [[nodiscard]] double excess() const {
+    return std::max(margin - allowance, raw_allowance >= 0.0 ? (raw - raw_allowance) : -1.0);
+  }
 };
 inline Block definite(const Mat& M, const Mat& E, bool negative) {
   const Index n = M.rows();
@@ -196,7 +202,8 @@ inline Block definite(const Mat& M, const Mat& E, bool negative) {
   b.margin = negative ? -lambda_max(S) : lambda_min(S);
   b.allowance = Es.norm() + 64.0 * static_cast<double>(n) * kEps * S.norm();
   b.raw = negative ? -lambda_max(M) : lambda_min(M);
-  if (!M.allFinite()) b.margin = -1.0;
+  b.raw_allowance = E.cwiseAbs().norm() + 64.0 * static_cast<double>(n) * kEps * M.norm();
+  if (!M.allFinite()) b.margin = b.raw = -1.0;
   return b;
 }
 
@@ -207,9 +214,9 @@ inline LmiCheck finish(const std::vector<Block>& blocks, std::string detail) {
   std::ostringstream os;
   os << detail << " [scaled margin/allowance:";
   for (const auto& b : blocks) {
-    c.margin = std::min(c.margin, b.margin - b.allowance);
+    c.margin = std::min(c.margin, b.excess());
     c.raw_margin = std::min(c.raw_margin, b.raw);
-    os << " " << b.margin << "/" << b.allowance;
+    os << " " << b.margin << "/" << b.allowance << " (unscaled " << b.raw << "/" << b.raw_allowance << ")";
   }
   os << "]";
   c.holds = std::isfinite(c.margin) && c.margin > 0.0;
@@ -392,7 +399,7 @@ inline LmiCheck check_reduced(const NetworkData& net, double omega, double rho, 
   Mat E4 = gamma_k(8) * end_lmi2_matrix(net.alpha, c, omega, rho, v, true);
   E4(0, 0) += 2.0 * dc * v.lambda * c * c * omega * omega;
   const double dd = gamma_k(8.0 * static_cast<double>(n));  // relative accuracy of the SVD's delta^2
-  auto scalar = [](double value, double err) { return Block{value, err, value}; };
+  auto scalar = [](double value, double err) { return Block{value, err, value, err}; };
   const double s1 = v.r1 + v.t1 * d1 * d1, s2 = v.r2 + v.t2 * d2 * d2;
   std::vector<Block> blocks{scalar(v.chi, 0.0), scalar(v.r1, 0.0), scalar(v.r2, 0.0),
                             scalar(s1, gamma_k(3) * std::abs(s1) + (gamma_k(3) + 2.0 * dd) * std::abs(v.t1) * d1 * d1),
@@ -458,7 +465,8 @@ inline LmiCheck check_frequency_condition(const LightTouchData& d, double omega,
   std::ostringstream os;
   os << std::setprecision(17) << "frequency: sr = " << g.sr << " < rho = " << rho << ", theta_hat w^2 h = " << g.lhs
      << " < eta = " << g.eta;
-  return finish({Block{rho - g.sr, g.lam_err, rho - g.sr}, Block{g.relative_gap(), 2.0 * g.rel_err, g.eta - g.lhs}},
+  return finish({Block{rho - g.sr, g.lam_err, rho - g.sr, g.lam_err},
+                 Block{g.relative_gap(), 2.0 * g.rel_err, g.eta - g.lhs, 2.0 * g.rel_err * g.eta}},
                 os.str());
 }
 
@@ -478,6 +486,7 @@ struct SimStats {
   int no_convergence = 0;       ///< the reference run did not reach a fixed point
   int gne_failures = 0;         ///< a GNE solve was not usable (reported, never counted as pass)
   int rate_free = 0;            ///< claims at rho = 1 (no rate): matrix inequality only
+  int claims_simulated = 0;     ///< distinct claims checked on every trajectory of their omega
   double worst_bound_ratio = 0.0;  ///< max_k ||x_k - x*|| / bound (<= 1 expected)
   double worst_lyapunov_ratio = 0.0;
   std::vector<std::string> messages;
@@ -512,6 +521,7 @@ inline SimStats simulate_claims(const ClosedLoop& cl, const std::vector<SimClaim
 inline SimStats simulate_rated(const ClosedLoop& cl, const std::vector<SimClaim>& claims, int random_inits,
                                double init_scale, std::mt19937_64& rng, double gne_eps, SimStats st) {
   const Index n = cl.A.rows();
+  st.claims_simulated += static_cast<int>(claims.size());
   gne::Settings gs;
   gs.eps_abs = gne_eps;
   gs.eps_rel = gne_eps;
@@ -614,7 +624,9 @@ inline SimStats simulate_rated(const ClosedLoop& cl, const std::vector<SimClaim>
       for (std::size_t t = 0; t < traj.size(); ++t) {
         const Vec e = traj[t] - xstar;
         const double bound = sc * rk * (e0 + delta) + floor_bound;
-        st.worst_bound_ratio = std::max(st.worst_bound_ratio, e.norm() / bound);
+        // the informative ratio: after the first step and above the tolerance floor
+        if (t > 0 && e.norm() > 10.0 * floor_bound)
+          st.worst_bound_ratio = std::max(st.worst_bound_ratio, e.norm() / bound);
         if (e.norm() > bound && !bad_b) {
           bad_b = true;
           std::ostringstream os;
@@ -626,7 +638,7 @@ inline SimStats simulate_rated(const ClosedLoop& cl, const std::vector<SimClaim>
           const Vec e1 = traj[t + 1] - xstar;
           const double v0 = std::sqrt(std::max(0.0, e.dot(c.X * e))), v1 = std::sqrt(std::max(0.0, e1.dot(c.X * e1)));
           const double rhs = c.rho * v0 + lyap_tol;
-          st.worst_lyapunov_ratio = std::max(st.worst_lyapunov_ratio, v1 / rhs);
+          if (c.rho * v0 > 10.0 * lyap_tol) st.worst_lyapunov_ratio = std::max(st.worst_lyapunov_ratio, v1 / rhs);
           if (v1 > rhs && !bad_l) {
             bad_l = true;
             std::ostringstream os;
@@ -681,6 +693,7 @@ struct Tally {
     sim.no_convergence += s.no_convergence;
     sim.gne_failures += s.gne_failures;
     sim.rate_free += s.rate_free;
+    sim.claims_simulated += s.claims_simulated;
     sim.worst_bound_ratio = std::max(sim.worst_bound_ratio, s.worst_bound_ratio);
     sim.worst_lyapunov_ratio = std::max(sim.worst_lyapunov_ratio, s.worst_lyapunov_ratio);
     for (const auto& m : s.messages) messages.push_back(where + ": " + m);
@@ -698,7 +711,7 @@ struct Tally {
     for (const auto& [k, v] : declined) os << " " << k << "=" << v;
     os << "; violations: matrix-inequality " << total_lmi_violations() << ", simulation bound "
        << sim.bound_violations << ", Lyapunov step " << sim.lyapunov_violations << ", no convergence "
-       << sim.no_convergence << " (simulated runs " << sim.runs << ", worst ||x_k - x*||/bound "
+       << sim.no_convergence << " (claims simulated " << sim.claims_simulated << ", runs " << sim.runs << ", worst ||x_k - x*||/bound "
        << std::setprecision(3) << sim.worst_bound_ratio << ", worst Lyapunov ratio " << sim.worst_lyapunov_ratio
        << ", GNE failures " << sim.gne_failures << ", rho = 1 claims not simulated " << sim.rate_free << "); " << std::setprecision(3) << seconds << " s";
     return os.str();

@@ -71,6 +71,20 @@ LmiCheck against_reported(LmiCheck c, double reported) {
   return c;
 }
 
+/// A frequency-bound claim (no X) at (omega, rho) also gets an X for check (1) on eq:LMI_test and
+/// for the simulation: the Riccati X of the default exact design at the same rho, whose omega is
+/// >= omega. That is legitimate because a fixed (X, lambda) of eq:LMI_test at omega' also holds at
+/// every omega <= omega' (in the compressed form the (2,2) block -lambda/omega^2 I only decreases
+/// and c(omega) omega increases in omega, docs/certificates.md "Monotonicity").
+void frequency_claim(Tally& tally, ClaimsByOmega& claims, const LightTouchData& d, const cert::ExactResult& fr,
+                     const cert::ExactResult& riccati, double rho, const std::string& at) {
+  tally.claim("exact_frequency", check_frequency_condition(d, fr.omega_certified, rho), at);
+  if (riccati.verified && riccati.backing == cert::Backing::RiccatiLmi && riccati.omega_certified >= fr.omega_certified) {
+    tally.claim("exact_frequency+X", check_lmi_test(d, fr.omega_certified, rho, riccati.X, riccati.lambda), at);
+    claims.add(fr.omega_certified, "exact_frequency+X", rho, riccati.X);
+  }
+}
+
 // ============================================================================================
 // Market family
 // ============================================================================================
@@ -117,7 +131,7 @@ struct MarketBudget {
   Index max_n = 14;       ///< n_F drawn in [5, max_n]
   Index full_max_n = 9;   ///< the SDP methods only below this n_F
   int random_inits = 2;   ///< random initial directions per omega group (plus eigenvectors of X)
-  int max_groups = 4;     ///< omega groups simulated per instance
+  int max_groups = 1000;  ///< omega groups simulated per instance (all)
 };
 
 void run_market_instance(const MarketCase& mc, const MarketBudget& b, const co::CertificateRegistry& registry,
@@ -257,15 +271,15 @@ void run_market_instance(const MarketCase& mc, const MarketBudget& b, const co::
                                        [&inst](double w) { return dyn::eta(inst, w); }, rhos[0], es);
     if (fr.verified && fr.omega_certified > 0.0) {
       EXPECT_EQ(fr.backing, cert::Backing::FrequencyBound);
-      tally.claim("exact_frequency", check_frequency_condition(ltd, fr.omega_certified, rhos[0]),
-                  where(mc.seed, fr.omega_certified, rhos[0]));
+      const auto ric = cert::exact_design(inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N), dyn::theta_hat(inst),
+                                          [&inst](double w) { return dyn::eta(inst, w); }, rhos[0]);
+      frequency_claim(tally, claims, ltd, fr, ric, rhos[0], where(mc.seed, fr.omega_certified, rhos[0]));
     } else {
       ++tally.declined["exact_frequency"];
     }
   }
 
-  // Check (2): simulate the omega groups (the first max_groups by omega, largest first, plus the
-  // group of the near-boundary rho if present).
+  // Check (2): simulate every omega group (largest omega first).
   int simulated = 0;
   for (auto it = claims.groups.rbegin(); it != claims.groups.rend() && simulated < b.max_groups; ++it, ++simulated) {
     const double omega = it->first;
@@ -287,7 +301,6 @@ TEST(Soundness, MarketInstances) {
     b.max_n = 30;
     b.full_max_n = 12;
     b.random_inits = 3;
-    b.max_groups = 6;
   }
   const auto registry = co::builtin_certificate_methods();
   ASSERT_FALSE(registry.empty()) << "no certificate method compiled in: nothing to test";
@@ -426,8 +439,7 @@ TEST(Soundness, RandomLtiInstances) {
         es.riccati_max_n = 0;  // force the frequency-bound backing (no X)
         const auto fr = cert::exact_design(d.A, d.B, static_cast<int>(d.N), th, lt.eta, rho, es);
         if (fr.verified && fr.omega_certified > 0.0)
-          tally.claim("exact_frequency", check_frequency_condition(d, fr.omega_certified, rho),
-                      where(rc.seed, fr.omega_certified, rho));
+          frequency_claim(tally, claims, d, fr, ex, rho, where(rc.seed, fr.omega_certified, rho));
         else
           ++tally.declined["exact_frequency"];
       }
@@ -463,8 +475,7 @@ TEST(Soundness, RandomLtiInstances) {
       else ++tally.declined["improved_search"];
     }
     // Simulate the light-touch claims, grouped by omega.
-    int groups = 0;
-    for (auto g = claims.groups.rbegin(); g != claims.groups.rend() && groups < 4; ++g, ++groups) {
+    for (auto g = claims.groups.rbegin(); g != claims.groups.rend(); ++g) {
       const double omega = g->first;
       const auto game = random_game(rc, d.gains(omega));
       ClosedLoop cl{&game, d.A, d.BK(omega), d.eta(omega), d.ell(omega)};
