@@ -50,6 +50,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
@@ -188,10 +189,32 @@ inline double product_length(const Mat& F, const Mat& M) {
 /// through cancellation, which the scaling would amplify). `excess` > 0 means it holds.
 struct Block {
   double margin = 0.0, allowance = 0.0, raw = 0.0, raw_allowance = 0.0;
+  bool llt_proof = false;  ///< third test: Cholesky of the scaled matrix minus the error shifts
   [[nodiscard]] double excess() const {
-    return std::max(margin - allowance, raw_allowance >= 0.0 ? (raw - raw_allowance) : -1.0);
+    const double e = std::max(margin - allowance, raw_allowance >= 0.0 ? (raw - raw_allowance) : -1.0);
+    return (e <= 0.0 && llt_proof) ? std::numeric_limits<double>::min() : e;
   }
 };
+
+/// T > 0 proven by Cholesky: with unit diagonal (Jacobi scaling), a successful floating-point LLT
+/// of T - delta I, delta = (d + 1) gamma_{d+1} (Demmel's backward error bound for Cholesky,
+/// ||Delta|| <= gamma_{d+1} ||L||^2 <= gamma_{d+1} trace), implies T - delta I + Delta = L L' with
+/// ||Delta|| < delta, hence T > 0.
+inline bool llt_proves_positive(Mat T) {
+  const Index d = T.rows();
+  Vec s(d);
+  for (Index i = 0; i < d; ++i) {
+    if (!(T(i, i) > 0.0)) return false;
+    s(i) = 1.0 / std::sqrt(T(i, i));
+  }
+  T = s.asDiagonal() * T * s.asDiagonal();
+  const double dd = static_cast<double>(d) + 1.0;
+  // (the scaling's own rounding: 3 eps per entry of |T|, bounded by its row sums)
+  const double delta = dd * gamma_k(dd) + 3.0 * kEps * T.cwiseAbs().rowwise().sum().maxCoeff();
+  T.diagonal().array() -= delta;
+  Eigen::LLT<Mat> llt(T);
+  return llt.info() == Eigen::Success;
+}
 inline Block definite(const Mat& M, const Mat& E, bool negative) {
   const Index n = M.rows();
   Vec d(n);
@@ -203,6 +226,11 @@ inline Block definite(const Mat& M, const Mat& E, bool negative) {
   b.allowance = Es.norm() + 64.0 * static_cast<double>(n) * kEps * S.norm();
   b.raw = negative ? -lambda_max(M) : lambda_min(M);
   b.raw_allowance = E.cwiseAbs().norm() + 64.0 * static_cast<double>(n) * kEps * M.norm();
+  // Cholesky proof: (-S or S) minus diag(row sums of D E D) (any symmetric F with |F| <= Es has
+  // F <= diag(Es 1), diagonal dominance), then llt_proves_positive.
+  Mat T = negative ? Mat(-S) : S;
+  T.diagonal() -= Es.rowwise().sum();
+  b.llt_proof = M.allFinite() && llt_proves_positive(T);
   if (!M.allFinite()) b.margin = b.raw = -1.0;
   return b;
 }
@@ -216,7 +244,8 @@ inline LmiCheck finish(const std::vector<Block>& blocks, std::string detail) {
   for (const auto& b : blocks) {
     c.margin = std::min(c.margin, b.excess());
     c.raw_margin = std::min(c.raw_margin, b.raw);
-    os << " " << b.margin << "/" << b.allowance << " (unscaled " << b.raw << "/" << b.raw_allowance << ")";
+    os << " " << b.margin << "/" << b.allowance << " (unscaled " << b.raw << "/" << b.raw_allowance
+       << (b.llt_proof ? ", LLT proof" : "") << ")";
   }
   os << "]";
   c.holds = std::isfinite(c.margin) && c.margin > 0.0;
