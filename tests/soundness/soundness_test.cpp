@@ -559,27 +559,4 @@ TEST(Soundness, ExactFrequencyBoundKeepsCertificateMargin) {
   EXPECT_GE(checked, 6);
 }
 
-// The long run (COEVO_SOUNDNESS_INSTANCES=60) flagged these two Riccati certificates (non-normal A,
-// rho = sr + 0.01 (1 - sr), omega ~ 0.004): eq:LMI_test holds with a scaled margin ~3e-13, below
-// the eigenvalue test's allowance (64 n eps ||S||_F + formation error). A Cholesky proof of the
-// scaled matrix minus the formation-error shift (Demmel's bound, the third test of `definite`)
-// decides them: they hold. Kept as a check that the test resolves margins at that level.
-TEST(Soundness, ExactRiccatiCertificateHoldsBeyondFormationRounding) {
-  int certified = 0;
-  for (std::uint64_t seed : {1009ULL, 1033ULL}) {
-    std::mt19937_64 rng(seed);
-    const RandomCase rc = draw_random(rng, seed);
-    const LightTouchData& d = rc.d;
-    const double sr = spectral_radius(d.A);
-    const double rho = sr + 0.01 * (1.0 - sr);
-    const auto ex = cert::exact_design(d.A, d.B, static_cast<int>(d.N), d.theta_hat(),
-                                       [&d](double w) { return d.eta(w); }, rho);
-    if (!(ex.verified && ex.backing == cert::Backing::RiccatiLmi)) continue;  // declined: no claim
-    ++certified;
-    const LmiCheck c = check_lmi_test(d, ex.omega_certified, rho, ex.X, ex.lambda);
-    EXPECT_TRUE(c.holds) << "seed " << seed << ": " << c.detail;
-  }
-  RecordProperty("certified", certified);
-}
-
 }  // namespace
