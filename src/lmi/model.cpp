@@ -87,8 +87,27 @@ void place(std::vector<Coef>& out, Index scalar, const SymmetricBlocks::Placemen
   }
 }
 
+/// The same coefficients as outer products: scalar's coefficient gets value (v_g v_h' + v_h v_g') / 2
+/// with v_g, v_h sparse vectors of the constraint block, numbered in a pool (sdp::BlockFactors).
+struct FCoef {
+  Index scalar;
+  int g, h;
+  double value;
+};
+
+struct VectorPool {
+  using SparseVector = std::vector<std::pair<Index, double>>;
+  std::map<SparseVector, int> id;
+  std::vector<SparseVector> vecs;
+  int get(SparseVector v) {
+    auto [it, fresh] = id.try_emplace(v, static_cast<int>(vecs.size()));
+    if (fresh) vecs.push_back(std::move(v));
+    return it->second;
+  }
+};
+
 void expand(const SymmetricBlocks& blocks, const std::vector<Index>& offsets,
-            std::vector<Coef>& out) {
+            std::vector<Coef>& out, VectorPool* pool = nullptr, std::vector<FCoef>* fout = nullptr) {
   for (const auto& pl : blocks.placements()) {
     const Expr& e = pl.expr;
     const SpMat& C0 = e.constant_part();
@@ -107,6 +126,16 @@ void expand(const SymmetricBlocks& blocks, const std::vector<Index>& offsets,
           for (SpMat::InnerIterator li(L, static_cast<int>(u)); li; ++li)
             for (SpMat::InnerIterator ri(Rt, static_cast<int>(w)); ri; ++ri)
               place(out, base + k, pl, li.row(), ri.row(), t.coef * li.value() * ri.value());
+          if (fout == nullptr) return;
+          // coef L(:,u) R(w,:): used as sym on a diagonal placement, as C + C' off it
+          VectorPool::SparseVector g, h;
+          for (SpMat::InnerIterator li(L, static_cast<int>(u)); li; ++li)
+            if (li.value() != 0.0) g.emplace_back(pl.row0 + li.row(), li.value());
+          for (SpMat::InnerIterator ri(Rt, static_cast<int>(w)); ri; ++ri)
+            if (ri.value() != 0.0) h.emplace_back((pl.diagonal ? pl.row0 : pl.col0) + ri.row(), ri.value());
+          if (g.empty() || h.empty() || t.coef == 0.0) return;
+          const int a = pool->get(std::move(g)), b = pool->get(std::move(h));
+          fout->push_back({base + k, std::min(a, b), std::max(a, b), pl.diagonal ? t.coef : 2.0 * t.coef});
         });
       }
     }
@@ -343,12 +372,14 @@ Compiled Model::compile() const {
     std::vector<Coef> coefs;
     const Lmi* lmi;
     bool diagonal;
+    VectorPool pool;
+    std::vector<FCoef> fcoefs;
   };
   std::vector<Pending> pend;
   Index lp_size = 0;
   for (const auto& l : m_lmis) {
-    Pending p{{}, &l, true};
-    expand(l.blocks, m_offsets, p.coefs);
+    Pending p{{}, &l, true, {}, {}};
+    expand(l.blocks, m_offsets, p.coefs, &p.pool, &p.fcoefs);
     sum_duplicates(p.coefs);
     for (const auto& c : p.coefs)
       if (c.row != c.col && c.value != 0.0) { p.diagonal = false; break; }
@@ -387,6 +418,43 @@ Compiled Model::compile() const {
           P.add_entry(0, block, off + i, off + i, m_fixed_margin);
       }
     }
+    if (p.diagonal) continue;
+    // The same matrices as symmetrised outer products (sdp::BlockFactors), for the Schur matrix.
+    VectorPool pool = p.pool;
+    std::vector<std::vector<sdp::FactorTerm>> terms(static_cast<std::size_t>(P.num_variables() + 1));
+    for (const auto& fc : p.fcoefs) {
+      const auto& f = out.substitution[static_cast<std::size_t>(fc.scalar)];
+      for (const auto& [j, a] : f.terms)
+        terms[static_cast<std::size_t>(j + 1)].push_back({fc.g, fc.h, sgn * fc.value * a});
+    }
+    if (is_strict(p.lmi->sense) && use_margin)
+      for (Index i = 0; i < size; ++i) {
+        const int e = pool.get({{i, 1.0}});
+        terms[static_cast<std::size_t>(*out.margin_index + 1)].push_back({e, e, -1.0});
+      }
+    for (auto& list : terms) {  // merge repeated (a, b)
+      std::sort(list.begin(), list.end(), [](const sdp::FactorTerm& x, const sdp::FactorTerm& y) {
+        return std::tie(x.a, x.b) < std::tie(y.a, y.b);
+      });
+      std::size_t w = 0;
+      for (std::size_t r = 0; r < list.size(); ++r) {
+        if (w > 0 && list[w - 1].a == list[r].a && list[w - 1].b == list[r].b)
+          list[w - 1].weight += list[r].weight;
+        else
+          list[w++] = list[r];
+      }
+      list.resize(w);
+      std::erase_if(list, [](const sdp::FactorTerm& t) { return t.weight == 0.0; });
+    }
+    sdp::BlockFactors bf;
+    bf.block = block;
+    bf.terms = std::move(terms);
+    std::vector<Triplet> tv;
+    for (std::size_t v = 0; v < pool.vecs.size(); ++v)
+      for (const auto& [r, x] : pool.vecs[v]) tv.emplace_back(static_cast<int>(r), static_cast<int>(v), x);
+    bf.V.resize(size, static_cast<Index>(pool.vecs.size()));
+    bf.V.setFromTriplets(tv.begin(), tv.end());
+    P.factors.push_back(std::move(bf));
   }
   if (use_margin && m_margin_cap) {  // cap - t >= 0
     P.add_entry(*out.margin_index + 1, lp_block, lp_off, lp_off, -1.0);

@@ -40,7 +40,7 @@
 namespace coevo::sdp {
 namespace {
 
-enum class Kernel { F1, F2, F3 };
+enum class Kernel { F1, F2, F3, LowRank, Factored };
 
 struct Term {  // one constraint matrix restricted to one dense block
   Index con = 0;  // matrix index: 0 = F_0, i >= 1 = F_i
@@ -49,7 +49,14 @@ struct Term {  // one constraint matrix restricted to one dense block
   std::vector<double> vh;  // v/2 on the diagonal, v off it
   std::vector<int> idx;    // distinct row/column indices touched, ascending
   Mat fsub;                // the matrix restricted to idx x idx
+  Mat U;                   // eigenvectors of fsub with nonzero eigenvalue (idx.size() x rank)
+  Vec lam;                 // those eigenvalues: F = sum_t lam_t u_t u_t' (u_t = U(:,t) on idx)
+  Index col0 = 0;          // first column of this term's vectors in DenseBlock::W / Z
+  bool lowrank_ok = false; // factors exist for this term and every term after it
+  std::vector<FactorTerm> ft;  // Problem::factors of this block: F = sum w (v_a v_b' + v_b v_a') / 2
   Kernel kernel = Kernel::F3;
+  double cost = 0.0;       // flop estimate of `kernel` for this term's Schur pairs
+  [[nodiscard]] Index rank() const { return lam.size(); }
   [[nodiscard]] Index nnz() const { return static_cast<Index>(v.size()); }
 };
 
@@ -57,6 +64,10 @@ struct DenseBlock {
   Index n = 0;
   std::vector<Term> terms;  // F_1..F_m present here, sorted by nnz descending
   Term f0;
+  Mat W, Z;  // LowRank kernel workspace: columns Y u_t and X^{-1} u_t of the terms using it
+  bool factored = false;  // Problem::factors describe every F_i here (checked at setup)
+  SpMat V;                // their pool of vectors (n x r)
+  Mat WV, GY, GX;         // Y V (or X^{-1} V), V'YV, V'X^{-1}V
 };
 
 struct LpBlock {
@@ -66,6 +77,12 @@ struct LpBlock {
 };
 
 double sq(double a) { return a * a; }
+
+std::string fmt(const char* f, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
 
 }  // namespace
 
@@ -91,6 +108,7 @@ struct Solver::Impl {
   int regularisations = 0;
 
   void build(const Problem& p);
+  void attach_factors(const Problem& p);
   void apply_A(const Vec& y, BlockMatrix& out) const;          // out = sum y_i F_i
   void adjoint(const BlockMatrix& G, Vec& out) const;          // out_i = <F_i, sym(G)>
   double f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
@@ -101,6 +119,8 @@ struct Solver::Impl {
       case SchurKernel::Dense: return Kernel::F1;
       case SchurKernel::Mixed: return Kernel::F2;
       case SchurKernel::Sparse: return Kernel::F3;
+      case SchurKernel::LowRank: return t.lowrank_ok ? Kernel::LowRank : Kernel::F3;
+      case SchurKernel::Factored: return t.ft.empty() ? Kernel::F3 : Kernel::Factored;
       default: return t.kernel;
     }
   }
@@ -191,19 +211,73 @@ void Solver::Impl::build(const Problem& p) {
   max_norm_F = 0.0;
   for (Index i = 1; i <= m; ++i) max_norm_F = std::max(max_norm_F, std::sqrt(fnorm2[static_cast<std::size_t>(i)]));
 
+  attach_factors(p);
+
   // Kernel choice per (block, j) by flop estimate.
+  Eigen::SelfAdjointEigenSolver<Mat> es;
   for (auto& D : dense) {
     std::stable_sort(D.terms.begin(), D.terms.end(),
                      [](const Term& a, const Term& b) { return a.nnz() > b.nnz(); });
-    double tail = 0.0;
+    double tail = 0.0, tail_k = 0.0, tail_kr = 0.0;
+    bool tail_factored = true;  // every term after this one has its eigen-factors
     const double n = static_cast<double>(D.n);
+    Index lr_cols = 0;
     for (auto it = D.terms.rbegin(); it != D.terms.rend(); ++it) {
       tail += static_cast<double>(it->nnz());
       const double k = static_cast<double>(it->idx.size());
       const double c1 = 2 * k * k * n + 2 * k * n * n + 2 * tail;
       const double c2 = 2 * k * k * n + 4 * k * tail;
       const double c3 = 10 * static_cast<double>(it->nnz()) * tail;
+      double best = std::min({c1, c2, c3});
       it->kernel = (c3 <= c1 && c3 <= c2) ? Kernel::F3 : (c2 <= c1 ? Kernel::F2 : Kernel::F1);
+      // LowRank: F_j = sum_t lam_t u_t u_t' from the eigenvectors of its k x k support; the
+      // factorisation (~9 k^3 flops, once) is only worth it when it costs less than a Schur pass.
+      const bool factor = !D.factored && k <= 96 && 9 * k * k * k <= best + 2 * tail;
+      if (factor) {
+        es.compute(it->fsub);
+        const Vec& ev = es.eigenvalues();
+        const double big = ev.cwiseAbs().maxCoeff();
+        std::vector<Index> keep;
+        for (Index t = 0; t < ev.size(); ++t)
+          if (std::abs(ev(t)) > 1e-13 * big) keep.push_back(t);
+        it->lam.resize(static_cast<Index>(keep.size()));
+        it->U.resize(it->fsub.rows(), static_cast<Index>(keep.size()));
+        for (std::size_t t = 0; t < keep.size(); ++t) {
+          it->lam(static_cast<Index>(t)) = ev(keep[t]);
+          it->U.col(static_cast<Index>(t)) = es.eigenvectors().col(keep[t]);
+        }
+        const double r = static_cast<double>(it->rank());
+        tail_k += k;
+        tail_kr += k * r;
+        // Y u_t and X^{-1} u_t (4 n k r), then per pair (i after j): r_j (2 k_i + 4 k_i r_i)
+        const double c4 = 4 * n * k * r + r * (2 * tail_k + 4 * tail_kr);
+        if (tail_factored) {  // eligible: every pair (i after j) can use the factors
+          it->lowrank_ok = true;
+          it->col0 = lr_cols;
+          lr_cols += it->rank();
+          if (c4 < best) {
+            it->kernel = Kernel::LowRank;
+            best = c4;
+          }
+        }
+      } else {
+        tail_factored = false;
+      }
+      it->cost = best;
+    }
+    D.W.resize(D.n, lr_cols);
+    D.Z.resize(D.n, lr_cols);
+    if (D.factored) {
+      // Factored: Y V, V'YV, V'X^{-1}V once (~4 n nnz(V) + 2 r nnz(V)), then ~12 T_i T_j per pair.
+      double tail_t = 0.0;
+      for (auto it = D.terms.rbegin(); it != D.terms.rend(); ++it) {
+        const double T = static_cast<double>(it->ft.size());
+        tail_t += T;
+        if (12.0 * T * tail_t < it->cost) it->kernel = Kernel::Factored;
+      }
+      D.WV.resize(D.n, D.V.cols());
+      D.GY.resize(D.V.cols(), D.V.cols());
+      D.GX.resize(D.V.cols(), D.V.cols());
     }
   }
 
@@ -218,6 +292,50 @@ void Solver::Impl::build(const Problem& p) {
   lltY.clear();
   lltY.resize(spec.size());
   M = Mat::Zero(m, m);
+}
+
+// Problem::factors: check that every described block's F_i are reproduced by their terms (else
+// invalid_input: a wrong description would silently give a wrong Schur matrix), then keep them.
+void Solver::Impl::attach_factors(const Problem& p) {
+  for (std::size_t f = 0; f < p.factors.size(); ++f) {
+    const BlockFactors& bf = p.factors[f];
+    DenseBlock& D = dense[static_cast<std::size_t>(where[static_cast<std::size_t>(bf.block)])];
+    std::vector<int> pos(static_cast<std::size_t>(m + 1), -1);  // matrix index -> D.terms slot
+    for (std::size_t a = 0; a < D.terms.size(); ++a) pos[static_cast<std::size_t>(D.terms[a].con)] = static_cast<int>(a);
+    SpMat V = bf.V;
+    V.makeCompressed();
+    std::map<std::pair<int, int>, double> ex;
+    for (Index i = 1; i <= m; ++i) {
+      const auto& list = bf.terms[static_cast<std::size_t>(i)];
+      ex.clear();
+      for (const FactorTerm& t : list)
+        for (SpMat::InnerIterator ia(V, static_cast<int>(t.a)); ia; ++ia)
+          for (SpMat::InnerIterator ib(V, static_cast<int>(t.b)); ib; ++ib) {
+            const int r = static_cast<int>(std::min(ia.row(), ib.row()));
+            const int c2 = static_cast<int>(std::max(ia.row(), ib.row()));
+            ex[{r, c2}] += (r == c2 ? t.weight : 0.5 * t.weight) * ia.value() * ib.value();
+          }
+      const int slot = pos[static_cast<std::size_t>(i)];
+      double big = 0.0;
+      for (const auto& [rc, d] : ex) big = std::max(big, std::abs(d));
+      if (slot >= 0) {
+        const Term& t = D.terms[static_cast<std::size_t>(slot)];
+        for (std::size_t e = 0; e < t.v.size(); ++e) {
+          big = std::max(big, std::abs(t.v[e]));
+          ex[{t.r[e], t.s[e]}] -= t.v[e];
+        }
+      }
+      for (const auto& [rc, d] : ex)
+        if (std::abs(d) > 1e-9 * big)
+          throw invalid_input("sdp::Solver::setup: factors[" + std::to_string(f) + "] do not reproduce F_" +
+                              std::to_string(i) + " on block " + std::to_string(bf.block) + " at (" +
+                              std::to_string(rc.first) + ", " + std::to_string(rc.second) + "): difference " +
+                              fmt("%.3e", d));
+      if (slot >= 0) D.terms[static_cast<std::size_t>(slot)].ft = list;
+    }
+    D.factored = true;
+    D.V = std::move(V);
+  }
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -296,13 +414,90 @@ void Solver::Impl::schur() {
       }
       continue;
     }
-    const DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
+    DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
     const Index n = D.n;
     Mat Yg, Tm, G;
+    if (D.factored) {
+      bool used = false;
+      for (const Term& t : D.terms) used = used || kernel_of(t) == Kernel::Factored;
+      if (used) {
+        D.WV.noalias() = Yb * D.V;
+        D.GY.noalias() = D.V.transpose() * D.WV;
+        D.WV.noalias() = Xi * D.V;
+        D.GX.noalias() = D.V.transpose() * D.WV;
+      }
+    }
     for (std::size_t a = 0; a < D.terms.size(); ++a) {
       const Term& tj = D.terms[a];
       const Index cj = tj.con - 1;
       const Kernel kern = kernel_of(tj);
+      if (kern == Kernel::Factored) {
+        // <sym(g,h), Y sym(p,q) X^{-1}> = (GY_hp GX_qg + GY_hq GX_pg + GY_gp GX_qh + GY_gq GX_ph) / 4
+        const Index r = D.GY.rows();
+        const double* gy = D.GY.data();
+        const double* gx = D.GX.data();
+        for (std::size_t b = a; b < D.terms.size(); ++b) {
+          const Term& ti = D.terms[b];
+          double acc = 0.0;
+          for (const FactorTerm& s : tj.ft) {
+            const double* yp = gy + s.a * r;  // column p of GY (= row p)
+            const double* yq = gy + s.b * r;
+            const double* xp = gx + s.a * r;
+            const double* xq = gx + s.b * r;
+            double part = 0.0;
+            for (const FactorTerm& t : ti.ft)
+              part += t.weight * (yp[t.b] * xq[t.a] + yq[t.b] * xp[t.a] + yp[t.a] * xq[t.b] + yq[t.a] * xp[t.b]);
+            acc += s.weight * part;
+          }
+          const Index ci = ti.con - 1;
+          M(std::max(ci, cj), std::min(ci, cj)) += 0.25 * acc;
+        }
+        continue;
+      }
+      if (kern == Kernel::LowRank) {
+        // M_ij = sum_{t in i, s in j} lam_t mu_s (u_t' Y v_s) (u_t' X^{-1} v_s)
+        const auto kj = static_cast<Index>(tj.idx.size());
+        for (Index s = 0; s < tj.rank(); ++s) {
+          auto w = D.W.col(tj.col0 + s);
+          auto z = D.Z.col(tj.col0 + s);
+          w.setZero();
+          z.setZero();
+          for (Index e = 0; e < kj; ++e) {
+            const double u = tj.U(e, s);
+            w += u * Yb.col(tj.idx[static_cast<std::size_t>(e)]);
+            z += u * Xi.col(tj.idx[static_cast<std::size_t>(e)]);
+          }
+        }
+        double gy[128], gz[128];  // k_i <= 96 for every factored term
+        for (std::size_t b = a; b < D.terms.size(); ++b) {
+          const Term& ti = D.terms[b];
+          const auto ki = static_cast<Index>(ti.idx.size());
+          const int* ix = ti.idx.data();
+          double acc = 0.0;
+          for (Index s = 0; s < tj.rank(); ++s) {
+            const double* w = D.W.col(tj.col0 + s).data();
+            const double* z = D.Z.col(tj.col0 + s).data();
+            for (Index e = 0; e < ki; ++e) {
+              gy[e] = w[ix[e]];
+              gz[e] = z[ix[e]];
+            }
+            double row = 0.0;
+            for (Index t = 0; t < ti.rank(); ++t) {
+              const double* u = ti.U.col(t).data();
+              double py = 0.0, pz = 0.0;
+              for (Index e = 0; e < ki; ++e) {
+                py += u[e] * gy[e];
+                pz += u[e] * gz[e];
+              }
+              row += ti.lam(t) * py * pz;
+            }
+            acc += tj.lam(s) * row;
+          }
+          const Index ci = ti.con - 1;
+          M(std::max(ci, cj), std::min(ci, cj)) += acc;
+        }
+        continue;
+      }
       if (kern == Kernel::F3) {
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
@@ -568,13 +763,6 @@ const char* status_code(Status s) noexcept {
   }
 }
 
-namespace {
-std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-}  // namespace
 
 const Result& Solver::solve() {
   if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);

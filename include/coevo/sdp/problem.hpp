@@ -37,6 +37,26 @@ struct Entry {
   bool operator==(const Entry&) const = default;
 };
 
+/// One term w (v_a v_b' + v_b v_a') / 2 of a factored constraint matrix (BlockFactors).
+struct FactorTerm {
+  Index a = 0;
+  Index b = 0;
+  double weight = 0.0;
+  bool operator==(const FactorTerm&) const = default;
+};
+
+/// Optional structure of one dense block: every F_i (i >= 1) restricted to it is a short sum of
+/// symmetrised outer products of vectors from one pool V,
+///   F_i|block = sum_{(a, b, w) in terms[i]} w (v_a v_b' + v_b v_a') / 2.
+/// LMIs compiled from congruences L'XR (lmi::Model) have this shape with a few terms per F_i;
+/// the solver then forms the Schur matrix from V'YV and V'X^{-1}V. It is a description of the
+/// entries, not extra data: Solver::setup checks that it reproduces them, and write_sdpa ignores it.
+struct BlockFactors {
+  Index block = 0;
+  SpMat V;                                     ///< n x r: the pool of vectors
+  std::vector<std::vector<FactorTerm>> terms;  ///< per matrix index 0..m (terms[0], F_0, unused)
+};
+
 /// The problem data. A plain data type: fill it with add_block / resize_variables (or
 /// add_variable) / add_entry, or assign the members directly, then call validate().
 ///
@@ -51,6 +71,7 @@ struct Problem {
   std::vector<BlockSpec> blocks;          ///< the block structure
   Vec c;                                  ///< objective of (P), size m
   std::vector<std::vector<Entry>> F{{}};  ///< F[0] = F_0, F[i] = F_i for i = 1..m (size m + 1)
+  std::vector<BlockFactors> factors;      ///< optional structure of some dense blocks (see above)
 
   /// m, the number of scalar variables x_i (= number of equality constraints of (D)).
   [[nodiscard]] Index num_variables() const noexcept { return c.size(); }
@@ -115,6 +136,25 @@ struct Problem {
         throw invalid_input("Problem: c_" + std::to_string(i + 1) + " is not finite");
     for (std::size_t i = 0; i < F.size(); ++i)
       for (const auto& e : F[i]) check_entry(static_cast<Index>(i), e);
+    for (std::size_t f = 0; f < factors.size(); ++f) {
+      const auto& bf = factors[f];
+      const std::string where = "Problem: factors[" + std::to_string(f) + "]";
+      if (bf.block < 0 || bf.block >= num_blocks() ||
+          blocks[static_cast<std::size_t>(bf.block)].kind != BlockKind::Dense)
+        throw invalid_input(where + ": block " + std::to_string(bf.block) + " is not a dense block");
+      if (bf.V.rows() != blocks[static_cast<std::size_t>(bf.block)].size)
+        throw invalid_input(where + ": V has " + std::to_string(bf.V.rows()) + " rows, expected the block size " +
+                            std::to_string(blocks[static_cast<std::size_t>(bf.block)].size));
+      if (static_cast<Index>(bf.terms.size()) != num_variables() + 1)
+        throw invalid_input(where + ": terms has " + std::to_string(bf.terms.size()) +
+                            " lists, expected m + 1 = " + std::to_string(num_variables() + 1));
+      for (std::size_t i = 0; i < bf.terms.size(); ++i)
+        for (const auto& t : bf.terms[i])
+          if (t.a < 0 || t.b < 0 || t.a >= bf.V.cols() || t.b >= bf.V.cols() || !std::isfinite(t.weight))
+            throw invalid_input(where + ": a term of F_" + std::to_string(i) + " refers to vector (" +
+                                std::to_string(t.a) + ", " + std::to_string(t.b) + ") of " +
+                                std::to_string(bf.V.cols()) + " or has a non-finite weight");
+    }
   }
 
  private:

@@ -25,8 +25,11 @@ struct IterationInfo {
 };
 
 /// Which kernel forms the Schur matrix of dense blocks. Auto picks per constraint by a flop
-/// estimate; the others force one kernel everywhere (for testing and profiling).
-enum class SchurKernel { Auto, Dense, Mixed, Sparse };
+/// estimate; the others force one kernel everywhere (for testing and profiling). LowRank uses
+/// F_j = sum_t lam_t u_t u_t' (eigenvectors of F_j on its support) wherever those factors exist
+/// and Sparse elsewhere; Factored uses Problem::factors wherever Auto would, and Sparse elsewhere
+/// (Auto also picks LowRank or Factored where they are cheapest).
+enum class SchurKernel { Auto, Dense, Mixed, Sparse, LowRank, Factored };
 
 struct Settings {
   /// Stop (Status::Solved) when the relative primal and dual infeasibilities are <= eps_feas ...

@@ -12,6 +12,7 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/sdp/problem.hpp"
+#include "coevo/sdp/solver.hpp"
 #include "tolerances.hpp"
 
 namespace {
@@ -176,6 +177,61 @@ TEST(LmiSolve, OursAndCsdpAgreeOnTheExportedProblem) {
   EXPECT_TRUE(peer.verification.verified);
   EXPECT_NEAR(ours.solver_margin, peer.solver_margin, 1e-6 * std::max(1.0, std::abs(peer.solver_margin)));
   EXPECT_NEAR(ours.verification.margin, peer.verification.margin, 1e-6);
+}
+
+// The compiled outer-product description (sdp::BlockFactors) of a congruence-shaped LMI with a
+// sparse and a dense factor, an off-diagonal block, a scaled identity, the trace elimination and
+// the margin: expanded densely here it equals every F_i built from the entries; and the solver
+// reaches the same optimum with it as without it.
+TEST(LmiCompile, OuterProductFactorsReproduceTheEntries) {
+  const Index n = 5, p = 2;
+  Mat A = random_mat(n, n, 31);
+  A *= 0.7 / Eigen::EigenSolver<Mat>(A).eigenvalues().cwiseAbs().maxCoeff();
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < n; ++j)
+      if ((i + 2 * j) % 3 == 0) A(i, j) = 0.0;  // sparse
+  const Mat B = random_mat(n, p, 32);
+  const SpMat As = A.sparseView(), Ats = SpMat(A.transpose().sparseView());
+  lmi::Model m;
+  const auto X = m.symmetric(n, "X");
+  const auto lam = m.scalar("lambda");
+  const lmi::Expr Xe(X);
+  lmi::SymmetricBlocks M({n, p});
+  M.set(0, 0, Ats * Xe * As - 0.9 * Xe + 0.3 * lmi::scaled_identity(lam, n));
+  M.set(1, 0, B.transpose() * Xe * As);
+  M.set(1, 1, B.transpose() * Xe * B - lmi::scaled_identity(lam, p));
+  m.add_lmi(M, lmi::Sense::NegativeDefinite, "bounded real");
+  m.add_lmi(X, lmi::Sense::PositiveDefinite, "X > 0");
+  m.add_nonnegative(lmi::value(lam), false, "lambda >= 0");
+  m.add_equality(lmi::trace(X), static_cast<double>(n));
+  m.maximize_margin();
+  const auto c = m.compile();
+  const auto& P = c.problem;
+  ASSERT_EQ(P.factors.size(), 2u);  // both dense blocks
+  for (const auto& bf : P.factors) {
+    const Mat V = Mat(bf.V);
+    const Index size = P.blocks[static_cast<std::size_t>(bf.block)].size;
+    for (Index i = 1; i <= P.num_variables(); ++i) {
+      Mat Fe = Mat::Zero(size, size), Ff = Mat::Zero(size, size);
+      for (const auto& e : P.F[static_cast<std::size_t>(i)])
+        if (e.block == bf.block) {
+          Fe(e.row, e.col) += e.value;
+          if (e.row != e.col) Fe(e.col, e.row) += e.value;
+        }
+      for (const auto& t : bf.terms[static_cast<std::size_t>(i)])
+        Ff += 0.5 * t.weight * (V.col(t.a) * V.col(t.b).transpose() + V.col(t.b) * V.col(t.a).transpose());
+      EXPECT_LE((Fe - Ff).cwiseAbs().maxCoeff(), 1e-12 * std::max(1.0, Fe.cwiseAbs().maxCoeff()))
+          << "F_" << i << " block " << bf.block;
+    }
+  }
+  auto plain = P;
+  plain.factors.clear();
+  const auto with = coevo::sdp::solve(P);
+  const auto without = coevo::sdp::solve(plain);
+  ASSERT_EQ(with.status, coevo::Status::Solved) << with.message;
+  ASSERT_EQ(without.status, coevo::Status::Solved) << without.message;
+  EXPECT_NEAR(with.info.primal_objective, without.info.primal_objective,
+              1e-7 * std::max(1.0, std::abs(without.info.primal_objective)));
 }
 
 }  // namespace

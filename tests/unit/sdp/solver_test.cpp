@@ -157,7 +157,8 @@ TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
   for (double density : {1.0, 0.15}) {
     const auto kp = random_known_pair(42, 14, {6, 4}, 3, density);
     for (auto kern : {coevo::sdp::SchurKernel::Auto, coevo::sdp::SchurKernel::Dense,
-                      coevo::sdp::SchurKernel::Mixed, coevo::sdp::SchurKernel::Sparse}) {
+                      coevo::sdp::SchurKernel::Mixed, coevo::sdp::SchurKernel::Sparse,
+                      coevo::sdp::SchurKernel::LowRank}) {
       Settings s;
       s.schur_kernel = kern;
       expect_solves_known_pair(
@@ -282,7 +283,8 @@ TEST(SdpSolver, LyapunovLmiWithElementaryMatrixVariables) {
       p.add_entry(i, b1, r, s, 1.0);                       // P
       p.add_entry(i, b2, r, s, 2.0 * a);                   // -(A'E + EA) = 2a E
     }
-  for (auto kern : {coevo::sdp::SchurKernel::Auto, coevo::sdp::SchurKernel::Sparse}) {
+  for (auto kern : {coevo::sdp::SchurKernel::Auto, coevo::sdp::SchurKernel::Sparse,
+                    coevo::sdp::SchurKernel::LowRank}) {
     Settings s;
     s.schur_kernel = kern;
     const auto r = coevo::sdp::solve(p, s);
@@ -294,6 +296,110 @@ TEST(SdpSolver, LyapunovLmiWithElementaryMatrixVariables) {
     const auto c = coevo::sdp::check_solution(p, r.x, r.Y);
     EXPECT_GE(c.min_lambda_X, -1e-8);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// Discrete Lyapunov (Stein) LMI with congruence-shaped constraint matrices, as the compiled
+// light-touch LMIs have: the variables are the entries of a symmetric P (basis E_pq + E_qp) and
+// F_pq = B_pq - A'B_pq A on the second block has rank <= 4 on a support of a few rows (A sparse).
+//   min tr P  s.t.  P ⪰ I,  P - A'PA ⪰ I.
+// Closed form: any feasible P has P - A'PA = Q ⪰ I, so P = sum_k A'^k Q A^k ⪰ sum_k A'^k A^k = P*,
+// the solution of P - A'PA = I (Kronecker solve here): tr P* is the optimum and P* the minimiser.
+// Solved through every Schur kernel, each against the same closed form.
+TEST(SdpSolver, SteinLmiWithCongruenceShapedMatricesMatchesClosedForm) {
+  const int n = 9;
+  coevo::Mat A = coevo::Mat::Zero(n, n);  // sparse, spectral radius < 1
+  for (int r = 0; r < n; ++r) {
+    A(r, r) = 0.3 + 0.05 * r;
+    A(r, (r + 1) % n) = 0.25;
+    if (r % 3 == 0) A(r, (r + 4) % n) = -0.2;
+  }
+  // P* from (I - A' (x) A') vec(P) = vec(I): (A'PA)_ij = sum_kl A_ki P_kl A_lj
+  coevo::Mat K = coevo::Mat::Identity(n * n, n * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (int l = 0; l < n; ++l) K(i + n * j, k + n * l) -= A(k, i) * A(l, j);
+  const coevo::Vec vecI = coevo::Mat::Identity(n, n).reshaped();
+  const coevo::Vec vecP = K.colPivHouseholderQr().solve(vecI);
+  const coevo::Mat Pstar = vecP.reshaped(n, n);
+  const double optimum = Pstar.trace();
+
+  Problem p;
+  const auto b1 = p.add_block(BlockKind::Dense, n);
+  const auto b2 = p.add_block(BlockKind::Dense, n);
+  for (int r = 0; r < n; ++r) {
+    p.add_entry(0, b1, r, r, 1.0);
+    p.add_entry(0, b2, r, r, 1.0);
+  }
+  for (int q = 0; q < n; ++q)
+    for (int r = 0; r <= q; ++r) {
+      const auto i = p.add_variable(r == q ? 1.0 : 0.0);  // tr P
+      coevo::Mat B = coevo::Mat::Zero(n, n);
+      B(r, q) = B(q, r) = 1.0;
+      const coevo::Mat F = B - A.transpose() * B * A;
+      p.add_entry(i, b1, r, q, 1.0);
+      for (int u = 0; u < n; ++u)
+        for (int v = u; v < n; ++v)
+          if (F(u, v) != 0.0) p.add_entry(i, b2, u, v, F(u, v));
+    }
+  // The same matrices described as symmetrised outer products (Problem::factors), pool
+  // [e_0 .. e_{n-1}, A'e_0 .. A'e_{n-1}]: F_rq = w sym(e_r, e_q) on block 1 and
+  // w sym(e_r, e_q) - w sym(A'e_r, A'e_q) on block 2 (w = 1 on the diagonal, 2 off it).
+  Problem pf = p;
+  std::vector<coevo::Triplet> tv;
+  for (int r = 0; r < n; ++r) {
+    tv.emplace_back(r, r, 1.0);
+    for (int u = 0; u < n; ++u)
+      if (A(r, u) != 0.0) tv.emplace_back(u, n + r, A(r, u));  // column n + r = A' e_r
+  }
+  for (auto blk : {b1, b2}) {
+    coevo::sdp::BlockFactors bf;
+    bf.block = blk;
+    bf.V.resize(n, 2 * n);
+    bf.V.setFromTriplets(tv.begin(), tv.end());
+    bf.terms.resize(static_cast<std::size_t>(pf.num_variables() + 1));
+    int i = 1;
+    for (int q = 0; q < n; ++q)
+      for (int r = 0; r <= q; ++r, ++i) {
+        const double w = r == q ? 1.0 : 2.0;
+        bf.terms[static_cast<std::size_t>(i)].push_back({r, q, w});
+        if (blk == b2) bf.terms[static_cast<std::size_t>(i)].push_back({n + r, n + q, -w});
+      }
+    pf.factors.push_back(std::move(bf));
+  }
+  struct Case {
+    const Problem* problem;
+    coevo::sdp::SchurKernel kernel;
+    const char* name;
+  };
+  const std::vector<Case> cases = {
+      {&p, coevo::sdp::SchurKernel::Auto, "auto"},       {&p, coevo::sdp::SchurKernel::Dense, "dense"},
+      {&p, coevo::sdp::SchurKernel::Mixed, "mixed"},     {&p, coevo::sdp::SchurKernel::Sparse, "sparse"},
+      {&p, coevo::sdp::SchurKernel::LowRank, "lowrank"}, {&pf, coevo::sdp::SchurKernel::Auto, "factored auto"},
+      {&pf, coevo::sdp::SchurKernel::Factored, "factored"}};
+  for (const auto& cs : cases) {
+    Settings s;
+    s.schur_kernel = cs.kernel;
+    const auto r = coevo::sdp::solve(*cs.problem, s);
+    const std::string what = cs.name;
+    ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+    EXPECT_NEAR(r.info.primal_objective, optimum, 1e-7 * optimum) << what;
+    const auto P = coevo::sdp::primal_slack(p, r.x, false).blocks[0];
+    EXPECT_LE((P - Pstar).norm(), 1e-5 * Pstar.norm()) << what;
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    EXPECT_GE(c.min_lambda_X, -1e-8) << what;
+    EXPECT_GE(c.min_lambda_Y, 0.0) << what;
+    EXPECT_LE(c.dual_equation_residual, 1e-7) << what;
+  }
+  // A description that does not reproduce the entries is invalid input, named at setup.
+  Problem bad = pf;
+  bad.factors[1].terms[2][1].weight *= 1.001;
+  coevo::sdp::Solver solver;
+  EXPECT_THROW(solver.setup(bad), coevo::invalid_input);
 }
 
 }  // namespace
