@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -20,6 +21,11 @@
 #include "coevo/sdp/sdpa_io.hpp"
 
 namespace cert = coevo::certificate;
+
+namespace {
+/// CPU seconds of this process (user + system): the machine is shared, so wall time alone misleads.
+double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 3) {
@@ -52,26 +58,32 @@ int main(int argc, char** argv) {
       return ours(p);
     };
     coevo::Timer t;
+    const double c0 = cpu_s();
     const auto c = cert::certify_light_touch(lt, omega, rho, s);
     std::cout << "{\"n_F\": " << nF << ", \"what\": \"one eq:LMI_test solve\", \"form\": \"" << name
-              << "\", \"solver\": \"coevo\", \"time_s\": " << t.seconds() << ", \"verified\": " << c.verified
+              << "\", \"solver\": \"coevo\", \"time_s\": " << t.seconds() << ", \"cpu_s\": " << cpu_s() - c0
+              << ", \"verified\": " << c.verified
               << ", \"sdp_vars\": " << c.sdp_variables << ", \"sdp_dim\": " << c.sdp_dimension
               << ", \"file\": \"" << file.string() << "\"}" << std::endl;
   }
   if (skip_design) return 0;
   {
     coevo::Timer t;
+    const double c0 = cpu_s();
     const auto im = cert::improved_search(lt, 0.01, 0.01);
     std::cout << "{\"n_F\": " << nF << ", \"what\": \"full design (improved search)\", \"time_s\": " << t.seconds()
+              << ", \"cpu_s\": " << cpu_s() - c0
               << ", \"omega\": " << im.omega << ", \"grid_omega\": " << im.grid_omega << ", \"rho\": " << im.grid_rho
               << ", \"lmi_solves\": " << im.lmi_solves << ", \"verified\": " << im.certificate.verified << "}"
               << std::endl;
   }
   {
     coevo::Timer t;
+    const double c0 = cpu_s();
     const auto net = cert::NetworkProblem::from(inst);
     const auto rd = cert::reduced_design(net, 0.01, 0.01);
     std::cout << "{\"n_F\": " << nF << ", \"what\": \"reduced design\", \"time_s\": " << t.seconds()
+              << ", \"cpu_s\": " << cpu_s() - c0
               << ", \"omega\": " << rd.omega << ", \"rho\": " << rd.rho << ", \"lmi_solves\": " << rd.lmi_solves
               << ", \"verified\": " << rd.certificate.verified << "}" << std::endl;
   }

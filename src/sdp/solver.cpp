@@ -55,6 +55,7 @@ struct Term {  // one constraint matrix restricted to one dense block
   bool lowrank_ok = false; // factors exist for this term and every term after it
   std::vector<FactorTerm> ft;  // Problem::factors of this block: F = sum w (v_a v_b' + v_b v_a') / 2
   Kernel kernel = Kernel::F3;
+  Kernel classic = Kernel::F3;  // the best of F1/F2/F3 (fallback when the fast kernels' M fails)
   double cost = 0.0;       // flop estimate of `kernel` for this term's Schur pairs
   [[nodiscard]] Index rank() const { return lam.size(); }
   [[nodiscard]] Index nnz() const { return static_cast<Index>(v.size()); }
@@ -114,7 +115,9 @@ struct Solver::Impl {
   double f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
   void schur();
   SchurKernel forced = SchurKernel::Auto;
+  bool classic_only = false;  // set when M from the LowRank/Factored kernels failed to factor
   Kernel kernel_of(const Term& t) const {
+    if (classic_only && forced == SchurKernel::Auto) return t.classic;
     switch (forced) {
       case SchurKernel::Dense: return Kernel::F1;
       case SchurKernel::Mixed: return Kernel::F2;
@@ -125,6 +128,12 @@ struct Solver::Impl {
     }
   }
   bool factor_schur();
+  [[nodiscard]] bool fast_kernels_in_use() const {
+    for (const auto& D : dense)
+      for (const auto& t : D.terms)
+        if (kernel_of(t) == Kernel::LowRank || kernel_of(t) == Kernel::Factored) return true;
+    return false;
+  }
   void direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo, BlockMatrix& dYo);
   double max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
                   const BlockMatrix& dV);
@@ -230,6 +239,7 @@ void Solver::Impl::build(const Problem& p) {
       const double c3 = 10 * static_cast<double>(it->nnz()) * tail;
       double best = std::min({c1, c2, c3});
       it->kernel = (c3 <= c1 && c3 <= c2) ? Kernel::F3 : (c2 <= c1 ? Kernel::F2 : Kernel::F1);
+      it->classic = it->kernel;
       // LowRank: F_j = sum_t lam_t u_t u_t' from the eigenvectors of its k x k support; the
       // factorisation (~9 k^3 flops, once) is only worth it when it costs less than a Schur pass.
       const bool factor = !D.factored && k <= 96 && 9 * k * k * k <= best + 2 * tail;
@@ -775,6 +785,7 @@ const Result& Solver::solve() {
   res = Result{};
   res.info.setup_time_s = setup_time;
   w.regularisations = 0;
+  w.classic_only = false;
   w.refine_tol = 0.1 * st.eps_feas * (1.0 + w.norm_c);
   w.forced = st.schur_kernel;
 
@@ -986,7 +997,16 @@ const Result& Solver::solve() {
 
     // Schur complement and its factorisation.
     w.schur();
-    if (!w.factor_schur()) {
+    bool factored = w.factor_schur();
+    if (!factored && !w.classic_only && w.fast_kernels_in_use()) {
+      // Checkpoint: the products of V'YV and V'X^{-1}V (or of the eigen-factors) round
+      // differently from the entry-wise kernels; on an ill-conditioned M retry with those, and
+      // keep them for the rest of the solve.
+      w.classic_only = true;
+      w.schur();
+      factored = w.factor_schur();
+    }
+    if (!factored) {
       finish_with_best(Status::NumericalError,
                        "Schur complement not positive definite after 5 diagonal shifts");
       break;
