@@ -1,8 +1,10 @@
 #!/bin/sh
-# Times CSDP, SDPA and DSDP on the SDPA files written by `lmi_design` (by hand, never in CI):
-#   build-bench/bench/lmi_design 20 /tmp/lmi_bench && sh bench/lmi_peers.sh /tmp/lmi_bench [timeout_s]
+# Times CSDP, SDPA and DSDP on the SDPA files written by `lmi_design` (by hand, never in CI), one
+# thread each, wall and user CPU seconds (the machine is shared: compare CPU seconds):
+#   build/bench/lmi_design 20 /tmp/lmi_bench && sh bench/lmi_peers.sh /tmp/lmi_bench [timeout_s]
 dir=${1:-/tmp/lmi_bench}
 limit=${2:-600}
+export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
 for f in "$dir"/*.dat-s; do
   for solver in csdp sdpa dsdp5; do
     command -v "$solver" > /dev/null 2>&1 || continue
@@ -11,10 +13,10 @@ for f in "$dir"/*.dat-s; do
       sdpa) cmd="sdpa -ds $f -o $f.sdpa.out" ;;
       dsdp5) cmd="dsdp5 $f" ;;
     esac
-    start=$(date +%s.%N)
-    timeout "$limit" $cmd > "$f.$solver.log" 2>&1
-    rc=$?
-    end=$(date +%s.%N)
-    echo "{\"file\": \"$(basename "$f")\", \"solver\": \"$solver\", \"exit\": $rc, \"time_s\": $(echo "$end - $start" | bc)}"
+    /usr/bin/time -f "%x %e %U" -o "$f.$solver.time" timeout "$limit" $cmd > "$f.$solver.log" 2>&1
+    # GNU time writes "Command exited with non-zero status" first when the solver fails
+    set -- $(tail -n 1 "$f.$solver.time")
+    rc=$1 wall=$2 user=$3
+    echo "{\"file\": \"$(basename "$f")\", \"solver\": \"$solver\", \"exit\": $rc, \"wall_s\": $wall, \"cpu_s\": $user, \"load\": \"$(cut -d' ' -f1-3 /proc/loadavg)\"}"
   done
 done
