@@ -46,13 +46,19 @@ int main(int argc, char** argv) {
   const auto lt = cert::LightTouchProblem::from(inst);
   const double rho = 0.5 * (coevo::dynamics::spectral_radius(inst.A_F) + 1.0), omega = 0.9;
 
+  // Our solver with the Factored Schur kernel (opt-in: Settings::schur_kernel, docs/sdp.md).
+  coevo::sdp::Settings fs;
+  fs.schur_kernel = coevo::sdp::SchurKernel::Factored;
+  const auto backend = coevo::lmi::sdp_backend(fs);
+  cert::Settings design_settings;
+  design_settings.backend = backend;
   // export: the exact problems the certificate solves, through a capturing backend
   for (auto form : {cert::Formulation::AsPrinted, cert::Formulation::Compressed}) {
     cert::Settings s;
     s.formulation = form;
     const std::string name = std::string(form == cert::Formulation::AsPrinted ? "printed" : "compressed");
     const auto file = out / ("lmi_test_n" + std::to_string(nF) + "_" + name + ".dat-s");
-    auto ours = coevo::lmi::default_backend();
+    auto ours = backend;
     s.backend = [&](const coevo::sdp::Problem& p) {
       coevo::sdp::write_sdpa(p, file);
       return ours(p);
@@ -70,7 +76,7 @@ int main(int argc, char** argv) {
   {
     coevo::Timer t;
     const double c0 = cpu_s();
-    const auto im = cert::improved_search(lt, 0.01, 0.01);
+    const auto im = cert::improved_search(lt, 0.01, 0.01, design_settings);
     std::cout << "{\"n_F\": " << nF << ", \"what\": \"full design (improved search)\", \"time_s\": " << t.seconds()
               << ", \"cpu_s\": " << cpu_s() - c0
               << ", \"omega\": " << im.omega << ", \"grid_omega\": " << im.grid_omega << ", \"rho\": " << im.grid_rho

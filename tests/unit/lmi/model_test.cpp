@@ -226,7 +226,9 @@ TEST(LmiCompile, OuterProductFactorsReproduceTheEntries) {
   }
   auto plain = P;
   plain.factors.clear();
-  const auto with = coevo::sdp::solve(P);
+  coevo::sdp::Settings factored;
+  factored.schur_kernel = coevo::sdp::SchurKernel::Factored;
+  const auto with = coevo::sdp::solve(P, factored);
   const auto without = coevo::sdp::solve(plain);
   ASSERT_EQ(with.status, coevo::Status::Solved) << with.message;
   ASSERT_EQ(without.status, coevo::Status::Solved) << without.message;
