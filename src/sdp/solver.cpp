@@ -124,11 +124,7 @@ struct Solver::Impl {
       case SchurKernel::Sparse: return Kernel::F3;
       case SchurKernel::LowRank: return t.lowrank_ok ? Kernel::LowRank : Kernel::F3;
       case SchurKernel::Factored: return t.kernel == Kernel::Factored || !t.ft.empty() ? Kernel::Factored : Kernel::F3;
-      // Auto keeps the entry-wise kernels (F1/F2/F3 by cost): with the LowRank/Factored kernels
-      // the ill-posed bounded-real guide SDPs of the certificate searches stalled at wrong values
-      // (tests/unit/certificate/reference_test.cpp, medium_n50); they are opt-in until that is
-      // understood. t.kernel holds the cheapest kernel including them.
-      default: return t.classic;
+      default: return t.kernel;  // the cheapest by the setup estimate (t.classic: of F1/F2/F3)
     }
   }
   bool factor_schur();
