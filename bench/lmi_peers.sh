@@ -5,7 +5,8 @@
 dir=${1:-/tmp/lmi_bench}
 limit=${2:-600}
 export OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
-for f in "$dir"/*.dat-s; do
+cd "$dir" || exit 1  # dsdp5 writes results-dsdp-5.8 into the working directory
+for f in *.dat-s; do
   for solver in csdp sdpa dsdp5; do
     command -v "$solver" > /dev/null 2>&1 || continue
     case "$solver" in
