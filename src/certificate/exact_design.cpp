@@ -146,6 +146,7 @@ std::optional<std::string> ExactSettings::validate() const {
   if (cholmod_analyze_max_n < 0) return bad("cholmod_analyze_max_n", static_cast<double>(cholmod_analyze_max_n), ">= 0");
   if (riccati_max_n < 0) return bad("riccati_max_n", static_cast<double>(riccati_max_n), ">= 0");
   if (!(certificate_margin > 0 && certificate_margin < 0.5)) return bad("certificate_margin", certificate_margin, "in (0, 0.5)");
+  if (!(riccati_lmi_margin >= 0 && riccati_lmi_margin < 1e-3)) return bad("riccati_lmi_margin", riccati_lmi_margin, "in [0, 1e-3)");
   if (lanczos_max_iter < 2) return bad("lanczos_max_iter", lanczos_max_iter, ">= 2");
   if (!(lanczos_tol > 0)) return bad("lanczos_tol", lanczos_tol, "> 0");
   if (!(symmetry_tol >= 0)) return bad("symmetry_tol", symmetry_tol, ">= 0");
@@ -603,7 +604,7 @@ struct ExactDesigner::Impl {
     if (!dr.converged || !dr.Y.allFinite()) return false;
     const Mat X = dr.Y / (rho * rho);
     double me = kNaN;
-    const bool ok = kyp_check_lmi_test(A, B, N, X, 1.0, c, wc, rho, &me, 0.0);
+    const bool ok = kyp_check_lmi_test(A, B, N, X, 1.0, c, wc, rho, &me, s.riccati_lmi_margin);
     r.X = X;
     r.lambda = 1.0;
     r.lmi_max_eigenvalue = me;

@@ -100,6 +100,11 @@ struct ExactSettings {
   Index riccati_max_n = 400;
   /// Certificates are built at omega_c < omega* with theta_hat omega_c^2 h = (1 - margin) eta.
   double certificate_margin = 1e-6;
+  /// The Riccati certificate (a) counts only when -M(X) - riccati_lmi_margin * max|M_ij| I is
+  /// proven positive definite: a margin well above the rounding of forming M from (A, X), so a
+  /// certificate never rests on the last digits (tiny omega gives X an almost tight state block;
+  /// tests/soundness found two such cases that held or failed depending on the build).
+  double riccati_lmi_margin = 1e-11;
   /// Lanczos iterations for the extreme eigenvalues of a sparse symmetric A.
   int lanczos_max_iter = 3000;
   double lanczos_tol = 1e-13;

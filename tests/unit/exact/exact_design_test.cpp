@@ -54,9 +54,11 @@ TEST_P(ReferenceInstance, OmegaHAndRhoMinMatchReference) {
       ASSERT_EQ(r.status, coevo::Status::Solved) << r.message;
       EXPECT_NEAR(r.h, row["h"].get<double>(), 1e-9 * row["h"].get<double>());
       EXPECT_NEAR(r.omega, row["omega_full"].get<double>(), 1e-8);
-      // the independent check backs the design (Riccati X for these small n)
+      // the independent check backs the design: the Riccati X on eq:LMI_test for these small n,
+      // or, where that X holds only within riccati_lmi_margin (rho a hair above the spectral
+      // radius: medium_n50's first row, rho - sr = 5e-4), the rigorous frequency bound
       EXPECT_TRUE(r.verified) << r.message;
-      EXPECT_EQ(r.backing, cc::Backing::RiccatiLmi);
+      EXPECT_TRUE(r.backing == cc::Backing::RiccatiLmi || r.backing == cc::Backing::FrequencyBound) << r.message;
       EXPECT_LE(r.omega_certified, r.omega);
       EXPECT_GE(r.omega_certified, r.omega * (1 - 1e-5));
       EXPECT_EQ(r.h_eval.solve_method, sparse ? cc::SolveMethod::Cholmod : cc::SolveMethod::Dense);

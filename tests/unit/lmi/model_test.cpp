@@ -175,12 +175,12 @@ TEST(LmiSolve, OursAndCsdpAgreeOnTheExportedProblem) {
 // reaches the same optimum with it as without it.
 TEST(LmiCompile, OuterProductFactorsReproduceTheEntries) {
   const Index n = 5, p = 2;
-  Mat A = random_mat(n, n, 31);
+  Mat A = random_matrix(n, n, 31);
   A *= 0.7 / Eigen::EigenSolver<Mat>(A).eigenvalues().cwiseAbs().maxCoeff();
   for (Index i = 0; i < n; ++i)
     for (Index j = 0; j < n; ++j)
       if ((i + 2 * j) % 3 == 0) A(i, j) = 0.0;  // sparse
-  const Mat B = random_mat(n, p, 32);
+  const Mat B = random_matrix(n, p, 32);
   const SpMat As = A.sparseView(), Ats = SpMat(A.transpose().sparseView());
   lmi::Model m;
   const auto X = m.symmetric(n, "X");
