@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/dynamics/spectral.hpp"
 
 namespace coevo::dynamics {
 namespace {
@@ -119,7 +120,13 @@ void rebuild_dynamics(MarketInstance& inst) {
   const Network net = network_of(inst);
   inst.A_F = follower_matrix(net, Vec::Constant(inst.n_F, inst.alpha), inst.tau);
   inst.B_F = influencer_matrix(net, inst.tau);
-  require_schur(inst.A_F, "A_F");
+  // paper prop:stab: A_F = alpha I - tau L_F with L_F = D_F W D_F' >= 0 has its eigenvalues in
+  // [alpha - tau lambda_max(L_F), alpha], so it is Schur when both ends lie in (-1, 1): one
+  // Lanczos run for lambda_max(L_F) (fast at any size) instead of the full spectral radius,
+  // whose lambda_min end converges slowly on large graphs. Failing that, the exact check says why.
+  const double lmax_F = symmetric_lambda_max(net.follower_laplacian());
+  const double bound = std::max(std::abs(inst.alpha), std::abs(inst.alpha - inst.tau * lmax_F));
+  if (!(bound <= 1.0 - 1e-9)) require_schur(inst.A_F, "A_F");
 }
 
 }  // namespace coevo::dynamics

@@ -161,13 +161,13 @@ TauRule tau_rule_from_string(const std::string& s) {
 
 double sampling_time(const Network& net, double factor, TauRule rule) {
   const SpMat L = rule == TauRule::Full ? net.laplacian() : net.follower_laplacian();
-  const double lmax = symmetric_extreme_eigenvalues(L).lambda_max;
+  const double lmax = symmetric_lambda_max(L);
   if (!(lmax > 0)) throw invalid_input("sampling_time: the Laplacian has no positive eigenvalue (no edges?)");
   return factor / lmax;  // paper sec:case_study: tau = 1.75 / lambda_max(L)
 }
 
 double stability_bound(const Network& net, const Vec& alpha) {
-  const double lmax = symmetric_extreme_eigenvalues(net.follower_laplacian()).lambda_max;
+  const double lmax = symmetric_lambda_max(net.follower_laplacian());
   return (1.0 + alpha.minCoeff()) / lmax;  // paper prop:stab
 }
 

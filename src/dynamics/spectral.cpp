@@ -45,41 +45,60 @@ SymmetricSpectrum symmetric_extreme_eigenvalues(const Mat& A) {
   return {es.eigenvalues()(0), es.eigenvalues()(A.rows() - 1)};
 }
 
+namespace {
+
+// c = a Gershgorin bound on |lambda|: c I + A and c I - A are positive semidefinite.
+double gershgorin_bound(const SpMat& A) {
+  Vec rowsum = Vec::Zero(A.rows());
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (SpMat::InnerIterator it(A, k); it; ++it) rowsum(it.row()) += std::abs(it.value());
+  return rowsum.maxCoeff();
+}
+
+// Largest eigenvalue of the positive semidefinite M by Lanczos (Spectra, implicitly restarted).
+double lanczos_top(const SpMat& M, const SpectralSettings& s, const char* which) {
+  const Index n = M.rows();
+  Spectra::SparseSymMatProd<double, Eigen::Lower, Eigen::ColMajor, int> op(M);
+  const Index ncv = std::min<Index>(n, 60);
+  Spectra::SymEigsSolver<decltype(op)> eig(op, 1, ncv);
+  eig.init();
+  eig.compute(Spectra::SortRule::LargestAlge, s.max_iter, s.eps_rel);
+  if (eig.info() != Spectra::CompInfo::Successful) {
+    std::ostringstream os;
+    os << "symmetric_extreme_eigenvalues: Lanczos for " << which << " did not converge on a " << n << " x " << n
+       << " matrix in " << s.max_iter << " restarts (eps_rel " << s.eps_rel << ")";
+    throw invalid_input(os.str());
+  }
+  return eig.eigenvalues()(0);
+}
+
+SpMat shifted(const SpMat& A, double c, double sign) {
+  SpMat I(A.rows(), A.cols());
+  I.setIdentity();
+  return SpMat(c * I + sign * A);
+}
+
+}  // namespace
+
 SymmetricSpectrum symmetric_extreme_eigenvalues(const SpMat& A, const SpectralSettings& s) {
   require_square(A, "symmetric_extreme_eigenvalues");
   const Index n = A.rows();
   if (n <= std::max<Index>(s.dense_threshold, 3)) return symmetric_extreme_eigenvalues(Mat(A));
-  // Lanczos (Spectra, implicitly restarted) on the shifted, positive semidefinite operators
-  // c I + A and c I - A, c = a Gershgorin bound: their largest eigenvalues c + lambda_max and
-  // c - lambda_min are >= 0 and of size ~c, so Spectra's relative test gives an absolute
-  // accuracy ~ eps_rel * c on both ends (a Laplacian's lambda_min = 0 is then no problem).
-  double c = 0.0;
-  {
-    Vec rowsum = Vec::Zero(n);
-    for (int k = 0; k < A.outerSize(); ++k)
-      for (SpMat::InnerIterator it(A, k); it; ++it) rowsum(it.row()) += std::abs(it.value());
-    c = rowsum.maxCoeff();
-  }
+  // Lanczos on the shifted, positive semidefinite operators c I + A and c I - A, c = a
+  // Gershgorin bound: their largest eigenvalues c + lambda_max and c - lambda_min are >= 0 and of
+  // size ~c, so Spectra's relative test gives an absolute accuracy ~ eps_rel * c on both ends (a
+  // Laplacian's lambda_min = 0 is then no problem).
+  const double c = gershgorin_bound(A);
   if (c == 0.0) return {0.0, 0.0};
-  SpMat I(n, n);
-  I.setIdentity();
-  auto top = [&](const SpMat& M, const char* which) {
-    Spectra::SparseSymMatProd<double, Eigen::Lower, Eigen::ColMajor, int> op(M);
-    const Index ncv = std::min<Index>(n, 60);
-    Spectra::SymEigsSolver<decltype(op)> eig(op, 1, ncv);
-    eig.init();
-    eig.compute(Spectra::SortRule::LargestAlge, s.max_iter, s.eps_rel);
-    if (eig.info() != Spectra::CompInfo::Successful) {
-      std::ostringstream os;
-      os << "symmetric_extreme_eigenvalues: Lanczos for " << which << " did not converge on a " << n
-         << " x " << n << " matrix in " << s.max_iter << " restarts (eps_rel " << s.eps_rel << ")";
-      throw invalid_input(os.str());
-    }
-    return eig.eigenvalues()(0);
-  };
-  const SpMat plus = c * I + A;
-  const SpMat minus = c * I - A;
-  return {c - top(minus, "lambda_min"), top(plus, "lambda_max") - c};
+  return {c - lanczos_top(shifted(A, c, -1.0), s, "lambda_min"), lanczos_top(shifted(A, c, 1.0), s, "lambda_max") - c};
+}
+
+double symmetric_lambda_max(const SpMat& A, const SpectralSettings& s) {
+  require_square(A, "symmetric_lambda_max");
+  if (A.rows() <= std::max<Index>(s.dense_threshold, 3)) return symmetric_extreme_eigenvalues(Mat(A)).lambda_max;
+  const double c = gershgorin_bound(A);
+  if (c == 0.0) return 0.0;
+  return lanczos_top(shifted(A, c, 1.0), s, "lambda_max") - c;
 }
 
 double spectral_radius_symmetric(const SpMat& A, const SpectralSettings& s) {

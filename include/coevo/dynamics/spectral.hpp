@@ -22,6 +22,10 @@ struct SymmetricSpectrum {
 [[nodiscard]] SymmetricSpectrum symmetric_extreme_eigenvalues(const SpMat& A,
                                                               const SpectralSettings& s = {});
 [[nodiscard]] SymmetricSpectrum symmetric_extreme_eigenvalues(const Mat& A);
+/// lambda_max alone (one Lanczos run instead of two). The top of a graph Laplacian is set by
+/// its hubs and well separated, so this converges in a few restarts even at 10^6 nodes, where
+/// lambda_min (a cluster near 0) can take thousands.
+[[nodiscard]] double symmetric_lambda_max(const SpMat& A, const SpectralSettings& s = {});
 
 /// max |lambda| of a symmetric matrix (= its 2-norm).
 [[nodiscard]] double spectral_radius_symmetric(const SpMat& A, const SpectralSettings& s = {});
