@@ -1,8 +1,10 @@
 // The LTI layer and the steady-state solve (CHOLMOD or sparse LU).
 #include "coevo/dynamics/lti.hpp"
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseLU>
 #include <optional>
+#include <stdexcept>
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
@@ -42,6 +44,7 @@ double LtiSystem::spectral_radius() const { return dynamics::spectral_radius(m_A
 
 struct SteadyStateSolver::Impl {
   std::optional<linalg::CholmodLLT> chol;
+  SpMat M;  // I - A, for conjugate gradients
   Eigen::SparseLU<SpMat, Eigen::COLAMDOrdering<int>> lu;
 };
 
@@ -58,6 +61,12 @@ SteadyStateSolver::SteadyStateSolver(const SpMat& A) : m_impl(std::make_unique<I
         return;
       }
     } catch (const backend_unavailable&) {
+    } catch (const std::runtime_error&) {
+      // CHOLMOD could not analyze or factor (memory, size): I - A is symmetric, so use CG
+      m_impl->chol.reset();
+      m_impl->M = M;
+      m_method = Method::ConjugateGradient;
+      return;
     }
     m_impl->chol.reset();
   }
@@ -77,6 +86,18 @@ Vec SteadyStateSolver::solve(const Vec& b) const {
   Vec x;
   if (m_method == Method::Cholmod) {
     m_impl->chol->solve(b, x);
+  } else if (m_method == Method::ConjugateGradient) {
+    Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper> cg(m_impl->M);
+    cg.setTolerance(1e-14);
+    cg.setMaxIterations(static_cast<Index>(10000));
+    x = cg.solve(b);
+    if (cg.info() != Eigen::Success) {
+      std::ostringstream os;
+      os << "SteadyStateSolver: conjugate gradients on I - A did not reach 1e-14 relative residual in "
+         << cg.iterations() << " iterations (error " << cg.error() << "): I - A is not positive definite "
+         << "or is badly conditioned (is A Schur?)";
+      throw invalid_input(os.str());
+    }
   } else {
     x = m_impl->lu.solve(b);
   }

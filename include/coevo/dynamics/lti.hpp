@@ -35,9 +35,11 @@ class LtiSystem {
 /// Solves (I - A) x = b repeatedly with one factorization of I - A.
 class SteadyStateSolver {
  public:
-  enum class Method { Cholmod, SparseLU };
+  enum class Method { Cholmod, ConjugateGradient, SparseLU };
   /// Factorizes I - A: CHOLMOD LL^T if A is symmetric and I - A is positive definite (and
-  /// CHOLMOD is in the build), sparse LU otherwise. Throws invalid_input if I - A is singular
+  /// CHOLMOD is in the build); conjugate gradients for symmetric A when CHOLMOD cannot factor it
+  /// (catastrophic fill on a large random graph: I - A_F is then well conditioned, kappa <=
+  /// (1 + sr) / (1 - sr)); sparse LU otherwise. Throws invalid_input if I - A is singular
   /// (A has an eigenvalue 1: no unique equilibrium).
   explicit SteadyStateSolver(const SpMat& A);
   ~SteadyStateSolver();
@@ -47,7 +49,9 @@ class SteadyStateSolver {
   /// x = (I - A)^{-1} b.
   [[nodiscard]] Vec solve(const Vec& b) const;
   [[nodiscard]] Method method() const { return m_method; }
-  [[nodiscard]] std::string method_name() const { return m_method == Method::Cholmod ? "cholmod" : "sparse_lu"; }
+  [[nodiscard]] std::string method_name() const {
+    return m_method == Method::Cholmod ? "cholmod" : m_method == Method::ConjugateGradient ? "conjugate_gradient" : "sparse_lu";
+  }
 
  private:
   struct Impl;

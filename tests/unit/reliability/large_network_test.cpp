@@ -6,6 +6,8 @@
 //   ctest --test-dir build -R LargeNetwork --output-on-failure
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "coevo/coevolution/market_game.hpp"
@@ -31,10 +33,17 @@ TEST(LargeNetwork, MillionFollowersGneAndSteadyState) {
   coevo::Timer t;
   const auto inst = coevo::dynamics::generate_market(s);  // throws with a message if A_F is not Schur
   std::cout << "[ info ] generate_market n_F = " << inst.n_F << ": " << t.seconds() << " s\n";
+  // Schur, independently of the generator's Lanczos: Gershgorin discs of the symmetric A_F bound
+  // its spectrum (the full spectral radius by Lanczos does not converge in minutes at this size:
+  // its lambda_min end is a cluster near 0 of L_F).
   t = coevo::Timer();
-  const double sr = coevo::dynamics::spectral_radius(inst.A_F);
-  std::cout << "[ info ] spectral radius of A_F " << sr << " (" << t.seconds() << " s)\n";
-  EXPECT_LT(sr, 1.0);
+  Vec centre = Vec::Zero(inst.n_F), radius = Vec::Zero(inst.n_F);
+  for (int k = 0; k < inst.A_F.outerSize(); ++k)
+    for (coevo::SpMat::InnerIterator it(inst.A_F, k); it; ++it)
+      (it.row() == it.col() ? centre(it.row()) : radius(it.row())) += it.row() == it.col() ? it.value() : std::abs(it.value());
+  const double sr_bound = std::max((centre + radius).maxCoeff(), -(centre - radius).minCoeff());
+  std::cout << "[ info ] Gershgorin bound on the spectral radius of A_F " << sr_bound << " (" << t.seconds() << " s)\n";
+  EXPECT_LT(sr_bound, 1.0);
 
   coevo::coevolution::MarketGameOptions opt;
   opt.state_bounds = false;  // 2 n_F next-state rows would make every projection a 2e6-row QP
