@@ -67,36 +67,46 @@ json run_tables(const Options& o, const std::vector<const co::CertificateMethod*
   for (Index m : ms) cols.push_back({"tab:procedures_inf", 100, m});  // n_F = 100
   const int K = o.quick ? std::min(o.table_instances, 2) : o.table_instances;
   json rows = json::array();
-  for (const auto& c : cols)
-    for (const auto* m : methods) {
-      double t = 0, w = 0, r = 0, sr = 0;
-      int found = 0, verified = 0;
-      for (int k = 1; k <= K; ++k) {
-        dyn::MarketSettings s;
-        s.N = 10;
-        s.m = c.m;
-        s.n_F = c.n_F;
-        s.num_edges = 4 * c.n_F;
-        s.seed = static_cast<std::uint64_t>(k);
-        const auto inst = dyn::generate_market(s);
+  struct Sums {
+    double t = 0, w = 0, r = 0;
+    int found = 0, verified = 0;
+  };
+  for (const auto& c : cols) {
+    // each instance is generated once and designed by every method
+    std::vector<Sums> sums(methods.size());
+    double sr = 0;
+    for (int k = 1; k <= K; ++k) {
+      dyn::MarketSettings s;
+      s.N = 10;
+      s.m = c.m;
+      s.n_F = c.n_F;
+      s.num_edges = 4 * c.n_F;
+      s.seed = static_cast<std::uint64_t>(k);
+      const auto inst = dyn::generate_market(s);
+      sr += dyn::spectral_radius(inst.A_F);  // no rho <= sr(A_F) can be certified
+      for (std::size_t j = 0; j < methods.size(); ++j) {
         log(c.table + ": n_F = " + std::to_string(c.n_F) + ", m = " + std::to_string(c.m) + ", instance " +
-            std::to_string(k) + "/" + std::to_string(K) + ", method " + m->name);
-        const auto d = co::design(*m, inst);
-        sr += dyn::spectral_radius(inst.A_F);  // no rho <= sr(A_F) can be certified
-        t += d.time_s;
+            std::to_string(k) + "/" + std::to_string(K) + ", method " + methods[j]->name);
+        const auto d = co::design(*methods[j], inst);
+        Sums& a = sums[j];
+        a.t += d.time_s;
         if (d.found) {
-          ++found;
-          w += d.omega;
-          r += d.rho;
-          verified += d.verified ? 1 : 0;
+          ++a.found;
+          a.w += d.omega;
+          a.r += d.rho;
+          a.verified += d.verified ? 1 : 0;
         }
       }
-      rows.push_back({{"table", c.table}, {"nF", c.n_F}, {"m", c.m}, {"N", 10}, {"E", 4 * c.n_F},
-                      {"method", m->name}, {"instances", K}, {"designs_found", found}, {"verified", verified},
-                      {"cpu_time_s", t / K}, {"spectral_radius_A_F", sr / K},
-                      {"omega", found ? json(w / found) : json(nullptr)},
-                      {"rho", found ? json(r / found) : json(nullptr)}});
     }
+    for (std::size_t j = 0; j < methods.size(); ++j) {
+      const Sums& a = sums[j];
+      rows.push_back({{"table", c.table}, {"nF", c.n_F}, {"m", c.m}, {"N", 10}, {"E", 4 * c.n_F},
+                      {"method", methods[j]->name}, {"instances", K}, {"designs_found", a.found},
+                      {"verified", a.verified}, {"cpu_time_s", a.t / K}, {"spectral_radius_A_F", sr / K},
+                      {"omega", a.found ? json(a.w / a.found) : json(nullptr)},
+                      {"rho", a.found ? json(a.r / a.found) : json(nullptr)}});
+    }
+  }
   return rows;
 }
 
