@@ -3,9 +3,13 @@
 #include "coevo/certificate/light_touch.hpp"
 
 #include <cmath>
+#include <map>
 #include <memory>
+#include <optional>
+#include <utility>
 
 #include "coevo/certificate/detail/search.hpp"
+#include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/dynamics/case_study.hpp"
@@ -148,19 +152,93 @@ Certificate certify_light_touch(const LightTouchProblem& p, double omega, double
 
 namespace {
 
+/// Runs eq:LMI_test at (omega, rho) once per point (a search may ask twice) and keeps the last
+/// verified certificate.
 struct Tracker {
   const LightTouchProblem& p;
   const Settings& s;
   std::optional<Certificate> best;  // the last verified one
   int solves = 0;
+  std::map<std::pair<double, double>, bool> seen;
   bool operator()(double omega, double rho) {
+    const auto key = std::make_pair(omega, rho);
+    if (const auto it = seen.find(key); it != seen.end()) return it->second;
     ++solves;
     auto c = certify_light_touch(p, omega, rho, s);
+    seen.emplace(key, c.verified);
     if (!c.verified) return false;
     best = std::move(c);
     return true;
   }
 };
+
+/// The exact KYP level as a guide (Search::Exact, docs/exact-design.md): omega*(rho) and
+/// rho_min(omega) of ExactDesigner on the same (A, B, N, theta_hat, eta). Never a certificate.
+/// Empty answers when the exact method cannot be set up or fails (the search then bisects).
+class ExactGuide {
+ public:
+  explicit ExactGuide(const LightTouchProblem& p) : m_zero_theta(p.theta_hat == 0.0) {
+    if (m_zero_theta) return;  // c = 0: every omega is feasible for rho > sr
+    ExactSettings s;
+    s.certify = false;
+    try {
+      m_designer = std::make_unique<ExactDesigner>(s);
+      m_designer->setup(p.A, p.B, static_cast<int>(p.N), p.theta_hat, p.eta);
+    } catch (const std::exception&) {
+      m_designer.reset();
+    }
+  }
+  /// omega*(rho) in [0, 1].
+  std::optional<double> omega_star(double rho) {
+    if (m_zero_theta) return 1.0;
+    if (!m_designer) return std::nullopt;
+    try {
+      const auto r = m_designer->solve(rho);
+      if (is_usable(r.status) && std::isfinite(r.omega)) return r.omega;
+    } catch (const std::exception&) {
+    }
+    return std::nullopt;
+  }
+  /// rho_min(omega) (may exceed 1: nothing to certify).
+  std::optional<double> rho_min(double omega, double sr) {
+    if (m_zero_theta) return sr;
+    if (!m_designer) return std::nullopt;
+    try {
+      const auto r = m_designer->rho_min(omega);
+      if (is_usable(r.status) && std::isfinite(r.rho)) return r.rho;
+    } catch (const std::exception&) {
+    }
+    return std::nullopt;
+  }
+
+ private:
+  bool m_zero_theta = false;
+  std::unique_ptr<ExactDesigner> m_designer;
+};
+
+/// eq:LMI_test checked just inside a guide's boundary ws at rho: omega = ws (1 - delta) for
+/// delta = tol, 10 tol, ... 1e-2 (omega = 1 first when ws >= 1); when an earlier candidate failed
+/// and a later one holds, bisection closes the gap; when all fail, bisection below the last
+/// failure. `lo` is known verified (0: none), `hi` is the upper end of the search.
+bool verify_below_guide(Tracker& t, double rho, double ws, double tol, double lo = 0.0, double hi = 1.0,
+                        bool hi_checked = false) {
+  ws = std::min(ws, hi);
+  if (ws >= 1.0 && !hi_checked && t(1.0, rho)) return true;
+  double failed_at = hi;
+  bool failed = false;
+  for (double delta = tol; delta <= 1e-2; delta *= 10.0) {
+    const double wc = ws * (1.0 - delta);
+    if (wc <= lo) break;
+    if (t(wc, rho)) {
+      if (failed && failed_at - wc > tol)
+        (void)detail::largest_feasible_omega(std::ref(t), rho, tol, false, wc, failed_at, true);
+      return true;
+    }
+    failed_at = wc;
+    failed = true;
+  }
+  return detail::largest_feasible_omega(std::ref(t), rho, tol, false, lo, failed_at, true).found;
+}
 
 }  // namespace
 
@@ -218,11 +296,10 @@ double omega_star(const LightTouchProblem& p, double h) {
 
 }  // namespace
 
-OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
-                          Search search) {
-  p.validate();
-  if (!(tol > 0.0)) throw invalid_input("largest_omega: tol must be > 0, got " + std::to_string(tol));
-  check_point(p, 1.0, rho, "largest_omega");
+namespace {
+
+OmegaResult largest_omega_impl(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
+                               Search search, ExactGuide* guide) {
   Timer timer;
   OmegaResult r;
   r.rho = rho;
@@ -230,38 +307,24 @@ OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings
     r.time_s = timer.seconds();
     return r;
   }
-  Tracker t{p, settings, std::nullopt, 0};
+  Tracker t{p, settings, std::nullopt, 0, {}};
   bool done = false;
-  bool guided = false;  // the bounded-real guide ran, including its own bisection fallback
-  if (search == Search::BoundedReal) {
+  bool guided = false;  // a guide ran, including its own bisection fallback
+  if (search == Search::Exact && guide != nullptr) {
+    if (const auto ws = guide->omega_star(rho)) {
+      guided = true;
+      done = *ws > 0.0 ? verify_below_guide(t, rho, *ws, tol) : false;
+      if (!done && *ws <= 0.0) guided = false;  // no level: let bisection try
+    }
+  } else if (search == Search::BoundedReal) {
     ++t.solves;
     const auto gain = bounded_real_gain(p, rho, settings);
     if (guide_usable(gain)) {
       guided = true;
-      const double ws = omega_star(p, gain.h);
-      if (ws >= 1.0) {
-        done = t(1.0, rho);
-      }
-      double hi = 1.0;  // smallest omega known not to verify
-      bool failed = false;
-      for (double delta = tol; !done && delta <= 1e-2 && ws < 1.0; delta *= 10.0) {
-        const double wc = ws * (1.0 - delta);
-        done = t(wc, rho);
-        if (!done) {
-          hi = wc;
-          failed = true;
-        } else if (failed && hi - wc > tol) {  // an earlier candidate failed: close the gap by bisection
-          (void)detail::largest_feasible_omega(std::ref(t), rho, tol, false, wc, hi, true);
-        }
-      }
-      if (!done && ws >= 1.0) hi = 1.0;
-      if (!done) {  // fall back to bisection below the failed candidate
-        const auto out = detail::largest_feasible_omega(std::ref(t), rho, tol, false, 0.0, hi, true);
-        done = out.found;
-      }
+      done = verify_below_guide(t, rho, omega_star(p, gain.h), tol);
     }
   }
-  if (!done && !guided) {  // plain bisection, also when the bounded-real SDP was not usable
+  if (!done && !guided) {  // plain bisection, also when no guide was usable
     const auto out = detail::largest_feasible_omega(std::ref(t), rho, tol, false);
     done = out.found;
   }
@@ -275,6 +338,18 @@ OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings
   return r;
 }
 
+}  // namespace
+
+OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
+                          Search search) {
+  p.validate();
+  if (!(tol > 0.0)) throw invalid_input("largest_omega: tol must be > 0, got " + std::to_string(tol));
+  check_point(p, 1.0, rho, "largest_omega");
+  std::optional<ExactGuide> guide;
+  if (search == Search::Exact) guide.emplace(p);
+  return largest_omega_impl(p, rho, settings, tol, search, guide ? &*guide : nullptr);
+}
+
 OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Settings& settings, double tol,
                          Search search) {
   p.validate();
@@ -284,10 +359,24 @@ OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Setting
   OmegaResult r;
   r.omega = omega;
   r.rho = 1.0;
-  Tracker t{p, settings, std::nullopt, 0};
+  Tracker t{p, settings, std::nullopt, 0, {}};
   const double sr = detail::spectral_radius_dense(p.A);
   bool done = false;
-  if (sr < 1.0 && search == Search::BoundedReal) {
+  // candidates just above a guide's rho_min; a failure raises the bisection's lower end
+  double rho_lo = sr;
+  auto verify_above = [&](double rho_guess) {
+    for (double delta = 0.5 * tol; delta <= 1e-2; delta *= 10.0) {
+      const double rc = std::min(std::max(rho_guess, sr) + delta, 1.0);
+      if (t(omega, rc)) return true;
+      rho_lo = std::max(rho_lo, rc);
+      if (rc >= 1.0) break;
+    }
+    return false;
+  };
+  if (sr < 1.0 && search == Search::Exact) {
+    ExactGuide guide(p);
+    if (const auto rm = guide.rho_min(omega, sr); rm && *rm < 1.0) done = verify_above(*rm);
+  } else if (sr < 1.0 && search == Search::BoundedReal) {
     // phi(rho) = 1 / h(rho) increases from 0 at rho = sr; certified iff phi(rho) > c omega^2
     const double target = p.c(omega) * omega * omega;
     double a = sr, fa = -target;  // phi(sr) = 0
@@ -316,17 +405,11 @@ OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Setting
         }
         if (std::abs(fx) < 1e-12 * target) break;
       }
-      for (double delta = 0.5 * tol; !done && delta <= 1e-2; delta *= 10.0) {
-        const double rc = std::min(b + delta, 1.0);
-        done = t(omega, rc);
-        if (!done) a = std::max(a, rc);
-        if (rc >= 1.0) break;
-      }
+      done = verify_above(b);
     }
-    if (!done) search = Search::Bisection;  // fall back
   }
-  if (!done && sr < 1.0 && search == Search::Bisection) {
-    const auto out = detail::smallest_feasible_rho(std::ref(t), omega, sr, tol);
+  if (!done && sr < 1.0) {  // bisection: no guide, or the guide's candidates failed
+    const auto out = detail::smallest_feasible_rho(std::ref(t), omega, rho_lo, tol);
     done = out.found;
   }
   if (done && t.best) {
@@ -341,9 +424,15 @@ OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Setting
 
 std::vector<OmegaResult> frontier(const LightTouchProblem& p, const std::vector<double>& rhos,
                                   const Settings& settings, double tol, Search search) {
+  p.validate();
+  if (!(tol > 0.0)) throw invalid_input("frontier: tol must be > 0, got " + std::to_string(tol));
+  for (double rho : rhos) check_point(p, 1.0, rho, "frontier");
+  std::optional<ExactGuide> guide;  // set up once for every rho
+  if (search == Search::Exact) guide.emplace(p);
   std::vector<OmegaResult> out;
   out.reserve(rhos.size());
-  for (double rho : rhos) out.push_back(largest_omega(p, rho, settings, tol, search));
+  for (double rho : rhos)
+    out.push_back(largest_omega_impl(p, rho, settings, tol, search, guide ? &*guide : nullptr));
   return out;
 }
 
@@ -395,28 +484,82 @@ Algorithm2Result algorithm2(const LightTouchProblem& p, double epsilon, double v
   return r;
 }
 
+namespace {
+
+/// Algorithm alg:bisection's grid answer predicted by the KYP level and confirmed by four
+/// eq:LMI_test solves (docs/certificates.md); empty when the guide fails or a solve disagrees.
+std::optional<detail::GridOutcome> guided_grid(Tracker& t, ExactGuide& guide, const std::vector<double>& rhos,
+                                               const std::vector<double>& omegas) {
+  const double w_min = omegas.back();
+  bool guide_failed = false;
+  auto kyp_feasible = [&](double omega, double rho) {  // strict LMI: omega < omega*, or omega* = 1
+    const auto ws = guide.omega_star(rho);
+    if (!ws) {
+      guide_failed = true;
+      return false;
+    }
+    return *ws >= 1.0 || omega < *ws;
+  };
+  if (!kyp_feasible(w_min, rhos.back()) || guide_failed) return std::nullopt;
+  const std::size_t k = detail::first_true(rhos.size(), [&](std::size_t i) { return kyp_feasible(w_min, rhos[i]); });
+  const std::size_t j = detail::first_true(omegas.size(), [&](std::size_t i) { return kyp_feasible(omegas[i], rhos[k]); });
+  if (guide_failed) return std::nullopt;
+  const int before = t.solves;
+  const bool confirmed = t(w_min, rhos[k]) && (k == 0 || !t(w_min, rhos[k - 1])) &&
+                         t(omegas[j], rhos[k]) && (j == 0 || !t(omegas[j - 1], rhos[k]));
+  if (!confirmed) return std::nullopt;
+  detail::GridOutcome g;
+  g.certified = true;
+  g.rho = rhos[k];
+  g.omega = omegas[j];
+  g.omega_index = j;
+  g.solves = t.solves - before;
+  return g;
+}
+
+}  // namespace
+
 ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, double varsigma,
-                               const Settings& settings, double tol) {
+                               const Settings& settings, double tol, Search search) {
   p.validate();
+  if (!(tol > 0.0)) throw invalid_input("improved_search: tol must be > 0, got " + std::to_string(tol));
   Timer timer;
   const auto rhos = algorithm2_rho_grid(epsilon, varsigma);
   const auto omegas = algorithm2_omega_grid(epsilon, varsigma);
-  Tracker t{p, settings, std::nullopt, 0};
+  Tracker t{p, settings, std::nullopt, 0, {}};
+  std::optional<ExactGuide> guide;
+  if (search == Search::Exact) guide.emplace(p);
   ImprovedResult r;
-  const auto g = detail::grid_search(std::ref(t), rhos, omegas);
+  std::optional<detail::GridOutcome> guided;
+  if (guide) guided = guided_grid(t, *guide, rhos, omegas);
+  const auto g = guided ? *guided : detail::grid_search(std::ref(t), rhos, omegas);
   if (g.certified) {
     r.certified = true;
     r.grid_rho = g.rho;
     r.grid_omega = g.omega;
     r.omega = g.omega;
+    const auto at = [&](const std::optional<Certificate>& c, double omega, double rho) {
+      return c && c->omega == omega && c->rho == rho;
+    };
     // the certificate at the grid answer (t.best may be a later, smaller-omega solve)
     std::optional<Certificate> at_grid;
-    if (t.best && t.best->omega == g.omega && t.best->rho == g.rho) at_grid = t.best;
+    if (at(t.best, g.omega, g.rho)) at_grid = t.best;
     if (g.omega_index > 0) {  // refine between the infeasible grid omega above and g.omega
-      const auto out = detail::largest_feasible_omega(std::ref(t), g.rho, tol, false, g.omega,
-                                                      omegas[g.omega_index - 1], true);
-      if (out.value > g.omega && t.best) {
-        r.omega = t.best->omega;
+      const double above = omegas[g.omega_index - 1];
+      const auto ws = guide ? guide->omega_star(g.rho) : std::nullopt;
+      double refined = g.omega;
+      if (ws && *ws > g.omega) {
+        const std::optional<Certificate> before = t.best;
+        if (verify_below_guide(t, g.rho, *ws, tol, g.omega, above, true) && t.best && t.best->omega > g.omega)
+          refined = t.best->omega;
+        else
+          t.best = before;
+      } else {
+        const auto out = detail::largest_feasible_omega(std::ref(t), g.rho, tol, false, g.omega, above, true);
+        if (out.value > g.omega && t.best) refined = t.best->omega;
+      }
+      if (refined > g.omega && t.best && t.best->rho == g.rho) {
+        r.omega = refined;
         at_grid = t.best;
       }
     }

@@ -74,27 +74,32 @@ struct GainResult {
 };
 GainResult bounded_real_gain(const LightTouchProblem& p, double rho, const Settings& settings = {});
 
-/// How largest_omega / smallest_rho search. Both end with a verified eq:LMI_test certificate.
-///  - BoundedReal: eq:LMI_test at (omega, rho) is feasible iff c(omega) omega^2 h(rho) < 1
-///    (docs/certificates.md): one SDP for h, a scalar root for omega (or a few for rho by
-///    regula falsi on 1/h), then eq:LMI_test solved and checked just inside the boundary;
-///    falls back to bisection if that check fails.
-///  - Bisection: plain bisection with one eq:LMI_test per step.
-enum class Search { BoundedReal, Bisection };
+/// How largest_omega, smallest_rho, frontier and improved_search search. Every answer ends with a
+/// verified eq:LMI_test certificate; a guide only proposes where to look.
+///  - Exact (default): the guide is the exact KYP level of docs/exact-design.md (eq:LMI_test at
+///    (omega, rho) is feasible iff c(omega) omega^2 h(rho) < 1, h from the two-point formula or
+///    the level-set algorithm, milliseconds for n in the hundreds): eq:LMI_test is solved and
+///    checked just inside the predicted boundary; bisection takes over if that check fails.
+///    Since no feasible omega exceeds the exact omega*, a candidate verified at omega*(1 - tol)
+///    is within tol of the best eq:LMI_test can certify.
+///  - BoundedReal: the same with h from one bounded-real SDP (bounded_real_gain), and for
+///    smallest_rho regula falsi on 1/h; a guide that depends on the SDP solver only.
+///  - Bisection: plain bisection with one eq:LMI_test per step (no guide).
+enum class Search { Exact, BoundedReal, Bisection };
 
 /// Largest omega in (0, 1] with eq:LMI_test verified at rho, to absolute `tol` (feasibility is
 /// monotone in omega: docs/certificates.md). Tries omega = 1 first.
 OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings& settings = {},
-                          double tol = 1e-6, Search search = Search::BoundedReal);
+                          double tol = 1e-6, Search search = Search::Exact);
 
 /// Smallest verified rho at the given omega on (spectral radius of A, 1], to `tol`.
 OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Settings& settings = {},
-                         double tol = 1e-6, Search search = Search::BoundedReal);
+                         double tol = 1e-6, Search search = Search::Exact);
 
 /// The frontier: for each rho, the largest certified omega ("all pairs (omega, rho)").
 std::vector<OmegaResult> frontier(const LightTouchProblem& p, const std::vector<double>& rhos,
                                   const Settings& settings = {}, double tol = 1e-6,
-                                  Search search = Search::BoundedReal);
+                                  Search search = Search::Exact);
 
 /// Algorithm alg:bisection exactly as printed: rho_0 = epsilon, omega_0 = 1; on infeasibility
 /// omega <- max(omega - varsigma, epsilon), or when omega <= epsilon: omega <- 1,
@@ -115,6 +120,10 @@ Algorithm2Result algorithm2(const LightTouchProblem& p, double epsilon, double v
 /// Improved search: the same grids as Algorithm 2, searched by bisection (feasibility is
 /// monotone: decreasing in omega, increasing in rho), so grid_omega / grid_rho equal
 /// Algorithm 2's answer in O(log) solves; then omega refined by bisection at that rho.
+/// With Search::Exact the KYP level predicts the grid answer (k, j) and four eq:LMI_test solves
+/// confirm it (feasible at (omega_min, rho_k) and (omega_j, rho_k), not at (omega_min,
+/// rho_{k-1}) and (omega_{j-1}, rho_k): exactly Algorithm 2's stopping point); any disagreement
+/// falls back to the bisection over the grids. The refinement is guided the same way.
 struct ImprovedResult {
   bool certified = false;
   double grid_rho = 1.0;    ///< = Algorithm 2's rho
@@ -125,7 +134,8 @@ struct ImprovedResult {
   double time_s = 0.0;
 };
 ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, double varsigma,
-                               const Settings& settings = {}, double tol = 1e-6);
+                               const Settings& settings = {}, double tol = 1e-6,
+                               Search search = Search::Exact);
 
 /// The grids Algorithm 2 visits, with its own floating-point arithmetic: rho_0 = epsilon,
 /// rho_{k+1} = min(rho_k + varsigma, 1) up to 1; omega_0 = 1, omega_{j+1} = max(omega_j -

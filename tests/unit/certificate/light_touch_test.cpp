@@ -17,21 +17,57 @@ using coevo::Mat;
 namespace cert = coevo::certificate;
 
 TEST(LightTouch, Algorithm2AndImprovedSearchAgree) {
-  for (std::uint64_t seed : {1u}) {
+  const auto inst = coevo::test::tiny_market(1, 8, 2, 2);
+  const auto p = cert::LightTouchProblem::from(inst);
+  const double eps = 0.1, step = 0.1;
+  const auto a2 = cert::algorithm2(p, eps, step);
+  ASSERT_TRUE(a2.certified);
+  EXPECT_TRUE(a2.certificate.verified);
+  for (const auto search : {cert::Search::Bisection, cert::Search::Exact}) {
+    const auto im = cert::improved_search(p, eps, step, {}, 1e-6, search);
+    const auto name = search == cert::Search::Exact ? "exact-guided" : "bisection";
+    ASSERT_TRUE(im.certified) << name;
+    EXPECT_DOUBLE_EQ(a2.rho, im.grid_rho) << name;
+    EXPECT_NEAR(a2.omega, im.grid_omega, 1e-12) << name;
+    EXPECT_GE(im.omega, im.grid_omega) << name;
+    EXPECT_LT(im.omega, im.grid_omega + step + 1e-12) << name;  // within the scan's resolution
+    EXPECT_TRUE(im.certificate.verified) << name;
+    EXPECT_NEAR(im.certificate.omega, im.omega, 0.0) << name;
+    EXPECT_LT(im.lmi_solves * 4, a2.lmi_solves) << name << " " << im.lmi_solves << " vs " << a2.lmi_solves;
+    if (search == cert::Search::Exact) {
+      // four solves confirm the predicted grid answer; the refinement's first candidate
+      // omega*(1 - tol) is usually too close to the boundary to verify with
+      // Settings::verify_rel_tol, the next one holds and a short bisection closes the gap
+      EXPECT_LE(im.lmi_solves, 9) << name;
+      const auto bis = cert::improved_search(p, eps, step, {}, 1e-6, cert::Search::Bisection);
+      EXPECT_NEAR(im.omega, bis.omega, 2e-6);  // the same refined omega, to the bisection's tol
+    }
+  }
+}
+
+TEST(LightTouch, ExactGuidedSearchAgreesWithBisection) {
+  // the KYP-guided search (default) against plain bisection on eq:LMI_test, which uses no
+  // frequency-domain information: the same omega(rho) and rho_min(1) within the tolerances
+  for (std::uint64_t seed : {5u, 9u}) {
     const auto inst = coevo::test::tiny_market(seed, 8, 2, 2);
     const auto p = cert::LightTouchProblem::from(inst);
-    const double eps = 0.1, step = 0.1;
-    const auto a2 = cert::algorithm2(p, eps, step);
-    const auto im = cert::improved_search(p, eps, step);
-    ASSERT_EQ(a2.certified, im.certified) << "seed " << seed;
-    ASSERT_TRUE(a2.certified);
-    EXPECT_DOUBLE_EQ(a2.rho, im.grid_rho) << "seed " << seed;
-    EXPECT_NEAR(a2.omega, im.grid_omega, 1e-12) << "seed " << seed;
-    EXPECT_GE(im.omega, im.grid_omega);
-    EXPECT_LT(im.omega, im.grid_omega + step + 1e-12);  // within the scan's resolution
-    EXPECT_TRUE(a2.certificate.verified);
-    EXPECT_TRUE(im.certificate.verified);
-    EXPECT_LT(im.lmi_solves * 4, a2.lmi_solves) << "improved " << im.lmi_solves << " vs " << a2.lmi_solves;
+    const double sr = coevo::dynamics::spectral_radius(inst.A_F);
+    const auto rb = cert::smallest_rho(p, 1.0, {}, 1e-5, cert::Search::Bisection);
+    const auto re = cert::smallest_rho(p, 1.0, {}, 1e-5, cert::Search::Exact);
+    ASSERT_TRUE(rb.certified && re.certified) << "seed " << seed;
+    EXPECT_TRUE(re.certificate.verified);
+    EXPECT_NEAR(rb.rho, re.rho, 2e-5) << "seed " << seed;
+    EXPECT_LT(re.lmi_solves, rb.lmi_solves);
+    for (double rho : {sr + 0.3 * (re.rho - sr), sr + 0.7 * (re.rho - sr)}) {
+      const auto b = cert::largest_omega(p, rho, {}, 1e-5, cert::Search::Bisection);
+      const auto e = cert::largest_omega(p, rho, {}, 1e-5, cert::Search::Exact);
+      ASSERT_TRUE(b.certified && e.certified) << "seed " << seed << " rho " << rho;
+      EXPECT_TRUE(e.certificate.verified);
+      EXPECT_LT(b.omega, 1.0);
+      EXPECT_NEAR(b.omega, e.omega, 2e-5) << "seed " << seed << " rho " << rho;
+      EXPECT_LE(e.lmi_solves, 5) << "seed " << seed << " rho " << rho;  // as in the refinement above
+      EXPECT_LT(e.lmi_solves, b.lmi_solves);
+    }
   }
 }
 
