@@ -118,13 +118,24 @@ Certificate certify_light_touch(const LightTouchProblem& p, double omega, double
     M.set(2, 2, -Xe);
     model.add_lmi(M, lmi::Sense::NegativeDefinite, "eq:LMI_test");
   } else {
-    // Schur complement of -X and Bbar = sqrt(N) B U' (U'U = I_m): the same feasible set
+    // Schur complement of -X and Bbar = sqrt(N) B U' (U'U = I_m): the same feasible set,
+    //   [A'XA - rho^2 X + lambda c^2 w^2 I, w A'X Bt; ., w^2 Bt'X Bt - lambda I]
+    //   = L'XL - rho^2 E'XE + lambda D,  L = [A, w Bt], E = [I, 0], D = diag(c^2 w^2 I_n, -I_m),
+    // written as one congruence so that each F_i is two outer products (l_p l_q', e_p e_q'):
+    // the Schur matrix is then formed from 2 instead of 5 factor terms per constraint
     const Mat Bt = std::sqrt(static_cast<double>(p.N)) * p.B;
-    const SpMat Bs = detail::sp(Bt), Bst = detail::sp(Bt.transpose());
-    lmi::SymmetricBlocks M({n, m});
-    M.set(0, 0, At * Xe * A - rho * rho * Xe + k2 * lmi::scaled_identity(lam, n));
-    M.set(1, 0, omega * (Bst * Xe * A));
-    M.set(1, 1, omega * omega * (Bst * Xe * Bs) - lmi::scaled_identity(lam, m));
+    Mat L(n, n + m);
+    L << p.A, omega * Bt;
+    Mat E = Mat::Zero(n, n + m);
+    E.leftCols(n).setIdentity();
+    Vec dvec(n + m);
+    dvec.head(n).setConstant(k2);
+    dvec.tail(m).setConstant(-1.0);
+    const SpMat Ls = detail::sp(L), Lst = detail::sp(L.transpose());
+    const SpMat Es = detail::sp(E), Est = detail::sp(E.transpose());
+    const SpMat D = detail::sp(Mat(dvec.asDiagonal()));
+    lmi::SymmetricBlocks M({n + m});
+    M.set(0, 0, Lst * Xe * Ls - rho * rho * (Est * Xe * Es) + lam * D);
     model.add_lmi(M, lmi::Sense::NegativeDefinite, "eq:LMI_test (compressed)");
   }
   model.add_lmi(X, lmi::Sense::PositiveDefinite, "X > 0");
@@ -251,13 +262,22 @@ GainResult bounded_real_gain(const LightTouchProblem& p, double rho, const Setti
   const auto P = model.symmetric(n, "P");
   const auto g = model.scalar("g");
   const lmi::Expr Pe(P);
-  const SpMat A = detail::sp(p.A), At = detail::sp(p.A.transpose());
+  // bounded-real lemma for (rho z I - A)^{-1} Bt, [A'PA - rho^2 P + I, A'P Bt; ., Bt'P Bt - g I]
+  // = L'PL - rho^2 E'PE + diag(I_n, 0) - g diag(0, I_m), L = [A, Bt], E = [I, 0] (one congruence,
+  // two factor terms per F_i, as in certify_light_touch)
   const Mat Bt = std::sqrt(static_cast<double>(p.N)) * p.B;
-  const SpMat Bs = detail::sp(Bt), Bst = detail::sp(Bt.transpose());
-  lmi::SymmetricBlocks M({n, m});  // bounded-real lemma for (rho z I - A)^{-1} Bt
-  M.set(0, 0, At * Pe * A - rho * rho * Pe + lmi::identity(n));
-  M.set(1, 0, Bst * Pe * A);
-  M.set(1, 1, Bst * Pe * Bs - lmi::scaled_identity(g, m));
+  Mat L(n, n + m);
+  L << p.A, Bt;
+  Mat E = Mat::Zero(n, n + m);
+  E.leftCols(n).setIdentity();
+  Vec top = Vec::Zero(n + m), bottom = Vec::Zero(n + m);
+  top.head(n).setOnes();
+  bottom.tail(m).setOnes();
+  const SpMat Ls = detail::sp(L), Lst = detail::sp(L.transpose());
+  const SpMat Es = detail::sp(E), Est = detail::sp(E.transpose());
+  lmi::SymmetricBlocks M({n + m});
+  M.set(0, 0, Lst * Pe * Ls - rho * rho * (Est * Pe * Es) + lmi::Expr::constant(detail::sp(Mat(top.asDiagonal()))) -
+                  g * detail::sp(Mat(bottom.asDiagonal())));
   model.add_lmi(M, lmi::Sense::NegativeSemidefinite, "bounded real");
   model.add_lmi(P, lmi::Sense::PositiveSemidefinite, "P >= 0");
   model.minimize(lmi::value(g));
