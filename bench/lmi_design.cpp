@@ -3,7 +3,7 @@
 // printed and compressed) for the peer solvers (bench/lmi_peers.sh), and times with our solver:
 // one full-LMI feasibility solve, the whole design (improved search + omega refinement) and the
 // reduced design. Prints one JSON object per line.
-//   lmi_design <n_F> <out_dir> [--skip-design]
+//   lmi_design <n_F> <out_dir> [--skip-design] [--compressed-only]
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -29,12 +29,21 @@ double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cout << "usage: lmi_design <n_F> <out_dir> [--skip-design]\n";
+    std::cout << "usage: lmi_design <n_F> <out_dir> [--skip-design] [--compressed-only]\n";
     return 2;
   }
   const auto nF = static_cast<coevo::Index>(std::atol(argv[1]));
   const std::filesystem::path out = argv[2];
-  const bool skip_design = argc > 3 && std::string(argv[3]) == "--skip-design";
+  bool skip_design = false, compressed_only = false;
+  for (int i = 3; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--skip-design") skip_design = true;
+    else if (a == "--compressed-only") compressed_only = true;
+    else {
+      std::cout << "unknown option " << a << "\n";
+      return 2;
+    }
+  }
   std::filesystem::create_directories(out);
   coevo::dynamics::MarketSettings ms;
   ms.N = 10;
@@ -54,6 +63,7 @@ int main(int argc, char** argv) {
   design_settings.backend = backend;
   // export: the exact problems the certificate solves, through a capturing backend
   for (auto form : {cert::Formulation::AsPrinted, cert::Formulation::Compressed}) {
+    if (compressed_only && form == cert::Formulation::AsPrinted) continue;
     cert::Settings s;
     s.formulation = form;
     const std::string name = std::string(form == cert::Formulation::AsPrinted ? "printed" : "compressed");

@@ -3,6 +3,7 @@
 #include "coevo/certificate/light_touch.hpp"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -199,30 +200,37 @@ class ExactGuide {
       m_designer.reset();
     }
   }
-  /// omega*(rho) in [0, 1].
+  /// omega*(rho) in [0, 1] (0 for rho at or below the spectral radius).
   std::optional<double> omega_star(double rho) {
     if (m_zero_theta) return 1.0;
-    if (!m_designer) return std::nullopt;
-    try {
+    return ask([&] {
       const auto r = m_designer->solve(rho);
-      if (is_usable(r.status) && std::isfinite(r.omega)) return r.omega;
-    } catch (const std::exception&) {
-    }
-    return std::nullopt;
+      if (!(r.h < std::numeric_limits<double>::infinity())) return std::optional<double>(0.0);
+      return is_usable(r.status) ? std::optional<double>(r.omega) : std::nullopt;
+    });
   }
   /// rho_min(omega) (may exceed 1: nothing to certify).
   std::optional<double> rho_min(double omega, double sr) {
     if (m_zero_theta) return sr;
+    return ask([&] {
+      const auto r = m_designer->rho_min(omega);
+      return is_usable(r.status) ? std::optional<double>(r.rho) : std::nullopt;
+    });
+  }
+
+ private:
+  /// A finite answer of the designer, or nothing when it is not set up, throws or fails.
+  template <class Query>
+  std::optional<double> ask(const Query& query) {
     if (!m_designer) return std::nullopt;
     try {
-      const auto r = m_designer->rho_min(omega);
-      if (is_usable(r.status) && std::isfinite(r.rho)) return r.rho;
+      const auto v = query();
+      if (v && std::isfinite(*v)) return v;
     } catch (const std::exception&) {
     }
     return std::nullopt;
   }
 
- private:
   bool m_zero_theta = false;
   std::unique_ptr<ExactDesigner> m_designer;
 };

@@ -45,6 +45,22 @@ TEST(LightTouch, Algorithm2AndImprovedSearchAgree) {
   }
 }
 
+TEST(LightTouch, ExactGuidedImprovedSearchOnAFineGrid) {
+  // Algorithm 2's 0.01 grids (100 x 100 points): the binary search needs about 2 log2(100) = 14
+  // solves before refining; the guided search confirms the predicted answer with four
+  const auto inst = coevo::test::tiny_market(1, 8, 2, 2);
+  const auto p = cert::LightTouchProblem::from(inst);
+  const auto bis = cert::improved_search(p, 0.01, 0.01, {}, 1e-6, cert::Search::Bisection);
+  const auto ex = cert::improved_search(p, 0.01, 0.01, {}, 1e-6, cert::Search::Exact);
+  ASSERT_TRUE(bis.certified && ex.certified);
+  EXPECT_DOUBLE_EQ(bis.grid_rho, ex.grid_rho);
+  EXPECT_DOUBLE_EQ(bis.grid_omega, ex.grid_omega);
+  EXPECT_NEAR(bis.omega, ex.omega, 2e-6);
+  EXPECT_TRUE(ex.certificate.verified);
+  EXPECT_GE(bis.lmi_solves, 14);
+  EXPECT_LE(ex.lmi_solves, 10) << "the guided grid fell back to the binary search?";
+}
+
 TEST(LightTouch, ExactGuidedSearchAgreesWithBisection) {
   // the KYP-guided search (default) against plain bisection on eq:LMI_test, which uses no
   // frequency-domain information: the same omega(rho) and rho_min(1) within the tolerances
