@@ -61,6 +61,10 @@ int main(int argc, char** argv) {
   const auto backend = coevo::lmi::sdp_backend(fs);
   cert::Settings design_settings;
   design_settings.backend = backend;
+  design_settings.on_solve = [](const cert::Certificate& c) {  // progress on stderr
+    std::cerr << "  eq:LMI_test at omega " << c.omega << ", rho " << c.rho << ": "
+              << (c.verified ? "verified" : "not verified") << " (" << c.time_s << " s)\n";
+  };
   // export: the exact problems the certificate solves, through a capturing backend
   for (auto form : {cert::Formulation::AsPrinted, cert::Formulation::Compressed}) {
     if (compressed_only && form == cert::Formulation::AsPrinted) continue;

@@ -178,6 +178,7 @@ struct Tracker {
     ++solves;
     auto c = certify_light_touch(p, omega, rho, s);
     seen.emplace(key, c.verified);
+    if (s.on_solve) s.on_solve(c);
     if (!c.verified) return false;
     best = std::move(c);
     return true;

@@ -3,6 +3,7 @@
 // has been rebuilt from the returned (rounded) variables with plain Eigen and its extreme
 // eigenvalue found negative (positive) by a margin; a solver status never decides it.
 #pragma once
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -30,6 +31,8 @@ enum class Normalization { TraceX, LambdaOne };
 ///    lambda I], Bt = sqrt(N) B (docs/certificates.md has the proof).
 enum class Formulation { AsPrinted, Compressed };
 
+struct Certificate;
+
 struct Settings {
   Normalization normalization = Normalization::TraceX;
   Formulation formulation = Formulation::Compressed;
@@ -39,6 +42,9 @@ struct Settings {
   double verify_rel_tol = 1e-9;
   /// The SDP solver. Empty: lmi::default_backend() (our interior-point solver).
   lmi::SdpBackend backend;
+  /// Called with every certificate a search (largest_omega, smallest_rho, frontier,
+  /// improved_search) computes, verified or not: progress output for long designs.
+  std::function<void(const Certificate&)> on_solve;
 
   /// The first bad field, or nothing.
   [[nodiscard]] std::optional<std::string> validate() const;

@@ -51,7 +51,15 @@ TEST(LightTouch, ExactGuidedImprovedSearchOnAFineGrid) {
   const auto inst = coevo::test::tiny_market(1, 8, 2, 2);
   const auto p = cert::LightTouchProblem::from(inst);
   const auto bis = cert::improved_search(p, 0.01, 0.01, {}, 1e-6, cert::Search::Bisection);
-  const auto ex = cert::improved_search(p, 0.01, 0.01, {}, 1e-6, cert::Search::Exact);
+  int reported = 0, reported_verified = 0;  // progress callback: one call per LMI solve
+  cert::Settings s;
+  s.on_solve = [&](const cert::Certificate& c) {
+    ++reported;
+    reported_verified += c.verified ? 1 : 0;
+  };
+  const auto ex = cert::improved_search(p, 0.01, 0.01, s, 1e-6, cert::Search::Exact);
+  EXPECT_EQ(reported, ex.lmi_solves);
+  EXPECT_GE(reported_verified, 2);  // (omega_min, rho_k) and (omega_j, rho_k) at least
   ASSERT_TRUE(bis.certified && ex.certified);
   EXPECT_DOUBLE_EQ(bis.grid_rho, ex.grid_rho);
   EXPECT_DOUBLE_EQ(bis.grid_omega, ex.grid_omega);
