@@ -2,12 +2,14 @@
 // (N = 10, m = 10, |E| = 4 n_F), exports eq:LMI_test at one (omega, rho) in SDPA format (as
 // printed and compressed) for the peer solvers (bench/lmi_peers.sh), and times with our solver:
 // one full-LMI feasibility solve, the whole design (improved search + omega refinement) and the
-// reduced design. Prints one JSON object per line.
-//   lmi_design <n_F> <out_dir> [--skip-design] [--compressed-only]
+// reduced design. Prints one JSON object per line; progress of the design on stderr.
+//   lmi_design <n_F> <out_dir> [--skip-design] [--compressed-only] [--design-backend csdp]
+// --design-backend csdp runs the same design with the csdp executable solving every LMI
+// (cpu_s then includes the child processes).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
-#include <ctime>
+#include <sys/resource.h>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -23,8 +25,18 @@
 namespace cert = coevo::certificate;
 
 namespace {
-/// CPU seconds of this process (user + system): the machine is shared, so wall time alone misleads.
-double cpu_s() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
+/// CPU seconds (user + system) of this process and its finished children (csdp): the machine is
+/// shared, so wall time alone misleads.
+double cpu_s() {
+  double total = 0.0;
+  for (int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    getrusage(who, &u);
+    total += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+             1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return total;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -34,11 +46,15 @@ int main(int argc, char** argv) {
   }
   const auto nF = static_cast<coevo::Index>(std::atol(argv[1]));
   const std::filesystem::path out = argv[2];
-  bool skip_design = false, compressed_only = false;
+  bool skip_design = false, compressed_only = false, design_csdp = false;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--skip-design") skip_design = true;
     else if (a == "--compressed-only") compressed_only = true;
+    else if (a == "--design-backend" && i + 1 < argc && std::string(argv[i + 1]) == "csdp") {
+      design_csdp = true;
+      ++i;
+    }
     else {
       std::cout << "unknown option " << a << "\n";
       return 2;
@@ -60,7 +76,7 @@ int main(int argc, char** argv) {
   fs.schur_kernel = coevo::sdp::SchurKernel::Factored;
   const auto backend = coevo::lmi::sdp_backend(fs);
   cert::Settings design_settings;
-  design_settings.backend = backend;
+  design_settings.backend = design_csdp ? coevo::lmi::csdp_backend() : backend;
   design_settings.on_solve = [](const cert::Certificate& c) {  // progress on stderr
     std::cerr << "  eq:LMI_test at omega " << c.omega << ", rho " << c.rho << ": "
               << (c.verified ? "verified" : "not verified") << " (" << c.time_s << " s)\n";
@@ -91,7 +107,8 @@ int main(int argc, char** argv) {
     coevo::Timer t;
     const double c0 = cpu_s();
     const auto im = cert::improved_search(lt, 0.01, 0.01, design_settings);
-    std::cout << "{\"n_F\": " << nF << ", \"what\": \"full design (improved search)\", \"time_s\": " << t.seconds()
+    std::cout << "{\"n_F\": " << nF << ", \"what\": \"full design (improved search)\", \"engine\": \""
+              << (design_csdp ? "csdp" : "coevo") << "\", \"time_s\": " << t.seconds()
               << ", \"cpu_s\": " << cpu_s() - c0
               << ", \"omega\": " << im.omega << ", \"grid_omega\": " << im.grid_omega << ", \"rho\": " << im.grid_rho
               << ", \"lmi_solves\": " << im.lmi_solves << ", \"verified\": " << im.certificate.verified << "}"
