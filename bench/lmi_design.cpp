@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <sys/resource.h>
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <string>
 
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
     const auto c = cert::certify_light_touch(lt, omega, rho, s);
     std::cout << "{\"n_F\": " << nF << ", \"what\": \"one eq:LMI_test solve\", \"form\": \"" << name
               << "\", \"solver\": \"coevo\", \"time_s\": " << t.seconds() << ", \"cpu_s\": " << cpu_s() - c0
-              << ", \"verified\": " << c.verified
+              << ", \"verified\": " << c.verified << ", \"solver_margin\": " << std::setprecision(10) << c.solver_margin << std::setprecision(6)
               << ", \"sdp_vars\": " << c.sdp_variables << ", \"sdp_dim\": " << c.sdp_dimension
               << ", \"file\": \"" << file.string() << "\"}" << std::endl;
   }
