@@ -101,10 +101,24 @@ struct Solver::Impl {
   // ---- iterates and workspace (sized at setup) ----
   Vec x, dx, dxa, rd, rhs, Aty, err;
   double refine_tol = 0.0;  // absolute size of <F_i,dY> - rd worth a refinement step
+  double last_refine_error = 0.0;  // ||<F_i,dY> - rd|| after the last direction's refinement
   BlockMatrix X, Y, Xinv, Rp, dX, dY, dXa, dYa, tmp, tmp2;
   std::vector<Eigen::LLT<Mat>> lltX, lltY;
   Mat M;
   Eigen::LLT<Mat> lltM;
+  // Extended precision (long double) Schur matrix, switched on for the rest of the solve once the
+  // double one is too inaccurate to keep <F_i, dY> = rd_i (see schur_extended()).
+  using MatE = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  using VecE = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  bool extended = false;
+  bool extended_failed = false;  // tried once and it did not reduce the error: not again
+  int extended_since = -1;  // iteration at which `extended` was switched on
+  MatE ME;
+  Eigen::LLT<MatE> lltME;
+  Vec solve_schur(const Vec& r) const {
+    if (!extended) return lltM.solve(r);
+    return lltME.solve(r.cast<long double>()).cast<double>();
+  }
   Eigen::SelfAdjointEigenSolver<Mat> eig;
   int regularisations = 0;
 
@@ -114,6 +128,8 @@ struct Solver::Impl {
   void adjoint(const BlockMatrix& G, Vec& out) const;          // out_i = <F_i, sym(G)>
   double f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
   void schur();
+  void schur_extended();
+  bool factor_schur_extended();
   SchurKernel forced = SchurKernel::Auto;
   bool classic_only = false;  // set when M from the LowRank/Factored kernels failed to factor
   Kernel kernel_of(const Term& t) const {
@@ -575,6 +591,76 @@ bool Solver::Impl::factor_schur() {
   return false;
 }
 
+// M_ij = <F_i, Y F_j X^{-1}> in long double (64-bit mantissa: ~3 more digits than double), with
+// the F1 formula for every pair. Near the optimum of a degenerate problem (control2/3) the double
+// M has entries ~1/mu and rcond ~ 1e-16..1e-18: its rounding error (~eps max M_ii |dx|) makes
+// <F_i, dY> - rd as large as rd itself and iterative refinement against the true residual cannot
+// converge with a double factor. The extended matrix and factor are exact to ~1e-19 max M_ii for
+// the same Y and X^{-1} that form dY, so the refinement in direction() converges again.
+void Solver::Impl::schur_extended() {
+  ME.setZero(m, m);
+  for (std::size_t k = 0; k < spec.size(); ++k) {
+    const Mat& Yb = Y.blocks[k];
+    const Mat& Xi = Xinv.blocks[k];
+    if (spec[k].kind == BlockKind::Diagonal) {
+      const auto& L = lp[static_cast<std::size_t>(where[k])];
+      for (std::size_t q = 0; q < L.at.size(); ++q) {
+        const long double d = static_cast<long double>(Yb(static_cast<Index>(q), 0)) /
+                              static_cast<long double>(X.blocks[k](static_cast<Index>(q), 0));
+        const auto& list = L.at[q];
+        for (std::size_t a = 0; a < list.size(); ++a)
+          for (std::size_t b = 0; b <= a; ++b) {
+            const int i = std::max(list[a].first, list[b].first);
+            const int j = std::min(list[a].first, list[b].first);
+            ME(i, j) += static_cast<long double>(list[a].second) * list[b].second * d;
+          }
+      }
+      continue;
+    }
+    const DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
+    const Index n = D.n;
+    const MatE Ye = Yb.cast<long double>();
+    const MatE Xe = Xi.cast<long double>();
+    MatE Yg, Tm, G;
+    for (std::size_t a = 0; a < D.terms.size(); ++a) {
+      const Term& tj = D.terms[a];
+      const Index cj = tj.con - 1;
+      const auto kk = static_cast<Index>(tj.idx.size());
+      Yg.resize(kk, n);
+      MatE Xg(kk, n);
+      for (Index t = 0; t < kk; ++t) {
+        Yg.row(t) = Ye.row(tj.idx[static_cast<std::size_t>(t)]);
+        Xg.row(t) = Xe.row(tj.idx[static_cast<std::size_t>(t)]);
+      }
+      Tm.noalias() = tj.fsub.cast<long double>() * Xg;
+      G.noalias() = Yg.transpose() * Tm;  // Y F_j X^{-1}
+      for (std::size_t b = a; b < D.terms.size(); ++b) {
+        const Term& ti = D.terms[b];
+        long double acc = 0.0L;
+        for (std::size_t e = 0; e < ti.v.size(); ++e)
+          acc += static_cast<long double>(ti.vh[e]) * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
+        const Index ci = ti.con - 1;
+        ME(std::max(ci, cj), std::min(ci, cj)) += acc;
+      }
+    }
+  }
+}
+
+bool Solver::Impl::factor_schur_extended() {
+  if (m == 0) return true;
+  lltME.compute(ME);
+  if (lltME.info() == Eigen::Success) return true;
+  const long double dmax = ME.diagonal().cwiseAbs().maxCoeff();
+  for (long double delta = 1e-18L; delta <= 1e-8L; delta *= 100.0L) {
+    MatE Mr = ME;
+    Mr.diagonal().array() += delta * (1.0L + dmax);
+    ++regularisations;
+    lltME.compute(Mr);
+    if (lltME.info() == Eigen::Success) return true;
+  }
+  return false;
+}
+
 // HKM direction for target sigma_mu; with corrector, the Mehrotra term dY_a dX_a is included.
 void Solver::Impl::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo,
                              BlockMatrix& dYo) {
@@ -597,13 +683,20 @@ void Solver::Impl::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMat
   }
   adjoint(tmp, rhs);
   rhs -= rd;
-  dxo = m > 0 ? Vec(lltM.solve(rhs)) : Vec();
+  dxo = m > 0 ? solve_schur(rhs) : Vec();
   // Two steps of iterative refinement against the unshifted M (its lower triangle): the Schur
   // matrix is ill-conditioned near the optimum and <F_i, dY> = rd_i relies on this solve.
   for (int ref = 0; ref < 2 && m > 0; ++ref) {
-    Vec r = rhs;
-    r.noalias() -= M.selfadjointView<Eigen::Lower>() * dxo;
-    dxo += lltM.solve(r);
+    if (extended) {
+      const VecE de = dxo.cast<long double>();
+      VecE r = rhs.cast<long double>();
+      r.noalias() -= ME.selfadjointView<Eigen::Lower>() * de;
+      dxo = (de + lltME.solve(r)).cast<double>();
+    } else {
+      Vec r = rhs;
+      r.noalias() -= M.selfadjointView<Eigen::Lower>() * dxo;
+      dxo += lltM.solve(r);
+    }
   }
   // dX = sum dx_j F_j + Rp ; dY = sym(sigma mu X^{-1} - Y - (Y dX + Corr) X^{-1})
   const auto form = [&] {
@@ -632,12 +725,47 @@ void Solver::Impl::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMat
   // Refinement on the whole system: rounding in forming M and dY can leave
   // e = (<F_i, dY>)_i - rd well above the tolerance near the optimum; since d<F_i, dY>/d dx = -M,
   // dx += M^{-1} e removes it (at most twice, only when e is significant).
-  for (int ref = 0; ref < 2 && m > 0; ++ref) {
-    adjoint(dYo, err);
-    err -= rd;
-    if (err.norm() <= refine_tol) break;
-    dxo += lltM.solve(err);
-    form();
+  // Incremental correction: dx += ddx, dX += A^T ddx, dY -= sym(Y (A^T ddx) X^{-1}). Recomputing
+  // dY from the corrected dx would repeat the rounding of (Y dX) X^{-1} (~eps |Y| |dX| |X^{-1}|,
+  // as large as <F_i, dY> - rd itself near the optimum); the correction alone rounds at
+  // ~eps |Y| |A^T ddx| |X^{-1}| and shrinks with ddx. A correction is kept only if it reduces
+  // ||e|| (on an ill-posed problem such as gpp100 the solve with M can make it grow).
+  last_refine_error = 0.0;
+  if (m == 0) return;
+  adjoint(dYo, err);
+  err -= rd;
+  last_refine_error = err.norm();
+  Vec corr(m);
+  for (int ref = 0; ref < (extended ? 3 : 2) && last_refine_error > refine_tol; ++ref) {
+    const Vec ddx = solve_schur(err);
+    apply_A(ddx, tmp);
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      Mat& C = tmp2.blocks[k];
+      if (spec[k].kind == BlockKind::Dense) {
+        C.noalias() = Y.blocks[k] * tmp.blocks[k] * Xinv.blocks[k];
+        C = 0.5 * (C + C.transpose()).eval();
+      } else {
+        C = Y.blocks[k].array() * tmp.blocks[k].array() * Xinv.blocks[k].array();
+      }
+    }
+    adjoint(tmp2, corr);  // e after the correction: e - A(C), A linear
+    const Vec e_new = err - corr;
+    const double e_norm = e_new.norm();
+    // Keep it only if it reduces ||e|| and does not reshape the direction: a correction larger than
+    // dY/10 comes from the near-null space of M (ill-posed gpp100) and costs the step length.
+    double c2 = 0.0, d2 = 0.0;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      c2 += tmp2.blocks[k].squaredNorm();
+      d2 += dYo.blocks[k].squaredNorm();
+    }
+    if (!(e_norm < last_refine_error) || c2 > 0.01 * d2) break;
+    dxo += ddx;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      dXo.blocks[k] += tmp.blocks[k];
+      dYo.blocks[k] -= tmp2.blocks[k];
+    }
+    err = e_new;
+    last_refine_error = e_norm;
   }
 }
 
@@ -786,6 +914,9 @@ const Result& Solver::solve() {
   res.info.setup_time_s = setup_time;
   w.regularisations = 0;
   w.classic_only = false;
+  w.extended = false;
+  w.extended_failed = false;
+  w.extended_since = -1;
   w.refine_tol = 0.1 * st.eps_feas * (1.0 + w.norm_c);
   w.forced = st.schur_kernel;
 
@@ -996,15 +1127,28 @@ const Result& Solver::solve() {
     }
 
     // Schur complement and its factorisation.
-    w.schur();
-    bool factored = w.factor_schur();
-    if (!factored && !w.classic_only && w.fast_kernels_in_use()) {
-      // Checkpoint: the products of V'YV and V'X^{-1}V (or of the eigen-factors) round
-      // differently from the entry-wise kernels; on an ill-conditioned M retry with those, and
-      // keep them for the rest of the solve.
-      w.classic_only = true;
+    bool factored = false;
+    if (w.extended) {
+      w.schur_extended();
+      factored = w.factor_schur_extended();
+    } else {
       w.schur();
       factored = w.factor_schur();
+      if (!factored && !w.classic_only && w.fast_kernels_in_use()) {
+        // Checkpoint: the products of V'YV and V'X^{-1}V (or of the eigen-factors) round
+        // differently from the entry-wise kernels; on an ill-conditioned M retry with those, and
+        // keep them for the rest of the solve.
+        w.classic_only = true;
+        w.schur();
+        factored = w.factor_schur();
+      }
+      if (!factored) {
+        // Last remedy: the extended-precision Schur matrix (kept for the rest of the solve).
+        w.extended = true;
+        w.extended_since = it;
+        w.schur_extended();
+        factored = w.factor_schur_extended();
+      }
     }
     if (!factored) {
       finish_with_best(Status::NumericalError,
@@ -1013,6 +1157,33 @@ const Result& Solver::solve() {
     }
     // Predictor (affine scaling, sigma = 0).
     w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+    if (!w.extended && !w.extended_failed && w.last_refine_error > w.refine_tol &&
+        ii.rel_gap <= st.reduced_factor * st.eps_gap) {
+      // The double Schur solve no longer meets <F_i, dY> = rd_i to the tolerance even after
+      // refinement against the true residual: switch to the extended-precision Schur matrix for
+      // the rest of the solve and redo this predictor with it.
+      w.extended = true;
+      w.extended_since = it;
+      if (st.verbose)
+        *st.log << "    (iteration " << it << ": ||<F_i,dY> - rd|| = " << fmt("%.2e", w.last_refine_error)
+                << " after refinement; Schur complement in extended precision from now on)\n";
+      w.schur_extended();
+      if (!w.factor_schur_extended()) {
+        finish_with_best(Status::NumericalError,
+                         "extended-precision Schur complement not positive definite after 6 shifts");
+        break;
+      }
+      const double e_double = w.last_refine_error;
+      w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+      if (!(w.last_refine_error < 0.1 * e_double)) {
+        // Extended precision did not help (M is singular beyond it, e.g. ill-posed gpp100): back
+        // to double for the rest of the solve (the double M of this iteration is still factored).
+        w.extended = false;
+        w.extended_failed = true;
+        if (st.verbose) *st.log << "    (extended precision did not reduce it: back to double)\n";
+        w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+      }
+    }
     const double ap_a = std::min(1.0, w.max_step(w.lltX, w.X, w.dXa));
     const double ad_a = std::min(1.0, w.max_step(w.lltY, w.Y, w.dYa));
     double xy_a = 0.0;
