@@ -1,6 +1,7 @@
 // SDPLIB (shared/sdplib): every problem against the refined reference of optimal-values.tsv, read
 // here from the table (no value restated in code), with the returned pair checked independently.
-//   feasible, well posed: Status::Solved and |obj - ref| <= max(1e-6, rel_unc) * max(1, |ref|)
+//   feasible, well posed ("yes"): Status::Solved and |obj - ref| <= max(1e-6, rel_unc) * max(1, |ref|)
+//   (control2/control3 included: before the extended-precision Schur endgame they were AlmostSolved)
 //   well_posed = no:      never Solved with a value outside that band
 //   infp*/infd*:          the matching infeasibility status and a certificate that checks out
 #include <gtest/gtest.h>
@@ -100,15 +101,9 @@ TEST_P(Sdplib, MatchesRefinedValueWithIndependentCheck) {
               << chk.primal_objective << ", rel. error " << err_p << " (band " << band << ")\n";
     return;
   }
-  // Solved is required where we reach it. KNOWN SHORTFALL (docs/sdp.md, docs/benchmarks.md):
-  // control2, control3 and hinf2 stall with relative gap ~1e-8 but dual infeasibility 1e-8..1e-6,
-  // i.e. Status::AlmostSolved (CSDP 6.2 also stops short on control3 and hinf2). For those the
-  // value must still lie in the band and the pair must pass the independent check below.
-  ASSERT_TRUE(coevo::is_usable(r.status)) << ref.name << ": " << r.message;
-  if (r.status != coevo::Status::Solved) {
-    std::cout << "[ info ] " << ref.name << ": only " << coevo::to_string(r.status) << " ("
-              << r.message << ")\n";
-  }
+  // The rule: every feasible, well-posed problem ends optimal (Status::Solved) at the
+  // default tolerances, and its value lies in the band of the refined reference.
+  ASSERT_EQ(r.status, coevo::Status::Solved) << ref.name << ": " << r.message;
   EXPECT_LE(err_p, band) << ref.name << ": c'x = " << chk.primal_objective << ", reference " << ref.value;
   EXPECT_LE(err_d, band) << ref.name << ": <F_0,Y> = " << chk.dual_objective << ", reference " << ref.value;
   // Independent check of the returned pair: cones and equations from the data only.
