@@ -156,6 +156,7 @@ struct Solver::Impl {
   bool factor_iterates();
   void build_gram();
   bool project_dual();
+  double polish_primal_certificate(BlockMatrix& Yc);
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
 };
@@ -834,6 +835,57 @@ void Solver::Impl::build_gram() {
 // <F_i, Y> = c_i hold to rounding; accepted only if Y stays positive definite (Cholesky).
 // Forming dY from dX loses digits near the optimum (entries of X^{-1} grow like 1/mu and
 // cancel), so the dual residual can stall above eps_feas although the iterates are optimal.
+// Farkas certificate of (P) infeasibility from a diverging Y: Yc = Y / <F_0, Y> has <F_0, Yc> = 1
+// and small r = (<F_i, Yc>)_i. Remove r by the weighted projection Yc <- Yc + Yc S Yc,
+// S = sum z_j F_j, <F_i, Yc F_j Yc> z = -r (the correction stays in range(Yc), so Yc stays
+// positive definite for small z; checked by Cholesky). <F_0, Yc> changes by <F_0, Yc S Yc> and is
+// renormalised. Returns ||r|| of the result (the input's if no step was accepted).
+double Solver::Impl::polish_primal_certificate(BlockMatrix& Yc) {
+  Vec r(m), r2(m);
+  adjoint(Yc, r);
+  double best = r.norm();
+  if (m == 0) return best;
+  BlockMatrix saveY = Y, saveXi = Xinv;
+  Y = Yc;
+  Xinv = Yc;
+  BlockMatrix cand = Yc;
+  Eigen::LLT<Mat> test;
+  for (int pass = 0; pass < 3 && best > 0.0; ++pass) {
+    schur();
+    lltG.compute(M);
+    if (lltG.info() != Eigen::Success) break;
+    const Vec z = lltG.solve(-r);
+    apply_A(z, tmp);
+    bool pd = true;
+    for (std::size_t k = 0; k < spec.size() && pd; ++k) {
+      if (spec[k].kind == BlockKind::Diagonal) {
+        cand.blocks[k] = Yc.blocks[k].array() + Yc.blocks[k].array().square() * tmp.blocks[k].array();
+        pd = (cand.blocks[k].array() > 0.0).all();
+      } else {
+        cand.blocks[k] = Yc.blocks[k];
+        cand.blocks[k].noalias() += Yc.blocks[k] * tmp.blocks[k] * Yc.blocks[k];
+        cand.blocks[k] = 0.5 * (cand.blocks[k] + cand.blocks[k].transpose()).eval();
+        test.compute(cand.blocks[k]);
+        pd = test.info() == Eigen::Success;
+      }
+    }
+    if (!pd) break;
+    const double f0 = f0_dot(cand);
+    if (!(f0 > 0.0)) break;
+    for (auto& B : cand.blocks) B /= f0;
+    adjoint(cand, r2);
+    if (!(r2.norm() < best)) break;
+    best = r2.norm();
+    r = r2;
+    std::swap(Yc, cand);
+    Y = Yc;
+    Xinv = Yc;
+  }
+  Y = std::move(saveY);
+  Xinv = std::move(saveXi);
+  return best;
+}
+
 bool Solver::Impl::project_dual() {
   // Weighted projection: Y <- Y + Y S Y with S = sum_j z_j F_j and M'_ij = <F_i, Y F_j Y>,
   // M' z = rd. The correction lies in the range of Y, so Y + Y S Y = Y^{1/2}(I + Y^{1/2} S Y^{1/2})Y^{1/2}
@@ -968,6 +1020,7 @@ const Result& Solver::solve() {
   print_header();
 
   double step_p = 0.0, step_d = 0.0, sigma = 0.0;
+  double cert_best = std::numeric_limits<double>::infinity();  // best scaled Farkas residual so far
   int small_steps = 0;
   int last_progress = 0;
   double mu0 = 1.0, pinf0 = 1.0, dinf0 = 1.0;
@@ -1096,13 +1149,31 @@ const Result& Solver::solve() {
     }
     // Farkas certificates of the diverging iterates.
     // (P) infeasible: Y ⪰ 0 with <F_0, Y> > 0 and ||(<F_i, Y>)|| / <F_0, Y> small.
-    if (dobj > 0.0 && w.Aty.norm() / dobj <= st.eps_infeas * (1.0 + w.max_norm_F)) {
-      stop = Status::PrimalInfeasible;
-      why = "primal infeasible: Farkas certificate Y with <F_0,Y> = 1, ||(<F_i,Y>)|| = " +
-            fmt("%.2e", w.Aty.norm() / dobj);
-      res.certificate_Y = w.Y;
-      for (auto& B : res.certificate_Y.blocks) B /= dobj;
-      break;
+    // The normalised certificate (Y/<F_0,Y>, r = A(Y)/<F_0,Y>) proves only that every feasible x
+    // has x^T r >= 1, i.e. ||x|| >= 1/||r||: no feasible x within that radius. It is claimed only
+    // when that radius exceeds the scale of the iterates by 1/eps_infeas (||r|| (1 + ||x||) <=
+    // eps_infeas); a residual small only relative to the data (e.g. 6e-7 with ||x|| ~ 1e6 on a
+    // feasible bounded-real SDP with P scaled by 1000) is no proof.
+    // The raw Y/<F_0,Y> is polished (polish_primal_certificate) once it is within 1e-3 of that.
+    if (dobj > 0.0) {
+      const double scale = 1.0 + w.x.norm();
+      const double raw = w.Aty.norm() / dobj * scale;
+      if (raw < cert_best) {
+        if (raw < 0.9 * cert_best) last_progress = it;  // a certificate in the making is progress
+        cert_best = raw;
+      }
+      if (raw <= 1e-3) {
+        BlockMatrix Yc = w.Y;
+        for (auto& B : Yc.blocks) B /= dobj;
+        const double pr = raw <= st.eps_infeas ? raw / scale : w.polish_primal_certificate(Yc);
+        if (pr * scale <= st.eps_infeas) {
+          stop = Status::PrimalInfeasible;
+          why = "primal infeasible: Farkas certificate Y with <F_0,Y> = 1, ||(<F_i,Y>)|| = " +
+                fmt("%.2e", pr) + " (no feasible x with ||x|| < " + fmt("%.1e", 1.0 / pr) + ")";
+          res.certificate_Y = std::move(Yc);
+          break;
+        }
+      }
     }
     // (D) infeasible: sum x_i F_i = X + F_0 + Rp ⪰ F_0 + Rp with c^T x -> -inf.
     if (pobj < 0.0 && (w.norm_F0 + std::sqrt(rp2)) / (-pobj) <= st.eps_infeas) {
