@@ -15,7 +15,9 @@
 #include <filesystem>
 #include <limits>
 #include <iostream>
+#include <initializer_list>
 #include <random>
+#include <string>
 
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
@@ -63,29 +65,6 @@ double inner(const Mat& A, const Mat& B) { return (A.array() * B.array()).sum();
 /// e.g. csdp, on the same data by hand; docs/reliability.md).
 void dump(const sdp::Problem& p, const std::string& file) {
   if (const char* dir = std::getenv("COEVO_RELIABILITY_DUMP")) sdp::write_sdpa(p, std::filesystem::path(dir) / file);
-}
-
-/// The rule for an infeasible problem: the right infeasibility status with a certificate
-/// that checks out, or a clear numerical-error status; never a usable status or the other
-/// infeasibility.
-void expect_right_status_or_numerical_error(const sdp::Problem& p, const sdp::Result& r, Status right, int& detected) {
-  EXPECT_FALSE(coevo::is_usable(r.status)) << "an infeasible problem was reported solved: " << r.message;
-  EXPECT_NE(r.status, right == Status::PrimalInfeasible ? Status::DualInfeasible : Status::PrimalInfeasible) << r.message;
-  EXPECT_FALSE(r.message.empty());
-  if (r.status != right) {
-    EXPECT_TRUE(r.status == Status::NumericalError || r.status == Status::Stalled ||
-                r.status == Status::MaxIterations)
-        << r.message;
-    return;
-  }
-  ++detected;
-  if (right == Status::PrimalInfeasible) {
-    const auto chk = sdp::check_primal_infeasibility(p, r.certificate_Y);
-    EXPECT_TRUE(chk.valid(1e-6)) << "residual " << chk.equation_residual << ", lambda_min " << chk.lambda_min;
-  } else {
-    const auto chk = sdp::check_dual_infeasibility(p, r.certificate_x);
-    EXPECT_TRUE(chk.valid(1e-6)) << "c'x " << chk.c_dot_x << ", lambda_min " << chk.lambda_min;
-  }
 }
 
 void report(const char* name, const sdp::Result& r) {
@@ -137,34 +116,36 @@ sdp::Problem dual_infeasible(unsigned seed) {
   return dense_problem(F, c);
 }
 
-// KNOWN SHORTFALL (docs/reliability.md): of these six, seeds 2, 3 and 13 end Stalled
-// ("numerical_error") instead of detecting the infeasibility (CSDP 6.2 detects all six). That meets
-// the rule (the right status or a clear numerical-error status, never "optimal"), which
-// is what is asserted; the detection count is printed, not asserted.
-TEST(SdpHonestFailure, PrimalInfeasibleWithFarkasCertificate) {
-  int detected = 0;
-  for (unsigned seed : {1u, 2u, 3u}) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    const auto p = primal_infeasible(seed);
-    dump(p, "infp_like_" + std::to_string(seed) + ".dat-s");
+/// The planted instances of `build` (one per seed) must end with the matching infeasibility
+/// status, and the returned Farkas certificate must pass the independent check of
+/// certificate.hpp (recomputed from the data: equations, cone, sign of the objective). CSDP 6.2
+/// detects all six as well (docs/reliability.md).
+void expect_planted_infeasible(const std::string& kind, sdp::Problem (*build)(unsigned),
+                               std::initializer_list<unsigned> seeds, Status right) {
+  for (unsigned seed : seeds) {
+    SCOPED_TRACE(kind + " seed " + std::to_string(seed));
+    const auto p = build(seed);
+    dump(p, kind + "_" + std::to_string(seed) + ".dat-s");
     const auto r = sdp::solve(p);
-    report(("infp-like seed " + std::to_string(seed)).c_str(), r);
-    expect_right_status_or_numerical_error(p, r, Status::PrimalInfeasible, detected);
+    report((kind + " seed " + std::to_string(seed)).c_str(), r);
+    ASSERT_EQ(r.status, right) << r.message;
+    if (right == Status::PrimalInfeasible) {
+      const auto chk = sdp::check_primal_infeasibility(p, r.certificate_Y);
+      EXPECT_GT(chk.f0_dot_y, 0.0);
+      EXPECT_TRUE(chk.valid(1e-8)) << "residual " << chk.equation_residual << ", lambda_min " << chk.lambda_min;
+    } else {
+      const auto chk = sdp::check_dual_infeasibility(p, r.certificate_x);
+      EXPECT_TRUE(chk.valid(1e-6)) << "c'x " << chk.c_dot_x << ", lambda_min " << chk.lambda_min;
+    }
   }
-  std::cout << "[ info ] detected " << detected << " of 3\n";
+}
+
+TEST(SdpHonestFailure, PrimalInfeasibleWithFarkasCertificate) {
+  expect_planted_infeasible("infp_like", primal_infeasible, {1u, 2u, 3u}, Status::PrimalInfeasible);
 }
 
 TEST(SdpHonestFailure, DualInfeasibleWithFarkasCertificate) {
-  int detected = 0;
-  for (unsigned seed : {11u, 12u, 13u}) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    const auto p = dual_infeasible(seed);
-    dump(p, "infd_like_" + std::to_string(seed) + ".dat-s");
-    const auto r = sdp::solve(p);
-    report(("infd-like seed " + std::to_string(seed)).c_str(), r);
-    expect_right_status_or_numerical_error(p, r, Status::DualInfeasible, detected);
-  }
-  std::cout << "[ info ] detected " << detected << " of 3\n";
+  expect_planted_infeasible("infd_like", dual_infeasible, {11u, 12u, 13u}, Status::DualInfeasible);
 }
 
 // ---- part 5: ill-posed problems (no interior, weak infeasibility, duality gap) ----
