@@ -191,6 +191,32 @@ TEST(SdpSolver, SmallPrimalInfeasible) {
 }
 
 // (D) infeasible: <I, Y> = -1 with Y ⪰ 0 is impossible; x = 1 (F_1 = I, c_1 = -1) certifies it.
+// Feasible, with the solution far from the data scale: min x1 + x2 s.t. a x1 - 1 >= 0 and
+// b x2 >= 0 (two LP blocks), so x* = (1/a, 0) and the value is 1/a (closed form); (D) has Y* = (1/a, 1/b).
+// On the way the dual objective grows to 1/a while ||(<F_i, Y>)|| / <F_0, Y> ~ a is small relative
+// to max ||F_i|| = b: a Farkas test relative to the data scale alone would call it primal infeasible
+// (the integrator's bounded-real SDP with P scaled by 1000 was such a false claim).
+TEST(SdpSolver, FeasibleFarFromTheDataScaleIsNotCalledInfeasible) {
+  for (const double a : {1e-7, 1e-9}) {
+    const double b = 1e4;
+    Problem p;
+    const auto b1 = p.add_block(BlockKind::Diagonal, 1);
+    const auto b2 = p.add_block(BlockKind::Diagonal, 1);
+    const auto i1 = p.add_variable(1.0);
+    const auto i2 = p.add_variable(1.0);
+    p.add_entry(0, b1, 0, 0, 1.0);
+    p.add_entry(i1, b1, 0, 0, a);
+    p.add_entry(i2, b2, 0, 0, b);
+    const auto r = coevo::sdp::solve(p);
+    EXPECT_NE(r.status, Status::PrimalInfeasible) << "a = " << a << ": " << r.message;
+    ASSERT_EQ(r.status, Status::Solved) << "a = " << a << ": " << r.message;
+    EXPECT_NEAR(r.info.primal_objective * a, 1.0, 1e-7);
+    const auto chk = coevo::sdp::check_solution(p, r.x, r.Y);
+    EXPECT_NEAR(chk.dual_objective * a, 1.0, 1e-7);
+    EXPECT_GE(chk.min_lambda_Y, 0.0);
+  }
+}
+
 TEST(SdpSolver, SmallDualInfeasible) {
   Problem p;
   const auto b = p.add_block(BlockKind::Dense, 2);
