@@ -79,6 +79,23 @@ struct LpBlock {
 
 double sq(double a) { return a * a; }
 
+// LP block: M_ij += sum_k (F_i)_kk (F_j)_kk Y_k / X_k over the positions k the two share (lower
+// triangle), in the scalar type of Mout (double, or long double for the extended Schur matrix).
+template <class MatT>
+void add_lp_schur(const LpBlock& L, const Mat& Yb, const Mat& Xi, MatT& Mout) {
+  using S = typename MatT::Scalar;
+  for (std::size_t q = 0; q < L.at.size(); ++q) {
+    const S d = static_cast<S>(Yb(static_cast<Index>(q), 0)) * static_cast<S>(Xi(static_cast<Index>(q), 0));
+    const auto& list = L.at[q];
+    for (std::size_t a = 0; a < list.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) {
+        const int i = std::max(list[a].first, list[b].first);
+        const int j = std::min(list[a].first, list[b].first);
+        Mout(i, j) += static_cast<S>(list[a].second) * list[b].second * d;
+      }
+  }
+}
+
 std::string fmt(const char* f, double a) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, a);
@@ -428,17 +445,7 @@ void Solver::Impl::schur() {
     const Mat& Yb = Y.blocks[k];
     const Mat& Xi = Xinv.blocks[k];
     if (spec[k].kind == BlockKind::Diagonal) {
-      const auto& L = lp[static_cast<std::size_t>(where[k])];
-      for (std::size_t q = 0; q < L.at.size(); ++q) {
-        const double d = Yb(static_cast<Index>(q), 0) * Xi(static_cast<Index>(q), 0);
-        const auto& list = L.at[q];
-        for (std::size_t a = 0; a < list.size(); ++a)
-          for (std::size_t b = 0; b <= a; ++b) {
-            const int i = std::max(list[a].first, list[b].first);
-            const int j = std::min(list[a].first, list[b].first);
-            M(i, j) += list[a].second * list[b].second * d;
-          }
-      }
+      add_lp_schur(lp[static_cast<std::size_t>(where[k])], Yb, Xi, M);
       continue;
     }
     DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
@@ -604,18 +611,7 @@ void Solver::Impl::schur_extended() {
     const Mat& Yb = Y.blocks[k];
     const Mat& Xi = Xinv.blocks[k];
     if (spec[k].kind == BlockKind::Diagonal) {
-      const auto& L = lp[static_cast<std::size_t>(where[k])];
-      for (std::size_t q = 0; q < L.at.size(); ++q) {
-        const long double d = static_cast<long double>(Yb(static_cast<Index>(q), 0)) /
-                              static_cast<long double>(X.blocks[k](static_cast<Index>(q), 0));
-        const auto& list = L.at[q];
-        for (std::size_t a = 0; a < list.size(); ++a)
-          for (std::size_t b = 0; b <= a; ++b) {
-            const int i = std::max(list[a].first, list[b].first);
-            const int j = std::min(list[a].first, list[b].first);
-            ME(i, j) += static_cast<long double>(list[a].second) * list[b].second * d;
-          }
-      }
+      add_lp_schur(lp[static_cast<std::size_t>(where[k])], Yb, Xi, ME);
       continue;
     }
     const DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
