@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "coevo/core/timer.hpp"
+#include "coevo/sdp/certificate.hpp"
 
 namespace coevo::sdp {
 namespace {
@@ -174,6 +175,8 @@ struct Solver::Impl {
   void build_gram();
   bool project_dual();
   double polish_primal_certificate(BlockMatrix& Yc);
+  void run(const Settings& st, Result& res);  // the method from the default start
+  Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
 };
@@ -934,6 +937,7 @@ void Solver::setup(const Problem& problem) {
   Timer t;
   m_impl = std::make_unique<Impl>();
   m_impl->build(problem);
+  m_impl->original = problem;
   m_result = Result{};
   m_result.info.setup_time_s = t.seconds();
 }
@@ -950,13 +954,9 @@ const char* status_code(Status s) noexcept {
 }
 
 
-const Result& Solver::solve() {
-  if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);
-  if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
-  Impl& w = *m_impl;
-  const Settings& st = m_settings;
+void Solver::Impl::run(const Settings& st, Result& res) {
+  Impl& w = *this;
   Timer timer;
-  Result& res = m_result;
   const double setup_time = res.info.setup_time_s;
   res = Result{};
   res.info.setup_time_s = setup_time;
@@ -1323,7 +1323,145 @@ const Result& Solver::solve() {
   res.Y = w.Y;
   res.info.schur_regularisations = w.regularisations;
   res.info.solve_time_s = timer.seconds();
-  return res;
+}
+
+namespace {
+
+// Diagonal scaling of a badly scaled problem (the fallback of Solver::solve): per block a
+// congruence F_i -> D F_i D with D_jj = 1/sqrt(max_{i>=1,s} |(F_i)_js|) (diagonal blocks:
+// D_jj^2 = 1/max_i |(F_i)_jj|), then variables x_i = s_i x'_i with s_i = 1/||D F_i D||_F. The
+// scaled pair maps back by x = s .* x', X = D^{-1} X' D^{-1}, Y = D Y' D (so <F_i, Y> and every
+// objective are unchanged).
+struct Scaling {
+  std::vector<Vec> d;  // per block
+  Vec s;
+  Problem scaled;
+  double spread = 1.0;  // max / min of the factors d_j^2 and s_i: ~1 means already well scaled
+};
+
+Scaling make_scaling(const Problem& p) {
+  Scaling sc;
+  const Index m = p.num_variables();
+  sc.d.resize(p.blocks.size());
+  for (std::size_t k = 0; k < p.blocks.size(); ++k) sc.d[k] = Vec::Zero(p.blocks[k].size);
+  for (std::size_t i = 1; i < p.F.size(); ++i)
+    for (const Entry& e : p.F[i]) {
+      Vec& dk = sc.d[static_cast<std::size_t>(e.block)];
+      dk(e.row) = std::max(dk(e.row), std::abs(e.value));
+      dk(e.col) = std::max(dk(e.col), std::abs(e.value));
+    }
+  for (auto& dk : sc.d)
+    for (Index j = 0; j < dk.size(); ++j) dk(j) = dk(j) > 0.0 ? 1.0 / std::sqrt(dk(j)) : 1.0;
+  sc.scaled = p;
+  for (auto& list : sc.scaled.F)
+    for (Entry& e : list) {
+      const Vec& dk = sc.d[static_cast<std::size_t>(e.block)];
+      e.value *= dk(e.row) * dk(e.col);
+    }
+  sc.s = Vec::Ones(m);
+  for (Index i = 0; i < m; ++i) {
+    double f2 = 0.0;
+    for (const Entry& e : sc.scaled.F[static_cast<std::size_t>(i + 1)]) f2 += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
+    if (f2 > 0.0) sc.s(i) = 1.0 / std::sqrt(f2);
+    for (Entry& e : sc.scaled.F[static_cast<std::size_t>(i + 1)]) e.value *= sc.s(i);
+    sc.scaled.c(i) *= sc.s(i);
+  }
+  sc.scaled.factors.clear();  // a description of the unscaled F_i
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const auto& dk : sc.d)
+    for (Index j = 0; j < dk.size(); ++j) {
+      lo = std::min(lo, dk(j) * dk(j));
+      hi = std::max(hi, dk(j) * dk(j));
+    }
+  for (Index i = 0; i < m; ++i) {
+    lo = std::min(lo, sc.s(i));
+    hi = std::max(hi, sc.s(i));
+  }
+  sc.spread = hi > 0.0 && lo > 0.0 ? hi / lo : 1.0;
+  return sc;
+}
+
+// B -> diag(f(d)) B diag(f(d)) blockwise (f(d) = d or 1/d).
+void congruence(const std::vector<BlockSpec>& blocks, const Scaling& sc, bool inverse, BlockMatrix& B) {
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    const Vec f = inverse ? Vec(sc.d[k].cwiseInverse()) : sc.d[k];
+    if (blocks[k].kind == BlockKind::Dense)
+      B.blocks[k] = f.asDiagonal() * B.blocks[k] * f.asDiagonal();
+    else
+      B.blocks[k].col(0) = B.blocks[k].col(0).cwiseProduct(f).cwiseProduct(f);
+  }
+}
+
+}  // namespace
+
+const Result& Solver::solve() {
+  if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);
+  if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
+  const Settings& st = m_settings;
+  Timer timer;
+  m_impl->run(st, m_result);
+  const Status first = m_result.status;
+  const bool failed = first == Status::Stalled || first == Status::NumericalError || first == Status::AlmostSolved;
+  if (!failed || !st.rescale_on_failure || timer.seconds() > st.time_limit_s) return m_result;
+  // Fallback: solve the diagonally scaled problem and keep its pair only if the unscaled pair,
+  // checked from the original data (certificate.hpp), meets the tolerances, or its certificate of
+  // infeasibility checks out on the original data.
+  const Problem& p = m_impl->original;
+  const Scaling sc = make_scaling(p);
+  if (sc.spread < 10.0) return m_result;  // nothing to gain from rescaling
+  Impl scaled;
+  scaled.build(sc.scaled);
+  Settings st2 = st;
+  st2.rescale_on_failure = false;
+  st2.time_limit_s = st.time_limit_s - timer.seconds();
+  Result r2;
+  scaled.run(st2, r2);
+  const int iterations = m_result.info.iterations + r2.info.iterations;
+  auto note = [&](Result& r, const std::string& what) {
+    r.info.iterations = iterations;
+    r.info.setup_time_s = m_result.info.setup_time_s;
+    r.info.solve_time_s = timer.seconds();
+    r.message = what + " after diagonal rescaling (unscaled run: " + m_result.message + ")";
+    m_result = std::move(r);
+  };
+  if (r2.status == Status::Solved || r2.status == Status::AlmostSolved) {
+    Vec x = sc.s.cwiseProduct(r2.x);
+    BlockMatrix X = r2.X, Y = r2.Y;
+    congruence(p.blocks, sc, true, X);
+    congruence(p.blocks, sc, false, Y);
+    const auto chk = check_solution(p, x, Y, &X);
+    const bool ok = chk.slack_residual <= st.eps_feas && chk.dual_equation_residual <= st.eps_feas &&
+                    chk.rel_gap <= st.eps_gap && chk.min_lambda_Y >= 0.0;
+    if (ok) {
+      r2.x = std::move(x);
+      r2.X = std::move(X);
+      r2.Y = std::move(Y);
+      r2.info.primal_objective = chk.primal_objective;
+      r2.info.dual_objective = chk.dual_objective;
+      r2.info.rel_gap = chk.rel_gap;
+      r2.info.primal_infeasibility = chk.slack_residual;
+      r2.info.dual_infeasibility = chk.dual_equation_residual;
+      r2.status = Status::Solved;
+      note(r2, "optimal (tolerances checked on the original data)");
+    }
+  } else if (r2.status == Status::PrimalInfeasible) {
+    BlockMatrix Yc = r2.certificate_Y;
+    congruence(p.blocks, sc, false, Yc);
+    const auto chk = check_primal_infeasibility(p, Yc);
+    const double radius_scale = 1.0 + sc.s.cwiseProduct(r2.x).norm();
+    if (chk.f0_dot_y > 0.0 && chk.lambda_min >= 0.0 && chk.equation_residual * radius_scale <= st.eps_infeas) {
+      r2.certificate_Y = std::move(Yc);
+      note(r2, "primal infeasible (certificate checked on the original data)");
+    }
+  } else if (r2.status == Status::DualInfeasible) {
+    Vec xc = sc.s.cwiseProduct(r2.certificate_x);
+    const auto chk = check_dual_infeasibility(p, xc);
+    if (chk.valid(st.eps_infeas)) {
+      r2.certificate_x = std::move(xc);
+      note(r2, "dual infeasible (certificate checked on the original data)");
+    }
+  }
+  return m_result;
 }
 
 Result solve(const Problem& problem, const Settings& settings) {

@@ -289,12 +289,30 @@ TEST(SdpRobustness, KnownSolutionWellScaledIsSolved) {
   }
 }
 
+// Both rescaled instances must be solved to the planted value (CSDP 6.2 solves both); the
+// 1e-3..1e3 one stalls unscaled and is solved by the diagonal-rescaling fallback, whose pair is
+// checked on the original data.
 TEST(SdpRobustness, BadlyScaledKnownSolution) {
   // entries of the scaled data span about 1e-6 .. 1e6 times the unscaled ones
-  expect_accurate_or_honest("known pair, scalings 1e-6..1e6", from_optimal_pair(5, 8, 6, 1e-6, 1e6), 1e-6,
-                            "scaled_1e6.dat-s");
-  expect_accurate_or_honest("known pair, scalings 1e-3..1e3", from_optimal_pair(6, 8, 6, 1e-3, 1e3), 1e-6,
-                            "scaled_1e3.dat-s");
+  const struct {
+    const char* name;
+    Built b;
+    const char* file;
+  } cases[] = {{"known pair, scalings 1e-6..1e6", from_optimal_pair(5, 8, 6, 1e-6, 1e6), "scaled_1e6.dat-s"},
+               {"known pair, scalings 1e-3..1e3", from_optimal_pair(6, 8, 6, 1e-3, 1e3), "scaled_1e3.dat-s"}};
+  for (const auto& cs : cases) {
+    dump(cs.b.p, cs.file);
+    const auto r = sdp::solve(cs.b.p);
+    report(cs.name, r);
+    ASSERT_EQ(r.status, Status::Solved) << cs.name << ": " << r.message;
+    const double scale = std::max(1.0, std::abs(cs.b.value));
+    const auto chk = sdp::check_solution(cs.b.p, r.x, r.Y, &r.X);
+    EXPECT_LE(std::abs(chk.primal_objective - cs.b.value) / scale, 1e-6) << cs.name;
+    EXPECT_LE(std::abs(chk.dual_objective - cs.b.value) / scale, 1e-6) << cs.name;
+    EXPECT_GE(chk.min_lambda_Y, 0.0) << cs.name;
+    EXPECT_LE(chk.primal_cone_violation, 1e-8) << cs.name;
+    EXPECT_LE(chk.dual_equation_residual, 1e-8) << cs.name;
+  }
 }
 
 TEST(SdpRobustness, NearlyDependentConstraints) {
