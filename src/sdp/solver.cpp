@@ -753,12 +753,14 @@ void Solver::Impl::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMat
     const double e_norm = e_new.norm();
     // Keep it only if it reduces ||e|| and does not reshape the direction: a correction larger than
     // dY/10 comes from the near-null space of M (ill-posed gpp100) and costs the step length.
-    double c2 = 0.0, d2 = 0.0;
+    // (A correction below 1e-6 ||Y|| is kept regardless: in the endgame dY itself is that small.)
+    double c2 = 0.0, d2 = 0.0, y2 = 0.0;
     for (std::size_t k = 0; k < spec.size(); ++k) {
       c2 += tmp2.blocks[k].squaredNorm();
       d2 += dYo.blocks[k].squaredNorm();
+      y2 += Y.blocks[k].squaredNorm();
     }
-    if (!(e_norm < last_refine_error) || c2 > 0.01 * d2) break;
+    if (!(e_norm < last_refine_error) || (c2 > 0.01 * d2 && c2 > 1e-12 * y2)) break;
     dxo += ddx;
     for (std::size_t k = 0; k < spec.size(); ++k) {
       dXo.blocks[k] += tmp.blocks[k];
