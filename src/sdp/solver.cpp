@@ -80,6 +80,41 @@ struct LpBlock {
 
 double sq(double a) { return a * a; }
 
+// F1 for one constraint j = terms[a]: M_ij += <F_i, G> (G = Y F_j X^{-1}) for every term i >= a,
+// accumulated in the scalar type of Mout.
+template <class MatG, class MatT>
+void add_f1_column(const std::vector<Term>& terms, std::size_t a, const MatG& G, MatT& Mout) {
+  using S = typename MatT::Scalar;
+  const Index cj = terms[a].con - 1;
+  for (std::size_t b = a; b < terms.size(); ++b) {
+    const Term& ti = terms[b];
+    S acc = 0;
+    for (std::size_t e = 0; e < ti.v.size(); ++e)
+      acc += static_cast<S>(ti.vh[e]) * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
+    const Index ci = ti.con - 1;
+    Mout(std::max(ci, cj), std::min(ci, cj)) += acc;
+  }
+}
+
+// Cholesky of Ms (lower triangle); on failure shift the diagonal by delta (1 + max_i |M_ii|),
+// delta = first, first * 100, ... <= last (each try counted in `shifts`).
+template <class MatT>
+bool factor_shifted(const MatT& Ms, Eigen::LLT<MatT>& llt, typename MatT::Scalar first,
+                    typename MatT::Scalar last, int& shifts) {
+  using S = typename MatT::Scalar;
+  llt.compute(Ms);
+  if (llt.info() == Eigen::Success) return true;
+  const S dmax = Ms.diagonal().cwiseAbs().maxCoeff();
+  for (S delta = first; delta <= last; delta *= 100) {
+    MatT Mr = Ms;
+    Mr.diagonal().array() += delta * (1 + dmax);
+    ++shifts;
+    llt.compute(Mr);
+    if (llt.info() == Eigen::Success) return true;
+  }
+  return false;
+}
+
 // LP block: M_ij += sum_k (F_i)_kk (F_j)_kk Y_k / X_k over the positions k the two share (lower
 // triangle), in the scalar type of Mout (double, or long double for the extended Schur matrix).
 template <class MatT>
@@ -564,13 +599,7 @@ void Solver::Impl::schur() {
       Tm.noalias() = tj.fsub * Xg;  // rows idx of F_j X^{-1}
       if (kern == Kernel::F1) {
         G.noalias() = Yg.transpose() * Tm;  // Y F_j X^{-1}
-        for (std::size_t b = a; b < D.terms.size(); ++b) {
-          const Term& ti = D.terms[b];
-          double s = 0.0;
-          for (std::size_t e = 0; e < ti.v.size(); ++e) s += ti.vh[e] * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
-          const Index ci = ti.con - 1;
-          M(std::max(ci, cj), std::min(ci, cj)) += s;
-        }
+        add_f1_column(D.terms, a, G, M);
       } else {
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
@@ -587,20 +616,7 @@ void Solver::Impl::schur() {
 
 // Dense Cholesky of M. Remedy on loss of definiteness (rounding near the optimum, or linearly
 // dependent F_i): shift the diagonal by delta * (1 + max_i M_ii), delta = 1e-14, 1e-12, ..., 1e-6.
-bool Solver::Impl::factor_schur() {
-  if (m == 0) return true;
-  lltM.compute(M);
-  if (lltM.info() == Eigen::Success) return true;
-  const double dmax = M.diagonal().cwiseAbs().maxCoeff();
-  for (double delta = 1e-14; delta <= 1e-6; delta *= 100.0) {
-    Mat Mr = M;
-    Mr.diagonal().array() += delta * (1.0 + dmax);
-    ++regularisations;
-    lltM.compute(Mr);
-    if (lltM.info() == Eigen::Success) return true;
-  }
-  return false;
-}
+bool Solver::Impl::factor_schur() { return m == 0 || factor_shifted(M, lltM, 1e-14, 1e-6, regularisations); }
 
 // M_ij = <F_i, Y F_j X^{-1}> in long double (64-bit mantissa: ~3 more digits than double), with
 // the F1 formula for every pair. Near the optimum of a degenerate problem (control2/3) the double
@@ -624,7 +640,6 @@ void Solver::Impl::schur_extended() {
     MatE Yg, Tm, G;
     for (std::size_t a = 0; a < D.terms.size(); ++a) {
       const Term& tj = D.terms[a];
-      const Index cj = tj.con - 1;
       const auto kk = static_cast<Index>(tj.idx.size());
       Yg.resize(kk, n);
       MatE Xg(kk, n);
@@ -634,31 +649,14 @@ void Solver::Impl::schur_extended() {
       }
       Tm.noalias() = tj.fsub.cast<long double>() * Xg;
       G.noalias() = Yg.transpose() * Tm;  // Y F_j X^{-1}
-      for (std::size_t b = a; b < D.terms.size(); ++b) {
-        const Term& ti = D.terms[b];
-        long double acc = 0.0L;
-        for (std::size_t e = 0; e < ti.v.size(); ++e)
-          acc += static_cast<long double>(ti.vh[e]) * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
-        const Index ci = ti.con - 1;
-        ME(std::max(ci, cj), std::min(ci, cj)) += acc;
-      }
+      add_f1_column(D.terms, a, G, ME);
     }
   }
 }
 
+// The same remedy in long double, from delta = 1e-18 (6 shifts up to 1e-8).
 bool Solver::Impl::factor_schur_extended() {
-  if (m == 0) return true;
-  lltME.compute(ME);
-  if (lltME.info() == Eigen::Success) return true;
-  const long double dmax = ME.diagonal().cwiseAbs().maxCoeff();
-  for (long double delta = 1e-18L; delta <= 1e-8L; delta *= 100.0L) {
-    MatE Mr = ME;
-    Mr.diagonal().array() += delta * (1.0L + dmax);
-    ++regularisations;
-    lltME.compute(Mr);
-    if (lltME.info() == Eigen::Success) return true;
-  }
-  return false;
+  return m == 0 || factor_shifted(ME, lltME, 1e-18L, 1e-8L, regularisations);
 }
 
 // HKM direction for target sigma_mu; with corrector, the Mehrotra term dY_a dX_a is included.
