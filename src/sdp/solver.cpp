@@ -210,6 +210,20 @@ struct Solver::Impl {
   void build_gram();
   bool project_dual();
   double polish_primal_certificate(BlockMatrix& Yc);
+  // Flops of one extended Schur matrix (F1 for every constraint: k_j^2 n + 2 k_j n^2 per block);
+  // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
+  // (control3: 1e7, arch0: 6e7; the m = 1276 bounded-real LMIs: ~6e8, i.e. seconds per iteration).
+  static constexpr double kExtendedFlops = 1.5e8;
+  [[nodiscard]] bool extended_affordable() const {
+    double f = 0.0;
+    for (const auto& D : dense)
+      for (const auto& t : D.terms) {
+        const auto k = static_cast<double>(t.idx.size());
+        const auto nn = static_cast<double>(D.n);
+        f += k * k * nn + 2.0 * k * nn * nn;
+      }
+    return f <= kExtendedFlops;
+  }
   void run(const Settings& st, Result& res);  // the method from the default start
   Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
@@ -1209,7 +1223,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
         w.schur();
         factored = w.factor_schur();
       }
-      if (!factored) {
+      if (!factored && w.extended_affordable()) {
         // Last remedy: the extended-precision Schur matrix (kept for the rest of the solve).
         w.extended = true;
         w.extended_since = it;
@@ -1224,7 +1238,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
     }
     // Predictor (affine scaling, sigma = 0).
     w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
-    if (!w.extended && !w.extended_failed && w.last_refine_error > w.refine_tol &&
+    if (!w.extended && !w.extended_failed && w.extended_affordable() && w.last_refine_error > w.refine_tol &&
         ii.rel_gap <= st.reduced_factor * st.eps_gap) {
       // The double Schur solve no longer meets <F_i, dY> = rd_i to the tolerance even after
       // refinement against the true residual: switch to the extended-precision Schur matrix for
@@ -1402,7 +1416,11 @@ const Result& Solver::solve() {
   m_impl->run(st, m_result);
   const Status first = m_result.status;
   const bool failed = first == Status::Stalled || first == Status::NumericalError || first == Status::AlmostSolved;
-  if (!failed || !st.rescale_on_failure || timer.seconds() > st.time_limit_s) return m_result;
+  // Not for large problems (m > kRescaleMaxM): there a second solve would double a long run and the
+  // first result stands.
+  constexpr Index kRescaleMaxM = 500;
+  if (!failed || !st.rescale_on_failure || m_impl->m > kRescaleMaxM || timer.seconds() > st.time_limit_s)
+    return m_result;
   // Fallback: solve the diagonally scaled problem and keep its pair only if the unscaled pair,
   // checked from the original data (certificate.hpp), meets the tolerances, or its certificate of
   // infeasibility checks out on the original data.
