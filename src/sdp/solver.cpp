@@ -1031,6 +1031,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
 
   double step_p = 0.0, step_d = 0.0, sigma = 0.0;
   double cert_best = std::numeric_limits<double>::infinity();  // best scaled Farkas residual so far
+  double polish_below = 1e-3;  // polish the Farkas certificate once raw is below this
   int small_steps = 0;
   int last_progress = 0;
   double mu0 = 1.0, pinf0 = 1.0, dinf0 = 1.0;
@@ -1172,7 +1173,10 @@ void Solver::Impl::run(const Settings& st, Result& res) {
         if (raw < 0.9 * cert_best) last_progress = it;  // a certificate in the making is progress
         cert_best = raw;
       }
-      if (raw <= 1e-3) {
+      if (raw <= polish_below) {
+        // (a failed polish, e.g. on a feasible problem whose Y grows, is retried only after raw
+        // has dropped tenfold: each pass costs one Schur matrix)
+        polish_below = 0.1 * raw;
         BlockMatrix Yc = w.Y;
         for (auto& B : Yc.blocks) B /= dobj;
         const double pr = raw <= st.eps_infeas ? raw / scale : w.polish_primal_certificate(Yc);
