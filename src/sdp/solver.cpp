@@ -212,8 +212,8 @@ struct Solver::Impl {
   double polish_primal_certificate(BlockMatrix& Yc);
   // Flops of one extended Schur matrix (F1 for every constraint: k_j^2 n + 2 k_j n^2 per block);
   // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
-  // (control3: 1e7, arch0: 6e7; the m = 1276 bounded-real LMIs: ~6e8, i.e. seconds per iteration).
-  static constexpr double kExtendedFlops = 1.5e8;
+  // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
+  static constexpr double kExtendedFlops = 3e7;
   [[nodiscard]] bool extended_affordable() const {
     double f = 0.0;
     for (const auto& D : dense)
@@ -1170,7 +1170,8 @@ void Solver::Impl::run(const Settings& st, Result& res) {
       const double scale = 1.0 + w.x.norm();
       const double raw = w.Aty.norm() / dobj * scale;
       if (raw < cert_best) {
-        if (raw < 0.9 * cert_best) last_progress = it;  // a certificate in the making is progress
+        // a certificate in the making (already within 1e-2) is progress
+        if (raw < 0.9 * cert_best && raw <= 1e-2) last_progress = it;
         cert_best = raw;
       }
       if (raw <= polish_below) {
@@ -1419,7 +1420,9 @@ const Result& Solver::solve() {
   Timer timer;
   m_impl->run(st, m_result);
   const Status first = m_result.status;
-  const bool failed = first == Status::Stalled || first == Status::NumericalError || first == Status::AlmostSolved;
+  // (not after AlmostSolved: that answer is usually what the caller needs, and a second solve of
+  // the many near-boundary LMIs of the certificate searches would double their time)
+  const bool failed = first == Status::Stalled || first == Status::NumericalError;
   // Not for large problems (m > kRescaleMaxM): there a second solve would double a long run and the
   // first result stands.
   constexpr Index kRescaleMaxM = 500;

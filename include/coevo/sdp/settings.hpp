@@ -46,10 +46,11 @@ struct Settings {
   /// once the dual infeasibility is below 1e-4 (docs/sdp.md: why the dual residual stalls).
   bool dual_projection = true;
   SchurKernel schur_kernel = SchurKernel::Auto;
-  /// When the method stalls (Stalled, NumericalError, AlmostSolved), solve again after a diagonal
-  /// scaling of the data (docs/sdp.md) and keep that answer only if it checks out on the original
-  /// data.
-  bool rescale_on_failure = true;
+  /// When the method stalls (Stalled, NumericalError) on a problem with m <= 500, solve again
+  /// after a diagonal scaling of the data (docs/sdp.md) and keep that answer only if it checks out
+  /// on the original data. Off by default: the certificate searches solve many near-boundary LMIs
+  /// that stall by nature, and a second solve of each tripled their time.
+  bool rescale_on_failure = false;
   int max_iter = 100;
   double time_limit_s = std::numeric_limits<double>::infinity();
   bool verbose = false;

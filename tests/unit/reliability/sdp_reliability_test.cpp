@@ -290,8 +290,8 @@ TEST(SdpRobustness, KnownSolutionWellScaledIsSolved) {
 }
 
 // Both rescaled instances must be solved to the planted value (CSDP 6.2 solves both); the
-// 1e-3..1e3 one stalls unscaled and is solved by the diagonal-rescaling fallback, whose pair is
-// checked on the original data.
+// 1e-3..1e3 one stalls unscaled and is solved by the diagonal-rescaling fallback
+// (Settings::rescale_on_failure), whose pair is checked here again on the original data.
 TEST(SdpRobustness, BadlyScaledKnownSolution) {
   // entries of the scaled data span about 1e-6 .. 1e6 times the unscaled ones
   const struct {
@@ -302,7 +302,9 @@ TEST(SdpRobustness, BadlyScaledKnownSolution) {
                {"known pair, scalings 1e-3..1e3", from_optimal_pair(6, 8, 6, 1e-3, 1e3), "scaled_1e3.dat-s"}};
   for (const auto& cs : cases) {
     dump(cs.b.p, cs.file);
-    const auto r = sdp::solve(cs.b.p);
+    sdp::Settings st;
+    st.rescale_on_failure = true;
+    const auto r = sdp::solve(cs.b.p, st);
     report(cs.name, r);
     ASSERT_EQ(r.status, Status::Solved) << cs.name << ": " << r.message;
     const double scale = std::max(1.0, std::abs(cs.b.value));
