@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "coevo/core/timer.hpp"
+#include "coevo/sdp/certificate.hpp"
 
 namespace coevo::sdp {
 namespace {
@@ -79,6 +80,58 @@ struct LpBlock {
 
 double sq(double a) { return a * a; }
 
+// F1 for one constraint j = terms[a]: M_ij += <F_i, G> (G = Y F_j X^{-1}) for every term i >= a,
+// accumulated in the scalar type of Mout.
+template <class MatG, class MatT>
+void add_f1_column(const std::vector<Term>& terms, std::size_t a, const MatG& G, MatT& Mout) {
+  using S = typename MatT::Scalar;
+  const Index cj = terms[a].con - 1;
+  for (std::size_t b = a; b < terms.size(); ++b) {
+    const Term& ti = terms[b];
+    S acc = 0;
+    for (std::size_t e = 0; e < ti.v.size(); ++e)
+      acc += static_cast<S>(ti.vh[e]) * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
+    const Index ci = ti.con - 1;
+    Mout(std::max(ci, cj), std::min(ci, cj)) += acc;
+  }
+}
+
+// Cholesky of Ms (lower triangle); on failure shift the diagonal by delta (1 + max_i |M_ii|),
+// delta = first, first * 100, ... <= last (each try counted in `shifts`).
+template <class MatT>
+bool factor_shifted(const MatT& Ms, Eigen::LLT<MatT>& llt, typename MatT::Scalar first,
+                    typename MatT::Scalar last, int& shifts) {
+  using S = typename MatT::Scalar;
+  llt.compute(Ms);
+  if (llt.info() == Eigen::Success) return true;
+  const S dmax = Ms.diagonal().cwiseAbs().maxCoeff();
+  for (S delta = first; delta <= last; delta *= 100) {
+    MatT Mr = Ms;
+    Mr.diagonal().array() += delta * (1 + dmax);
+    ++shifts;
+    llt.compute(Mr);
+    if (llt.info() == Eigen::Success) return true;
+  }
+  return false;
+}
+
+// LP block: M_ij += sum_k (F_i)_kk (F_j)_kk Y_k / X_k over the positions k the two share (lower
+// triangle), in the scalar type of Mout (double, or long double for the extended Schur matrix).
+template <class MatT>
+void add_lp_schur(const LpBlock& L, const Mat& Yb, const Mat& Xi, MatT& Mout) {
+  using S = typename MatT::Scalar;
+  for (std::size_t q = 0; q < L.at.size(); ++q) {
+    const S d = static_cast<S>(Yb(static_cast<Index>(q), 0)) * static_cast<S>(Xi(static_cast<Index>(q), 0));
+    const auto& list = L.at[q];
+    for (std::size_t a = 0; a < list.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) {
+        const int i = std::max(list[a].first, list[b].first);
+        const int j = std::min(list[a].first, list[b].first);
+        Mout(i, j) += static_cast<S>(list[a].second) * list[b].second * d;
+      }
+  }
+}
+
 std::string fmt(const char* f, double a) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, a);
@@ -101,10 +154,24 @@ struct Solver::Impl {
   // ---- iterates and workspace (sized at setup) ----
   Vec x, dx, dxa, rd, rhs, Aty, err;
   double refine_tol = 0.0;  // absolute size of <F_i,dY> - rd worth a refinement step
+  double last_refine_error = 0.0;  // ||<F_i,dY> - rd|| after the last direction's refinement
   BlockMatrix X, Y, Xinv, Rp, dX, dY, dXa, dYa, tmp, tmp2;
   std::vector<Eigen::LLT<Mat>> lltX, lltY;
   Mat M;
   Eigen::LLT<Mat> lltM;
+  // Extended precision (long double) Schur matrix, switched on for the rest of the solve once the
+  // double one is too inaccurate to keep <F_i, dY> = rd_i (see schur_extended()).
+  using MatE = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  using VecE = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  bool extended = false;
+  bool extended_failed = false;  // tried once and it did not reduce the error: not again
+  int extended_since = -1;  // iteration at which `extended` was switched on
+  MatE ME;
+  Eigen::LLT<MatE> lltME;
+  Vec solve_schur(const Vec& r) const {
+    if (!extended) return lltM.solve(r);
+    return lltME.solve(r.cast<long double>()).cast<double>();
+  }
   Eigen::SelfAdjointEigenSolver<Mat> eig;
   int regularisations = 0;
 
@@ -114,6 +181,8 @@ struct Solver::Impl {
   void adjoint(const BlockMatrix& G, Vec& out) const;          // out_i = <F_i, sym(G)>
   double f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
   void schur();
+  void schur_extended();
+  bool factor_schur_extended();
   SchurKernel forced = SchurKernel::Auto;
   bool classic_only = false;  // set when M from the LowRank/Factored kernels failed to factor
   Kernel kernel_of(const Term& t) const {
@@ -140,6 +209,23 @@ struct Solver::Impl {
   bool factor_iterates();
   void build_gram();
   bool project_dual();
+  double polish_primal_certificate(BlockMatrix& Yc);
+  // Flops of one extended Schur matrix (F1 for every constraint: k_j^2 n + 2 k_j n^2 per block);
+  // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
+  // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
+  static constexpr double kExtendedFlops = 3e7;
+  [[nodiscard]] bool extended_affordable() const {
+    double f = 0.0;
+    for (const auto& D : dense)
+      for (const auto& t : D.terms) {
+        const auto k = static_cast<double>(t.idx.size());
+        const auto nn = static_cast<double>(D.n);
+        f += k * k * nn + 2.0 * k * nn * nn;
+      }
+    return f <= kExtendedFlops;
+  }
+  void run(const Settings& st, Result& res);  // the method from the default start
+  Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
 };
@@ -411,17 +497,7 @@ void Solver::Impl::schur() {
     const Mat& Yb = Y.blocks[k];
     const Mat& Xi = Xinv.blocks[k];
     if (spec[k].kind == BlockKind::Diagonal) {
-      const auto& L = lp[static_cast<std::size_t>(where[k])];
-      for (std::size_t q = 0; q < L.at.size(); ++q) {
-        const double d = Yb(static_cast<Index>(q), 0) * Xi(static_cast<Index>(q), 0);
-        const auto& list = L.at[q];
-        for (std::size_t a = 0; a < list.size(); ++a)
-          for (std::size_t b = 0; b <= a; ++b) {
-            const int i = std::max(list[a].first, list[b].first);
-            const int j = std::min(list[a].first, list[b].first);
-            M(i, j) += list[a].second * list[b].second * d;
-          }
-      }
+      add_lp_schur(lp[static_cast<std::size_t>(where[k])], Yb, Xi, M);
       continue;
     }
     DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
@@ -537,13 +613,7 @@ void Solver::Impl::schur() {
       Tm.noalias() = tj.fsub * Xg;  // rows idx of F_j X^{-1}
       if (kern == Kernel::F1) {
         G.noalias() = Yg.transpose() * Tm;  // Y F_j X^{-1}
-        for (std::size_t b = a; b < D.terms.size(); ++b) {
-          const Term& ti = D.terms[b];
-          double s = 0.0;
-          for (std::size_t e = 0; e < ti.v.size(); ++e) s += ti.vh[e] * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
-          const Index ci = ti.con - 1;
-          M(std::max(ci, cj), std::min(ci, cj)) += s;
-        }
+        add_f1_column(D.terms, a, G, M);
       } else {
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
@@ -560,19 +630,47 @@ void Solver::Impl::schur() {
 
 // Dense Cholesky of M. Remedy on loss of definiteness (rounding near the optimum, or linearly
 // dependent F_i): shift the diagonal by delta * (1 + max_i M_ii), delta = 1e-14, 1e-12, ..., 1e-6.
-bool Solver::Impl::factor_schur() {
-  if (m == 0) return true;
-  lltM.compute(M);
-  if (lltM.info() == Eigen::Success) return true;
-  const double dmax = M.diagonal().cwiseAbs().maxCoeff();
-  for (double delta = 1e-14; delta <= 1e-6; delta *= 100.0) {
-    Mat Mr = M;
-    Mr.diagonal().array() += delta * (1.0 + dmax);
-    ++regularisations;
-    lltM.compute(Mr);
-    if (lltM.info() == Eigen::Success) return true;
+bool Solver::Impl::factor_schur() { return m == 0 || factor_shifted(M, lltM, 1e-14, 1e-6, regularisations); }
+
+// M_ij = <F_i, Y F_j X^{-1}> in long double (64-bit mantissa: ~3 more digits than double), with
+// the F1 formula for every pair. Near the optimum of a degenerate problem (control2/3) the double
+// M has entries ~1/mu and rcond ~ 1e-16..1e-18: its rounding error (~eps max M_ii |dx|) makes
+// <F_i, dY> - rd as large as rd itself and iterative refinement against the true residual cannot
+// converge with a double factor. The extended matrix and factor are exact to ~1e-19 max M_ii for
+// the same Y and X^{-1} that form dY, so the refinement in direction() converges again.
+void Solver::Impl::schur_extended() {
+  ME.setZero(m, m);
+  for (std::size_t k = 0; k < spec.size(); ++k) {
+    const Mat& Yb = Y.blocks[k];
+    const Mat& Xi = Xinv.blocks[k];
+    if (spec[k].kind == BlockKind::Diagonal) {
+      add_lp_schur(lp[static_cast<std::size_t>(where[k])], Yb, Xi, ME);
+      continue;
+    }
+    const DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
+    const Index n = D.n;
+    const MatE Ye = Yb.cast<long double>();
+    const MatE Xe = Xi.cast<long double>();
+    MatE Yg, Tm, G;
+    for (std::size_t a = 0; a < D.terms.size(); ++a) {
+      const Term& tj = D.terms[a];
+      const auto kk = static_cast<Index>(tj.idx.size());
+      Yg.resize(kk, n);
+      MatE Xg(kk, n);
+      for (Index t = 0; t < kk; ++t) {
+        Yg.row(t) = Ye.row(tj.idx[static_cast<std::size_t>(t)]);
+        Xg.row(t) = Xe.row(tj.idx[static_cast<std::size_t>(t)]);
+      }
+      Tm.noalias() = tj.fsub.cast<long double>() * Xg;
+      G.noalias() = Yg.transpose() * Tm;  // Y F_j X^{-1}
+      add_f1_column(D.terms, a, G, ME);
+    }
   }
-  return false;
+}
+
+// The same remedy in long double, from delta = 1e-18 (6 shifts up to 1e-8).
+bool Solver::Impl::factor_schur_extended() {
+  return m == 0 || factor_shifted(ME, lltME, 1e-18L, 1e-8L, regularisations);
 }
 
 // HKM direction for target sigma_mu; with corrector, the Mehrotra term dY_a dX_a is included.
@@ -597,13 +695,20 @@ void Solver::Impl::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMat
   }
   adjoint(tmp, rhs);
   rhs -= rd;
-  dxo = m > 0 ? Vec(lltM.solve(rhs)) : Vec();
+  dxo = m > 0 ? solve_schur(rhs) : Vec();
   // Two steps of iterative refinement against the unshifted M (its lower triangle): the Schur
   // matrix is ill-conditioned near the optimum and <F_i, dY> = rd_i relies on this solve.
   for (int ref = 0; ref < 2 && m > 0; ++ref) {
-    Vec r = rhs;
-    r.noalias() -= M.selfadjointView<Eigen::Lower>() * dxo;
-    dxo += lltM.solve(r);
+    if (extended) {
+      const VecE de = dxo.cast<long double>();
+      VecE r = rhs.cast<long double>();
+      r.noalias() -= ME.selfadjointView<Eigen::Lower>() * de;
+      dxo = (de + lltME.solve(r)).cast<double>();
+    } else {
+      Vec r = rhs;
+      r.noalias() -= M.selfadjointView<Eigen::Lower>() * dxo;
+      dxo += lltM.solve(r);
+    }
   }
   // dX = sum dx_j F_j + Rp ; dY = sym(sigma mu X^{-1} - Y - (Y dX + Corr) X^{-1})
   const auto form = [&] {
@@ -632,12 +737,49 @@ void Solver::Impl::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMat
   // Refinement on the whole system: rounding in forming M and dY can leave
   // e = (<F_i, dY>)_i - rd well above the tolerance near the optimum; since d<F_i, dY>/d dx = -M,
   // dx += M^{-1} e removes it (at most twice, only when e is significant).
-  for (int ref = 0; ref < 2 && m > 0; ++ref) {
-    adjoint(dYo, err);
-    err -= rd;
-    if (err.norm() <= refine_tol) break;
-    dxo += lltM.solve(err);
-    form();
+  // Incremental correction: dx += ddx, dX += A^T ddx, dY -= sym(Y (A^T ddx) X^{-1}). Recomputing
+  // dY from the corrected dx would repeat the rounding of (Y dX) X^{-1} (~eps |Y| |dX| |X^{-1}|,
+  // as large as <F_i, dY> - rd itself near the optimum); the correction alone rounds at
+  // ~eps |Y| |A^T ddx| |X^{-1}| and shrinks with ddx. A correction is kept only if it reduces
+  // ||e|| (on an ill-posed problem such as gpp100 the solve with M can make it grow).
+  last_refine_error = 0.0;
+  if (m == 0) return;
+  adjoint(dYo, err);
+  err -= rd;
+  last_refine_error = err.norm();
+  Vec corr(m);
+  for (int ref = 0; ref < (extended ? 3 : 2) && last_refine_error > refine_tol; ++ref) {
+    const Vec ddx = solve_schur(err);
+    apply_A(ddx, tmp);
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      Mat& C = tmp2.blocks[k];
+      if (spec[k].kind == BlockKind::Dense) {
+        C.noalias() = Y.blocks[k] * tmp.blocks[k] * Xinv.blocks[k];
+        C = 0.5 * (C + C.transpose()).eval();
+      } else {
+        C = Y.blocks[k].array() * tmp.blocks[k].array() * Xinv.blocks[k].array();
+      }
+    }
+    adjoint(tmp2, corr);  // e after the correction: e - A(C), A linear
+    const Vec e_new = err - corr;
+    const double e_norm = e_new.norm();
+    // Keep it only if it reduces ||e|| and does not reshape the direction: a correction larger than
+    // dY/10 comes from the near-null space of M (ill-posed gpp100) and costs the step length.
+    // (A correction below 1e-6 ||Y|| is kept regardless: in the endgame dY itself is that small.)
+    double c2 = 0.0, d2 = 0.0, y2 = 0.0;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      c2 += tmp2.blocks[k].squaredNorm();
+      d2 += dYo.blocks[k].squaredNorm();
+      y2 += Y.blocks[k].squaredNorm();
+    }
+    if (!(e_norm < last_refine_error) || (c2 > 0.01 * d2 && c2 > 1e-12 * y2)) break;
+    dxo += ddx;
+    for (std::size_t k = 0; k < spec.size(); ++k) {
+      dXo.blocks[k] += tmp.blocks[k];
+      dYo.blocks[k] -= tmp2.blocks[k];
+    }
+    err = e_new;
+    last_refine_error = e_norm;
   }
 }
 
@@ -706,6 +848,57 @@ void Solver::Impl::build_gram() {
 // <F_i, Y> = c_i hold to rounding; accepted only if Y stays positive definite (Cholesky).
 // Forming dY from dX loses digits near the optimum (entries of X^{-1} grow like 1/mu and
 // cancel), so the dual residual can stall above eps_feas although the iterates are optimal.
+// Farkas certificate of (P) infeasibility from a diverging Y: Yc = Y / <F_0, Y> has <F_0, Yc> = 1
+// and small r = (<F_i, Yc>)_i. Remove r by the weighted projection Yc <- Yc + Yc S Yc,
+// S = sum z_j F_j, <F_i, Yc F_j Yc> z = -r (the correction stays in range(Yc), so Yc stays
+// positive definite for small z; checked by Cholesky). <F_0, Yc> changes by <F_0, Yc S Yc> and is
+// renormalised. Returns ||r|| of the result (the input's if no step was accepted).
+double Solver::Impl::polish_primal_certificate(BlockMatrix& Yc) {
+  Vec r(m), r2(m);
+  adjoint(Yc, r);
+  double best = r.norm();
+  if (m == 0) return best;
+  BlockMatrix saveY = Y, saveXi = Xinv;
+  Y = Yc;
+  Xinv = Yc;
+  BlockMatrix cand = Yc;
+  Eigen::LLT<Mat> test;
+  for (int pass = 0; pass < 3 && best > 0.0; ++pass) {
+    schur();
+    lltG.compute(M);
+    if (lltG.info() != Eigen::Success) break;
+    const Vec z = lltG.solve(-r);
+    apply_A(z, tmp);
+    bool pd = true;
+    for (std::size_t k = 0; k < spec.size() && pd; ++k) {
+      if (spec[k].kind == BlockKind::Diagonal) {
+        cand.blocks[k] = Yc.blocks[k].array() + Yc.blocks[k].array().square() * tmp.blocks[k].array();
+        pd = (cand.blocks[k].array() > 0.0).all();
+      } else {
+        cand.blocks[k] = Yc.blocks[k];
+        cand.blocks[k].noalias() += Yc.blocks[k] * tmp.blocks[k] * Yc.blocks[k];
+        cand.blocks[k] = 0.5 * (cand.blocks[k] + cand.blocks[k].transpose()).eval();
+        test.compute(cand.blocks[k]);
+        pd = test.info() == Eigen::Success;
+      }
+    }
+    if (!pd) break;
+    const double f0 = f0_dot(cand);
+    if (!(f0 > 0.0)) break;
+    for (auto& B : cand.blocks) B /= f0;
+    adjoint(cand, r2);
+    if (!(r2.norm() < best)) break;
+    best = r2.norm();
+    r = r2;
+    std::swap(Yc, cand);
+    Y = Yc;
+    Xinv = Yc;
+  }
+  Y = std::move(saveY);
+  Xinv = std::move(saveXi);
+  return best;
+}
+
 bool Solver::Impl::project_dual() {
   // Weighted projection: Y <- Y + Y S Y with S = sum_j z_j F_j and M'_ij = <F_i, Y F_j Y>,
   // M' z = rd. The correction lies in the range of Y, so Y + Y S Y = Y^{1/2}(I + Y^{1/2} S Y^{1/2})Y^{1/2}
@@ -758,6 +951,7 @@ void Solver::setup(const Problem& problem) {
   Timer t;
   m_impl = std::make_unique<Impl>();
   m_impl->build(problem);
+  m_impl->original = problem;
   m_result = Result{};
   m_result.info.setup_time_s = t.seconds();
 }
@@ -774,18 +968,17 @@ const char* status_code(Status s) noexcept {
 }
 
 
-const Result& Solver::solve() {
-  if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);
-  if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
-  Impl& w = *m_impl;
-  const Settings& st = m_settings;
+void Solver::Impl::run(const Settings& st, Result& res) {
+  Impl& w = *this;
   Timer timer;
-  Result& res = m_result;
   const double setup_time = res.info.setup_time_s;
   res = Result{};
   res.info.setup_time_s = setup_time;
   w.regularisations = 0;
   w.classic_only = false;
+  w.extended = false;
+  w.extended_failed = false;
+  w.extended_since = -1;
   w.refine_tol = 0.1 * st.eps_feas * (1.0 + w.norm_c);
   w.forced = st.schur_kernel;
 
@@ -837,6 +1030,8 @@ const Result& Solver::solve() {
   print_header();
 
   double step_p = 0.0, step_d = 0.0, sigma = 0.0;
+  double cert_best = std::numeric_limits<double>::infinity();  // best scaled Farkas residual so far
+  double polish_below = 1e-3;  // polish the Farkas certificate once raw is below this
   int small_steps = 0;
   int last_progress = 0;
   double mu0 = 1.0, pinf0 = 1.0, dinf0 = 1.0;
@@ -965,13 +1160,35 @@ const Result& Solver::solve() {
     }
     // Farkas certificates of the diverging iterates.
     // (P) infeasible: Y ⪰ 0 with <F_0, Y> > 0 and ||(<F_i, Y>)|| / <F_0, Y> small.
-    if (dobj > 0.0 && w.Aty.norm() / dobj <= st.eps_infeas * (1.0 + w.max_norm_F)) {
-      stop = Status::PrimalInfeasible;
-      why = "primal infeasible: Farkas certificate Y with <F_0,Y> = 1, ||(<F_i,Y>)|| = " +
-            fmt("%.2e", w.Aty.norm() / dobj);
-      res.certificate_Y = w.Y;
-      for (auto& B : res.certificate_Y.blocks) B /= dobj;
-      break;
+    // The normalised certificate (Y/<F_0,Y>, r = A(Y)/<F_0,Y>) proves only that every feasible x
+    // has x^T r >= 1, i.e. ||x|| >= 1/||r||: no feasible x within that radius. It is claimed only
+    // when that radius exceeds the scale of the iterates by 1/eps_infeas (||r|| (1 + ||x||) <=
+    // eps_infeas); a residual small only relative to the data (e.g. 6e-7 with ||x|| ~ 1e6 on a
+    // feasible bounded-real SDP with P scaled by 1000) is no proof.
+    // The raw Y/<F_0,Y> is polished (polish_primal_certificate) once it is within 1e-3 of that.
+    if (dobj > 0.0) {
+      const double scale = 1.0 + w.x.norm();
+      const double raw = w.Aty.norm() / dobj * scale;
+      if (raw < cert_best) {
+        // a certificate in the making (already within 1e-2) is progress
+        if (raw < 0.9 * cert_best && raw <= 1e-2) last_progress = it;
+        cert_best = raw;
+      }
+      if (raw <= polish_below) {
+        // (a failed polish, e.g. on a feasible problem whose Y grows, is retried only after raw
+        // has dropped tenfold: each pass costs one Schur matrix)
+        polish_below = 0.1 * raw;
+        BlockMatrix Yc = w.Y;
+        for (auto& B : Yc.blocks) B /= dobj;
+        const double pr = raw <= st.eps_infeas ? raw / scale : w.polish_primal_certificate(Yc);
+        if (pr * scale <= st.eps_infeas) {
+          stop = Status::PrimalInfeasible;
+          why = "primal infeasible: Farkas certificate Y with <F_0,Y> = 1, ||(<F_i,Y>)|| = " +
+                fmt("%.2e", pr) + " (no feasible x with ||x|| < " + fmt("%.1e", 1.0 / pr) + ")";
+          res.certificate_Y = std::move(Yc);
+          break;
+        }
+      }
     }
     // (D) infeasible: sum x_i F_i = X + F_0 + Rp ⪰ F_0 + Rp with c^T x -> -inf.
     if (pobj < 0.0 && (w.norm_F0 + std::sqrt(rp2)) / (-pobj) <= st.eps_infeas) {
@@ -996,15 +1213,28 @@ const Result& Solver::solve() {
     }
 
     // Schur complement and its factorisation.
-    w.schur();
-    bool factored = w.factor_schur();
-    if (!factored && !w.classic_only && w.fast_kernels_in_use()) {
-      // Checkpoint: the products of V'YV and V'X^{-1}V (or of the eigen-factors) round
-      // differently from the entry-wise kernels; on an ill-conditioned M retry with those, and
-      // keep them for the rest of the solve.
-      w.classic_only = true;
+    bool factored = false;
+    if (w.extended) {
+      w.schur_extended();
+      factored = w.factor_schur_extended();
+    } else {
       w.schur();
       factored = w.factor_schur();
+      if (!factored && !w.classic_only && w.fast_kernels_in_use()) {
+        // Checkpoint: the products of V'YV and V'X^{-1}V (or of the eigen-factors) round
+        // differently from the entry-wise kernels; on an ill-conditioned M retry with those, and
+        // keep them for the rest of the solve.
+        w.classic_only = true;
+        w.schur();
+        factored = w.factor_schur();
+      }
+      if (!factored && w.extended_affordable()) {
+        // Last remedy: the extended-precision Schur matrix (kept for the rest of the solve).
+        w.extended = true;
+        w.extended_since = it;
+        w.schur_extended();
+        factored = w.factor_schur_extended();
+      }
     }
     if (!factored) {
       finish_with_best(Status::NumericalError,
@@ -1013,6 +1243,33 @@ const Result& Solver::solve() {
     }
     // Predictor (affine scaling, sigma = 0).
     w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+    if (!w.extended && !w.extended_failed && w.extended_affordable() && w.last_refine_error > w.refine_tol &&
+        ii.rel_gap <= st.reduced_factor * st.eps_gap) {
+      // The double Schur solve no longer meets <F_i, dY> = rd_i to the tolerance even after
+      // refinement against the true residual: switch to the extended-precision Schur matrix for
+      // the rest of the solve and redo this predictor with it.
+      w.extended = true;
+      w.extended_since = it;
+      if (st.verbose)
+        *st.log << "    (iteration " << it << ": ||<F_i,dY> - rd|| = " << fmt("%.2e", w.last_refine_error)
+                << " after refinement; Schur complement in extended precision from now on)\n";
+      w.schur_extended();
+      if (!w.factor_schur_extended()) {
+        finish_with_best(Status::NumericalError,
+                         "extended-precision Schur complement not positive definite after 6 shifts");
+        break;
+      }
+      const double e_double = w.last_refine_error;
+      w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+      if (!(w.last_refine_error < 0.1 * e_double)) {
+        // Extended precision did not help (M is singular beyond it, e.g. ill-posed gpp100): back
+        // to double for the rest of the solve (the double M of this iteration is still factored).
+        w.extended = false;
+        w.extended_failed = true;
+        if (st.verbose) *st.log << "    (extended precision did not reduce it: back to double)\n";
+        w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+      }
+    }
     const double ap_a = std::min(1.0, w.max_step(w.lltX, w.X, w.dXa));
     const double ad_a = std::min(1.0, w.max_step(w.lltY, w.Y, w.dYa));
     double xy_a = 0.0;
@@ -1085,7 +1342,151 @@ const Result& Solver::solve() {
   res.Y = w.Y;
   res.info.schur_regularisations = w.regularisations;
   res.info.solve_time_s = timer.seconds();
-  return res;
+}
+
+namespace {
+
+// Diagonal scaling of a badly scaled problem (the fallback of Solver::solve): per block a
+// congruence F_i -> D F_i D with D_jj = 1/sqrt(max_{i>=1,s} |(F_i)_js|) (diagonal blocks:
+// D_jj^2 = 1/max_i |(F_i)_jj|), then variables x_i = s_i x'_i with s_i = 1/||D F_i D||_F. The
+// scaled pair maps back by x = s .* x', X = D^{-1} X' D^{-1}, Y = D Y' D (so <F_i, Y> and every
+// objective are unchanged).
+struct Scaling {
+  std::vector<Vec> d;  // per block
+  Vec s;
+  Problem scaled;
+  double spread = 1.0;  // max / min of the factors d_j^2 and s_i: ~1 means already well scaled
+};
+
+Scaling make_scaling(const Problem& p) {
+  Scaling sc;
+  const Index m = p.num_variables();
+  sc.d.resize(p.blocks.size());
+  for (std::size_t k = 0; k < p.blocks.size(); ++k) sc.d[k] = Vec::Zero(p.blocks[k].size);
+  for (std::size_t i = 1; i < p.F.size(); ++i)
+    for (const Entry& e : p.F[i]) {
+      Vec& dk = sc.d[static_cast<std::size_t>(e.block)];
+      dk(e.row) = std::max(dk(e.row), std::abs(e.value));
+      dk(e.col) = std::max(dk(e.col), std::abs(e.value));
+    }
+  for (auto& dk : sc.d)
+    for (Index j = 0; j < dk.size(); ++j) dk(j) = dk(j) > 0.0 ? 1.0 / std::sqrt(dk(j)) : 1.0;
+  sc.scaled = p;
+  for (auto& list : sc.scaled.F)
+    for (Entry& e : list) {
+      const Vec& dk = sc.d[static_cast<std::size_t>(e.block)];
+      e.value *= dk(e.row) * dk(e.col);
+    }
+  sc.s = Vec::Ones(m);
+  for (Index i = 0; i < m; ++i) {
+    double f2 = 0.0;
+    for (const Entry& e : sc.scaled.F[static_cast<std::size_t>(i + 1)]) f2 += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
+    if (f2 > 0.0) sc.s(i) = 1.0 / std::sqrt(f2);
+    for (Entry& e : sc.scaled.F[static_cast<std::size_t>(i + 1)]) e.value *= sc.s(i);
+    sc.scaled.c(i) *= sc.s(i);
+  }
+  sc.scaled.factors.clear();  // a description of the unscaled F_i
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const auto& dk : sc.d)
+    for (Index j = 0; j < dk.size(); ++j) {
+      lo = std::min(lo, dk(j) * dk(j));
+      hi = std::max(hi, dk(j) * dk(j));
+    }
+  for (Index i = 0; i < m; ++i) {
+    lo = std::min(lo, sc.s(i));
+    hi = std::max(hi, sc.s(i));
+  }
+  sc.spread = hi > 0.0 && lo > 0.0 ? hi / lo : 1.0;
+  return sc;
+}
+
+// B -> diag(f(d)) B diag(f(d)) blockwise (f(d) = d or 1/d).
+void congruence(const std::vector<BlockSpec>& blocks, const Scaling& sc, bool inverse, BlockMatrix& B) {
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    const Vec f = inverse ? Vec(sc.d[k].cwiseInverse()) : sc.d[k];
+    if (blocks[k].kind == BlockKind::Dense)
+      B.blocks[k] = f.asDiagonal() * B.blocks[k] * f.asDiagonal();
+    else
+      B.blocks[k].col(0) = B.blocks[k].col(0).cwiseProduct(f).cwiseProduct(f);
+  }
+}
+
+}  // namespace
+
+const Result& Solver::solve() {
+  if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);
+  if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
+  const Settings& st = m_settings;
+  Timer timer;
+  m_impl->run(st, m_result);
+  const Status first = m_result.status;
+  // (not after AlmostSolved: that answer is usually what the caller needs, and a second solve of
+  // the many near-boundary LMIs of the certificate searches would double their time)
+  const bool failed = first == Status::Stalled || first == Status::NumericalError;
+  // Not for large problems (m > kRescaleMaxM): there a second solve would double a long run and the
+  // first result stands.
+  constexpr Index kRescaleMaxM = 500;
+  if (!failed || !st.rescale_on_failure || m_impl->m > kRescaleMaxM || timer.seconds() > st.time_limit_s)
+    return m_result;
+  // Fallback: solve the diagonally scaled problem and keep its pair only if the unscaled pair,
+  // checked from the original data (certificate.hpp), meets the tolerances, or its certificate of
+  // infeasibility checks out on the original data.
+  const Problem& p = m_impl->original;
+  const Scaling sc = make_scaling(p);
+  if (sc.spread < 10.0) return m_result;  // nothing to gain from rescaling
+  Impl scaled;
+  scaled.build(sc.scaled);
+  Settings st2 = st;
+  st2.rescale_on_failure = false;
+  st2.time_limit_s = st.time_limit_s - timer.seconds();
+  Result r2;
+  scaled.run(st2, r2);
+  const int iterations = m_result.info.iterations + r2.info.iterations;
+  auto note = [&](Result& r, const std::string& what) {
+    r.info.iterations = iterations;
+    r.info.setup_time_s = m_result.info.setup_time_s;
+    r.info.solve_time_s = timer.seconds();
+    r.message = what + " after diagonal rescaling (unscaled run: " + m_result.message + ")";
+    m_result = std::move(r);
+  };
+  if (r2.status == Status::Solved || r2.status == Status::AlmostSolved) {
+    Vec x = sc.s.cwiseProduct(r2.x);
+    BlockMatrix X = r2.X, Y = r2.Y;
+    congruence(p.blocks, sc, true, X);
+    congruence(p.blocks, sc, false, Y);
+    const auto chk = check_solution(p, x, Y, &X);
+    const bool ok = chk.slack_residual <= st.eps_feas && chk.dual_equation_residual <= st.eps_feas &&
+                    chk.rel_gap <= st.eps_gap && chk.min_lambda_Y >= 0.0;
+    if (ok) {
+      r2.x = std::move(x);
+      r2.X = std::move(X);
+      r2.Y = std::move(Y);
+      r2.info.primal_objective = chk.primal_objective;
+      r2.info.dual_objective = chk.dual_objective;
+      r2.info.rel_gap = chk.rel_gap;
+      r2.info.primal_infeasibility = chk.slack_residual;
+      r2.info.dual_infeasibility = chk.dual_equation_residual;
+      r2.status = Status::Solved;
+      note(r2, "optimal (tolerances checked on the original data)");
+    }
+  } else if (r2.status == Status::PrimalInfeasible) {
+    BlockMatrix Yc = r2.certificate_Y;
+    congruence(p.blocks, sc, false, Yc);
+    const auto chk = check_primal_infeasibility(p, Yc);
+    const double radius_scale = 1.0 + sc.s.cwiseProduct(r2.x).norm();
+    if (chk.f0_dot_y > 0.0 && chk.lambda_min >= 0.0 && chk.equation_residual * radius_scale <= st.eps_infeas) {
+      r2.certificate_Y = std::move(Yc);
+      note(r2, "primal infeasible (certificate checked on the original data)");
+    }
+  } else if (r2.status == Status::DualInfeasible) {
+    Vec xc = sc.s.cwiseProduct(r2.certificate_x);
+    const auto chk = check_dual_infeasibility(p, xc);
+    if (chk.valid(st.eps_infeas)) {
+      r2.certificate_x = std::move(xc);
+      note(r2, "dual infeasible (certificate checked on the original data)");
+    }
+  }
+  return m_result;
 }
 
 Result solve(const Problem& problem, const Settings& settings) {
