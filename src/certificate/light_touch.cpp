@@ -13,6 +13,7 @@
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
+#include "coevo/sdp/settings.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "common.hpp"
 
@@ -290,7 +291,16 @@ GainResult bounded_real_gain(const LightTouchProblem& p, double rho, const Setti
   model.add_lmi(M, lmi::Sense::NegativeSemidefinite, "bounded real");
   model.add_lmi(P, lmi::Sense::PositiveSemidefinite, "P >= 0");
   model.minimize(lmi::value(g));
-  const auto sol = lmi::solve(model, detail::backend_of(settings), settings.verify_rel_tol);
+  auto sol = lmi::solve(model, detail::backend_of(settings), settings.verify_rel_tol);
+  if (!settings.backend && !is_usable(sol.sdp.status)) {
+    // Near the spectral radius the optimal P is ill-conditioned (eigenvalues ~ 1/(rho^2 - sr^2))
+    // and the default fraction-to-boundary 0.95 can hit the cone's boundary from the second
+    // iteration on; a shorter step (SDPA's 0.9) keeps the iterates central (docs/certificates.md)
+    sdp::Settings shorter;
+    shorter.step_to_boundary = 0.9;
+    auto retry = lmi::solve(model, lmi::sdp_backend(shorter), settings.verify_rel_tol);
+    if (is_usable(retry.sdp.status)) sol = std::move(retry);
+  }
   GainResult r;
   r.status = sol.sdp.status;
   const double gv = sol.values.scalar(g);
