@@ -121,12 +121,21 @@ void rebuild_dynamics(MarketInstance& inst) {
   inst.A_F = follower_matrix(net, Vec::Constant(inst.n_F, inst.alpha), inst.tau);
   inst.B_F = influencer_matrix(net, inst.tau);
   // paper prop:stab: A_F = alpha I - tau L_F with L_F = D_F W D_F' >= 0 has its eigenvalues in
-  // [alpha - tau lambda_max(L_F), alpha], so it is Schur when both ends lie in (-1, 1): one
-  // Lanczos run for lambda_max(L_F) (fast at any size) instead of the full spectral radius,
-  // whose lambda_min end converges slowly on large graphs. Failing that, the exact check says why.
-  const double lmax_F = symmetric_lambda_max(net.follower_laplacian());
-  const double bound = std::max(std::abs(inst.alpha), std::abs(inst.alpha - inst.tau * lmax_F));
-  if (!(bound <= 1.0 - 1e-9)) require_schur(inst.A_F, "A_F");
+  // [alpha - tau lambda_max(L_F), alpha], so it is Schur when both ends lie in (-1, 1).
+  // lambda_max(L_F) <= max_i sum_j |L_F(i, j)| (Gershgorin, with a rounding allowance): a proof
+  // in one pass over L_F, enough for the case-study tau (tau lambda_max(L_F) << 1 + alpha). Only
+  // when it is not enough, one Lanczos run for lambda_max(L_F) and, failing that, the exact check
+  // (which says why). The instance does not depend on which check passed.
+  const SpMat L_F = net.follower_laplacian();
+  Vec rowsum = Vec::Zero(L_F.rows());
+  for (int k = 0; k < L_F.outerSize(); ++k)
+    for (SpMat::InnerIterator it(L_F, k); it; ++it) rowsum(it.row()) += std::abs(it.value());
+  const double gersh = rowsum.size() > 0 ? rowsum.maxCoeff() * (1.0 + 1e-12) : 0.0;
+  auto schur_by = [&](double lmax_F) {
+    return std::max(std::abs(inst.alpha), std::abs(inst.alpha - inst.tau * lmax_F)) <= 1.0 - 1e-9;
+  };
+  if (schur_by(gersh)) return;
+  if (!schur_by(symmetric_lambda_max(L_F))) require_schur(inst.A_F, "A_F");
 }
 
 }  // namespace coevo::dynamics

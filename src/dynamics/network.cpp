@@ -22,20 +22,39 @@ Network::Network(Index n_F, Index m, std::vector<Edge> edges)
     throw invalid_input(os.str());
   }
   const Index M = n_F + m;
-  std::set<std::pair<Index, Index>> seen;
-  for (std::size_t e = 0; e < m_edges.size(); ++e) {
+  // The first bad edge (in storage order) is reported: per-edge faults in one pass, duplicates
+  // (an equal pair stored earlier) by sorting (pair, index); the smaller index of the two wins.
+  // (A sort instead of a std::set: 10^7 edges in about a second.)
+  std::size_t first_bad = m_edges.size();
+  for (std::size_t e = 0; e < m_edges.size() && first_bad == m_edges.size(); ++e) {
     Edge& ed = m_edges[e];
     if (ed.i > ed.j) std::swap(ed.i, ed.j);
-    std::ostringstream os;
-    os << "Network: edge " << e << " = (" << ed.i << ", " << ed.j << ", w = " << ed.w << ") ";
-    if (ed.i < 0 || ed.j >= M) os << "has an end outside [0, " << M << ")";
-    else if (ed.i == ed.j) os << "is a self-loop";
-    else if (ed.i >= n_F) os << "joins two influencers (influencer nodes follow no protocol)";
-    else if (!std::isfinite(ed.w) || !(ed.w > 0)) os << "must have a finite weight > 0";
-    else if (!seen.insert({ed.i, ed.j}).second) os << "is a duplicate";
-    else continue;
-    throw invalid_input(os.str());
+    if (ed.i < 0 || ed.j >= M || ed.i == ed.j || ed.i >= n_F || !std::isfinite(ed.w) || !(ed.w > 0))
+      first_bad = e;
   }
+  std::size_t first_dup = m_edges.size();
+  {
+    const auto key = [M](const Edge& ed) {
+      return static_cast<std::uint64_t>(ed.i) * static_cast<std::uint64_t>(M) + static_cast<std::uint64_t>(ed.j);
+    };
+    const std::size_t upto = first_bad;  // edges before the first per-edge fault are in range
+    std::vector<std::pair<std::uint64_t, std::size_t>> keys(upto);
+    for (std::size_t e = 0; e < upto; ++e) keys[e] = {key(m_edges[e]), e};
+    std::sort(keys.begin(), keys.end());
+    for (std::size_t k = 1; k < keys.size(); ++k)
+      if (keys[k].first == keys[k - 1].first) first_dup = std::min(first_dup, keys[k].second);
+  }
+  const std::size_t e = std::min(first_bad, first_dup);
+  if (e == m_edges.size()) return;
+  const Edge& ed = m_edges[e];
+  std::ostringstream os;
+  os << "Network: edge " << e << " = (" << ed.i << ", " << ed.j << ", w = " << ed.w << ") ";
+  if (ed.i < 0 || ed.j >= M) os << "has an end outside [0, " << M << ")";
+  else if (ed.i == ed.j) os << "is a self-loop";
+  else if (ed.i >= n_F) os << "joins two influencers (influencer nodes follow no protocol)";
+  else if (!std::isfinite(ed.w) || !(ed.w > 0)) os << "must have a finite weight > 0";
+  else os << "is a duplicate";
+  throw invalid_input(os.str());
 }
 
 Network Network::from_market(Index n_F, Index m, const std::vector<std::pair<Index, Index>>& follower_edges,
@@ -79,15 +98,82 @@ SpMat Network::edge_weights() const {
   return W;
 }
 
-SpMat Network::laplacian() const {
-  const SpMat D = incidence();
-  return SpMat(D * edge_weights() * SpMat(D.transpose()));
+namespace {
+
+/// For every node, its incident edges in increasing edge index (counting sort): offsets into ids.
+struct Incidence {
+  std::vector<Index> start;  // size M + 1
+  std::vector<Index> ids;    // edge indices, node by node, increasing
+};
+
+Incidence incident_edges(const std::vector<Edge>& edges, Index M) {
+  Incidence inc;
+  inc.start.assign(static_cast<std::size_t>(M) + 1, 0);
+  for (const Edge& e : edges) {
+    ++inc.start[static_cast<std::size_t>(e.i) + 1];
+    ++inc.start[static_cast<std::size_t>(e.j) + 1];
+  }
+  for (std::size_t k = 1; k < inc.start.size(); ++k) inc.start[k] += inc.start[k - 1];
+  inc.ids.resize(static_cast<std::size_t>(inc.start.back()));
+  std::vector<Index> fill(inc.start.begin(), inc.start.end() - 1);
+  for (std::size_t e = 0; e < edges.size(); ++e) {
+    inc.ids[static_cast<std::size_t>(fill[static_cast<std::size_t>(edges[e].i)]++)] = static_cast<Index>(e);
+    inc.ids[static_cast<std::size_t>(fill[static_cast<std::size_t>(edges[e].j)]++)] = static_cast<Index>(e);
+  }
+  return inc;
 }
 
-SpMat Network::follower_laplacian() const {
-  const SpMat DF = incidence_followers();
-  return SpMat(DF * edge_weights() * SpMat(DF.transpose()));
+/// The leading K x K block of D W D^T (K = M: the whole Laplacian; K = n_F: L_F = D_F W D_F^T),
+/// assembled directly, with the values and the storage of Eigen's conservative sparse product
+/// (D W) D^T bit for bit: entry (j, j) = the sum of w_e over the edges at j in increasing e
+/// (the product's accumulation order), (i, j) = -w_e for the edge e joining i and j (an exact
+/// product (+-w)(-+1)); a column has a diagonal entry iff the node has an edge; rows sorted.
+/// (The product itself took 9 s at n_F = 10^6; this takes a fraction of a second.)
+SpMat laplacian_block(const std::vector<Edge>& edges, Index M, Index K) {
+  const Incidence inc = incident_edges(edges, M);
+  std::vector<int> outer(static_cast<std::size_t>(K) + 1, 0);
+  for (Index j = 0; j < K; ++j) {
+    int count = 0;
+    const Index b = inc.start[static_cast<std::size_t>(j)], f = inc.start[static_cast<std::size_t>(j) + 1];
+    for (Index k = b; k < f; ++k) {
+      const Edge& e = edges[static_cast<std::size_t>(inc.ids[static_cast<std::size_t>(k)])];
+      const Index other = e.i == j ? e.j : e.i;
+      if (other < K) ++count;
+    }
+    if (f > b) ++count;  // diagonal
+    outer[static_cast<std::size_t>(j) + 1] = outer[static_cast<std::size_t>(j)] + count;
+  }
+  SpMat L(K, K);
+  L.resizeNonZeros(outer.back());
+  std::copy(outer.begin(), outer.end(), L.outerIndexPtr());
+  std::vector<std::pair<int, double>> col;
+  for (Index j = 0; j < K; ++j) {
+    col.clear();
+    const Index b = inc.start[static_cast<std::size_t>(j)], f = inc.start[static_cast<std::size_t>(j) + 1];
+    double diag = 0.0;
+    for (Index k = b; k < f; ++k) {
+      const Edge& e = edges[static_cast<std::size_t>(inc.ids[static_cast<std::size_t>(k)])];
+      diag = k == b ? e.w : diag + e.w;
+      const Index other = e.i == j ? e.j : e.i;
+      if (other < K) col.emplace_back(static_cast<int>(other), -e.w);
+    }
+    if (f > b) col.emplace_back(static_cast<int>(j), diag);
+    std::sort(col.begin(), col.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+    int pos = outer[static_cast<std::size_t>(j)];
+    for (const auto& [r, v] : col) {
+      L.innerIndexPtr()[pos] = r;
+      L.valuePtr()[pos] = v;
+      ++pos;
+    }
+  }
+  return L;
 }
+
+}  // namespace
+
+SpMat Network::laplacian() const { return laplacian_block(m_edges, num_nodes(), num_nodes()); }
+
+SpMat Network::follower_laplacian() const { return laplacian_block(m_edges, num_nodes(), m_n_F); }
 
 SpMat Network::follower_influencer_weights() const {
   std::vector<Triplet> t;
@@ -107,27 +193,24 @@ std::vector<std::pair<Index, Index>> Network::follower_edges() const {
 
 bool Network::connected() const {
   const Index M = num_nodes();
-  std::vector<std::vector<Index>> adj(static_cast<std::size_t>(M));
-  for (const Edge& e : m_edges) {
-    adj[static_cast<std::size_t>(e.i)].push_back(e.j);
-    adj[static_cast<std::size_t>(e.j)].push_back(e.i);
-  }
+  const Incidence inc = incident_edges(m_edges, M);
   std::vector<char> seen(static_cast<std::size_t>(M), 0);
-  std::queue<Index> todo;
-  todo.push(0);
+  std::vector<Index> todo;
+  todo.reserve(static_cast<std::size_t>(M));
+  todo.push_back(0);
   seen[0] = 1;
-  Index count = 1;
-  while (!todo.empty()) {
-    const Index v = todo.front();
-    todo.pop();
-    for (Index w : adj[static_cast<std::size_t>(v)])
+  for (std::size_t head = 0; head < todo.size(); ++head) {
+    const Index v = todo[head];
+    for (Index k = inc.start[static_cast<std::size_t>(v)]; k < inc.start[static_cast<std::size_t>(v) + 1]; ++k) {
+      const Edge& e = m_edges[static_cast<std::size_t>(inc.ids[static_cast<std::size_t>(k)])];
+      const Index w = e.i == v ? e.j : e.i;
       if (!seen[static_cast<std::size_t>(w)]) {
         seen[static_cast<std::size_t>(w)] = 1;
-        ++count;
-        todo.push(w);
+        todo.push_back(w);
       }
+    }
   }
-  return count == M;
+  return static_cast<Index>(todo.size()) == M;
 }
 
 SpMat follower_matrix(const Network& net, const Vec& alpha, double tau) {
@@ -144,9 +227,15 @@ SpMat follower_matrix(const Network& net, const Vec& alpha, double tau) {
 }
 
 SpMat influencer_matrix(const Network& net, double tau) {
-  const SpMat DF = net.incidence_followers();
-  const SpMat DI = net.incidence_influencers();
-  SpMat B = -tau * SpMat(DF * net.edge_weights() * SpMat(DI.transpose()));  // paper eq:LTI_network
+  // paper eq:LTI_network: B_F = -tau D_F W D_I^T. Entry (i, h) of D_F W D_I^T is (+w_e)(-1) for
+  // the edge e joining follower i and influencer h (an influencer is always the second end), so
+  // B_F(i, h) = (-tau)(-w_e), assembled directly (same values and storage as the product).
+  const Index nF = net.num_followers(), m = net.num_influencers();
+  std::vector<Triplet> t;
+  for (const Edge& e : net.edges())
+    if (e.j >= nF) t.emplace_back(static_cast<int>(e.i), static_cast<int>(e.j - nF), (-tau) * (-e.w));
+  SpMat B(nF, m);
+  B.setFromTriplets(t.begin(), t.end());
   B.prune(0.0);
   return B;
 }
