@@ -167,6 +167,7 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
     const double t_front = t.seconds();
     std::printf("frontier (%d pts) %8.3f s   peak RSS %8.1f MB  (%d h evaluations, rho_min(1) = %.12g)\n",
                 frontier_points, t_front, peak_rss_mb(), f.h_evaluations, f.rho_min_at_omega_1);
+    std::printf("  -> %s\n", f.message.c_str());
     if (!f.points.empty())
       std::printf("  first (rho %.10g, omega %.10g)  last (rho %.10g, omega %.10g)\n", f.points.front().rho,
                   f.points.front().omega, f.points.back().rho, f.points.back().omega);

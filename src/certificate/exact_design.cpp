@@ -27,7 +27,8 @@ constexpr double kU = std::numeric_limits<double>::epsilon() / 2;  // unit round
 double gamma_k(double k) { return k * kU / (1.0 - k * kU); }
 
 /// Largest singular value of Y (n x m) through its m x m Gram matrix.
-double block_norm(const Mat& Y) {
+template <typename M>
+double block_norm(const M& Y) {
   if (Y.cols() == 0) return 0.0;
   const Mat G = Y.transpose() * Y;
   Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
@@ -35,7 +36,8 @@ double block_norm(const Mat& Y) {
 }
 
 /// Rigorous upper bound on ||Y||_2 from the computed Gram eigenvalue plus rounding allowances.
-double block_norm_upper(const Mat& Y) {
+template <typename M>
+double block_norm_upper(const M& Y) {
   const Mat G = Y.transpose() * Y;
   Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
   const double lam = std::max(0.0, es.eigenvalues().maxCoeff());
@@ -150,6 +152,9 @@ std::optional<std::string> ExactSettings::validate() const {
   if (lanczos_max_iter < 2) return bad("lanczos_max_iter", lanczos_max_iter, ">= 2");
   if (!(lanczos_tol > 0)) return bad("lanczos_tol", lanczos_tol, "> 0");
   if (!(symmetry_tol >= 0)) return bad("symmetry_tol", symmetry_tol, ">= 0");
+  if (!(krylov_tol > 0 && krylov_tol < 1e-2)) return bad("krylov_tol", krylov_tol, "in (0, 1e-2)");
+  if (krylov_max_steps < 5) return bad("krylov_max_steps", krylov_max_steps, ">= 5");
+  if (!(krylov_check_tol > 0)) return bad("krylov_check_tol", krylov_check_tol, "> 0");
   return std::nullopt;
 }
 
@@ -236,9 +241,69 @@ struct ExactDesigner::Impl {
   double predicted_fill = 0.0;
   std::unique_ptr<linalg::CholmodLLT> chol;
   bool monotone = true;
-  // Last two-point solves (for the rigorous bound (b)).
+  // Last two-point solves (for the rigorous bound (b)), side 0: rho I - A, side 1: rho I + A.
+  struct SideSolve {
+    detail::Block Y;          // computed (rho I -+ A)^{-1} B (also the next CG initial guess)
+    double res_fro = kNaN;    // ||fl(B - P Y)||_F
+    double res_err = kNaN;    // rounding allowance of fl(B - P Y) (Frobenius)
+    bool valid = false;
+  };
   double last_rho = kNaN;
-  Mat Y_minus, Y_plus, R_minus, R_plus;
+  SideSolve side[2];
+  detail::Block B_rows;       // B row by row (sparse path)
+  // Gershgorin interval of A (with rounding allowance), computed in setup. If lambda_min(A) >= 0
+  // is proven, (rho - l)^{-2} >= (rho + l)^{-2} on the spectrum gives
+  // B^T (rho I - A)^{-2} B >= B^T (rho I + A)^{-2} B: the z = -1 solve cannot attain h.
+  double gersh_lo = -kInf, gersh_hi = kInf;
+  bool plus_dominated = false;
+
+  void reset_solves() {
+    last_rho = kNaN;
+    for (auto& sd : side) sd = SideSolve{};
+    krylov.reset();
+  }
+
+  // ---- h(rho) from one block Lanczos run (rho_min, frontier) ------------------------------
+
+  std::unique_ptr<detail::BlockLanczosQuadrature> krylov;
+
+  bool use_krylov() const {
+    return s.krylov_frontier && !dense && h_method == HMethod::TwoPoint && solve_method == SolveMethod::BlockCg;
+  }
+
+  double krylov_value(double rho, int k) const {
+    double g = krylov->gram_lambda_max(rho, -1.0, k);
+    if (!plus_dominated) g = std::max(g, krylov->gram_lambda_max(rho, 1.0, k));
+    return std::sqrt(static_cast<double>(N) * g);
+  }
+
+  /// h(rho) by the quadrature, NaN when it did not settle within krylov_max_steps.
+  double krylov_h(double rho) {
+    if (!krylov) {
+      krylov = std::make_unique<detail::BlockLanczosQuadrature>(As, B_rows);
+      krylov->extend(10);
+    }
+    while (true) {
+      const int K = krylov->steps();
+      if (K < 1) return kNaN;
+      const double v = krylov_value(rho, K);
+      if (!(v < kInf)) return kInf;  // rho I - T_K not positive definite: rho <= lambda_max(A)
+      if (krylov->broken_down()) return v;
+      const double vp = krylov_value(rho, std::max(1, K - 5));
+      if (vp < kInf && std::abs(v - vp) <= s.krylov_tol * v) return v;
+      if (K >= s.krylov_max_steps) return kNaN;
+      krylov->extend(5);
+    }
+  }
+
+  /// h for rho_min and the frontier: the quadrature when available, explicit solves otherwise.
+  double h_value(double rho) {
+    if (use_krylov() && rho > 0 && std::isfinite(rho)) {
+      const double v = krylov_h(rho);
+      if (!std::isnan(v)) return v;
+    }
+    return h(rho).h;
+  }
 
   Index n() const { return B.rows(); }
 
@@ -268,6 +333,19 @@ struct ExactDesigner::Impl {
       }
     } else {
       spec.symmetric = is_symmetric(As, s.symmetry_tol);
+      if (spec.symmetric) {
+        // The kernels read row i of A from column i: make A exactly symmetric (as the dense path).
+        const SpMat At = As.transpose();
+        const bool exact = At.nonZeros() == As.nonZeros() &&
+                           std::equal(At.outerIndexPtr(), At.outerIndexPtr() + nn + 1, As.outerIndexPtr()) &&
+                           std::equal(At.innerIndexPtr(), At.innerIndexPtr() + At.nonZeros(), As.innerIndexPtr()) &&
+                           std::equal(At.valuePtr(), At.valuePtr() + At.nonZeros(), As.valuePtr());
+        if (!exact) {
+          As = SpMat(0.5 * (As + At));
+          As.makeCompressed();
+        }
+        B_rows = B;
+      }
       bool nonneg = true, metz = true;
       for (int k = 0; k < As.outerSize(); ++k)
         for (SpMat::InnerIterator it(As, k); it; ++it) {
@@ -290,6 +368,12 @@ struct ExactDesigner::Impl {
       spec.spectral_radius = std::max(std::abs(lz.lambda_max), std::abs(lz.lambda_min));
     }
     validate::schur_radius(spec.spectral_radius, "A");  // Theorem th:stability: Lambda(A) in B_1
+    if (spec.symmetric) {
+      const auto [glo, ghi] = have_dense ? gershgorin(Ad) : gershgorin(As);
+      gersh_lo = glo;
+      gersh_hi = ghi;
+      plus_dominated = glo >= 0.0;
+    }
     // Method choice.
     h_method = s.h_method;
     if (h_method == HMethod::Auto) h_method = spec.symmetric ? HMethod::TwoPoint : HMethod::LevelSet;
@@ -342,44 +426,63 @@ struct ExactDesigner::Impl {
     double worst = 0.0;
     double rel = 0.0, absr = 0.0;
     bool ok = true;
-    for (int side = 0; side < 2 && ok; ++side) {
-      const double sign = side == 0 ? -1.0 : 1.0;  // rho I - A, rho I + A
-      Mat& Y = side == 0 ? Y_minus : Y_plus;
-      Mat& R = side == 0 ? R_minus : R_plus;
+    const double bn = std::max(B.norm(), 1e-300);
+    const int sides = plus_dominated ? 1 : 2;
+    for (int k = 0; k < sides && ok; ++k) {
+      const double sign = k == 0 ? -1.0 : 1.0;  // rho I - A, rho I + A
+      SideSolve& sd = side[k];
+      sd.valid = false;
       if (solve_method == SolveMethod::Dense) {
         Mat P = sign * Ad;
         P.diagonal().array() += rho;
         Eigen::LLT<Mat> llt(P);
         if (llt.info() != Eigen::Success) { ok = false; break; }
-        Y = llt.solve(B);
-        R = B - P * Y;
+        const Mat Y = llt.solve(B);
+        sd.Y = Y;
+        // |fl(R) - (B - P Y)| <= gamma_{n+2} (|B| + |P||Y|)
+        sd.res_fro = (B - P * Y).norm();
+        sd.res_err = gamma_k(static_cast<double>(nn) + 2.0) * (B.cwiseAbs() + P.cwiseAbs() * Y.cwiseAbs()).norm();
       } else if (solve_method == SolveMethod::Cholmod) {
         const SpMat P = shifted(As, rho, sign);
         if (chol->factorize(P) != linalg::FactorStatus::Ok) { ok = false; break; }
-        Y.resize(nn, B.cols());
+        Mat Y(nn, B.cols());
         Vec y;
         for (Index j = 0; j < B.cols(); ++j) {
           const Vec b = B.col(j);
           chol->solve(b, y);
           Y.col(j) = y;
         }
-        R = B - P * Y;
+        sd.Y = Y;
+        const detail::ShiftedSymmetric op(As, rho, sign);
+        detail::Block R;
+        const double absn = op.residual(B_rows, sd.Y, R);
+        sd.res_fro = R.norm();
+        sd.res_err = gamma_k(op.max_row_terms() + 2.0) * absn;
       } else {
-        if (Y.rows() != nn) Y = Mat::Zero(nn, B.cols());
-        // Deflate the top eigenvector for rho I - A (it carries the small eigenvalue rho - lambda_max).
-        const Vec none;
+        const detail::ShiftedSymmetric op(As, rho, sign);
+        if (sd.Y.rows() != nn || sd.Y.cols() != B.cols()) sd.Y = detail::Block::Zero(nn, B.cols());
         const bool defl = s.cg_deflation && sign < 0 && v_max.size() == nn;
-        const detail::CgResult cg =
-            detail::kyp_block_cg(As, rho, sign, B, Y, s.cg_tol, s.cg_max_iter, defl ? v_max : none);
-        e.iterations += cg.iterations;
-        if (cg.indefinite) { ok = false; Y.resize(0, 0); break; }
-        SpMat P = shifted(As, rho, sign);
-        R = B - P * Y;
+        if (defl) {
+          // Deflated CG of the top Ritz vector (the column-major kernel).
+          Mat Y = sd.Y;
+          const detail::CgResult cg = detail::kyp_block_cg(As, rho, sign, B, Y, s.cg_tol, s.cg_max_iter, v_max);
+          e.iterations += cg.iterations;
+          if (cg.indefinite) { ok = false; sd.Y.resize(0, 0); break; }
+          sd.Y = Y;
+        } else {
+          const detail::CgResult cg = detail::kyp_block_cg_rows(op, B_rows, sd.Y, s.cg_tol, s.cg_max_iter);
+          e.iterations += cg.iterations;
+          if (cg.indefinite) { ok = false; sd.Y.resize(0, 0); break; }
+        }
+        detail::Block R;  // the true residual (the recursive one drifts)
+        const double absn = op.residual(B_rows, sd.Y, R);
+        sd.res_fro = R.norm();
+        sd.res_err = gamma_k(op.max_row_terms() + 2.0) * absn;
       }
-      const double bn = std::max(B.norm(), 1e-300);
-      rel = std::max(rel, R.norm() / bn);
-      absr = std::max(absr, R.norm());
-      worst = std::max(worst, block_norm(Y));
+      sd.valid = true;
+      rel = std::max(rel, sd.res_fro / bn);
+      absr = std::max(absr, sd.res_fro);
+      worst = std::max(worst, block_norm(sd.Y));
     }
     e.residual = rel;
     e.residual_abs = absr;
@@ -498,22 +601,13 @@ struct ExactDesigner::Impl {
     // sign = -1: prove s > lambda_max(A) using s I - A; sign = +1: s > lambda_max(-A).
     const Index nn = n();
     if (sign < 0 && spec.metzler && !dense) {
-      Mat x = Mat::Zero(nn, 1);
-      const Mat ones = Mat::Ones(nn, 1);
-      const Vec none;
-      const auto cg = detail::kyp_block_cg(As, s_try, -1.0, ones, x, 1e-8, s.cg_max_iter,
-                                           s.cg_deflation && v_max.size() == nn ? v_max : none);
+      const detail::ShiftedSymmetric op(As, s_try, -1.0);
+      detail::Block x = detail::Block::Zero(nn, 1);
+      const detail::Block ones = detail::Block::Ones(nn, 1);
+      const auto cg = detail::kyp_block_cg_rows(op, ones, x, 1e-8, s.cg_max_iter);
       if (cg.indefinite) return false;
-      const SpMat P = shifted(As, s_try, -1.0);
-      const Vec y = P * x.col(0);
-      // |fl(Px) - Px| <= gamma_{k+1} |P| |x|, k = nonzeros per column (P symmetric).
-      const SpMat Pabs = P.cwiseAbs();
-      const Vec err = Pabs * x.col(0).cwiseAbs();
-      int kmax = 0;
-      for (int k = 0; k < P.outerSize(); ++k)
-        kmax = std::max(kmax, P.outerIndexPtr()[k + 1] - P.outerIndexPtr()[k]);
-      const double g = gamma_k(kmax + 1.0);
-      const bool ok = (x.col(0).array() > 0).all() && ((y - g * err).array() > 0).all();
+      // |fl(Px) - Px| <= gamma_{k+1} |P| |x| (k terms per row); one more for the diagonal's rounding.
+      const bool ok = op.m_matrix_test(Vec(x.col(0)), gamma_k(op.max_row_terms() + 2.0));
       if (ok) how = "M-matrix test of s I - A (x > 0, (s I - A) x > 0)";
       return ok;
     }
@@ -548,7 +642,7 @@ struct ExactDesigner::Impl {
 
   SpectralBound spectral_bound(double rho) {
     SpectralBound out;
-    const auto [glo, ghi] = dense ? gershgorin(Ad) : gershgorin(As);
+    const double glo = gersh_lo, ghi = gersh_hi;
     out.lmax_upper = ghi;
     out.lmin_lower = glo;
     std::string how_max = "Gershgorin", how_min = "Gershgorin";
@@ -620,37 +714,27 @@ struct ExactDesigner::Impl {
       two_point(rho, e);
       if (!e.stable) return false;
     }
-    // Residual norms and the solves must be taken before the spectral proofs (which may reuse
+    // The solves and their residual norms are kept before the spectral proofs (which may reuse
     // the CHOLMOD factor).
-    const Mat Ym = Y_minus, Yp = Y_plus, Rm = R_minus, Rp = R_plus;
+    const SideSolve sm = side[0];
+    const SideSolve sp = plus_dominated ? SideSolve{} : side[1];
     const SpectralBound sb = spectral_bound(rho);
     r.spectral_bound_method = sb.method;
     r.spectral_radius_upper = std::max(sb.lmax_upper, -sb.lmin_lower);
     if (!(rho > r.spectral_radius_upper)) return false;
     const double gap_minus = rho - sb.lmax_upper;  // <= lambda_min(rho I - A)
     const double gap_plus = rho + sb.lmin_lower;   // <= lambda_min(rho I + A)
-    auto side_bound = [&](const Mat& Y, const Mat& R, double sign, double gap) {
-      // |fl(R) - (B - P Y)| <= gamma_{k+1} (|B| + |P| |Y|)
-      Mat absPY;
-      int kmax = 0;
-      if (dense) {
-        Mat P = sign * Ad;
-        P.diagonal().array() += rho;
-        absPY = P.cwiseAbs() * Y.cwiseAbs();
-        kmax = static_cast<int>(n());
-      } else {
-        const SpMat P = shifted(As, rho, sign);
-        absPY = P.cwiseAbs() * Y.cwiseAbs();
-        for (int k = 0; k < P.outerSize(); ++k)
-          kmax = std::max(kmax, P.outerIndexPtr()[k + 1] - P.outerIndexPtr()[k]);
-      }
-      const double rerr = gamma_k(kmax + 2.0) * (B.cwiseAbs() + absPY).norm();
-      const double rnorm = (R.norm() + rerr) * (1.0 + 4.0 * kU);
-      return block_norm_upper(Y) + rnorm / gap;
+    auto side_bound = [&](const SideSolve& sd, double gap) {
+      // The true solution is Y_hat + P^{-1} R, ||P^{-1}|| <= 1 / gap; ||R|| <= ||fl(R)|| + allowance.
+      const double rnorm = (sd.res_fro + sd.res_err) * (1.0 + 4.0 * kU);
+      return block_norm_upper(sd.Y) + rnorm / gap;
     };
-    const double ub = std::sqrt(static_cast<double>(N)) * (1.0 + 4.0 * kU) *
-                      std::max(side_bound(Ym, Rm, -1.0, gap_minus), side_bound(Yp, Rp, 1.0, gap_plus));
+    if (!sm.valid || (!plus_dominated && !sp.valid)) return false;
+    double worst = side_bound(sm, gap_minus);
+    if (!plus_dominated) worst = std::max(worst, side_bound(sp, gap_plus));
+    const double ub = std::sqrt(static_cast<double>(N)) * (1.0 + 4.0 * kU) * worst;
     r.h_upper = ub;
+    if (plus_dominated) r.spectral_bound_method += "; z = -1 dominated (lambda_min(A) >= 0, Gershgorin)";
     // The same slack as the Riccati certificate (docs/exact-design.md section 6): the root of
     // theta_hat w^2 h_upper = (1 - certificate_margin) eta(w). The bound on h is rigorous but
     // theta_hat and eta(w) are floating-point values (SVD / eigenvalues); at the bare root (scale 1)
@@ -712,9 +796,10 @@ void ExactDesigner::setup(const Mat& A, const Mat& B, int N, double theta_hat, E
   d.pole_angles.clear();
   d.chol.reset();
   d.predicted_fill = 0.0;
-  d.last_rho = kNaN;
-  d.Y_minus.resize(0, 0);
-  d.Y_plus.resize(0, 0);
+  d.reset_solves();
+  d.gersh_lo = -kInf;
+  d.gersh_hi = kInf;
+  d.plus_dominated = false;
   d.finish_setup(true);
 }
 
@@ -731,9 +816,11 @@ void ExactDesigner::setup(const SpMat& A, const Mat& B, int N, double theta_hat,
   d.pole_angles.clear();
   d.chol.reset();
   d.predicted_fill = 0.0;
-  d.last_rho = kNaN;
-  d.Y_minus.resize(0, 0);
-  d.Y_plus.resize(0, 0);
+  d.reset_solves();
+  d.gersh_lo = -kInf;
+  d.gersh_hi = kInf;
+  d.plus_dominated = false;
+  d.B_rows.resize(0, 0);
   d.v_max.resize(0);
   const bool symmetric = is_symmetric(A, d.s.symmetry_tol);
   if (!symmetric && A.rows() <= 3000) {
@@ -845,7 +932,7 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
   const double L = d.eta(omega) / (d.theta_hat * omega * omega);  // need h(rho) <= L
   auto hval = [&](double rho) {
     ++r.iterations;
-    return d.h(rho).h;
+    return d.h_value(rho);
   };
   // In t = log(rho - sr), log h is close to linear (h ~ C / (rho - sr) near sr).
   auto g = [&](double tt) {
@@ -897,7 +984,9 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
   r.status = Status::Solved;
   std::ostringstream os;
   os << "rho_min(" << omega << ") = " << r.rho << " (h = " << r.h << ", " << r.iterations
-     << " h evaluations)";
+     << " h evaluations";
+  if (d.use_krylov() && d.krylov) os << ", block Lanczos quadrature, " << d.krylov->steps() << " block steps";
+  os << ")";
   r.message = os.str();
   r.seconds = t.seconds();
   return r;
@@ -909,15 +998,44 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
   Timer t;
   FrontierResult f;
   std::sort(rhos.begin(), rhos.end());
-  for (double rho : rhos) {
+  for (double rho : rhos)
     if (!(rho > 0) || !std::isfinite(rho))
       throw invalid_input("frontier: every rho must be finite and > 0, got " + std::to_string(rho));
-    const HEvaluation e = d.h(rho);
+  for (double rho : rhos) {
+    const double hv = d.h_value(rho);
     ++f.h_evaluations;
-    f.points.push_back({rho, d.omega_star(e.h, 1.0, nullptr), e.h});
+    f.points.push_back({rho, d.omega_star(hv, 1.0, nullptr), hv});
+  }
+  std::string how = "explicit solves";
+  if (d.use_krylov() && d.krylov && !f.points.empty()) {
+    // Check the quadrature against explicit solves at the two ends (the smallest rho is the
+    // hardest for both).
+    f.krylov_steps = d.krylov->steps();
+    double worst = 0.0;
+    for (std::size_t k : {std::size_t{0}, f.points.size() - 1}) {
+      const HEvaluation e = d.h(f.points[k].rho);
+      ++f.h_evaluations;
+      const double q = f.points[k].h;
+      const double diff = e.h == q ? 0.0 : std::abs(e.h - q) / std::max(std::abs(e.h), 1e-300);
+      worst = std::max(worst, std::isfinite(diff) ? diff : kInf);
+    }
+    f.krylov_check = worst;
+    std::ostringstream os;
+    os << "block Lanczos quadrature (" << f.krylov_steps << " block steps; explicit solves at both ends differ by "
+       << worst << ")";
+    how = os.str();
+    if (!(worst <= d.s.krylov_check_tol)) {
+      for (auto& p : f.points) {
+        const HEvaluation e = d.h(p.rho);
+        ++f.h_evaluations;
+        p.h = e.h;
+        p.omega = d.omega_star(e.h, 1.0, nullptr);
+      }
+      how += " above krylov_check_tol: every point recomputed by explicit solves";
+    }
   }
   f.status = Status::Solved;
-  f.message = std::to_string(f.points.size()) + " frontier points";
+  f.message = std::to_string(f.points.size()) + " frontier points, h by " + how;
   f.seconds = t.seconds();
   return f;
 }

@@ -277,9 +277,10 @@ LanczosResult kyp_lanczos_extremes(const SpMat& A, int max_iter, double tol, boo
     Vec e = k > 1 ? Vec(Eigen::Map<const Vec>(beta.data(), k - 1)) : Vec();
     es.computeFromTridiagonal(d, e, vectors ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);
   };
+  const ShiftedSymmetric op(A, 0.0, 1.0);  // the row-wise product (A symmetric)
   int k = 0;
   for (; k < kmax; ++k) {
-    w.noalias() = A * v;
+    op.apply_raw(v.data(), w.data(), 1, nullptr);
     const double a = v.dot(w);
     w -= a * v + bprev * vprev;
     alpha.push_back(a);
@@ -321,7 +322,7 @@ LanczosResult kyp_lanczos_extremes(const SpMat& A, int max_iter, double tol, boo
     for (int j = 0; j < m; ++j) {
       out.v_max += s(j) * v;
       if (j + 1 == m) break;
-      w.noalias() = A * v;
+      op.apply_raw(v.data(), w.data(), 1, nullptr);
       w -= alpha[static_cast<std::size_t>(j)] * v + bprev * vprev;
       const double b = beta[static_cast<std::size_t>(j)];
       vprev = v;
@@ -424,6 +425,354 @@ CgResult kyp_block_cg(const SpMat& A, double shift, double sign, const Mat& B, M
   out.relative_residual = rel();
   out.converged = out.relative_residual <= std::max(tol, 1e-14) * 10.0;
   return out;
+}
+
+ShiftedSymmetric::ShiftedSymmetric(const SpMat& A, double shift, double sign)
+    : m_A(&A), m_shift(shift), m_sign(sign), m_diag(Vec::Constant(A.rows(), shift)) {
+  const Index n = A.rows();
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  for (Index i = 0; i < n; ++i) {
+    int terms = 1;
+    for (int p = outer[i]; p < outer[i + 1]; ++p) {
+      if (inner[p] == i) m_diag(i) = shift + sign * val[p];
+      else ++terms;
+    }
+    m_max_terms = std::max(m_max_terms, terms);
+  }
+}
+
+void ShiftedSymmetric::apply(const Block& X, Block& Y, Vec* pdot) const {
+  Y.resize(rows(), X.cols());
+  if (pdot != nullptr) pdot->setZero(X.cols());
+  apply_raw(X.data(), Y.data(), X.cols(), pdot != nullptr ? pdot->data() : nullptr);
+}
+
+namespace {
+
+// Y = P X on row-major n x m storage, the width M fixed at compile time (0: runtime m) so that the
+// inner loops over the m right-hand sides are unrolled and vectorized.
+template <int M>
+void shifted_apply(const SpMat& A, const Vec& diag, double sign, const double* x, double* y, Index m_rt,
+                   double* pdot) {
+  const Index m = M > 0 ? M : m_rt;
+  const Index n = diag.size();
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  double acc[M > 0 ? M : 1];
+  std::vector<double> acc_rt(M > 0 ? 0 : static_cast<std::size_t>(m));
+  double* a = M > 0 ? acc : acc_rt.data();
+  for (Index i = 0; i < n; ++i) {
+    const double* xi = x + i * m;
+    const double d = diag(i);
+    for (Index j = 0; j < m; ++j) a[j] = d * xi[j];
+    const int pe = outer[i + 1];
+    for (int p = outer[i]; p < pe; ++p) {
+      const Index k = inner[p];
+      const double v = k == i ? 0.0 : sign * val[p];
+      const double* xk = x + k * m;
+      for (Index j = 0; j < m; ++j) a[j] += v * xk[j];
+    }
+    double* yi = y + i * m;
+    for (Index j = 0; j < m; ++j) yi[j] = a[j];
+    if (pdot != nullptr)
+      for (Index j = 0; j < m; ++j) pdot[j] += xi[j] * a[j];
+  }
+}
+
+}  // namespace
+
+void ShiftedSymmetric::apply_raw(const double* x, double* y, Index m, double* pdot) const {
+  switch (m) {
+    case 1: shifted_apply<1>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 2: shifted_apply<2>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 4: shifted_apply<4>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 5: shifted_apply<5>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 8: shifted_apply<8>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 10: shifted_apply<10>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 16: shifted_apply<16>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    default: shifted_apply<0>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+  }
+}
+
+double ShiftedSymmetric::residual(const Block& B, const Block& Y, Block& R) const {
+  const Index n = rows(), m = Y.cols();
+  R.resize(n, m);
+  const int* outer = m_A->outerIndexPtr();
+  const int* inner = m_A->innerIndexPtr();
+  const double* val = m_A->valuePtr();
+  const double* yv = Y.data();
+  std::vector<double> acc(static_cast<std::size_t>(m)), ab(static_cast<std::size_t>(m));
+  double abs2 = 0.0;
+  for (Index i = 0; i < n; ++i) {
+    const double d = m_diag(i);
+    const double* yi = yv + i * m;
+    for (Index j = 0; j < m; ++j) {
+      acc[static_cast<std::size_t>(j)] = d * yi[j];
+      ab[static_cast<std::size_t>(j)] = std::abs(d * yi[j]);
+    }
+    for (int p = outer[i]; p < outer[i + 1]; ++p) {
+      const Index k = inner[p];
+      if (k == i) continue;
+      const double v = m_sign * val[p];
+      const double* yk = yv + k * m;
+      for (Index j = 0; j < m; ++j) {
+        acc[static_cast<std::size_t>(j)] += v * yk[j];
+        ab[static_cast<std::size_t>(j)] += std::abs(v * yk[j]);
+      }
+    }
+    for (Index j = 0; j < m; ++j) {
+      const double b = B(i, j);
+      R(i, j) = b - acc[static_cast<std::size_t>(j)];
+      const double t = std::abs(b) + ab[static_cast<std::size_t>(j)];
+      abs2 += t * t;
+    }
+  }
+  return std::sqrt(abs2);
+}
+
+bool ShiftedSymmetric::m_matrix_test(const Vec& x, double g) const {
+  const Index n = rows();
+  const int* outer = m_A->outerIndexPtr();
+  const int* inner = m_A->innerIndexPtr();
+  const double* val = m_A->valuePtr();
+  for (Index i = 0; i < n; ++i) {
+    if (!(x(i) > 0.0)) return false;
+    double y = m_diag(i) * x(i), e = std::abs(m_diag(i) * x(i));
+    for (int p = outer[i]; p < outer[i + 1]; ++p) {
+      const Index k = inner[p];
+      if (k == i) continue;
+      const double v = m_sign * val[p];
+      if (v > 0.0) return false;  // not a Z-matrix
+      y += v * x(k);
+      e += std::abs(v * x(k));
+    }
+    if (!(y - g * e > 0.0)) return false;
+  }
+  return true;
+}
+
+CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, double tol, int max_iter) {
+  CgResult out;
+  const Index n = P.rows(), m = B.cols();
+  const Vec& diag = P.diagonal();
+  if ((diag.array() <= 0).any()) {  // a non-positive diagonal entry: P is not positive definite
+    out.indefinite = true;
+    return out;
+  }
+  const Vec dinv = diag.cwiseInverse();
+  if (Y.rows() != n || Y.cols() != m) Y = Block::Zero(n, m);
+  Block R, Q, D(n, m);
+  P.apply(Y, Q);
+  R = B - Q;
+  Vec bn = Vec::Zero(m), rz = Vec::Zero(m), rr = Vec::Zero(m);
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < m; ++j) {
+      const double r = R(i, j), z = dinv(i) * r;
+      D(i, j) = z;
+      rz(j) += r * z;
+      rr(j) += r * r;
+      bn(j) += B(i, j) * B(i, j);
+    }
+  for (Index j = 0; j < m; ++j) bn(j) = bn(j) > 0.0 ? std::sqrt(bn(j)) : 1.0;
+  auto worst = [&]() {
+    double w = 0.0;
+    for (Index j = 0; j < m; ++j) w = std::max(w, std::sqrt(rr(j)) / bn(j));
+    return w;
+  };
+  out.relative_residual = worst();
+  Vec pq(m), a(m), rz_new(m), beta(m);
+  for (int it = 0; it < max_iter && out.relative_residual > tol; ++it) {
+    out.iterations = it + 1;
+    P.apply(D, Q, &pq);
+    for (Index j = 0; j < m; ++j) {
+      if (rz(j) == 0.0) { a(j) = 0.0; continue; }
+      if (!(pq(j) > 0.0)) {
+        out.indefinite = true;
+        return out;
+      }
+      a(j) = rz(j) / pq(j);
+    }
+    rz_new.setZero();
+    rr.setZero();
+    double* yv = Y.data();
+    double* rv = R.data();
+    const double* dv = D.data();
+    const double* qv = Q.data();
+    for (Index i = 0; i < n; ++i) {
+      const double di = dinv(i);
+      for (Index j = 0; j < m; ++j) {
+        const Index k = i * m + j;
+        yv[k] += a(j) * dv[k];
+        rv[k] -= a(j) * qv[k];
+        rz_new(j) += di * rv[k] * rv[k];
+        rr(j) += rv[k] * rv[k];
+      }
+    }
+    for (Index j = 0; j < m; ++j) beta(j) = rz(j) > 0.0 ? rz_new(j) / rz(j) : 0.0;
+    rz = rz_new;
+    double* pv = D.data();
+    for (Index i = 0; i < n; ++i) {
+      const double di = dinv(i);
+      for (Index j = 0; j < m; ++j) {
+        const Index k = i * m + j;
+        pv[k] = di * rv[k] + beta(j) * pv[k];
+      }
+    }
+    out.relative_residual = worst();
+  }
+  out.converged = out.relative_residual <= tol;
+  return out;
+}
+
+namespace {
+
+/// A diagonal value c of A with c/2 <= a_ii <= 2c for every i (so fl(a_ii - c) = a_ii - c,
+/// Sterbenz), or 0.
+double exact_split(const SpMat& A) {
+  const Vec d = A.diagonal();
+  if (d.size() == 0) return 0.0;
+  const double c = d.maxCoeff();
+  if (!(c > 0.0)) return 0.0;
+  for (Index i = 0; i < d.size(); ++i)
+    if (!(d(i) >= 0.5 * c && d(i) <= 2.0 * c)) return 0.0;
+  return c;
+}
+
+/// Q R = W by CholQR2 (two Gram-Cholesky passes); false if W is numerically rank deficient.
+bool chol_qr2(const Block& W, Block& Q, Mat& R) {
+  const Index m = W.cols();
+  Mat G = W.transpose() * W;
+  Eigen::LLT<Mat> l1(G);
+  if (l1.info() != Eigen::Success) return false;
+  const Mat L1 = l1.matrixL();
+  if (!(L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff())) return false;
+  Q = W * L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+  G = Q.transpose() * Q;
+  Eigen::LLT<Mat> l2(G);
+  if (l2.info() != Eigen::Success) return false;
+  const Mat L2 = l2.matrixL();
+  Q = Q * L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+  R = L2.transpose() * L1.transpose();
+  return true;
+}
+
+/// W = Q R with Q n x r orthonormal, r the number of directions of W above `floor` (deflation:
+/// a Krylov block may lose rank, e.g. when E 1 lies in the span of B). Well-conditioned blocks
+/// take CholQR2 (two Gram-Cholesky passes); when the Gram matrix cannot resolve the smallest
+/// singular value (sigma_min / sigma_max below ~sqrt(eps), where the Gram eigenvalues are
+/// rounding), Householder QR with column pivoting decides the rank (it resolves singular values
+/// down to eps sigma_max): keeping a rounding-level direction would inject noise into the Krylov
+/// basis. r = 0 (Q empty) when every direction is below the floor.
+bool rank_revealing_qr(const Block& W, double floor, Block& Q, Mat& R) {
+  const Index n = W.rows(), m = W.cols();
+  {
+    const Mat G = W.transpose() * W;
+    Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
+    const Vec ev = es.eigenvalues();
+    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-12 * ev(ev.size() - 1) && ev(0) > floor * floor)
+      if (chol_qr2(W, Q, R)) return true;
+  }
+  const Mat Wc = W;
+  Eigen::ColPivHouseholderQR<Mat> qr(Wc);
+  const Mat Rf = qr.matrixR().topRows(std::min(n, m)).triangularView<Eigen::Upper>();
+  const double r00 = Rf.rows() > 0 ? std::abs(Rf(0, 0)) : 0.0;
+  Index r = 0;
+  while (r < Rf.rows() && std::abs(Rf(r, r)) > std::max(floor, 1e-14 * r00)) ++r;
+  if (r == 0) {
+    Q.resize(n, 0);
+    R.resize(0, m);
+    return true;
+  }
+  Mat Qt = qr.householderQ() * Mat::Identity(n, r);
+  Q = Qt;
+  R = Rf.topRows(r) * qr.colsPermutation().transpose();  // W P = Q R_f, so W = Q R_f P^T
+  return true;
+}
+
+}  // namespace
+
+BlockLanczosQuadrature::BlockLanczosQuadrature(const SpMat& A, const Block& B)
+    : m_A(&A), m_c(exact_split(A)), m_E(A, -m_c, 1.0) {
+  // B = Q1 R0 with Q1 n x r orthonormal, r = numerical rank of B (columns of B may repeat: two
+  // influencers followed by everybody with the same weight). Only B B^T = Q1 R0 R0^T Q1^T enters.
+  const double bnorm = B.norm();
+  if (!(bnorm > 0.0) || !rank_revealing_qr(B, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
+    m_breakdown = true;
+    return;
+  }
+  m_prev = Block::Zero(B.rows(), m_cur.cols());
+  // Scale of E for the deflation floor: Gershgorin.
+  Vec rows = Vec::Zero(A.rows());
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (SpMat::InnerIterator it(A, k); it; ++it)
+      rows(it.row()) += std::abs(it.row() == it.col() ? it.value() - m_c : it.value());
+  m_E_norm = rows.size() > 0 ? rows.maxCoeff() : 0.0;
+}
+
+bool BlockLanczosQuadrature::extend(int steps) {
+  Block W;
+  for (int s = 0; s < steps && !m_breakdown; ++s) {
+    m_E.apply(m_cur, W);
+    if (!m_sub_blocks.empty()) W.noalias() -= m_prev * m_sub_blocks.back().transpose();
+    Mat Ak = m_cur.transpose() * W;
+    W.noalias() -= m_cur * Ak;
+    const Mat C = m_cur.transpose() * W;  // local re-orthogonalization
+    W.noalias() -= m_cur * C;
+    Ak += C;
+    Ak = 0.5 * (Ak + Ak.transpose());
+    m_diag_blocks.push_back(Ak);
+    Block Qn;
+    Mat Bk;
+    if (!rank_revealing_qr(W, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) || Qn.cols() == 0) {
+      m_breakdown = true;  // invariant Krylov space (or a failed factorization): stop here
+      break;
+    }
+    m_sub_blocks.push_back(Bk);
+    m_prev.swap(m_cur);
+    m_cur.swap(Qn);
+  }
+  return !m_breakdown;
+}
+
+double BlockLanczosQuadrature::gram_lambda_max(double rho, double sign, int k) const {
+  // rho I + sign A = s0 I + sign E with s0 = rho + sign c.
+  const double s0 = rho + sign * m_c;
+  const Index m = m_R0.cols();
+  k = std::min(k, steps());
+  if (k < 1) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<Mat> Ld(static_cast<std::size_t>(k)), Ls(static_cast<std::size_t>(k));  // L_jj, L_{j+1,j}
+  for (int j = 0; j < k; ++j) {
+    Mat D = sign * m_diag_blocks[static_cast<std::size_t>(j)];
+    D.diagonal().array() += s0;
+    if (j > 0) D.noalias() -= Ls[static_cast<std::size_t>(j - 1)] * Ls[static_cast<std::size_t>(j - 1)].transpose();
+    Eigen::LLT<Mat> llt(D);
+    if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+    Ld[static_cast<std::size_t>(j)] = llt.matrixL();
+    if (j + 1 < k) {
+      // L_{j+1,j} = M_{j+1,j} L_jj^{-T}, M_{j+1,j} = sign B_j
+      const Mat Mjj = sign * m_sub_blocks[static_cast<std::size_t>(j)];
+      Ls[static_cast<std::size_t>(j)] =
+          Ld[static_cast<std::size_t>(j)].triangularView<Eigen::Lower>().solve(Mjj.transpose()).transpose();
+    }
+  }
+  std::vector<Mat> Z(static_cast<std::size_t>(k));
+  for (int j = 0; j < k; ++j) {
+    const Mat rhs = j == 0 ? m_R0 : Mat(-Ls[static_cast<std::size_t>(j - 1)] * Z[static_cast<std::size_t>(j - 1)]);
+    Z[static_cast<std::size_t>(j)] = Ld[static_cast<std::size_t>(j)].triangularView<Eigen::Lower>().solve(rhs);
+  }
+  Mat G = Mat::Zero(m, m);
+  Mat X;
+  for (int j = k - 1; j >= 0; --j) {
+    Mat rhs = Z[static_cast<std::size_t>(j)];
+    if (j + 1 < k) rhs.noalias() -= Ls[static_cast<std::size_t>(j)].transpose() * X;
+    X = Ld[static_cast<std::size_t>(j)].transpose().triangularView<Eigen::Upper>().solve(rhs);
+    G.noalias() += X.transpose() * X;
+  }
+  Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
+  return std::max(0.0, es.eigenvalues().maxCoeff());
 }
 
 double kyp_brent(const std::function<double(double)>& f, double a, double b, double fa, double fb,

@@ -105,6 +105,16 @@ struct ExactSettings {
   /// certificate never rests on the last digits (tiny omega gives X an almost tight state block;
   /// tests/soundness found two such cases that held or failed depending on the build).
   double riccati_lmi_margin = 1e-11;
+  /// rho_min and the frontier on the block-CG path (large sparse symmetric A) evaluate h(rho) from
+  /// one block Lanczos run shared by all rho (block Gauss quadrature of B^T (rho I -+ A)^{-2} B,
+  /// docs/exact-design.md section 5), extended until the estimate at each rho changes by at most
+  /// krylov_tol (relative) over 5 block steps; then checked against explicit block-CG solves at
+  /// the smallest and the largest rho (relative difference <= krylov_check_tol, else every point
+  /// is recomputed by explicit solves). solve(rho) and its certificates always use explicit solves.
+  bool krylov_frontier = true;
+  double krylov_tol = 1e-11;
+  int krylov_max_steps = 400;
+  double krylov_check_tol = 1e-8;
   /// Lanczos iterations for the extreme eigenvalues of a sparse symmetric A.
   int lanczos_max_iter = 3000;
   double lanczos_tol = 1e-13;
@@ -197,6 +207,10 @@ struct FrontierResult {
   std::vector<FrontierPoint> points;  ///< increasing rho; omega*(rho) nondecreasing
   double rho_min_at_omega_1 = std::numeric_limits<double>::quiet_NaN();
   int h_evaluations = 0;
+  /// Block Lanczos quadrature (ExactSettings::krylov_frontier): block steps taken (0 if not
+  /// used) and the largest relative difference to the explicit solves at the checked points.
+  int krylov_steps = 0;
+  double krylov_check = std::numeric_limits<double>::quiet_NaN();
   double seconds = 0.0;
 };
 

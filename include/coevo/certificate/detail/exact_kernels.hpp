@@ -6,6 +6,8 @@
 #include <optional>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "coevo/core/types.hpp"
 
 namespace coevo::certificate::detail {
@@ -87,6 +89,83 @@ struct CgResult {
 /// P-orthogonal to w; then no preconditioner is used.
 [[nodiscard]] CgResult kyp_block_cg(const SpMat& A, double shift, double sign, const Mat& B,
                                     Mat& Y, double tol, int max_iter, const Vec& w = Vec());
+
+/// An n x m block stored row by row (the m right-hand sides of one node are contiguous): the
+/// block CG and Lanczos kernels below read a row of A once and update all m columns with it.
+using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// P = shift I + sign A for a sparse symmetric A (both triangles stored, compressed), applied
+/// without forming P: row i of A is read from column i of the CSC storage (symmetry), the
+/// diagonal is p_ii = fl(shift + sign a_ii) (shift alone where A has no diagonal entry).
+class ShiftedSymmetric {
+ public:
+  ShiftedSymmetric(const SpMat& A, double shift, double sign);
+  [[nodiscard]] Index rows() const { return m_diag.size(); }
+  [[nodiscard]] double shift() const { return m_shift; }
+  [[nodiscard]] double sign() const { return m_sign; }
+  [[nodiscard]] const Vec& diagonal() const { return m_diag; }
+  /// Largest number of stored entries in a row of P (diagonal included): the length k of the
+  /// dot products in the rounding allowance gamma_{k+2} of residual().
+  [[nodiscard]] int max_row_terms() const { return m_max_terms; }
+  /// Y = P X; with pdot, also pdot(j) = sum_i X(i, j) Y(i, j).
+  void apply(const Block& X, Block& Y, Vec* pdot = nullptr) const;
+  /// The same on raw row-major storage (n x m; pdot of length m, zeroed by the caller, or null).
+  void apply_raw(const double* x, double* y, Index m, double* pdot) const;
+  /// R = B - P Y; returns || |B| + |P| |Y| ||_F (computed in the same pass), so that
+  /// ||fl(R) - (B - P Y)||_F <= gamma_{k+2} times it, k = max_row_terms().
+  double residual(const Block& B, const Block& Y, Block& R) const;
+  /// The M-matrix test for a Z-matrix P (off-diagonal <= 0): x > 0 and
+  /// P x - g |P| |x| > 0 componentwise (g = the rounding allowance) prove that P is a
+  /// nonsingular M-matrix, i.e. (P symmetric) positive definite.
+  [[nodiscard]] bool m_matrix_test(const Vec& x, double g) const;
+
+ private:
+  const SpMat* m_A;
+  double m_shift, m_sign;
+  Vec m_diag;
+  int m_max_terms = 1;
+};
+
+/// Jacobi-preconditioned CG for P Y = B, m recurrences sharing one pass over P per iteration
+/// (fused: the product, the m inner products and the updates run over the rows of the blocks).
+/// Y is the initial guess on entry. Stops when max_j ||r_j|| / ||b_j|| <= tol (recursive
+/// residual); returns the recursive residual (the caller computes the true one).
+[[nodiscard]] CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, double tol,
+                                         int max_iter);
+
+/// One block Lanczos run of a sparse symmetric A from the n x m block B, kept only as its block
+/// tridiagonal T_K (the basis is not stored: three n x m blocks of memory), gives for every rho
+/// the block Gauss-quadrature estimate
+///     B^T (rho I + sign A)^{-2} B  ~  R0^T E1^T (rho I + sign T_K)^{-2} E1 R0,   B = Q1 R0,
+/// evaluated by a block Cholesky of rho I + sign T_K (O(K m^3) per rho). So one Krylov run serves
+/// all the shifts of a frontier. The run is on E = A - c I (c a diagonal value of A such that
+/// a_ii - c is exact, Sterbenz): the same Krylov space, with the small eigenvalues of E resolved
+/// to absolute accuracy eps ||E|| instead of eps ||A||. Local re-orthogonalization only; an
+/// estimate, not a bound: callers check it against explicit solves.
+class BlockLanczosQuadrature {
+ public:
+  BlockLanczosQuadrature(const SpMat& A, const Block& B);
+  /// Runs `steps` more block steps; false when the run broke down (numerically invariant
+  /// Krylov space: the estimates with the present steps are then exact).
+  bool extend(int steps);
+  [[nodiscard]] int steps() const { return static_cast<int>(m_diag_blocks.size()); }
+  [[nodiscard]] bool broken_down() const { return m_breakdown; }
+  [[nodiscard]] double shift() const { return m_c; }
+  /// lambda_max of the estimate of B^T (rho I + sign A)^{-2} B from the first k <= steps()
+  /// blocks; +inf when rho I + sign T_k is not positive definite (then, by Cauchy interlacing in
+  /// exact arithmetic, neither is rho I + sign A). Blocks shrink when the Krylov space deflates.
+  [[nodiscard]] double gram_lambda_max(double rho, double sign, int k) const;
+
+ private:
+  const SpMat* m_A;
+  double m_c = 0.0;
+  ShiftedSymmetric m_E;
+  Block m_prev, m_cur;
+  Mat m_R0;                                       // r_0 x m: B = Q_1 R0
+  std::vector<Mat> m_diag_blocks, m_sub_blocks;  // A_k (r_k x r_k), B_k (r_{k+1} x r_k), T_{k+1,k} = B_k
+  double m_E_norm = 0.0;                          // Gershgorin bound of ||E|| (deflation floor)
+  bool m_breakdown = false;
+};
 
 /// Brent's method for a root of f in [a, b] with f(a) f(b) <= 0; stops when the bracket is
 /// narrower than `width_tol`.
