@@ -261,14 +261,17 @@ struct ExactDesigner::Impl {
     last_rho = kNaN;
     for (auto& sd : side) sd = SideSolve{};
     krylov.reset();
+    krylov_failed = false;
   }
 
   // ---- h(rho) from one block Lanczos run (rho_min, frontier) ------------------------------
 
   std::unique_ptr<detail::BlockLanczosQuadrature> krylov;
 
+  bool krylov_failed = false;  // the quadrature disagreed with an explicit check: not used again
+
   bool use_krylov() const {
-    return s.krylov_frontier && !dense && h_method == HMethod::TwoPoint && solve_method == SolveMethod::BlockCg;
+    return s.krylov_frontier && !krylov_failed && !dense && h_method == HMethod::TwoPoint && solve_method == SolveMethod::BlockCg;
   }
 
   double krylov_value(double rho, int k) const {
@@ -935,9 +938,16 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
     return d.h_value(rho);
   };
   // In t = log(rho - sr), log h is close to linear (h ~ C / (rho - sr) near sr).
+  // The smallest t at which an evaluation found the condition satisfied: the answer. (Taking the
+  // feasible end of Brent's final bracket by re-evaluating could fail when h is re-evaluated
+  // with a different CG initial guess and the sign flips at the 1e-12 level; the old fallback to
+  // the far end of the initial bracket then returned a rho well above rho_min.)
+  double t_feasible = kInf;
   auto g = [&](double tt) {
     const double hv = hval(sr + std::exp(tt));
-    return hv < kInf ? std::log(hv / L) : 1e300;
+    const double v = hv < kInf ? std::log(hv / L) : 1e300;
+    if (v <= 0 && tt < t_feasible) t_feasible = tt;
+    return v;
   };
   const double scale = std::max(sr, 1e-3);
   double thi = std::log(scale * 1e-2);
@@ -976,11 +986,26 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
   double other = tlo;
   int its = 0;
   const double tb = detail::kyp_brent(g, tlo, thi, glo, ghi, width, d.s.root_max_iter, &its, &other);
-  // Feasible end (h <= L) of the final bracket.
-  double tf = tb;
-  if (g(tb) > 0) tf = g(other) <= 0 ? other : thi;
+  (void)tb;
+  (void)other;
+  const double tf = std::min(t_feasible, thi);  // ghi <= 0 was evaluated: thi is feasible
   r.rho = sr + std::exp(tf);
   r.h = hval(r.rho);
+  if (d.use_krylov() && d.krylov) {
+    // Check the quadrature at the answer against explicit solves; on disagreement, redo rho_min
+    // with explicit solves only (correct first, fast when the quadrature is accurate).
+    const double he = d.h(r.rho).h;
+    const double diff = std::abs(he - r.h) / std::max(std::abs(he), 1e-300);
+    if (!(diff <= d.s.krylov_check_tol)) {
+      d.krylov_failed = true;
+      RhoMinResult again = rho_min(omega);
+      again.iterations += r.iterations;
+      again.message += "; block Lanczos quadrature rejected (differs from explicit solves by " + std::to_string(diff) + ")";
+      again.seconds = t.seconds();
+      return again;
+    }
+    r.h = he;
+  }
   r.status = Status::Solved;
   std::ostringstream os;
   os << "rho_min(" << omega << ") = " << r.rho << " (h = " << r.h << ", " << r.iterations
@@ -1032,6 +1057,7 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
         p.omega = d.omega_star(e.h, 1.0, nullptr);
       }
       how += " above krylov_check_tol: every point recomputed by explicit solves";
+      d.krylov_failed = true;
     }
   }
   f.status = Status::Solved;

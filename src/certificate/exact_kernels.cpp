@@ -649,12 +649,20 @@ bool chol_qr2(const Block& W, Block& Q, Mat& R) {
   if (l1.info() != Eigen::Success) return false;
   const Mat L1 = l1.matrixL();
   if (!(L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff())) return false;
-  Q = W * L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+  const Mat T1 = L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+  Q.resize(W.rows(), m);
+  Q.noalias() = W * T1;
   G = Q.transpose() * Q;
   Eigen::LLT<Mat> l2(G);
   if (l2.info() != Eigen::Success) return false;
   const Mat L2 = l2.matrixL();
-  Q = Q * L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+  const Mat T2 = L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+  // Q <- Q T2 in place, row by row (no second n x m block).
+  Vec row(m);
+  for (Index i = 0; i < Q.rows(); ++i) {
+    row.noalias() = T2.transpose() * Q.row(i).transpose();
+    Q.row(i) = row.transpose();
+  }
   R = L2.transpose() * L1.transpose();
   return true;
 }
@@ -672,7 +680,7 @@ bool rank_revealing_qr(const Block& W, double floor, Block& Q, Mat& R) {
     const Mat G = W.transpose() * W;
     Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
     const Vec ev = es.eigenvalues();
-    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-12 * ev(ev.size() - 1) && ev(0) > floor * floor)
+    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-16 * ev(ev.size() - 1) && ev(0) > floor * floor)
       if (chol_qr2(W, Q, R)) return true;
   }
   const Mat Wc = W;
@@ -680,7 +688,7 @@ bool rank_revealing_qr(const Block& W, double floor, Block& Q, Mat& R) {
   const Mat Rf = qr.matrixR().topRows(std::min(n, m)).triangularView<Eigen::Upper>();
   const double r00 = Rf.rows() > 0 ? std::abs(Rf(0, 0)) : 0.0;
   Index r = 0;
-  while (r < Rf.rows() && std::abs(Rf(r, r)) > std::max(floor, 1e-14 * r00)) ++r;
+  while (r < Rf.rows() && std::abs(Rf(r, r)) > std::max(floor, 1e-10 * r00)) ++r;
   if (r == 0) {
     Q.resize(n, 0);
     R.resize(0, m);
@@ -713,7 +721,7 @@ BlockLanczosQuadrature::BlockLanczosQuadrature(const SpMat& A, const Block& B)
 }
 
 bool BlockLanczosQuadrature::extend(int steps) {
-  Block W;
+  Block& W = m_work;
   for (int s = 0; s < steps && !m_breakdown; ++s) {
     m_E.apply(m_cur, W);
     if (!m_sub_blocks.empty()) W.noalias() -= m_prev * m_sub_blocks.back().transpose();
@@ -724,14 +732,14 @@ bool BlockLanczosQuadrature::extend(int steps) {
     Ak += C;
     Ak = 0.5 * (Ak + Ak.transpose());
     m_diag_blocks.push_back(Ak);
-    Block Qn;
+    Block& Qn = m_next;
     Mat Bk;
     if (!rank_revealing_qr(W, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) || Qn.cols() == 0) {
       m_breakdown = true;  // invariant Krylov space (or a failed factorization): stop here
       break;
     }
     m_sub_blocks.push_back(Bk);
-    m_prev.swap(m_cur);
+    m_prev.swap(m_cur);  // the three blocks rotate: no n x m allocation per step
     m_cur.swap(Qn);
   }
   return !m_breakdown;

@@ -160,7 +160,7 @@ class BlockLanczosQuadrature {
   const SpMat* m_A;
   double m_c = 0.0;
   ShiftedSymmetric m_E;
-  Block m_prev, m_cur;
+  Block m_prev, m_cur, m_next, m_work;
   Mat m_R0;                                       // r_0 x m: B = Q_1 R0
   std::vector<Mat> m_diag_blocks, m_sub_blocks;  // A_k (r_k x r_k), B_k (r_{k+1} x r_k), T_{k+1,k} = B_k
   double m_E_norm = 0.0;                          // Gershgorin bound of ||E|| (deflation floor)
