@@ -65,8 +65,9 @@ struct OmegaResult {
 };
 
 /// h(rho)^2 = min g s.t. [A'PA - rho^2 P + I, A'P Bt; Bt'PA, Bt'P Bt - g I] ⪯ 0, P ⪰ 0
-/// (bounded-real lemma, Bt = sqrt(N) B): h(rho) = sup_|z|=1 ||(rho z I - A)^{-1} Bbar||. One SDP;
-/// a guide for the searches below, never a certificate.
+/// (bounded-real lemma, Bt = sqrt(N) B): h(rho) = sup_|z|=1 ||(rho z I - A)^{-1} Bbar||. One SDP
+/// (with the default backend, retried once with fraction-to-boundary 0.9 when it stalls); a guide
+/// for the searches below, never a certificate.
 struct GainResult {
   double h = 0.0;
   Status status = Status::Unsolved;
