@@ -1,6 +1,8 @@
 // The certificate methods compiled into libcoevo, in the order coevo-market tries them
 // (see coevo/coevolution/certificates.hpp). Each reports `verified` only when its own
 // independent check of the matrix inequality (or of the rigorous frequency bound) passed.
+#include <memory>
+
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/network.hpp"
@@ -10,12 +12,25 @@ namespace coevo::coevolution {
 
 namespace {
 
+CertifiedGain exact_gain(const certificate::ExactResult& r, double rho) {
+  return {rho, r.verified ? r.omega_certified : 0.0, r.verified, r.status, r.message, r.info.total_s};
+}
+
 // eq:LMI_test exactly, through the KYP lemma (docs/exact-design.md).
 CertifiedGain exact_largest_omega(const dynamics::MarketInstance& inst, double rho) {
   const auto r = certificate::exact_design(
       inst.A_F, inst.B_F_dense(), inst.N, dynamics::theta_hat(inst),
       [&inst](double w) { return dynamics::eta(inst, w); }, rho);
-  return {rho, r.verified ? r.omega_certified : 0.0, r.verified, r.status, r.message, r.info.total_s};
+  return exact_gain(r, rho);
+}
+
+// The same with one ExactDesigner per instance: theta_hat, the spectral bounds and the solver
+// choice are computed once for every rho of a design or frontier.
+std::function<CertifiedGain(double)> exact_prepare(const dynamics::MarketInstance& inst) {
+  auto designer = std::make_shared<certificate::ExactDesigner>();
+  designer->setup(inst.A_F, inst.B_F_dense(), inst.N, dynamics::theta_hat(inst),
+                  [&inst](double w) { return dynamics::eta(inst, w); });
+  return [designer](double rho) { return exact_gain(designer->solve(rho), rho); };
 }
 
 // eq:LMI_test (prop:controller-omega-BMI) by our SDP solver, verified on the printed inequality.
@@ -37,11 +52,11 @@ CertifiedGain reduced_largest_omega(const dynamics::MarketInstance& inst, double
 
 void register_builtin_certificate_methods(CertificateRegistry& registry) {
   registry.add({"exact", "eq:LMI_test exactly, by the KYP lemma (two-point formula / level set)",
-                &exact_largest_omega});
+                &exact_largest_omega, &exact_prepare});
   registry.add({"reduced", "th:decomposition: start.lmi2 + eq:lmi2_controller as derived from end.lmi2",
-                &reduced_largest_omega});
+                &reduced_largest_omega, {}});
   registry.add({"full", "prop:controller-omega-BMI: eq:LMI_test by the in-house SDP solver (slow beyond n_F ~ 50)",
-                &full_largest_omega});
+                &full_largest_omega, {}});
 }
 
 }  // namespace coevo::coevolution

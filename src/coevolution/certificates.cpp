@@ -28,6 +28,11 @@ void CertificateRegistry::add(CertificateMethod method) {
   m_methods.push_back(std::move(method));
 }
 
+std::function<CertifiedGain(double rho)> CertificateMethod::for_instance(const dynamics::MarketInstance& inst) const {
+  if (prepare) return prepare(inst);
+  return [this, &inst](double rho) { return largest_omega(inst, rho); };
+}
+
 const CertificateMethod* CertificateRegistry::find(const std::string& name) const {
   for (const auto& m : m_methods)
     if (m.name == name) return &m;
@@ -52,6 +57,7 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
   Timer timer;
   Design d;
   d.method = method.name;
+  const auto largest_omega = method.for_instance(inst);
   auto take = [&](const CertifiedGain& g) {
     ++d.evaluations;
     d.status = g.status;
@@ -71,7 +77,7 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
       os << "design: rho must lie in (0, 1], got " << *rho;
       throw invalid_input(os.str());
     }
-    if (!take(method.largest_omega(inst, *rho))) {
+    if (!take(largest_omega(*rho))) {
       d.rho = *rho;
       d.omega = 0.0;
     }
@@ -83,7 +89,7 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
       if (sr >= r0) r0 = r0 + s.rho_step * std::ceil((sr - r0) / s.rho_step + 1e-12);
     }
     for (double r = r0; r < 1.0 + 1e-12; r += s.rho_step)
-      if (take(method.largest_omega(inst, std::min(r, 1.0)))) break;
+      if (take(largest_omega(std::min(r, 1.0)))) break;
     if (!d.found) d.message = "no omega >= " + std::to_string(s.omega_min) + " certified for any rho < 1";
   }
   d.time_s = timer.seconds();
@@ -93,7 +99,8 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
 std::vector<CertifiedGain> frontier(const CertificateMethod& method, const dynamics::MarketInstance& inst,
                                     const std::vector<double>& rhos) {
   std::vector<CertifiedGain> out;
-  for (double r : rhos) out.push_back(method.largest_omega(inst, r));
+  const auto largest_omega = method.for_instance(inst);
+  for (double r : rhos) out.push_back(largest_omega(r));
   return out;
 }
 

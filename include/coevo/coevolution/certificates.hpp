@@ -9,7 +9,7 @@
 //
 // Certificate modules register their methods in register_builtin_certificate_methods()
 // (src/coevolution/certificate_methods.cpp), one line each:
-//   registry.add({"full", "full LMI eq:LMI_test by SDP", &coevo::lmi::market_largest_omega});
+//   registry.add({"full", "full LMI eq:LMI_test by SDP", &coevo::lmi::market_largest_omega, {}});
 #pragma once
 #include <functional>
 #include <limits>
@@ -36,6 +36,13 @@ struct CertificateMethod {
   std::string name;         ///< as given to --methods
   std::string description;  ///< one line, with the paper label it implements
   std::function<CertifiedGain(const dynamics::MarketInstance&, double rho)> largest_omega;
+  /// Optional: the set-up shared by every rho of one instance (the exact method's spectral
+  /// information and constants), returning the per-rho answer with the same meaning as
+  /// largest_omega. design() and frontier() use it when present.
+  std::function<std::function<CertifiedGain(double rho)>(const dynamics::MarketInstance&)> prepare;
+
+  /// prepare(inst) when present, else largest_omega bound to inst.
+  [[nodiscard]] std::function<CertifiedGain(double rho)> for_instance(const dynamics::MarketInstance& inst) const;
 };
 
 /// One design (Algorithm alg:bisection): the smallest rho on the grid rho_0, rho_0 + step, ... < 1

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/coevolution/coevolution.hpp"
@@ -79,6 +80,28 @@ TEST(MarketCoevolution, ObservedRateAtMostCertifiedRho) {
       EXPECT_LE(rd.observed_rate, d.rho + 1e-6) << m.name;
     }
   }
+}
+
+TEST(MarketCoevolution, PreparedMethodsAnswerAsThePerRhoFunction) {
+  // a method's per-instance set-up (CertificateMethod::prepare, used by design and frontier)
+  // gives the same answers as its one-shot largest_omega at every rho
+  const auto inst = dyn::default_instance();
+  const double sr = dyn::spectral_radius(inst.A_F);
+  const std::vector<double> rhos{sr + 0.3 * (1.0 - sr), sr + 0.6 * (1.0 - sr), 1.0};
+  int compared = 0;
+  const auto registry = co::builtin_certificate_methods();
+  for (const auto& m : registry.methods()) {
+    if (!m.prepare) continue;
+    const auto front = co::frontier(m, inst, rhos);
+    ASSERT_EQ(front.size(), rhos.size());
+    for (std::size_t k = 0; k < rhos.size(); ++k) {
+      const auto one = m.largest_omega(inst, rhos[k]);
+      EXPECT_EQ(front[k].verified, one.verified) << m.name << " rho " << rhos[k];
+      EXPECT_NEAR(front[k].omega, one.omega, 1e-12) << m.name << " rho " << rhos[k];
+      ++compared;
+    }
+  }
+  if (compared == 0) GTEST_SKIP() << "no compiled-in method has a per-instance set-up";
 }
 
 class ReferenceCoevolution : public ::testing::TestWithParam<std::string> {};
