@@ -586,19 +586,13 @@ ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, doubl
     if (g.omega_index > 0) {  // refine between the infeasible grid omega above and g.omega
       const double above = omegas[g.omega_index - 1];
       const auto ws = guide ? guide->omega_star(g.rho) : std::nullopt;
-      double refined = g.omega;
-      if (ws && *ws > g.omega) {
-        const std::optional<Certificate> before = t.best;
-        if (verify_below_guide(t, g.rho, *ws, tol, g.omega, above, true) && t.best && t.best->omega > g.omega)
-          refined = t.best->omega;
-        else
-          t.best = before;
-      } else {
-        const auto out = detail::largest_feasible_omega(std::ref(t), g.rho, tol, false, g.omega, above, true);
-        if (out.value > g.omega && t.best) refined = t.best->omega;
-      }
-      if (refined > g.omega && t.best && t.best->rho == g.rho) {
-        r.omega = refined;
+      if (ws && *ws > g.omega)
+        (void)verify_below_guide(t, g.rho, *ws, tol, g.omega, above, true);
+      else
+        (void)detail::largest_feasible_omega(std::ref(t), g.rho, tol, false, g.omega, above, true);
+      // both search (g.omega, above): a verified certificate there is the refined answer
+      if (t.best && t.best->rho == g.rho && t.best->omega > g.omega) {
+        r.omega = t.best->omega;
         at_grid = t.best;
       }
     }
