@@ -214,7 +214,12 @@ struct Solver::Impl {
   // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
   // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
   static constexpr double kExtendedFlops = 3e7;
-  [[nodiscard]] bool extended_affordable() const {
+  // Away from the endgame (the direction failing at a large gap, see run()) the extended matrix is
+  // taken only when it is cheap: its build plus its long double Cholesky (m^3 / 3) <= 3e6 flops,
+  // ~0.03 s per iteration (hinf2: 2e4; the m = 275 S-procedure LMIs of the certificate tests,
+  // 9e6, are left in double: there it tripled the solve time for no change in the answer).
+  static constexpr double kExtendedEarlyFlops = 3e6;
+  [[nodiscard]] double extended_build_flops() const {
     double f = 0.0;
     for (const auto& D : dense)
       for (const auto& t : D.terms) {
@@ -222,9 +227,19 @@ struct Solver::Impl {
         const auto nn = static_cast<double>(D.n);
         f += k * k * nn + 2.0 * k * nn * nn;
       }
-    return f <= kExtendedFlops;
+    return f;
   }
+  [[nodiscard]] double extended_flops() const {
+    const auto mm = static_cast<double>(m);
+    return extended_build_flops() + mm * mm * mm / 3.0;
+  }
+  [[nodiscard]] bool extended_affordable() const { return extended_build_flops() <= kExtendedFlops; }
   void run(const Settings& st, Result& res);  // the method from the default start
+  // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
+  // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate
+  // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.
+  double start_X = 1.0, start_Y = 1.0;
+  double growth_X = 0.0, growth_Y = 0.0;
   Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
@@ -1010,8 +1025,8 @@ void Solver::Impl::run(const Settings& st, Result& res) {
       w.X.blocks[k].setOnes();
       w.Y.blocks[k].setOnes();
     }
-    w.X.blocks[k] *= 10.0 * beta;
-    w.Y.blocks[k] *= 10.0 * alpha;
+    w.X.blocks[k] *= 10.0 * beta * w.start_X;
+    w.Y.blocks[k] *= 10.0 * alpha * w.start_Y;
   }
 
   // best iterate (by the largest of the three relative errors)
@@ -1244,10 +1259,16 @@ void Solver::Impl::run(const Settings& st, Result& res) {
     // Predictor (affine scaling, sigma = 0).
     w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
     if (!w.extended && !w.extended_failed && w.extended_affordable() && w.last_refine_error > w.refine_tol &&
-        ii.rel_gap <= st.reduced_factor * st.eps_gap) {
+        (ii.rel_gap <= st.reduced_factor * st.eps_gap ||
+         (ii.dual_infeasibility > st.eps_feas && w.last_refine_error > 0.1 * w.rd.norm() &&
+          w.extended_flops() <= Impl::kExtendedEarlyFlops))) {
       // The double Schur solve no longer meets <F_i, dY> = rd_i to the tolerance even after
       // refinement against the true residual: switch to the extended-precision Schur matrix for
-      // the rest of the solve and redo this predictor with it.
+      // the rest of the solve and redo this predictor with it. Either in the endgame (gap within
+      // reduced_factor x eps_gap) or, at any gap, once the error is a tenth of a dual residual
+      // that still exceeds its tolerance: the direction then no longer reduces the dual residual
+      // and the steps collapse (hinf2 from iteration 16: error 1e-3 against ||rd|| = 5e-6,
+      // rcond(M) 2e-18, step lengths 4e-3).
       w.extended = true;
       w.extended_since = it;
       if (st.verbose)
@@ -1342,6 +1363,24 @@ void Solver::Impl::run(const Settings& st, Result& res) {
   res.Y = w.Y;
   res.info.schur_regularisations = w.regularisations;
   res.info.solve_time_s = timer.seconds();
+  // How far the returned iterate outgrew the initial point (for the restart in Solver::solve()).
+  w.growth_X = 0.0;
+  w.growth_Y = 0.0;
+  const double x0 = 10.0 * beta * w.start_X, y0 = 10.0 * alpha * w.start_Y;
+  for (std::size_t k = 0; k < w.spec.size(); ++k) {
+    double lx = 0.0, ly = 0.0;
+    if (w.spec[k].kind == BlockKind::Diagonal) {
+      lx = w.X.blocks[k].maxCoeff();
+      ly = w.Y.blocks[k].maxCoeff();
+    } else if (w.X.blocks[k].size() > 0) {
+      w.eig.compute(w.X.blocks[k], Eigen::EigenvaluesOnly);
+      lx = w.eig.eigenvalues().maxCoeff();
+      w.eig.compute(w.Y.blocks[k], Eigen::EigenvaluesOnly);
+      ly = w.eig.eigenvalues().maxCoeff();
+    }
+    w.growth_X = std::max(w.growth_X, lx / x0);
+    w.growth_Y = std::max(w.growth_Y, ly / y0);
+  }
 }
 
 namespace {
@@ -1418,7 +1457,39 @@ const Result& Solver::solve() {
   if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
   const Settings& st = m_settings;
   Timer timer;
+  m_impl->start_X = 1.0;
+  m_impl->start_Y = 1.0;
   m_impl->run(st, m_result);
+  // Restart from a larger initial point when the run failed after its iterates outgrew the start
+  // tenfold. The infeasible-start method needs X0, Y0 that dominate a solution (Kojima-Megiddo-
+  // Mizuno; SDPA's manual asks for lambda* with X*, Y* below lambda* I): CSDP's start is scaled
+  // by the data only, and when the solution is much larger (hinf2: X0 = 9 I, lambda_max(X) of the
+  // stalled iterate 6e2 and growing) the iterates must grow at small mu, where the Schur matrix is
+  // singular, and they stall (SDPA 7.3 stalls the same way on hinf2 with lambda* = 10 instead of
+  // its default 100). The restart starts at 10 x the observed lambda_max (the factor of CSDP's
+  // start), and its answer replaces the first one only if it is better (optimal, almost optimal or
+  // a certificate, where the first run was none of these).
+  constexpr double kRestartGrowth = 10.0;
+  if (st.restart_on_growth && (m_result.status == Status::Stalled || m_result.status == Status::NumericalError) &&
+      std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth && timer.seconds() < st.time_limit_s) {
+    const double gx = m_impl->growth_X, gy = m_impl->growth_Y;
+    m_impl->start_X = std::max(1.0, gx);
+    m_impl->start_Y = std::max(1.0, gy);
+    Settings st2 = st;
+    st2.time_limit_s = st.time_limit_s - timer.seconds();
+    Result r2;
+    r2.info.setup_time_s = m_result.info.setup_time_s;
+    m_impl->run(st2, r2);
+    const bool better = r2.status == Status::Solved || r2.status == Status::AlmostSolved ||
+                        r2.status == Status::PrimalInfeasible || r2.status == Status::DualInfeasible;
+    if (better) {
+      r2.info.iterations += m_result.info.iterations;
+      r2.info.solve_time_s = timer.seconds();
+      r2.message += " (restarted from a " + fmt("%.0f", gx) + " x / " + fmt("%.0f", gy) +
+                    " x larger initial X / Y; the first run outgrew its start and stopped: " + m_result.message + ")";
+      m_result = std::move(r2);
+    }
+  }
   const Status first = m_result.status;
   // (not after AlmostSolved: that answer is usually what the caller needs, and a second solve of
   // the many near-boundary LMIs of the certificate searches would double their time)
