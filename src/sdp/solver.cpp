@@ -1466,9 +1466,10 @@ const Result& Solver::solve() {
   // by the data only, and when the solution is much larger (hinf2: X0 = 9 I, lambda_max(X) of the
   // stalled iterate 6e2 and growing) the iterates must grow at small mu, where the Schur matrix is
   // singular, and they stall (SDPA 7.3 stalls the same way on hinf2 with lambda* = 10 instead of
-  // its default 100). The restart starts at 10 x the observed lambda_max (the factor of CSDP's
-  // start), and its answer replaces the first one only if it is better (optimal, almost optimal or
-  // a certificate, where the first run was none of these).
+  // its default 100). The restart starts at the observed size, X0 = lambda_max(X) I and
+  // Y0 = lambda_max(Y) I of the returned iterate (the old start times its growth, never smaller
+  // than the old start), and its answer replaces the first one only if it is better (optimal,
+  // almost optimal or a certificate, where the first run was none of these).
   constexpr double kRestartGrowth = 10.0;
   if (st.restart_on_growth && (m_result.status == Status::Stalled || m_result.status == Status::NumericalError) &&
       std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth && timer.seconds() < st.time_limit_s) {

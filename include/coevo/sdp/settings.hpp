@@ -52,7 +52,7 @@ struct Settings {
   /// that stall by nature, and a second solve of each tripled their time.
   bool rescale_on_failure = false;
   /// When the method fails (Stalled, NumericalError) after its iterates outgrew the initial point
-  /// tenfold (lambda_max of X or Y), solve again from an initial point 10 x that observed size and
+  /// tenfold (lambda_max of X or Y), solve again from an initial point of that observed size and
   /// keep that answer if it is optimal, almost optimal or a certificate (docs/sdp.md, hinf2).
   bool restart_on_growth = true;
   int max_iter = 100;
