@@ -1055,7 +1055,30 @@ void Solver::Impl::run(const Settings& st, Result& res) {
   Status stop = Status::Unsolved;
   std::string why;
 
+  // lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) of the current iterate, over all
+  // blocks; growth_X / growth_Y keep the largest value seen at the points where it is measured.
+  w.growth_X = 0.0;
+  w.growth_Y = 0.0;
+  auto measure_growth = [&] {
+    const double x0 = 10.0 * beta * w.start_X, y0 = 10.0 * alpha * w.start_Y;
+    for (std::size_t k = 0; k < w.spec.size(); ++k) {
+      double lx = 0.0, ly = 0.0;
+      if (w.spec[k].kind == BlockKind::Diagonal) {
+        lx = w.X.blocks[k].maxCoeff();
+        ly = w.Y.blocks[k].maxCoeff();
+      } else if (w.X.blocks[k].size() > 0) {
+        w.eig.compute(w.X.blocks[k], Eigen::EigenvaluesOnly);
+        lx = w.eig.eigenvalues().maxCoeff();
+        w.eig.compute(w.Y.blocks[k], Eigen::EigenvaluesOnly);
+        ly = w.eig.eigenvalues().maxCoeff();
+      }
+      w.growth_X = std::max(w.growth_X, lx / x0);
+      w.growth_Y = std::max(w.growth_Y, ly / y0);
+    }
+  };
+
   auto finish_with_best = [&](Status fallback, const std::string& reason) {
+    measure_growth();  // the last iterate (the best one is measured at the end of run())
     // Restore the best iterate; classify it against the tolerances and reduced tolerances.
     if (best_x.size() == w.m && !best_X.blocks.empty()) {
       w.x = best_x;
@@ -1363,24 +1386,9 @@ void Solver::Impl::run(const Settings& st, Result& res) {
   res.Y = w.Y;
   res.info.schur_regularisations = w.regularisations;
   res.info.solve_time_s = timer.seconds();
-  // How far the returned iterate outgrew the initial point (for the restart in Solver::solve()).
-  w.growth_X = 0.0;
-  w.growth_Y = 0.0;
-  const double x0 = 10.0 * beta * w.start_X, y0 = 10.0 * alpha * w.start_Y;
-  for (std::size_t k = 0; k < w.spec.size(); ++k) {
-    double lx = 0.0, ly = 0.0;
-    if (w.spec[k].kind == BlockKind::Diagonal) {
-      lx = w.X.blocks[k].maxCoeff();
-      ly = w.Y.blocks[k].maxCoeff();
-    } else if (w.X.blocks[k].size() > 0) {
-      w.eig.compute(w.X.blocks[k], Eigen::EigenvaluesOnly);
-      lx = w.eig.eigenvalues().maxCoeff();
-      w.eig.compute(w.Y.blocks[k], Eigen::EigenvaluesOnly);
-      ly = w.eig.eigenvalues().maxCoeff();
-    }
-    w.growth_X = std::max(w.growth_X, lx / x0);
-    w.growth_Y = std::max(w.growth_Y, ly / y0);
-  }
+  // How far the iterates outgrew the initial point (for the restart in Solver::solve()): the
+  // returned iterate, and the last one when the best was restored (finish_with_best).
+  measure_growth();
 }
 
 namespace {
@@ -1486,7 +1494,7 @@ const Result& Solver::solve() {
     if (better) {
       r2.info.iterations += m_result.info.iterations;
       r2.info.solve_time_s = timer.seconds();
-      r2.message += " (restarted from a " + fmt("%.0f", gx) + " x / " + fmt("%.0f", gy) +
+      r2.message += " (restarted from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
                     " x larger initial X / Y; the first run outgrew its start and stopped: " + m_result.message + ")";
       m_result = std::move(r2);
     }

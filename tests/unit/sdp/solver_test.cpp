@@ -152,6 +152,67 @@ TEST(SdpSolver, RandomKnownOptimalPairs) {
   }
 }
 
+// A known pair whose solution is `scale` times larger than the data suggest: x* and X* of
+// random_known_pair are multiplied by `scale`, and F_m is rebuilt as
+// (X* + F_0 - sum_{i<m} x*_i F_i) / x*_m with an O(1) random F_0. So every F_i stays O(1) and the
+// pair stays optimal, but CSDP's start (scaled by the data) is ~`scale` times too small. That is
+// the situation of SDPLIB hinf2 (docs/sdp.md).
+KnownPair large_known_pair(unsigned seed, int m, std::vector<int> dense_sizes, double scale) {
+  KnownPair kp = random_known_pair(seed, m, std::move(dense_sizes), 0, 1.0);
+  std::mt19937 gen(seed + 1000);
+  std::normal_distribution<double> N(0.0, 1.0);
+  kp.x *= scale;
+  for (auto& B : kp.X.blocks) B *= scale;
+  auto& P = kp.p;
+  P.F[0].clear();
+  P.F[static_cast<std::size_t>(m)].clear();
+  coevo::sdp::BlockMatrix F0 = coevo::sdp::BlockMatrix::zeros(P.blocks);
+  for (auto& B : F0.blocks) {
+    for (coevo::Index a = 0; a < B.rows(); ++a)
+      for (coevo::Index b = a; b < B.cols(); ++b) B(a, b) = B(b, a) = N(gen);
+  }
+  coevo::Vec xm = kp.x;
+  xm(m - 1) = 0.0;
+  const auto S = coevo::sdp::primal_slack(P, xm, false);  // sum_{i<m} x*_i F_i (F_m and F_0 are empty)
+  for (std::size_t k = 0; k < P.blocks.size(); ++k) {
+    const coevo::Mat Fm = (kp.X.blocks[k] + F0.blocks[k] - S.blocks[k]) / kp.x(m - 1);
+    const auto n = P.blocks[k].size;
+    for (coevo::Index a = 0; a < n; ++a)
+      for (coevo::Index b = a; b < n; ++b) {
+        P.add_entry(m, static_cast<coevo::Index>(k), a, b, Fm(a, b));
+        P.add_entry(0, static_cast<coevo::Index>(k), a, b, F0.blocks[k](a, b));
+      }
+  }
+  P.c(m - 1) = coevo::sdp::inner(P, m, kp.Y);
+  return kp;
+}
+
+TEST(SdpSolver, SolutionFarLargerThanTheStartIsReachedByTheRestart) {
+  // Planted pairs 1e5 times larger than the data-scaled start: from CSDP's start these seeds stall
+  // after 7 iterations at values far from the planted one (1.81, 16.3, 18.0 for -0.644, 12.0, 2.19).
+  // The restart from the observed size must fire and reach the planted value, with a pair that the
+  // independent check accepts.
+  for (unsigned seed : {2u, 3u, 5u}) {
+    const auto kp = large_known_pair(seed, 6, {4, 3}, 1e5);
+    const std::string what = "seed " + std::to_string(seed);
+    const auto r = coevo::sdp::solve(kp.p, Settings{});
+    ASSERT_TRUE(r.status == Status::Solved || r.status == Status::AlmostSolved) << what << ": " << r.message;
+    EXPECT_NE(r.message.find("restarted"), std::string::npos) << what << ": " << r.message;
+    const double ref = kp.p.c.dot(kp.x);
+    const auto c = coevo::sdp::check_solution(kp.p, r.x, r.Y, &r.X);
+    EXPECT_LE(std::abs(c.primal_objective - ref), 1e-6 * std::max(1.0, std::abs(ref))) << what;
+    EXPECT_LE(std::abs(c.dual_objective - ref), 1e-6 * std::max(1.0, std::abs(ref))) << what;
+    double y_norm = 0.0;  // Y passed the solver's Cholesky; its eigenvalues carry rounding ~eps ||Y||
+    for (const auto& B : r.Y.blocks) y_norm += B.squaredNorm();
+    EXPECT_GE(c.min_lambda_Y, -coevo::test::exact_algebra * (1.0 + std::sqrt(y_norm))) << what;
+    EXPECT_LE(c.primal_cone_violation, 1e-8) << what;
+    EXPECT_LE(c.dual_equation_residual, 1e-6) << what;
+    Settings off;
+    off.restart_on_growth = false;
+    EXPECT_EQ(coevo::sdp::solve(kp.p, off).info.iterations, 7) << what << ": the first run alone";
+  }
+}
+
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
   // Dense F_i (F1 kernel by cost) and very sparse F_i (F3 by cost), each forced through all three.
   for (double density : {1.0, 0.15}) {
