@@ -8,6 +8,7 @@
 //   coevo-market --followers 1000 --edges 4000 --seed 7 --json
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -335,14 +336,21 @@ int main(int argc, char** argv) {
       return 0;
     }
     const dyn::MarketInstance inst = load(o);
-    const double sr = dyn::spectral_radius(inst.A_F);
     {
       std::ostringstream os;
       os << "instance: N = " << inst.N << ", m = " << inst.m << ", n_F = " << inst.n_F
          << ", |E| = " << inst.num_edges() << ", alpha = " << inst.alpha << ", tau = " << inst.tau << " ("
-         << inst.tau_rule << "), spectral radius of A_F = " << sr;
+         << inst.tau_rule << ")" << " [" << std::fixed << std::setprecision(1) << total.seconds() << " s]";
       log(os.str());
     }
+    // The spectral radius of A_F is taken from the first certificate method that computed it (the
+    // exact method's set-up does; at 10^6 followers one Lanczos run costs tens of seconds), and
+    // computed here only when none did.
+    double sr = std::numeric_limits<double>::quiet_NaN();
+    auto spectral_radius = [&]() {
+      if (std::isnan(sr)) sr = dyn::spectral_radius(inst.A_F);
+      return sr;
+    };
     if (!o.save_instance.empty()) {
       dyn::write_instance(inst, o.save_instance);
       log("instance written to " + o.save_instance);
@@ -370,14 +378,32 @@ int main(int argc, char** argv) {
     std::vector<std::pair<std::string, std::vector<co::CertifiedGain>>> fronts;
     for (const auto* m : methods) {
       log("designing omega with method '" + m->name + "'");
-      designs.push_back(co::design(*m, inst, {}, o.rho > 0 ? std::optional<double>(o.rho) : std::nullopt));
+      coevo::Timer design_timer;
+      const co::PreparedMethod prepared = m->for_instance(inst);  // one set-up for the design and the frontier
+      if (std::isnan(sr)) sr = prepared.spectral_radius;
+      designs.push_back(co::design(prepared, m->name, inst, {}, o.rho > 0 ? std::optional<double>(o.rho) : std::nullopt));
+      designs.back().time_s = design_timer.seconds();  // with the set-up
+      if (std::isnan(sr)) sr = designs.back().spectral_radius;
+      {
+        std::ostringstream os;
+        os << "method '" << m->name << "': " << (designs.back().found ? "omega = " + std::to_string(designs.back().omega) +
+                                                                           " at rho = " + std::to_string(designs.back().rho)
+                                                                     : std::string("no design"))
+           << " [" << std::fixed << std::setprecision(1) << total.seconds() << " s]";
+        log(os.str());
+      }
       if (!o.out.empty()) {
         std::vector<double> rhos;
-        const double r0 = std::ceil(sr * 100.0) / 100.0;
+        const double r0 = std::ceil(spectral_radius() * 100.0) / 100.0;
         for (double r = r0; r < 0.995; r += 0.01) rhos.push_back(r);
         log("frontier of '" + m->name + "' on " + std::to_string(rhos.size()) + " values of rho");
-        fronts.emplace_back(m->name, co::frontier(*m, inst, rhos));
+        fronts.emplace_back(m->name, co::frontier(prepared, rhos));
       }
+    }
+    {
+      std::ostringstream os;
+      os << "spectral radius of A_F = " << spectral_radius();
+      log(os.str());
     }
 
     // ---- simulation

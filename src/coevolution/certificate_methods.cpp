@@ -26,11 +26,14 @@ CertifiedGain exact_largest_omega(const dynamics::MarketInstance& inst, double r
 
 // The same with one ExactDesigner per instance: theta_hat, the spectral bounds and the solver
 // choice are computed once for every rho of a design or frontier.
-std::function<CertifiedGain(double)> exact_prepare(const dynamics::MarketInstance& inst) {
+PreparedMethod exact_prepare(const dynamics::MarketInstance& inst) {
   auto designer = std::make_shared<certificate::ExactDesigner>();
   designer->setup(inst.A_F, inst.B_F_dense(), inst.N, dynamics::theta_hat(inst),
                   [&inst](double w) { return dynamics::eta(inst, w); });
-  return [designer](double rho) { return exact_gain(designer->solve(rho), rho); };
+  PreparedMethod p;
+  p.largest_omega = [designer](double rho) { return exact_gain(designer->solve(rho), rho); };
+  p.spectral_radius = designer->spectral().spectral_radius;
+  return p;
 }
 
 // eq:LMI_test (prop:controller-omega-BMI) by our SDP solver, verified on the printed inequality.

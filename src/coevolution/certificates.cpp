@@ -28,9 +28,11 @@ void CertificateRegistry::add(CertificateMethod method) {
   m_methods.push_back(std::move(method));
 }
 
-std::function<CertifiedGain(double rho)> CertificateMethod::for_instance(const dynamics::MarketInstance& inst) const {
+PreparedMethod CertificateMethod::for_instance(const dynamics::MarketInstance& inst) const {
   if (prepare) return prepare(inst);
-  return [this, &inst](double rho) { return largest_omega(inst, rho); };
+  PreparedMethod p;
+  p.largest_omega = [this, &inst](double rho) { return largest_omega(inst, rho); };
+  return p;
 }
 
 const CertificateMethod* CertificateRegistry::find(const std::string& name) const {
@@ -55,9 +57,19 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
               const DesignSettings& s, std::optional<double> rho) {
   if (auto err = s.validate()) throw invalid_input("DesignSettings: " + *err);
   Timer timer;
+  Design d = design(method.for_instance(inst), method.name, inst, s, rho);
+  d.time_s = timer.seconds();  // with the set-up
+  return d;
+}
+
+Design design(const PreparedMethod& prepared, const std::string& method_name, const dynamics::MarketInstance& inst,
+              const DesignSettings& s, std::optional<double> rho) {
+  if (auto err = s.validate()) throw invalid_input("DesignSettings: " + *err);
+  if (!prepared.largest_omega) throw invalid_input("design: the prepared method '" + method_name + "' has no largest_omega");
+  Timer timer;
   Design d;
-  d.method = method.name;
-  const auto largest_omega = method.for_instance(inst);
+  d.method = method_name;
+  const auto& largest_omega = prepared.largest_omega;
   auto take = [&](const CertifiedGain& g) {
     ++d.evaluations;
     d.status = g.status;
@@ -85,7 +97,9 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
     // paper alg:bisection: the smallest rho on the grid with a certified omega >= omega_min
     double r0 = s.rho_start;
     if (s.start_at_spectral_radius) {
-      const double sr = dynamics::spectral_radius(inst.A_F);
+      const double sr = std::isnan(prepared.spectral_radius) ? dynamics::spectral_radius(inst.A_F)
+                                                             : prepared.spectral_radius;
+      d.spectral_radius = sr;
       if (sr >= r0) r0 = r0 + s.rho_step * std::ceil((sr - r0) / s.rho_step + 1e-12);
     }
     for (double r = r0; r < 1.0 + 1e-12; r += s.rho_step)
@@ -98,9 +112,14 @@ Design design(const CertificateMethod& method, const dynamics::MarketInstance& i
 
 std::vector<CertifiedGain> frontier(const CertificateMethod& method, const dynamics::MarketInstance& inst,
                                     const std::vector<double>& rhos) {
+  return frontier(method.for_instance(inst), rhos);
+}
+
+std::vector<CertifiedGain> frontier(const PreparedMethod& prepared, const std::vector<double>& rhos) {
+  if (!prepared.largest_omega) throw invalid_input("frontier: the prepared method has no largest_omega");
   std::vector<CertifiedGain> out;
-  const auto largest_omega = method.for_instance(inst);
-  for (double r : rhos) out.push_back(largest_omega(r));
+  out.reserve(rhos.size());
+  for (double r : rhos) out.push_back(prepared.largest_omega(r));
   return out;
 }
 

@@ -32,6 +32,14 @@ struct CertifiedGain {
   double time_s = 0.0;
 };
 
+/// A method set up for one instance: the per-rho answer, and what the set-up learnt about A_F.
+struct PreparedMethod {
+  std::function<CertifiedGain(double rho)> largest_omega;
+  /// The spectral radius of A_F when the set-up computed it (the exact method does), else NaN:
+  /// design() then computes it itself. At 10^6 followers one Lanczos run costs tens of seconds.
+  double spectral_radius = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct CertificateMethod {
   std::string name;         ///< as given to --methods
   std::string description;  ///< one line, with the paper label it implements
@@ -39,10 +47,10 @@ struct CertificateMethod {
   /// Optional: the set-up shared by every rho of one instance (the exact method's spectral
   /// information and constants), returning the per-rho answer with the same meaning as
   /// largest_omega. design() and frontier() use it when present.
-  std::function<std::function<CertifiedGain(double rho)>(const dynamics::MarketInstance&)> prepare;
+  std::function<PreparedMethod(const dynamics::MarketInstance&)> prepare;
 
-  /// prepare(inst) when present, else largest_omega bound to inst.
-  [[nodiscard]] std::function<CertifiedGain(double rho)> for_instance(const dynamics::MarketInstance& inst) const;
+  /// prepare(inst) when present, else largest_omega bound to inst (spectral radius unknown).
+  [[nodiscard]] PreparedMethod for_instance(const dynamics::MarketInstance& inst) const;
 };
 
 /// One design (Algorithm alg:bisection): the smallest rho on the grid rho_0, rho_0 + step, ... < 1
@@ -57,6 +65,9 @@ struct Design {
   std::string message;
   double time_s = 0.0;         ///< total over the calls
   int evaluations = 0;         ///< calls of largest_omega
+  /// The spectral radius of A_F used for the grid start (from the method's set-up, or computed);
+  /// NaN when the design did not need it (a given rho).
+  double spectral_radius = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DesignSettings {
@@ -91,9 +102,17 @@ void register_builtin_certificate_methods(CertificateRegistry& registry);
 [[nodiscard]] Design design(const CertificateMethod& method, const dynamics::MarketInstance& inst,
                             const DesignSettings& settings = {}, std::optional<double> rho = std::nullopt);
 
+/// The same on a method already set up for `inst` (method.for_instance(inst)): a caller that
+/// designs and then draws the frontier pays the set-up once.
+[[nodiscard]] Design design(const PreparedMethod& prepared, const std::string& method_name,
+                            const dynamics::MarketInstance& inst, const DesignSettings& settings = {},
+                            std::optional<double> rho = std::nullopt);
+
 /// The (omega, rho) frontier: largest_omega at each rho of the grid.
 [[nodiscard]] std::vector<CertifiedGain> frontier(const CertificateMethod& method,
                                                   const dynamics::MarketInstance& inst,
                                                   const std::vector<double>& rhos);
+/// The same on a method already set up for the instance.
+[[nodiscard]] std::vector<CertifiedGain> frontier(const PreparedMethod& prepared, const std::vector<double>& rhos);
 
 }  // namespace coevo::coevolution

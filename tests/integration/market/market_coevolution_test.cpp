@@ -3,6 +3,7 @@
 // Definition def:e_GNEP (checked at x* = (I - A)^{-1} B u* by a fresh GNE solve, its natural
 // residual and the best-response check). The observed rate is compared with every certificate
 // method compiled in.
+#include <cmath>
 #include <gtest/gtest.h>
 
 #include <string>
@@ -12,6 +13,7 @@
 #include "coevo/coevolution/coevolution.hpp"
 #include "coevo/coevolution/market_game.hpp"
 #include "coevo/config.hpp"
+#include "coevo/core/errors.hpp"
 #include "coevo/dynamics/instance_io.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/dynamics/spectral.hpp"
@@ -102,6 +104,38 @@ TEST(MarketCoevolution, PreparedMethodsAnswerAsThePerRhoFunction) {
     }
   }
   if (compared == 0) GTEST_SKIP() << "no compiled-in method has a per-instance set-up";
+}
+
+TEST(MarketCoevolution, PreparedSetUpSharesTheSpectralRadius) {
+  // design() on a prepared method takes the grid start from the set-up's spectral radius when the
+  // set-up computed it, and gives the same design as design() on the method
+  const auto inst = dyn::default_instance();
+  const double sr = dyn::spectral_radius(inst.A_F);  // dense eigensolver (n_F = 100): independent
+  int compared = 0;
+  const auto registry = co::builtin_certificate_methods();
+  for (const auto& m : registry.methods()) {
+    if (m.name == "full") continue;  // minutes per design; the logic is the same for every method
+    const co::PreparedMethod p = m.for_instance(inst);
+    if (m.prepare) {
+      ASSERT_FALSE(std::isnan(p.spectral_radius)) << m.name << ": a set-up that computes sr(A_F) reports it";
+      EXPECT_NEAR(p.spectral_radius, sr, 1e-12) << m.name;
+    } else {
+      EXPECT_TRUE(std::isnan(p.spectral_radius)) << m.name;
+    }
+    const auto a = co::design(p, m.name, inst);
+    const auto b = co::design(m, inst);
+    EXPECT_NEAR(a.spectral_radius, sr, 1e-12) << m.name;
+    EXPECT_EQ(a.found, b.found) << m.name;
+    EXPECT_EQ(a.verified, b.verified) << m.name;
+    EXPECT_EQ(a.evaluations, b.evaluations) << m.name;
+    EXPECT_NEAR(a.rho, b.rho, 1e-15) << m.name;
+    EXPECT_NEAR(a.omega, b.omega, 1e-12) << m.name;
+    ++compared;
+  }
+  ASSERT_GT(compared, 0) << "no certificate method compiled in";
+  co::PreparedMethod empty;
+  EXPECT_THROW((void)co::design(empty, "none", inst), coevo::invalid_input);
+  EXPECT_THROW((void)co::frontier(empty, {0.9}), coevo::invalid_input);
 }
 
 class ReferenceCoevolution : public ::testing::TestWithParam<std::string> {};
