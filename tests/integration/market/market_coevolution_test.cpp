@@ -3,9 +3,9 @@
 // Definition def:e_GNEP (checked at x* = (I - A)^{-1} B u* by a fresh GNE solve, its natural
 // residual and the best-response check). The observed rate is compared with every certificate
 // method compiled in.
-#include <cmath>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
