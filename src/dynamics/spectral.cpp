@@ -56,9 +56,20 @@ double gershgorin_bound(const SpMat& A) {
 }
 
 // Largest eigenvalue of the positive semidefinite M by Lanczos (Spectra, implicitly restarted).
+// First with a small basis (ncv = 16): a well separated top eigenvalue (a graph Laplacian's,
+// set by its hubs) converges in one cycle, and the n x ncv basis and its full
+// reorthogonalisation dominate the cost at 10^6 nodes (ncv = 60: 17 s and 480 MB; ncv = 16:
+// under 3 s). Only when that does not converge in a few restarts, the larger basis for the
+// clustered case with the full restart budget.
 double lanczos_top(const SpMat& M, const SpectralSettings& s, const char* which) {
   const Index n = M.rows();
   Spectra::SparseSymMatProd<double, Eigen::Lower, Eigen::ColMajor, int> op(M);
+  if (n > 64) {
+    Spectra::SymEigsSolver<decltype(op)> small(op, 1, 16);
+    small.init();
+    small.compute(Spectra::SortRule::LargestAlge, std::min<Index>(s.max_iter, 20), s.eps_rel);
+    if (small.info() == Spectra::CompInfo::Successful) return small.eigenvalues()(0);
+  }
   const Index ncv = std::min<Index>(n, 60);
   Spectra::SymEigsSolver<decltype(op)> eig(op, 1, ncv);
   eig.init();
