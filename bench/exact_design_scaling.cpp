@@ -3,7 +3,7 @@
 //
 // By hand, one size per run, sequentially (the machine is shared):
 //   build/bench/exact_design_scaling --nF 1000000 [--frontier 50] [--rho-gap 0.05]
-//                                    [--solve cg|cholmod] [--own-generator]
+//                                    [--solve cg|cholmod] [--own-generator] [--theta-gershgorin]
 // prints generation / spectral / solves / certificate times and the peak RSS after each stage.
 // Without --nF it runs the Google Benchmark cases below (two-point formula vs the dense
 // level-set baseline at n_F = 100 and the sparse path at n_F = 1000, 10000).
@@ -106,19 +106,21 @@ coevo::dynamics::MarketInstance own_instance(coevo::Index nF, std::uint64_t seed
   return inst;
 }
 
-int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char* solve, bool own) {
+int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char* solve, bool own,
+                bool theta_gershgorin) {
   namespace cc = coevo::certificate;
   coevo::Timer t;
   const auto inst = own ? own_instance(nF, 2024) : make_instance(nF, 2024);
   const double t_gen = t.seconds();
   const double mem_gen = peak_rss_mb();
   t.reset();
-  // theta_hat = ||q|| ||A_F|| ||B_F||; A_F is symmetric and nonnegative, so ||A_F|| = lambda_max,
-  // taken from the designer's Lanczos run below (the market's spectral_norm is slower at 10^6).
+  // theta_hat = ||q|| ||A_F|| ||B_F||. A_F is symmetric and nonnegative, so ||A_F|| = lambda_max:
+  // from the designer's Lanczos run (ExactDesigner::spectral(), run on demand, then set_game), or
+  // with --theta-gershgorin from the certified Gershgorin bound of setup (an upper bound of
+  // ||A_F||, so a slightly larger, conservative theta_hat; no Lanczos at all).
   const coevo::Mat BtB = coevo::Mat(inst.B_F.transpose() * inst.B_F);
   const double normB = std::sqrt(Eigen::SelfAdjointEigenSolver<coevo::Mat>(BtB).eigenvalues().maxCoeff());
-  double theta_hat = 0.0;
-  auto eta = [&inst](double w) { return coevo::dynamics::eta(inst, w); };
+  const auto eta = coevo::dynamics::eta_function(inst);  // B^T B's eigenvalues once
   const coevo::Mat B = inst.B_F_dense();
   const double t_const = t.seconds();
   cc::ExactSettings s;
@@ -126,18 +128,19 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
   if (solve != nullptr && std::strcmp(solve, "cholmod") == 0) s.solve_method = cc::SolveMethod::Cholmod;
   cc::ExactDesigner d(s);
   t.reset();
-  {
-    // ||A_F|| from a first designer setup would double the Lanczos cost; one Lanczos here.
-    const auto lz = coevo::certificate::detail::kyp_lanczos_extremes(inst.A_F, 3000, 1e-13, false);
-    theta_hat = inst.q.norm() * std::max(std::abs(lz.lambda_max), std::abs(lz.lambda_min)) * normB;
-  }
-  const double t_norm = t.seconds();
-  t.reset();
-  d.setup(inst.A_F, B, static_cast<int>(inst.N), theta_hat, eta);
+  d.setup(inst.A_F, B, static_cast<int>(inst.N), 1.0, eta);  // theta_hat set below
   const double t_setup = t.seconds();
   const double mem_setup = peak_rss_mb();
-  const auto& sp = d.spectral();
-  const double rho = sp.spectral_radius + rho_gap;
+  t.reset();
+  const cc::SpectralInfo& known = d.spectral_known();
+  const double normA = theta_gershgorin ? std::max(std::abs(known.lambda_min_lower), std::abs(known.lambda_max_upper))
+                                        : std::max(std::abs(d.spectral().lambda_max), std::abs(d.spectral().lambda_min));
+  const double theta_hat = inst.q.norm() * normA * normB;
+  d.set_game(theta_hat, eta);
+  const double t_norm = t.seconds();
+  const cc::SpectralInfo& sp = d.spectral_known();
+  // rho = sr + gap: the Lanczos estimate when it was run, else the certified upper bound.
+  const double rho = (sp.estimated ? sp.spectral_radius : sp.lambda_max_upper) + rho_gap;
   t.reset();
   const cc::ExactResult r = d.solve(rho);
   const double t_solve = t.seconds();
@@ -146,12 +149,15 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
               static_cast<long long>(inst.num_edges()), static_cast<long long>(inst.m),
               static_cast<long long>(inst.N), static_cast<long long>(inst.A_F.nonZeros()));
   std::printf("generation        %8.3f s   peak RSS %8.1f MB\n", t_gen, mem_gen);
-  std::printf("game constants    %8.3f s   (theta_hat %.6g via Lanczos ||A_F|| %.3f s, eta(1) %.6g)\n",
-              t_const + t_norm, theta_hat, t_norm, eta(1.0));
-  std::printf("setup/spectral    %8.3f s   peak RSS %8.1f MB  (Lanczos %d its, sr %.12g, solver %s, "
-              "predicted fill %.3g)\n",
-              t_setup, mem_setup, sp.lanczos_iterations, sp.spectral_radius,
+  std::printf("game constants    %8.3f s   (theta_hat %.10g, ||A_F|| %s %.3f s, eta(1) %.6g)\n",
+              t_const + t_norm, theta_hat, theta_gershgorin ? "by Gershgorin" : "by the designer's Lanczos", t_norm,
+              eta(1.0));
+  std::printf("setup             %8.3f s   peak RSS %8.1f MB  (symmetry, Gershgorin [%.12g, %.12g], eta checks; "
+              "solver %s, predicted fill %.3g)\n",
+              t_setup, mem_setup, sp.lambda_min_lower, sp.lambda_max_upper,
               cc::to_string(r.h_eval.solve_method).c_str(), r.h_eval.predicted_fill);
+  std::printf("Lanczos (spectral radius estimate) %s: %d its, %.3f s, sr %.12g\n",
+              sp.estimated ? "run" : "not run", sp.lanczos_iterations, sp.lanczos_seconds, sp.spectral_radius);
   std::printf("omega*(rho)       %8.3f s   peak RSS %8.1f MB  (rho %.12g: solves %.3f s [%d CG its, "
               "rel res %.2e], omega root %.4f s, certificate %.3f s)\n",
               t_solve, mem_solve, rho, r.info.solves_s, r.h_eval.iterations, r.h_eval.residual,
@@ -160,7 +166,8 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
   std::printf("  -> backing %s, verified %d, h %.15g <= h_upper %.15g, sr_upper %.15g (%s)\n",
               cc::to_string(r.backing).c_str(), r.verified ? 1 : 0, r.h, r.h_upper,
               r.spectral_radius_upper, r.spectral_bound_method.c_str());
-  std::printf("one omega*(rho) total (setup + solve) %.3f s\n", t_setup + t_solve);
+  std::printf("one omega*(rho) total (setup + solve) %.3f s; with the ||A_F|| for theta_hat %.3f s\n",
+              t_setup + t_solve, t_setup + t_norm + t_solve);
   if (frontier_points > 0) {
     t.reset();
     const cc::FrontierResult f = d.frontier(frontier_points);
@@ -168,6 +175,10 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
     std::printf("frontier (%d pts) %8.3f s   peak RSS %8.1f MB  (%d h evaluations, rho_min(1) = %.12g)\n",
                 frontier_points, t_front, peak_rss_mb(), f.h_evaluations, f.rho_min_at_omega_1);
     std::printf("  -> %s\n", f.message.c_str());
+    std::printf("  time split: Lanczos (sr) %.3f s, block Lanczos quadrature %.3f s, explicit solves %.3f s, "
+                "omega roots %.3f s, rest %.3f s\n",
+                f.timing.spectral_s, f.timing.krylov_s, f.timing.solves_s, f.timing.omega_s,
+                t_front - f.timing.spectral_s - f.timing.krylov_s - f.timing.solves_s - f.timing.omega_s);
     if (!f.points.empty())
       std::printf("  first (rho %.10g, omega %.10g)  last (rho %.10g, omega %.10g)\n", f.points.front().rho,
                   f.points.front().omega, f.points.back().rho, f.points.back().omega);
@@ -221,16 +232,18 @@ int main(int argc, char** argv) {
   int frontier = 0;
   double gap = 0.05;
   const char* solve = nullptr;
-  bool own = false;
-  for (int i = 1; i < argc; ++i)
+  bool own = false, theta_gershgorin = false;
+  for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--own-generator") == 0) own = true;
+    if (std::strcmp(argv[i], "--theta-gershgorin") == 0) theta_gershgorin = true;
+  }
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::strcmp(argv[i], "--nF") == 0) nF = std::atoll(argv[i + 1]);
     if (std::strcmp(argv[i], "--frontier") == 0) frontier = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--rho-gap") == 0) gap = std::atof(argv[i + 1]);
     if (std::strcmp(argv[i], "--solve") == 0) solve = argv[i + 1];
   }
-  if (nF > 0) return run_by_hand(static_cast<coevo::Index>(nF), frontier, gap, solve, own);
+  if (nF > 0) return run_by_hand(static_cast<coevo::Index>(nF), frontier, gap, solve, own, theta_gershgorin);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -72,6 +72,39 @@ SpMat shifted(const SpMat& A, double rho, double sign) {
   return P;
 }
 
+/// Sign pattern and Gershgorin interval of a symmetric sparse matrix in one pass over its columns
+/// (column k holds row k: the radii are the off-diagonal column sums, in the same order as row
+/// sums would take them).
+struct SparseScan {
+  bool nonnegative = true, metzler = true;
+  double lo = 0.0, hi = 0.0;
+};
+
+SparseScan scan_symmetric(const SpMat& A) {
+  SparseScan out;
+  const Index n = A.cols();
+  double lo = kInf, hi = -kInf;
+  const double g = gamma_k(static_cast<double>(n) + 1.0);
+  for (Index k = 0; k < n; ++k) {
+    double d = 0.0, r = 0.0;
+    for (SpMat::InnerIterator it(A, k); it; ++it) {
+      const double v = it.value();
+      if (it.row() == k) {
+        d += v;
+      } else {
+        r += std::abs(v);
+        if (v < 0) out.metzler = false;
+      }
+      if (v < 0) out.nonnegative = false;
+    }
+    lo = std::min(lo, d - r - g * (std::abs(d) + r));
+    hi = std::max(hi, d + r + g * (std::abs(d) + r));
+  }
+  out.lo = lo;
+  out.hi = hi;
+  return out;
+}
+
 /// Gershgorin interval [lo, hi] containing the spectrum of a symmetric matrix.
 template <typename M>
 std::pair<double, double> gershgorin(const M& A) {
@@ -256,9 +289,15 @@ struct ExactDesigner::Impl {
   // B^T (rho I - A)^{-2} B >= B^T (rho I + A)^{-2} B: the z = -1 solve cannot attain h.
   double gersh_lo = -kInf, gersh_hi = kInf;
   bool plus_dominated = false;
+  // Time spent so far in the Lanczos run, the block Lanczos quadrature and explicit solves
+  // (FrontierResult::timing), and the last explicit h evaluation (reused by the frontier's check).
+  double t_spectral = 0.0, t_krylov = 0.0, t_solves = 0.0;
+  double explicit_rho = kNaN, explicit_h = kNaN;
+  bool as_exactly_symmetric = false;  // setup proved As == As^T (detail::exactly_symmetric)
 
   void reset_solves() {
     last_rho = kNaN;
+    explicit_rho = explicit_h = kNaN;
     for (auto& sd : side) sd = SideSolve{};
     krylov.reset();
     krylov_failed = false;
@@ -282,6 +321,13 @@ struct ExactDesigner::Impl {
 
   /// h(rho) by the quadrature, NaN when it did not settle within krylov_max_steps.
   double krylov_h(double rho) {
+    Timer t;
+    const double v = krylov_h_untimed(rho);
+    t_krylov += t.seconds();
+    return v;
+  }
+
+  double krylov_h_untimed(double rho) {
     if (!krylov) {
       krylov = std::make_unique<detail::BlockLanczosQuadrature>(As, B_rows);
       krylov->extend(10);
@@ -334,48 +380,46 @@ struct ExactDesigner::Impl {
         spec.spectral_radius = mod_arg.empty() ? 0.0 : mod_arg.front().first;
         for (std::size_t k = 0; k < mod_arg.size() && k < 40; ++k) pole_angles.push_back(mod_arg[k].second);
       }
+      spec.estimated = true;
     } else {
-      spec.symmetric = is_symmetric(As, s.symmetry_tol);
-      if (spec.symmetric) {
-        // The kernels read row i of A from column i: make A exactly symmetric (as the dense path).
+      // The caller (setup) has made As compressed. Exact symmetry is proven in one pass; a matrix
+      // symmetric only to symmetry_tol is replaced by (A + A^T)/2 (as the dense path), since the
+      // kernels read row i of A from column i.
+      spec.symmetric = as_exactly_symmetric;
+      if (!spec.symmetric && is_symmetric(As, s.symmetry_tol)) {
+        spec.symmetric = true;
         const SpMat At = As.transpose();
-        const bool exact = At.nonZeros() == As.nonZeros() &&
-                           std::equal(At.outerIndexPtr(), At.outerIndexPtr() + nn + 1, As.outerIndexPtr()) &&
-                           std::equal(At.innerIndexPtr(), At.innerIndexPtr() + At.nonZeros(), As.innerIndexPtr()) &&
-                           std::equal(At.valuePtr(), At.valuePtr() + At.nonZeros(), As.valuePtr());
-        if (!exact) {
-          As = SpMat(0.5 * (As + At));
-          As.makeCompressed();
-        }
-        B_rows = B;
+        As = SpMat(0.5 * (As + At));
+        As.makeCompressed();
       }
-      bool nonneg = true, metz = true;
-      for (int k = 0; k < As.outerSize(); ++k)
-        for (SpMat::InnerIterator it(As, k); it; ++it) {
-          if (it.value() < 0) {
-            nonneg = false;
-            if (it.row() != it.col()) metz = false;
-          }
-        }
-      spec.nonnegative = nonneg;
-      spec.metzler = metz;
       if (!spec.symmetric)
         throw invalid_input("A (sparse) must be symmetric for the sparse exact design (n = " +
                             std::to_string(nn) + "); pass a dense A for the level-set method");
-      const detail::LanczosResult lz =
-          detail::kyp_lanczos_extremes(As, s.lanczos_max_iter, s.lanczos_tol, s.cg_deflation);
-      v_max = lz.v_max;
-      spec.lambda_max = lz.lambda_max;
-      spec.lambda_min = lz.lambda_min;
-      spec.lanczos_iterations = lz.iterations;
-      spec.spectral_radius = std::max(std::abs(lz.lambda_max), std::abs(lz.lambda_min));
+      B_rows = B;
+      const SparseScan sc = scan_symmetric(As);
+      spec.nonnegative = sc.nonnegative;
+      spec.metzler = sc.metzler;
+      gersh_lo = sc.lo;
+      gersh_hi = sc.hi;
+      // The Lanczos estimates are computed on demand (ensure_spectrum): solve(rho) above the
+      // Gershgorin bound never needs them; deflated CG does.
+      if (s.cg_deflation) ensure_spectrum();
     }
-    validate::schur_radius(spec.spectral_radius, "A");  // Theorem th:stability: Lambda(A) in B_1
     if (spec.symmetric) {
-      const auto [glo, ghi] = have_dense ? gershgorin(Ad) : gershgorin(As);
-      gersh_lo = glo;
-      gersh_hi = ghi;
-      plus_dominated = glo >= 0.0;
+      if (have_dense) {
+        const auto [glo, ghi] = gershgorin(Ad);
+        gersh_lo = glo;
+        gersh_hi = ghi;
+      }
+      plus_dominated = gersh_lo >= 0.0;
+      spec.lambda_min_lower = gersh_lo;
+      spec.lambda_max_upper = gersh_hi;
+    }
+    // Theorem th:stability: Lambda(A) in B_1. Gershgorin proves it when its interval lies in
+    // (-1, 1); otherwise the estimate decides (as it always did).
+    if (!(spec.symmetric && !have_dense && std::max(std::abs(gersh_lo), std::abs(gersh_hi)) < 1.0)) {
+      ensure_spectrum();
+      validate::schur_radius(spec.spectral_radius, "A");
     }
     // Method choice.
     h_method = s.h_method;
@@ -404,7 +448,13 @@ struct ExactDesigner::Impl {
         if (solve_method == SolveMethod::BlockCg) chol.reset();
       }
     }
-    // Monotonicity of omega^2 / eta(omega) on a grid (then omega* is the unique crossing).
+    check_monotone();
+    spec.seconds = t.seconds();
+    ready = true;
+  }
+
+  /// Monotonicity of omega^2 / eta(omega) on a grid (then omega* is the unique crossing).
+  void check_monotone() {
     monotone = true;
     if (s.monotonicity_checks > 0) {
       double prev = 0.0;
@@ -415,8 +465,22 @@ struct ExactDesigner::Impl {
         prev = v;
       }
     }
-    spec.seconds = t.seconds();
-    ready = true;
+  }
+
+  /// The Lanczos estimates of a sparse symmetric A (dense A: computed in setup).
+  void ensure_spectrum() {
+    if (spec.estimated) return;
+    Timer t;
+    const detail::LanczosResult lz =
+        detail::kyp_lanczos_extremes(As, s.lanczos_max_iter, s.lanczos_tol, s.cg_deflation);
+    v_max = lz.v_max;
+    spec.lambda_max = lz.lambda_max;
+    spec.lambda_min = lz.lambda_min;
+    spec.lanczos_iterations = lz.iterations;
+    spec.spectral_radius = std::max(std::abs(lz.lambda_max), std::abs(lz.lambda_min));
+    spec.estimated = true;
+    spec.lanczos_seconds = t.seconds();
+    t_spectral += spec.lanczos_seconds;
   }
 
   // ---- h(rho) ----------------------------------------------------------------------------
@@ -501,12 +565,22 @@ struct ExactDesigner::Impl {
     last_rho = rho;
   }
 
+  /// h(rho) by explicit solves, remembered for the frontier's check (explicit_rho, explicit_h).
   HEvaluation h(double rho) {
+    HEvaluation e = h_untimed(rho);
+    t_solves += e.seconds;
+    explicit_rho = rho;
+    explicit_h = e.h;
+    return e;
+  }
+
+  HEvaluation h_untimed(double rho) {
     Timer t;
     HEvaluation e;
     e.rho = rho;
     if (!(rho > 0) || !std::isfinite(rho)) {
       e.h = e.h_lower = e.h_upper = kInf;
+      e.seconds = t.seconds();
       return e;
     }
     const double sqN = std::sqrt(static_cast<double>(N));
@@ -650,7 +724,9 @@ struct ExactDesigner::Impl {
     out.lmin_lower = glo;
     std::string how_max = "Gershgorin", how_min = "Gershgorin";
     const double fr[] = {0.25, 0.5, 0.75, 0.9, 0.99};
-    if (spec.lambda_max < rho && ghi >= rho) {
+    // The Lanczos estimates are needed only where Gershgorin does not reach below rho.
+    if (ghi >= rho || (!spec.nonnegative && -glo >= rho)) ensure_spectrum();
+    if (ghi >= rho && spec.lambda_max < rho) {
       for (double f : fr) {
         const double s_try = spec.lambda_max + f * (rho - spec.lambda_max);
         std::string how;
@@ -665,7 +741,7 @@ struct ExactDesigner::Impl {
       // Perron-Frobenius: |lambda| <= lambda_max for a symmetric nonnegative matrix.
       out.lmin_lower = std::max(out.lmin_lower, -out.lmax_upper);
       how_min = "Perron-Frobenius (A >= 0)";
-    } else if (-spec.lambda_min < rho && -glo >= rho) {
+    } else if (-glo >= rho && -spec.lambda_min < rho) {
       for (double f : fr) {
         const double s_try = -spec.lambda_min + f * (rho + spec.lambda_min);
         std::string how;
@@ -825,7 +901,11 @@ void ExactDesigner::setup(const SpMat& A, const Mat& B, int N, double theta_hat,
   d.plus_dominated = false;
   d.B_rows.resize(0, 0);
   d.v_max.resize(0);
-  const bool symmetric = is_symmetric(A, d.s.symmetry_tol);
+  d.As = A;
+  d.As.makeCompressed();
+  // One pass proves exact symmetry (the usual case); the tolerance check only when it fails.
+  d.as_exactly_symmetric = detail::exactly_symmetric(d.As);
+  const bool symmetric = d.as_exactly_symmetric || is_symmetric(d.As, d.s.symmetry_tol);
   if (!symmetric && A.rows() <= 3000) {
     d.dense = true;  // general A: the dense level-set method
     d.Ad = Mat(A);
@@ -834,9 +914,17 @@ void ExactDesigner::setup(const SpMat& A, const Mat& B, int N, double theta_hat,
     return;
   }
   d.dense = false;
-  d.As = A;
-  d.As.makeCompressed();
+  d.Ad = Mat();
   d.finish_setup(false);
+}
+
+void ExactDesigner::set_game(double theta_hat, EtaFunction eta) {
+  auto& d = *m_impl;
+  if (!d.ready) throw invalid_input("ExactDesigner::set_game called before setup()");
+  validate_common(d.n(), d.B, d.N, theta_hat, eta);
+  d.theta_hat = theta_hat;
+  d.eta = std::move(eta);
+  d.check_monotone();
 }
 
 HEvaluation ExactDesigner::h(double rho) {
@@ -923,6 +1011,7 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
   Timer t;
   RhoMinResult r;
   r.omega = omega;
+  d.ensure_spectrum();
   const double sr = d.spec.spectral_radius;
   if (omega == 0.0) {
     r.rho = sr;
@@ -1022,6 +1111,7 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
   if (!d.ready) throw invalid_input("ExactDesigner::frontier called before setup()");
   Timer t;
   FrontierResult f;
+  const double t0_spectral = d.t_spectral, t0_krylov = d.t_krylov, t0_solves = d.t_solves;
   std::sort(rhos.begin(), rhos.end());
   for (double rho : rhos)
     if (!(rho > 0) || !std::isfinite(rho))
@@ -1029,7 +1119,9 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
   for (double rho : rhos) {
     const double hv = d.h_value(rho);
     ++f.h_evaluations;
+    Timer tw;
     f.points.push_back({rho, d.omega_star(hv, 1.0, nullptr), hv});
+    f.timing.omega_s += tw.seconds();
   }
   std::string how = "explicit solves";
   if (d.use_krylov() && d.krylov && !f.points.empty()) {
@@ -1037,11 +1129,16 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
     // hardest for both).
     f.krylov_steps = d.krylov->steps();
     double worst = 0.0;
-    for (std::size_t k : {std::size_t{0}, f.points.size() - 1}) {
-      const HEvaluation e = d.h(f.points[k].rho);
-      ++f.h_evaluations;
+    for (std::size_t k : {f.points.size() - 1, std::size_t{0}}) {
+      // The largest rho is often rho_min(1), whose explicit value rho_min has just computed.
+      const double rk = f.points[k].rho;
+      double he = d.explicit_h;
+      if (!(d.explicit_rho == rk)) {
+        he = d.h(rk).h;
+        ++f.h_evaluations;
+      }
       const double q = f.points[k].h;
-      const double diff = e.h == q ? 0.0 : std::abs(e.h - q) / std::max(std::abs(e.h), 1e-300);
+      const double diff = he == q ? 0.0 : std::abs(he - q) / std::max(std::abs(he), 1e-300);
       worst = std::max(worst, std::isfinite(diff) ? diff : kInf);
     }
     f.krylov_check = worst;
@@ -1060,6 +1157,9 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
       d.krylov_failed = true;
     }
   }
+  f.timing.spectral_s = d.t_spectral - t0_spectral;
+  f.timing.krylov_s = d.t_krylov - t0_krylov;
+  f.timing.solves_s = d.t_solves - t0_solves;
   f.status = Status::Solved;
   f.message = std::to_string(f.points.size()) + " frontier points, h by " + how;
   f.seconds = t.seconds();
@@ -1071,6 +1171,7 @@ FrontierResult ExactDesigner::frontier(int points) {
   if (!d.ready) throw invalid_input("ExactDesigner::frontier called before setup()");
   if (points < 2) throw invalid_input("frontier: points must be >= 2, got " + std::to_string(points));
   Timer t;
+  const double t0_spectral = d.t_spectral, t0_krylov = d.t_krylov, t0_solves = d.t_solves;
   const RhoMinResult rm = rho_min(1.0);
   if (rm.status != Status::Solved) {
     FrontierResult f;
@@ -1088,13 +1189,20 @@ FrontierResult ExactDesigner::frontier(int points) {
   }
   rhos.push_back(rm.rho);
   FrontierResult f = frontier(rhos);
+  f.timing.spectral_s = d.t_spectral - t0_spectral;
+  f.timing.krylov_s = d.t_krylov - t0_krylov;
+  f.timing.solves_s = d.t_solves - t0_solves;
   f.rho_min_at_omega_1 = rm.rho;
   f.h_evaluations += rm.iterations;
   f.seconds = t.seconds();
   return f;
 }
 
-const SpectralInfo& ExactDesigner::spectral() const { return m_impl->spec; }
+const SpectralInfo& ExactDesigner::spectral() const {
+  if (m_impl->ready) m_impl->ensure_spectrum();
+  return m_impl->spec;
+}
+const SpectralInfo& ExactDesigner::spectral_known() const { return m_impl->spec; }
 const ExactSettings& ExactDesigner::settings() const { return m_impl->s; }
 
 ExactResult exact_design(const Mat& A, const Mat& B, int N, double theta_hat, EtaFunction eta,

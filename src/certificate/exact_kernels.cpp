@@ -427,6 +427,30 @@ CgResult kyp_block_cg(const SpMat& A, double shift, double sign, const Mat& B, M
   return out;
 }
 
+// A == A^T exactly (pattern and values), proven in one pass over the entries: for a compressed
+// CSC matrix with sorted row indices, the partners (j, i) of the entries (i, j) of the columns
+// j = 0, 1, ... are met in column i in increasing row order, so one cursor per column finds each
+// in O(1). Every entry is matched with a distinct partner of equal value (the cursors only move
+// forward), so the entries of A and of A^T are the same multiset. False means "not proven"
+// (unsorted or uncompressed storage, an explicit zero on one side only, or not exactly
+// symmetric): the caller then falls back to a tolerance check.
+bool exactly_symmetric(const SpMat& A) {
+  if (!A.isCompressed() || A.rows() != A.cols()) return false;
+  const Index n = A.cols();
+  const int* outer = A.outerIndexPtr();
+  const int* inner = A.innerIndexPtr();
+  const double* val = A.valuePtr();
+  std::vector<int> cursor(outer, outer + n);
+  for (Index j = 0; j < n; ++j)
+    for (int p = outer[j]; p < outer[j + 1]; ++p) {
+      const int i = inner[p];
+      const int q = cursor[static_cast<std::size_t>(i)];
+      if (q >= outer[i + 1] || inner[q] != j || !(val[q] == val[p])) return false;
+      cursor[static_cast<std::size_t>(i)] = q + 1;
+    }
+  return true;
+}
+
 ShiftedSymmetric::ShiftedSymmetric(const SpMat& A, double shift, double sign)
     : m_A(&A), m_shift(shift), m_sign(sign), m_diag(Vec::Constant(A.rows(), shift)) {
   const Index n = A.rows();
@@ -455,16 +479,15 @@ namespace {
 // inner loops over the m right-hand sides are unrolled and vectorized.
 template <int M>
 void shifted_apply(const SpMat& A, const Vec& diag, double sign, const double* x, double* y, Index m_rt,
-                   double* pdot) {
+                   double* pdot, Index i0, Index i1) {
   const Index m = M > 0 ? M : m_rt;
-  const Index n = diag.size();
   const int* outer = A.outerIndexPtr();
   const int* inner = A.innerIndexPtr();
   const double* val = A.valuePtr();
   double acc[M > 0 ? M : 1];
   std::vector<double> acc_rt(M > 0 ? 0 : static_cast<std::size_t>(m));
   double* a = M > 0 ? acc : acc_rt.data();
-  for (Index i = 0; i < n; ++i) {
+  for (Index i = i0; i < i1; ++i) {
     const double* xi = x + i * m;
     const double d = diag(i);
     for (Index j = 0; j < m; ++j) a[j] = d * xi[j];
@@ -485,15 +508,20 @@ void shifted_apply(const SpMat& A, const Vec& diag, double sign, const double* x
 }  // namespace
 
 void ShiftedSymmetric::apply_raw(const double* x, double* y, Index m, double* pdot) const {
+  apply_rows(x, y, m, pdot, 0, rows());
+}
+
+void ShiftedSymmetric::apply_rows(const double* x, double* y, Index m, double* pdot, Index i0, Index i1) const {
   switch (m) {
-    case 1: shifted_apply<1>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    case 2: shifted_apply<2>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    case 4: shifted_apply<4>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    case 5: shifted_apply<5>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    case 8: shifted_apply<8>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    case 10: shifted_apply<10>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    case 16: shifted_apply<16>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
-    default: shifted_apply<0>(*m_A, m_diag, m_sign, x, y, m, pdot); break;
+    case 1: shifted_apply<1>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 2: shifted_apply<2>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 4: shifted_apply<4>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 5: shifted_apply<5>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 8: shifted_apply<8>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 9: shifted_apply<9>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 10: shifted_apply<10>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    case 16: shifted_apply<16>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
+    default: shifted_apply<0>(*m_A, m_diag, m_sign, x, y, m, pdot, i0, i1); break;
   }
 }
 
@@ -641,47 +669,75 @@ double exact_split(const SpMat& A) {
   return c;
 }
 
-/// Q R = W by CholQR2 (two Gram-Cholesky passes); false if W is numerically rank deficient.
-bool chol_qr2(const Block& W, Block& Q, Mat& R) {
+/// Rows are processed in chunks that stay in cache, so that the small dense operations fused
+/// into one pass (Eigen kernels on each chunk) read and write each n x r block once.
+constexpr Index kChunk = 512;
+
+template <typename F>
+void for_chunks(Index n, F&& f) {
+  for (Index i0 = 0; i0 < n; i0 += kChunk) f(i0, std::min(kChunk, n - i0));
+}
+
+/// Y = X T in place, row chunk by row chunk (T r x r; no second n x r block), and, if G is
+/// given, G = Y^T Y in the same pass.
+void times_small_in_place(Block& X, const Mat& T, Mat* G) {
+  const Index r = X.cols();
+  Block tmp(std::min<Index>(kChunk, X.rows()), r);
+  if (G != nullptr) G->setZero(r, r);
+  for_chunks(X.rows(), [&](Index i0, Index len) {
+    auto Xc = X.middleRows(i0, len);
+    auto Tc = tmp.topRows(len);
+    Tc.noalias() = Xc * T;
+    Xc = Tc;
+    if (G != nullptr) G->noalias() += Xc.transpose() * Xc;
+  });
+}
+
+/// Q R = W by CholQR2 (two Gram-Cholesky passes) from the Gram matrix G = W^T W; false if W is
+/// numerically rank deficient. W is overwritten by Q (two passes: Q1 = W L1^{-T} with the second
+/// Gram matrix, then Q = Q1 L2^{-T}).
+bool chol_qr2_in_place(Block& W, const Mat& G, Mat& R) {
   const Index m = W.cols();
-  Mat G = W.transpose() * W;
   Eigen::LLT<Mat> l1(G);
   if (l1.info() != Eigen::Success) return false;
   const Mat L1 = l1.matrixL();
   if (!(L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff())) return false;
   const Mat T1 = L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
-  Q.resize(W.rows(), m);
-  Q.noalias() = W * T1;
-  G = Q.transpose() * Q;
-  Eigen::LLT<Mat> l2(G);
-  if (l2.info() != Eigen::Success) return false;
+  // From here on W is overwritten. If the second Cholesky fails (not seen: with the condition
+  // test above Q1 is orthonormal to O(eps kappa^2)), W is restored up to rounding for the caller's
+  // Householder fallback.
+  Mat G2;
+  times_small_in_place(W, T1, &G2);
+  Eigen::LLT<Mat> l2(G2);
+  if (l2.info() != Eigen::Success) {
+    times_small_in_place(W, L1.transpose(), nullptr);  // back to W (up to rounding)
+    return false;
+  }
   const Mat L2 = l2.matrixL();
   const Mat T2 = L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
-  // Q <- Q T2 in place, row by row (no second n x m block).
-  Vec row(m);
-  for (Index i = 0; i < Q.rows(); ++i) {
-    row.noalias() = T2.transpose() * Q.row(i).transpose();
-    Q.row(i) = row.transpose();
-  }
+  times_small_in_place(W, T2, nullptr);
   R = L2.transpose() * L1.transpose();
   return true;
 }
 
 /// W = Q R with Q n x r orthonormal, r the number of directions of W above `floor` (deflation:
-/// a Krylov block may lose rank, e.g. when E 1 lies in the span of B). Well-conditioned blocks
-/// take CholQR2 (two Gram-Cholesky passes); when the Gram matrix cannot resolve the smallest
-/// singular value (sigma_min / sigma_max below ~sqrt(eps), where the Gram eigenvalues are
-/// rounding), Householder QR with column pivoting decides the rank (it resolves singular values
-/// down to eps sigma_max): keeping a rounding-level direction would inject noise into the Krylov
-/// basis. r = 0 (Q empty) when every direction is below the floor.
-bool rank_revealing_qr(const Block& W, double floor, Block& Q, Mat& R) {
+/// a Krylov block may lose rank, e.g. when E 1 lies in the span of B). G = W^T W is given (the
+/// caller computed it in a fused pass). Well-conditioned blocks take CholQR2 (two Gram-Cholesky
+/// passes); when the Gram matrix cannot resolve the smallest singular value (sigma_min /
+/// sigma_max below ~sqrt(eps), where the Gram eigenvalues are rounding), Householder QR with
+/// column pivoting decides the rank (it resolves singular values down to eps sigma_max): keeping
+/// a rounding-level direction would inject noise into the Krylov basis. r = 0 (Q empty) when
+/// every direction is below the floor. W is overwritten (by Q on the CholQR2 path).
+bool rank_revealing_qr(Block& W, const Mat& G, double floor, Block& Q, Mat& R) {
   const Index n = W.rows(), m = W.cols();
   {
-    const Mat G = W.transpose() * W;
     Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
     const Vec ev = es.eigenvalues();
     if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-16 * ev(ev.size() - 1) && ev(0) > floor * floor)
-      if (chol_qr2(W, Q, R)) return true;
+      if (chol_qr2_in_place(W, G, R)) {
+        Q.swap(W);
+        return true;
+      }
   }
   const Mat Wc = W;
   Eigen::ColPivHouseholderQR<Mat> qr(Wc);
@@ -707,7 +763,9 @@ BlockLanczosQuadrature::BlockLanczosQuadrature(const SpMat& A, const Block& B)
   // B = Q1 R0 with Q1 n x r orthonormal, r = numerical rank of B (columns of B may repeat: two
   // influencers followed by everybody with the same weight). Only B B^T = Q1 R0 R0^T Q1^T enters.
   const double bnorm = B.norm();
-  if (!(bnorm > 0.0) || !rank_revealing_qr(B, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
+  Block W = B;
+  const Mat G = B.transpose() * B;
+  if (!(bnorm > 0.0) || !rank_revealing_qr(W, G, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
     m_breakdown = true;
     return;
   }
@@ -722,19 +780,41 @@ BlockLanczosQuadrature::BlockLanczosQuadrature(const SpMat& A, const Block& B)
 
 bool BlockLanczosQuadrature::extend(int steps) {
   Block& W = m_work;
+  const Index n = m_cur.rows();
   for (int s = 0; s < steps && !m_breakdown; ++s) {
-    m_E.apply(m_cur, W);
-    if (!m_sub_blocks.empty()) W.noalias() -= m_prev * m_sub_blocks.back().transpose();
-    Mat Ak = m_cur.transpose() * W;
-    W.noalias() -= m_cur * Ak;
-    const Mat C = m_cur.transpose() * W;  // local re-orthogonalization
-    W.noalias() -= m_cur * C;
+    // One block step in three passes over the rows (chunks kept in cache):
+    //   1. W = E Q_k - Q_{k-1} B_{k-1}^T and A_k = Q_k^T W;
+    //   2. W -= Q_k A_k and C = Q_k^T W (local re-orthogonalization);
+    //   3. W -= Q_k C and G = W^T W (for the QR of the next block).
+    const Index r = m_cur.cols();
+    W.resize(n, r);
+    const bool has_prev = !m_sub_blocks.empty();
+    const Mat BprevT = has_prev ? Mat(m_sub_blocks.back().transpose()) : Mat();
+    Mat Ak = Mat::Zero(r, r), C = Mat::Zero(r, r), G = Mat::Zero(r, r);
+    for_chunks(n, [&](Index i0, Index len) {
+      m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
+      auto Wc = W.middleRows(i0, len);
+      const auto Qc = m_cur.middleRows(i0, len);
+      if (has_prev) Wc.noalias() -= m_prev.middleRows(i0, len) * BprevT;
+      Ak.noalias() += Qc.transpose() * Wc;
+    });
+    for_chunks(n, [&](Index i0, Index len) {
+      auto Wc = W.middleRows(i0, len);
+      const auto Qc = m_cur.middleRows(i0, len);
+      Wc.noalias() -= Qc * Ak;
+      C.noalias() += Qc.transpose() * Wc;
+    });
+    for_chunks(n, [&](Index i0, Index len) {
+      auto Wc = W.middleRows(i0, len);
+      Wc.noalias() -= m_cur.middleRows(i0, len) * C;
+      G.noalias() += Wc.transpose() * Wc;
+    });
     Ak += C;
     Ak = 0.5 * (Ak + Ak.transpose());
     m_diag_blocks.push_back(Ak);
     Block& Qn = m_next;
     Mat Bk;
-    if (!rank_revealing_qr(W, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) || Qn.cols() == 0) {
+    if (!rank_revealing_qr(W, G, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) || Qn.cols() == 0) {
       m_breakdown = true;  // invariant Krylov space (or a failed factorization): stop here
       break;
     }

@@ -60,23 +60,26 @@ Vec gram_eigenvalues(const MarketInstance& inst) {
 // paper Standing Assumption standing:strong_monotonicity: in the eigenbasis of B^T B the
 // Jacobian omega^2 (q 1^T) (x) B^T B + diag(r) (x) I_m splits into m blocks
 // J_k = omega^2 g_k q 1^T + diag(r) (N x N). eta = min_k lambda_min(sym J_k), ell = max_k ||J_k||.
-void monotonicity_constants(const MarketInstance& inst, double omega, const Vec& g, double& eta_out,
-                            double& ell_out) {
-  const Index N = inst.N;
+// ell_out == nullptr: eta only (the same operations for eta, so the same value).
+void monotonicity_constants(const Vec& q, const Vec& r, double omega, const Vec& g, double& eta_out,
+                            double* ell_out) {
+  const Index N = q.size();
   const Vec ones = Vec::Ones(N);
   double eta_min = std::numeric_limits<double>::infinity();
   double ell_max = 0.0;
   for (Index k = 0; k < g.size(); ++k) {
-    Mat J = omega * omega * g(k) * inst.q * ones.transpose();
-    J.diagonal() += inst.r;
+    Mat J = omega * omega * g(k) * q * ones.transpose();
+    J.diagonal() += r;
     const Mat S = 0.5 * (J + J.transpose());
     Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
     eta_min = std::min(eta_min, es.eigenvalues()(0));
-    Eigen::JacobiSVD<Mat> svd(J);
-    ell_max = std::max(ell_max, svd.singularValues()(0));
+    if (ell_out != nullptr) {
+      Eigen::JacobiSVD<Mat> svd(J);
+      ell_max = std::max(ell_max, svd.singularValues()(0));
+    }
   }
   eta_out = eta_min;
-  ell_out = ell_max;
+  if (ell_out != nullptr) *ell_out = ell_max;
 }
 
 }  // namespace
@@ -143,9 +146,17 @@ double theta_hat(const MarketInstance& inst) {
 }
 
 double eta(const MarketInstance& inst, double omega) {
-  double e = 0.0, l = 0.0;
-  monotonicity_constants(inst, omega, gram_eigenvalues(inst), e, l);
+  double e = 0.0;
+  monotonicity_constants(inst.q, inst.r, omega, gram_eigenvalues(inst), e, nullptr);
   return e;
+}
+
+std::function<double(double)> eta_function(const MarketInstance& inst) {
+  return [q = Vec(inst.q), r = Vec(inst.r), g = gram_eigenvalues(inst)](double omega) {
+    double e = 0.0;
+    monotonicity_constants(q, r, omega, g, e, nullptr);
+    return e;
+  };
 }
 
 GameConstants game_constants(const MarketInstance& inst, double omega) {
@@ -155,7 +166,7 @@ GameConstants game_constants(const MarketInstance& inst, double omega) {
   const Vec g = gram_eigenvalues(inst);
   c.norm_B = std::sqrt(g.maxCoeff());
   c.theta_hat = inst.q.norm() * c.norm_A * c.norm_B;
-  monotonicity_constants(inst, omega, g, c.eta, c.ell);
+  monotonicity_constants(inst.q, inst.r, omega, g, c.eta, &c.ell);
   return c;
 }
 

@@ -126,16 +126,27 @@ struct ExactSettings {
   [[nodiscard]] std::optional<std::string> validate() const;
 };
 
-/// Spectral information of A computed once in setup().
+/// Spectral information of A. setup() computes the cheap parts (symmetry, sign pattern, the
+/// certified Gershgorin enclosure); for a sparse A the Lanczos estimates (spectral_radius,
+/// lambda_max, lambda_min) are computed on demand: by spectral(), rho_min(), frontier(), or when a
+/// certificate or the Schur check needs more than Gershgorin proves (docs/exact-design.md section 5).
 struct SpectralInfo {
   double spectral_radius = std::numeric_limits<double>::quiet_NaN();  ///< estimate (dense: eig)
   double lambda_max = std::numeric_limits<double>::quiet_NaN();       ///< symmetric A only
   double lambda_min = std::numeric_limits<double>::quiet_NaN();       ///< symmetric A only
+  /// The estimates above are set (dense A: always; sparse A: once the Lanczos run was needed).
+  bool estimated = false;
+  /// Certified enclosure of the spectrum of a symmetric A: lambda_min_lower <= lambda_min(A) and
+  /// lambda_max(A) <= lambda_max_upper (Gershgorin discs with the rounding allowance of their
+  /// sums). ||A||_2 <= max(|lambda_min_lower|, |lambda_max_upper|). NaN for non-symmetric A.
+  double lambda_min_lower = std::numeric_limits<double>::quiet_NaN();
+  double lambda_max_upper = std::numeric_limits<double>::quiet_NaN();
   bool symmetric = false;
   bool nonnegative = false;  ///< A >= 0 entrywise (then sr = lambda_max for symmetric A)
   bool metzler = false;      ///< off-diagonal of A >= 0
   int lanczos_iterations = 0;
-  double seconds = 0.0;
+  double seconds = 0.0;          ///< setup (symmetry, enclosure, method choice, eta checks)
+  double lanczos_seconds = 0.0;  ///< the on-demand Lanczos run (sparse A), 0 if not run
 };
 
 /// One evaluation of h(rho).
@@ -211,6 +222,16 @@ struct FrontierResult {
   /// used) and the largest relative difference to the explicit solves at the checked points.
   int krylov_steps = 0;
   double krylov_check = std::numeric_limits<double>::quiet_NaN();
+  /// Where the time went (rho_min(1) included for frontier(points)): the Lanczos run for the
+  /// spectral radius (if it was not done before), the block Lanczos steps and quadrature
+  /// evaluations, the explicit solves (checks, or every h without the quadrature), the omega
+  /// root finding (eta evaluations).
+  struct Timing {
+    double spectral_s = 0.0;
+    double krylov_s = 0.0;
+    double solves_s = 0.0;
+    double omega_s = 0.0;
+  } timing;
   double seconds = 0.0;
 };
 
@@ -244,7 +265,17 @@ class ExactDesigner {
   /// radius (rho - sr geometric), plus rho_min(1) itself.
   [[nodiscard]] FrontierResult frontier(int points);
 
+  /// Spectral information; for a sparse A the first call runs the Lanczos estimates if nothing
+  /// needed them yet (so this may take one Lanczos run; the object stays logically const).
   [[nodiscard]] const SpectralInfo& spectral() const;
+  /// The spectral information known so far without running Lanczos: always the symmetry flags and
+  /// the certified enclosure [lambda_min_lower, lambda_max_upper]; the estimates only if
+  /// `estimated`.
+  [[nodiscard]] const SpectralInfo& spectral_known() const;
+  /// Replaces theta_hat and eta (game constants) keeping everything computed from (A, B, N):
+  /// e.g. setup with a provisional theta_hat, read ||A|| from spectral(), then set the real one.
+  /// Validates as setup() does; forgets nothing that depends on A only.
+  void set_game(double theta_hat, EtaFunction eta);
   [[nodiscard]] const ExactSettings& settings() const;
 
  private:

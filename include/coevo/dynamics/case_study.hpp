@@ -8,6 +8,7 @@
 //   J_i(y, x) = 1/2 ||A_F x + B_F u - xbar_i||^2_{Q_i} + 1/2 ||y_i||^2_{R_i},
 //   Q_i = q_i I_{n_F}, R_i = r_i I_m.
 #pragma once
+#include <functional>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -83,6 +84,12 @@ struct GameConstants {
 /// Computed exactly through the eigenvectors of B^T B: the Jacobian is block diagonal in that
 /// basis, with N x N blocks omega^2 g_k q 1^T + diag(r), g_k the eigenvalues of B^T B.
 [[nodiscard]] double eta(const MarketInstance& inst, double omega);
+
+/// eta(omega) as a function of omega for repeated use (root finding, frontiers): the eigenvalues
+/// of B^T B are computed once here instead of at every call (a sparse product over B_F, ~15 ms at
+/// n_F = 1e6). Returns exactly dynamics::eta(inst, omega) (the same operations); keeps copies of
+/// q, r and the eigenvalues, so it does not refer to `inst` afterwards.
+[[nodiscard]] std::function<double(double)> eta_function(const MarketInstance& inst);
 
 /// All constants at once (one eigendecomposition of B^T B, one norm of A_F).
 [[nodiscard]] GameConstants game_constants(const MarketInstance& inst, double omega);

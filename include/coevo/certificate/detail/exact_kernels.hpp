@@ -90,6 +90,12 @@ struct CgResult {
 [[nodiscard]] CgResult kyp_block_cg(const SpMat& A, double shift, double sign, const Mat& B,
                                     Mat& Y, double tol, int max_iter, const Vec& w = Vec());
 
+/// A == A^T exactly (pattern and values), proven in one pass over the entries with one cursor
+/// per column (O(nnz), no transpose formed). Needs compressed storage with sorted row indices
+/// (Eigen's usual state); false means "not proven": not exactly symmetric, or an explicit zero on
+/// one side only, or unsorted storage (callers then use a tolerance check).
+[[nodiscard]] bool exactly_symmetric(const SpMat& A);
+
 /// An n x m block stored row by row (the m right-hand sides of one node are contiguous): the
 /// block CG and Lanczos kernels below read a row of A once and update all m columns with it.
 using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -111,6 +117,8 @@ class ShiftedSymmetric {
   void apply(const Block& X, Block& Y, Vec* pdot = nullptr) const;
   /// The same on raw row-major storage (n x m; pdot of length m, zeroed by the caller, or null).
   void apply_raw(const double* x, double* y, Index m, double* pdot) const;
+  /// Rows [i0, i1) of the same (y and x are the whole n x m blocks; pdot sums over those rows).
+  void apply_rows(const double* x, double* y, Index m, double* pdot, Index i0, Index i1) const;
   /// R = B - P Y; returns || |B| + |P| |Y| ||_F (computed in the same pass), so that
   /// ||fl(R) - (B - P Y)||_F <= gamma_{k+2} times it, k = max_row_terms().
   double residual(const Block& B, const Block& Y, Block& R) const;
