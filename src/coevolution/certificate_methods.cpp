@@ -7,6 +7,7 @@
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/network.hpp"
 #include "coevo/coevolution/certificates.hpp"
+#include "coevo/dynamics/spectral.hpp"
 
 namespace coevo::coevolution {
 
@@ -16,24 +17,26 @@ CertifiedGain exact_gain(const certificate::ExactResult& r, double rho) {
   return {rho, r.verified ? r.omega_certified : 0.0, r.verified, r.status, r.message, r.info.total_s};
 }
 
-// eq:LMI_test exactly, through the KYP lemma (docs/exact-design.md).
-CertifiedGain exact_largest_omega(const dynamics::MarketInstance& inst, double rho) {
-  const auto r = certificate::exact_design(
-      inst.A_F, inst.B_F_dense(), inst.N, dynamics::theta_hat(inst),
-      [&inst](double w) { return dynamics::eta(inst, w); }, rho);
-  return exact_gain(r, rho);
-}
-
-// The same with one ExactDesigner per instance: theta_hat, the spectral bounds and the solver
-// choice are computed once for every rho of a design or frontier.
+// theta_hat = ||q|| ||A_F|| ||B_F|| needs ||A_F||_2: for the symmetric A_F it is the spectral
+// radius that the designer computes anyway, so the designer is set up with a provisional
+// theta_hat and given the real one from its own eigenvalues (one Lanczos run in all, not two).
 PreparedMethod exact_prepare(const dynamics::MarketInstance& inst) {
   auto designer = std::make_shared<certificate::ExactDesigner>();
-  designer->setup(inst.A_F, inst.B_F_dense(), inst.N, dynamics::theta_hat(inst),
-                  [&inst](double w) { return dynamics::eta(inst, w); });
+  const auto eta = dynamics::eta_function(inst);  // eigenvalues of B^T B once
+  designer->setup(inst.A_F, inst.B_F_dense(), inst.N, /*provisional theta_hat*/ 1.0, eta);
+  const double norm_A_F = designer->spectral_known().symmetric ? designer->spectral().spectral_radius
+                                                                : dynamics::spectral_norm(inst.A_F);
+  designer->set_game(dynamics::theta_hat(inst, norm_A_F), eta);
   PreparedMethod p;
   p.largest_omega = [designer](double rho) { return exact_gain(designer->solve(rho), rho); };
   p.spectral_radius = designer->spectral().spectral_radius;
   return p;
+}
+
+// eq:LMI_test exactly, through the KYP lemma (docs/exact-design.md): a fresh set-up for one rho
+// (design() and frontier() use exact_prepare once per instance instead).
+CertifiedGain exact_largest_omega(const dynamics::MarketInstance& inst, double rho) {
+  return exact_prepare(inst).largest_omega(rho);
 }
 
 // eq:LMI_test (prop:controller-omega-BMI) by our SDP solver, verified on the printed inequality.

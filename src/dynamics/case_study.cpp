@@ -140,9 +140,13 @@ MarketInstance read_instance_json(const std::string& path) {
   return read_instance(path);
 }
 
-double theta_hat(const MarketInstance& inst) {
+double theta_hat(const MarketInstance& inst) { return theta_hat(inst, spectral_norm(inst.A_F)); }
+
+double theta_hat(const MarketInstance& inst, double norm_A_F) {
+  if (!(std::isfinite(norm_A_F) && norm_A_F >= 0.0))
+    throw invalid_input("theta_hat: norm_A_F: expected a finite value >= 0, found " + std::to_string(norm_A_F));
   // paper prop:controller-omega-BMI: theta_hat = ||col(Q_i) A|| ||B|| = ||q|| ||A|| ||B||
-  return inst.q.norm() * spectral_norm(inst.A_F) * spectral_norm(inst.B_F);
+  return inst.q.norm() * norm_A_F * spectral_norm(inst.B_F);
 }
 
 double eta(const MarketInstance& inst, double omega) {

@@ -79,6 +79,9 @@ struct GameConstants {
 
 /// theta_hat = ||col(Q_i) A_F|| ||B_F|| = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI).
 [[nodiscard]] double theta_hat(const MarketInstance& inst);
+/// The same with ||A_F||_2 already known (e.g. from the exact designer's eigenvalues of A_F, which
+/// for the symmetric A_F give ||A_F||_2 = max |lambda|): saves a Lanczos run at large n_F.
+[[nodiscard]] double theta_hat(const MarketInstance& inst, double norm_A_F);
 
 /// eta(omega) = lambda_min of the symmetric part of dF/dy = omega^2 (q 1^T) (x) B^T B + diag(r) (x) I_m.
 /// Computed exactly through the eigenvectors of B^T B: the Jacobian is block diagonal in that

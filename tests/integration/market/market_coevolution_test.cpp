@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "coevo/certificate/exact_design.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/coevolution/coevolution.hpp"
 #include "coevo/coevolution/market_game.hpp"
@@ -136,6 +137,34 @@ TEST(MarketCoevolution, PreparedSetUpSharesTheSpectralRadius) {
   co::PreparedMethod empty;
   EXPECT_THROW((void)co::design(empty, "none", inst), coevo::invalid_input);
   EXPECT_THROW((void)co::frontier(empty, {0.9}), coevo::invalid_input);
+}
+
+TEST(MarketCoevolution, ExactSetUpUsesTheGamesThetaHat) {
+  // the exact method's set-up takes ||A_F|| from its own eigenvalues (set_game after setup): its
+  // answers equal a one-shot exact_design given dynamics::theta_hat (a separate spectral norm),
+  // dense (n_F = 100) and sparse (n_F = 320, above the dense threshold of the spectral norm)
+  dyn::MarketSettings s;
+  s.n_F = 320;
+  s.num_edges = 1280;
+  const std::vector<dyn::MarketInstance> instances{dyn::default_instance(), dyn::generate_market(s)};
+  const auto registry = co::builtin_certificate_methods();
+  const auto* exact = registry.find("exact");
+  if (!exact) GTEST_SKIP() << "the exact method is not compiled in";
+  for (const auto& inst : instances) {
+    const double sr = dyn::spectral_radius(inst.A_F);
+    const auto prepared = exact->for_instance(inst);
+    const std::vector<double> rhos = inst.n_F <= 100 ? std::vector<double>{sr + 0.2 * (1.0 - sr), sr + 0.7 * (1.0 - sr)}
+                                                     : std::vector<double>{sr + 0.5 * (1.0 - sr)};
+    for (double rho : rhos) {
+      const auto one = coevo::certificate::exact_design(
+          inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N), dyn::theta_hat(inst),
+          [&inst](double w) { return dyn::eta(inst, w); }, rho);
+      const auto g = prepared.largest_omega(rho);
+      ASSERT_TRUE(one.verified) << "n_F " << inst.n_F << " rho " << rho << ": " << one.message;
+      EXPECT_TRUE(g.verified) << g.message;
+      EXPECT_NEAR(g.omega, one.omega_certified, 1e-10) << "n_F " << inst.n_F << " rho " << rho;
+    }
+  }
 }
 
 class ReferenceCoevolution : public ::testing::TestWithParam<std::string> {};

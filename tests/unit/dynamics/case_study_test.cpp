@@ -7,10 +7,12 @@
 #include <Eigen/Eigenvalues>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/dynamics/market_generator.hpp"
 #include "coevo/dynamics/spectral.hpp"
 #include "shared_data.hpp"
 #include "tolerances.hpp"
@@ -64,6 +66,22 @@ TEST_P(ReferenceInstance, GameConstantsMatchReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, ReferenceInstance, ::testing::Values("small_n20", "medium_n50"));
+
+TEST(GameConstants, ThetaHatFromAKnownNorm) {
+  // theta_hat(inst, ||A_F||) is theta_hat(inst) when given the norm, and ||A_F|| by Lanczos
+  // (n_F = 400, above the dense threshold) agrees with the dense eigenvalues
+  dyn::MarketSettings s;
+  s.n_F = 400;
+  s.num_edges = 1600;
+  const auto inst = dyn::generate_market(s);
+  const double lanczos = dyn::spectral_norm(inst.A_F);
+  EXPECT_EQ(dyn::theta_hat(inst, lanczos), dyn::theta_hat(inst));
+  Eigen::SelfAdjointEigenSolver<Mat> es(inst.A_F_dense(), Eigen::EigenvaluesOnly);
+  const double dense = es.eigenvalues().cwiseAbs().maxCoeff();
+  EXPECT_NEAR(dyn::theta_hat(inst, dense), dyn::theta_hat(inst), 1e-11 * dyn::theta_hat(inst));
+  EXPECT_THROW((void)dyn::theta_hat(inst, -1.0), coevo::invalid_input);
+  EXPECT_THROW((void)dyn::theta_hat(inst, std::numeric_limits<double>::quiet_NaN()), coevo::invalid_input);
+}
 
 // Second method: the full Np x Np Jacobian, formed densely from its definition.
 TEST(GameConstants, EtaAndEllEqualDenseJacobian) {
