@@ -12,6 +12,9 @@
 namespace coevo::dynamics {
 namespace {
 
+// A_F, B_F and the Schur check (defined below, after the public rebuild_dynamics).
+void rebuild_dynamics(MarketInstance& inst, const Network& net);
+
 struct InfluencerType {
   const char* name;
   Index divisor;  // follower count n_F / divisor
@@ -68,7 +71,7 @@ MarketInstance build(const MarketSettings& s, Index n_F, std::vector<std::pair<I
   const Network net = network_of(inst);
   if (!net.connected()) throw invalid_input("generate_market: the follower graph is not connected (prop:stab needs a connected graph)");
   inst.tau = sampling_time(net, s.tau_factor, s.tau_rule);
-  rebuild_dynamics(inst);
+  rebuild_dynamics(inst, net);
   return inst;
 }
 
@@ -116,9 +119,15 @@ Network network_of(const MarketInstance& inst) {
   return Network::from_market(inst.n_F, inst.m, inst.edges, inst.W_FI);
 }
 
-void rebuild_dynamics(MarketInstance& inst) {
-  const Network net = network_of(inst);
-  inst.A_F = follower_matrix(net, Vec::Constant(inst.n_F, inst.alpha), inst.tau);
+void rebuild_dynamics(MarketInstance& inst) { rebuild_dynamics(inst, network_of(inst)); }
+
+namespace {
+
+// A_F, B_F and the Schur check from the instance's network, built once by the caller (the
+// generator has it already; at 10^6 followers a Network and an L_F cost seconds each).
+void rebuild_dynamics(MarketInstance& inst, const Network& net) {
+  const SpMat L_F = net.follower_laplacian();
+  inst.A_F = follower_matrix(L_F, Vec::Constant(inst.n_F, inst.alpha), inst.tau);
   inst.B_F = influencer_matrix(net, inst.tau);
   // paper prop:stab: A_F = alpha I - tau L_F with L_F = D_F W D_F' >= 0 has its eigenvalues in
   // [alpha - tau lambda_max(L_F), alpha], so it is Schur when both ends lie in (-1, 1).
@@ -126,7 +135,6 @@ void rebuild_dynamics(MarketInstance& inst) {
   // in one pass over L_F, enough for the case-study tau (tau lambda_max(L_F) << 1 + alpha). Only
   // when it is not enough, one Lanczos run for lambda_max(L_F) and, failing that, the exact check
   // (which says why). The instance does not depend on which check passed.
-  const SpMat L_F = net.follower_laplacian();
   Vec rowsum = Vec::Zero(L_F.rows());
   for (int k = 0; k < L_F.outerSize(); ++k)
     for (SpMat::InnerIterator it(L_F, k); it; ++it) rowsum(it.row()) += std::abs(it.value());
@@ -137,5 +145,7 @@ void rebuild_dynamics(MarketInstance& inst) {
   if (schur_by(gersh)) return;
   if (!schur_by(symmetric_lambda_max(L_F))) require_schur(inst.A_F, "A_F");
 }
+
+}  // namespace
 
 }  // namespace coevo::dynamics

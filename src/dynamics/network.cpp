@@ -220,7 +220,17 @@ SpMat follower_matrix(const Network& net, const Vec& alpha, double tau) {
        << alpha.size();
     throw invalid_input(os.str());
   }
-  SpMat A = -tau * net.follower_laplacian();  // paper eq:LTI_network: diag(alpha) - tau D_F W D_F^T
+  return follower_matrix(net.follower_laplacian(), alpha, tau);
+}
+
+SpMat follower_matrix(const SpMat& L_F, const Vec& alpha, double tau) {
+  if (L_F.rows() != L_F.cols() || alpha.size() != L_F.rows()) {
+    std::ostringstream os;
+    os << "follower_matrix: L_F must be square with alpha's " << alpha.size() << " rows, got " << L_F.rows()
+       << " x " << L_F.cols();
+    throw invalid_input(os.str());
+  }
+  SpMat A = -tau * L_F;  // paper eq:LTI_network: diag(alpha) - tau D_F W D_F^T
   for (Index i = 0; i < alpha.size(); ++i) A.coeffRef(i, i) += alpha(i);
   A.makeCompressed();
   return A;

@@ -62,6 +62,8 @@ class Network {
 
 /// A_F = diag(alpha) - tau D_F W D_F^T (paper eq:LTI_network).
 [[nodiscard]] SpMat follower_matrix(const Network& net, const Vec& alpha, double tau);
+/// The same from L_F = D_F W D_F^T already built (net.follower_laplacian()), bit-identical.
+[[nodiscard]] SpMat follower_matrix(const SpMat& L_F, const Vec& alpha, double tau);
 /// B_F = -tau D_F W D_I^T (paper eq:LTI_network).
 [[nodiscard]] SpMat influencer_matrix(const Network& net, double tau);
 
