@@ -2,11 +2,11 @@
 #include "coevo/dynamics/network.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <queue>
 #include <set>
 #include <sstream>
-#include <unordered_set>
 
 #include "coevo/core/errors.hpp"
 #include "coevo/core/validate.hpp"
@@ -285,6 +285,43 @@ double require_schur(const SpMat& A, const std::string& name, double margin) {
   return rho;
 }
 
+namespace {
+
+// The set of drawn edges of random_connected_graph: open addressing with linear probing in a
+// power-of-two table at most half full, keys stored as key + 1 (0 marks an empty slot). Same
+// answers as std::unordered_set, without a heap node per key (4e6 keys at 10^6 followers).
+class EdgeKeySet {
+ public:
+  explicit EdgeKeySet(std::size_t expected) : m_slots(std::bit_ceil(2 * expected + 2), 0), m_mask(m_slots.size() - 1) {}
+  /// True if the key was not there (and is now).
+  bool insert(std::uint64_t key) {
+    std::size_t h = slot(key);
+    while (m_slots[h] != 0) {
+      if (m_slots[h] == key + 1) return false;
+      h = (h + 1) & m_mask;
+    }
+    m_slots[h] = key + 1;
+    return true;
+  }
+  [[nodiscard]] bool contains(std::uint64_t key) const {
+    for (std::size_t h = slot(key); m_slots[h] != 0; h = (h + 1) & m_mask)
+      if (m_slots[h] == key + 1) return true;
+    return false;
+  }
+
+ private:
+  [[nodiscard]] std::size_t slot(std::uint64_t key) const {
+    std::uint64_t z = key + 0x9e3779b97f4a7c15ULL;  // splitmix64 finaliser: spreads consecutive keys
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<std::size_t>(z ^ (z >> 31)) & m_mask;
+  }
+  std::vector<std::uint64_t> m_slots;
+  std::size_t m_mask;
+};
+
+}  // namespace
+
 std::vector<std::pair<Index, Index>> random_connected_graph(Index n, Index num_edges, Rng& rng) {
   const Index max_edges = n * (n - 1) / 2;
   if (n < 1 || num_edges < n - 1 || num_edges > max_edges) {
@@ -299,7 +336,7 @@ std::vector<std::pair<Index, Index>> random_connected_graph(Index n, Index num_e
   };
   std::vector<std::pair<Index, Index>> edges;
   edges.reserve(static_cast<std::size_t>(num_edges));
-  std::unordered_set<std::uint64_t> present;
+  EdgeKeySet present(static_cast<std::size_t>(num_edges));
   // Random spanning tree: random node order, each node joined to a uniformly chosen earlier one.
   std::vector<Index> perm(static_cast<std::size_t>(n));
   for (Index i = 0; i < n; ++i) perm[static_cast<std::size_t>(i)] = i;
@@ -315,7 +352,7 @@ std::vector<std::pair<Index, Index>> random_connected_graph(Index n, Index num_e
     // Sparse: rejection sampling of uniformly drawn node pairs.
     while (static_cast<Index>(edges.size()) < num_edges) {
       const Index a = rng.below(n), b = rng.below(n);
-      if (a == b || !present.insert(key(a, b)).second) continue;
+      if (a == b || !present.insert(key(a, b))) continue;
       edges.emplace_back(std::min(a, b), std::max(a, b));
     }
   } else {
@@ -323,7 +360,7 @@ std::vector<std::pair<Index, Index>> random_connected_graph(Index n, Index num_e
     std::vector<std::pair<Index, Index>> absent;
     for (Index i = 0; i < n; ++i)
       for (Index j = i + 1; j < n; ++j)
-        if (!present.count(key(i, j))) absent.emplace_back(i, j);
+        if (!present.contains(key(i, j))) absent.emplace_back(i, j);
     for (Index k : rng.sample(static_cast<Index>(absent.size()), extra))
       edges.push_back(absent[static_cast<std::size_t>(k)]);
   }

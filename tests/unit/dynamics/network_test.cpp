@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
@@ -144,6 +147,47 @@ TEST(RandomGraph, ConnectedExactCountNoDuplicatesReproducible) {
   dyn::Rng rng(1);
   EXPECT_THROW((void)dyn::random_connected_graph(10, 8, rng), coevo::invalid_input);
   EXPECT_THROW((void)dyn::random_connected_graph(10, 46, rng), coevo::invalid_input);
+}
+
+// The sampling procedure of random_connected_graph written out again with std::set for the drawn
+// edges: the generator's own hash set must give the same graphs (the instances of a seed are
+// fixed), on both branches (rejection sampling and the complement) and at a size with collisions.
+std::vector<std::pair<Index, Index>> reference_graph(Index n, Index E, dyn::Rng& rng) {
+  std::set<std::pair<Index, Index>> present;
+  std::vector<std::pair<Index, Index>> edges;
+  std::vector<Index> perm(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) perm[static_cast<std::size_t>(i)] = i;
+  rng.shuffle(perm);
+  for (Index k = 1; k < n; ++k) {
+    const Index a = perm[static_cast<std::size_t>(k)], b = perm[static_cast<std::size_t>(rng.below(k))];
+    edges.emplace_back(std::min(a, b), std::max(a, b));
+    present.insert(edges.back());
+  }
+  if (2 * E <= n * (n - 1) / 2) {
+    while (static_cast<Index>(edges.size()) < E) {
+      const Index a = rng.below(n), b = rng.below(n);
+      if (a == b || !present.insert({std::min(a, b), std::max(a, b)}).second) continue;
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  } else {
+    std::vector<std::pair<Index, Index>> absent;
+    for (Index i = 0; i < n; ++i)
+      for (Index j = i + 1; j < n; ++j)
+        if (!present.count({i, j})) absent.emplace_back(i, j);
+    for (Index k : rng.sample(static_cast<Index>(absent.size()), E - (n - 1)))
+      edges.push_back(absent[static_cast<std::size_t>(k)]);
+  }
+  std::sort(edges.begin(), edges.end());
+  return edges;
+}
+
+TEST(RandomGraph, SameGraphsAsTheProcedureWithAnOrderedSet) {
+  for (auto [n, E] : {std::pair<Index, Index>{100, 582}, {30, 400}, {12, 66}, {20000, 80000}}) {
+    for (std::uint64_t seed : {1u, 2024u}) {
+      dyn::Rng a(seed), b(seed);
+      EXPECT_EQ(dyn::random_connected_graph(n, E, a), reference_graph(n, E, b)) << "n " << n << " E " << E << " seed " << seed;
+    }
+  }
 }
 
 }  // namespace
