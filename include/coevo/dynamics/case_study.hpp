@@ -8,6 +8,7 @@
 //   J_i(y, x) = 1/2 ||A_F x + B_F u - xbar_i||^2_{Q_i} + 1/2 ||y_i||^2_{R_i},
 //   Q_i = q_i I_{n_F}, R_i = r_i I_m.
 #pragma once
+#include <functional>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -78,11 +79,20 @@ struct GameConstants {
 
 /// theta_hat = ||col(Q_i) A_F|| ||B_F|| = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI).
 [[nodiscard]] double theta_hat(const MarketInstance& inst);
+/// The same with ||A_F||_2 already known (e.g. from the exact designer's eigenvalues of A_F, which
+/// for the symmetric A_F give ||A_F||_2 = max |lambda|): saves a Lanczos run at large n_F.
+[[nodiscard]] double theta_hat(const MarketInstance& inst, double norm_A_F);
 
 /// eta(omega) = lambda_min of the symmetric part of dF/dy = omega^2 (q 1^T) (x) B^T B + diag(r) (x) I_m.
 /// Computed exactly through the eigenvectors of B^T B: the Jacobian is block diagonal in that
 /// basis, with N x N blocks omega^2 g_k q 1^T + diag(r), g_k the eigenvalues of B^T B.
 [[nodiscard]] double eta(const MarketInstance& inst, double omega);
+
+/// eta(omega) as a function of omega for repeated use (root finding, frontiers): the eigenvalues
+/// of B^T B are computed once here instead of at every call (a sparse product over B_F, ~15 ms at
+/// n_F = 1e6). Returns exactly dynamics::eta(inst, omega) (the same operations); keeps copies of
+/// q, r and the eigenvalues, so it does not refer to `inst` afterwards.
+[[nodiscard]] std::function<double(double)> eta_function(const MarketInstance& inst);
 
 /// All constants at once (one eigendecomposition of B^T B, one norm of A_F).
 [[nodiscard]] GameConstants game_constants(const MarketInstance& inst, double omega);

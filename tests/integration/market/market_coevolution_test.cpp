@@ -5,13 +5,16 @@
 // method compiled in.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
+#include "coevo/certificate/exact_design.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/coevolution/coevolution.hpp"
 #include "coevo/coevolution/market_game.hpp"
 #include "coevo/config.hpp"
+#include "coevo/core/errors.hpp"
 #include "coevo/dynamics/instance_io.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/dynamics/spectral.hpp"
@@ -102,6 +105,66 @@ TEST(MarketCoevolution, PreparedMethodsAnswerAsThePerRhoFunction) {
     }
   }
   if (compared == 0) GTEST_SKIP() << "no compiled-in method has a per-instance set-up";
+}
+
+TEST(MarketCoevolution, PreparedSetUpSharesTheSpectralRadius) {
+  // design() on a prepared method takes the grid start from the set-up's spectral radius when the
+  // set-up computed it, and gives the same design as design() on the method
+  const auto inst = dyn::default_instance();
+  const double sr = dyn::spectral_radius(inst.A_F);  // dense eigensolver (n_F = 100): independent
+  int compared = 0;
+  const auto registry = co::builtin_certificate_methods();
+  for (const auto& m : registry.methods()) {
+    if (m.name == "full") continue;  // minutes per design; the logic is the same for every method
+    const co::PreparedMethod p = m.for_instance(inst);
+    if (m.prepare) {
+      ASSERT_FALSE(std::isnan(p.spectral_radius)) << m.name << ": a set-up that computes sr(A_F) reports it";
+      EXPECT_NEAR(p.spectral_radius, sr, 1e-12) << m.name;
+    } else {
+      EXPECT_TRUE(std::isnan(p.spectral_radius)) << m.name;
+    }
+    const auto a = co::design(p, m.name, inst);
+    const auto b = co::design(m, inst);
+    EXPECT_NEAR(a.spectral_radius, sr, 1e-12) << m.name;
+    EXPECT_EQ(a.found, b.found) << m.name;
+    EXPECT_EQ(a.verified, b.verified) << m.name;
+    EXPECT_EQ(a.evaluations, b.evaluations) << m.name;
+    EXPECT_NEAR(a.rho, b.rho, 1e-15) << m.name;
+    EXPECT_NEAR(a.omega, b.omega, 1e-12) << m.name;
+    ++compared;
+  }
+  ASSERT_GT(compared, 0) << "no certificate method compiled in";
+  co::PreparedMethod empty;
+  EXPECT_THROW((void)co::design(empty, "none", inst), coevo::invalid_input);
+  EXPECT_THROW((void)co::frontier(empty, {0.9}), coevo::invalid_input);
+}
+
+TEST(MarketCoevolution, ExactSetUpUsesTheGamesThetaHat) {
+  // the exact method's set-up takes ||A_F|| from its own eigenvalues (set_game after setup): its
+  // answers equal a one-shot exact_design given dynamics::theta_hat (a separate spectral norm),
+  // dense (n_F = 100) and sparse (n_F = 320, above the dense threshold of the spectral norm)
+  dyn::MarketSettings s;
+  s.n_F = 320;
+  s.num_edges = 1280;
+  const std::vector<dyn::MarketInstance> instances{dyn::default_instance(), dyn::generate_market(s)};
+  const auto registry = co::builtin_certificate_methods();
+  const auto* exact = registry.find("exact");
+  if (!exact) GTEST_SKIP() << "the exact method is not compiled in";
+  for (const auto& inst : instances) {
+    const double sr = dyn::spectral_radius(inst.A_F);
+    const auto prepared = exact->for_instance(inst);
+    const std::vector<double> rhos = inst.n_F <= 100 ? std::vector<double>{sr + 0.2 * (1.0 - sr), sr + 0.7 * (1.0 - sr)}
+                                                     : std::vector<double>{sr + 0.5 * (1.0 - sr)};
+    for (double rho : rhos) {
+      const auto one = coevo::certificate::exact_design(
+          inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N), dyn::theta_hat(inst),
+          [&inst](double w) { return dyn::eta(inst, w); }, rho);
+      const auto g = prepared.largest_omega(rho);
+      ASSERT_TRUE(one.verified) << "n_F " << inst.n_F << " rho " << rho << ": " << one.message;
+      EXPECT_TRUE(g.verified) << g.message;
+      EXPECT_NEAR(g.omega, one.omega_certified, 1e-10) << "n_F " << inst.n_F << " rho " << rho;
+    }
+  }
 }
 
 class ReferenceCoevolution : public ::testing::TestWithParam<std::string> {};
