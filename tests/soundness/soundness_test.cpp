@@ -167,8 +167,12 @@ void run_market_instance(const MarketCase& mc, const MarketBudget& b, const co::
       const std::string at = where(mc.seed, g.omega, rho);
       // Rebuild the variables behind the registry's answer with the same call it makes.
       if (m.name == "exact") {
-        const auto r = cert::exact_design(inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N), dyn::theta_hat(inst),
-                                          [&inst](double w) { return dyn::eta(inst, w); }, rho);
+        // as src/coevolution/certificate_methods.cpp: theta_hat from the designer's ||A_F||
+        cert::ExactDesigner d;
+        const auto eta = dyn::eta_function(inst);
+        d.setup(inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N), 1.0, eta);
+        d.set_game(dyn::theta_hat(inst, d.spectral().spectral_radius), eta);
+        const auto r = d.solve(rho);
         EXPECT_EQ(r.omega_certified, g.omega) << at;
         if (r.backing == cert::Backing::RiccatiLmi) {
           tally.claim("exact", check_lmi_test(ltd, g.omega, rho, r.X, r.lambda), at);
