@@ -487,12 +487,23 @@ void shifted_apply(const SpMat& A, const Vec& diag, double sign, const double* x
   double acc[M > 0 ? M : 1];
   std::vector<double> acc_rt(M > 0 ? 0 : static_cast<std::size_t>(m));
   double* a = M > 0 ? acc : acc_rt.data();
+  // The rows x_k are gathered at random (a random graph has no locality): the product is bound by
+  // memory latency, so the row needed kPrefetch entries ahead is prefetched (both cache lines of
+  // a row of m doubles; 2x faster at n = 1e6, m = 9; no change to the arithmetic). Not for
+  // m = 1 (the vector stays in cache; no gain measured).
+  constexpr int kPrefetch = 16;
+  const int p_end = (M != 1 && i1 > i0) ? outer[i1] : 0;
   for (Index i = i0; i < i1; ++i) {
     const double* xi = x + i * m;
     const double d = diag(i);
     for (Index j = 0; j < m; ++j) a[j] = d * xi[j];
     const int pe = outer[i + 1];
     for (int p = outer[i]; p < pe; ++p) {
+      if (p + kPrefetch < p_end) {
+        const double* xf = x + static_cast<Index>(inner[p + kPrefetch]) * m;
+        __builtin_prefetch(xf);
+        __builtin_prefetch(xf + (m - 1));
+      }
       const Index k = inner[p];
       const double v = k == i ? 0.0 : sign * val[p];
       const double* xk = x + k * m;
