@@ -284,6 +284,28 @@ struct ExactDesigner::Impl {
   double last_rho = kNaN;
   SideSolve side[2];
   detail::Block B_rows;       // B row by row (sparse path)
+  // The distinct columns of B (exact copies removed): B_unique = B(:, unique_cols), and column j
+  // of B is column copy_of[j] of B_unique (block CG solves for B_unique only).
+  detail::Block B_unique;
+  std::vector<Index> unique_cols, copy_of;
+
+  void find_unique_columns() {
+    const Index m = B.cols();
+    unique_cols.clear();
+    copy_of.assign(static_cast<std::size_t>(m), 0);
+    for (Index j = 0; j < m; ++j) {
+      Index found = -1;
+      for (std::size_t u = 0; u < unique_cols.size() && found < 0; ++u)
+        if (B.col(j) == B.col(unique_cols[u])) found = static_cast<Index>(u);
+      if (found < 0) {
+        found = static_cast<Index>(unique_cols.size());
+        unique_cols.push_back(j);
+      }
+      copy_of[static_cast<std::size_t>(j)] = found;
+    }
+    B_unique.resize(B.rows(), static_cast<Index>(unique_cols.size()));
+    for (std::size_t u = 0; u < unique_cols.size(); ++u) B_unique.col(static_cast<Index>(u)) = B.col(unique_cols[u]);
+  }
   // Gershgorin interval of A (with rounding allowance), computed in setup. If lambda_min(A) >= 0
   // is proven, (rho - l)^{-2} >= (rho + l)^{-2} on the spectrum gives
   // B^T (rho I - A)^{-2} B >= B^T (rho I + A)^{-2} B: the z = -1 solve cannot attain h.
@@ -396,6 +418,7 @@ struct ExactDesigner::Impl {
         throw invalid_input("A (sparse) must be symmetric for the sparse exact design (n = " +
                             std::to_string(nn) + "); pass a dense A for the level-set method");
       B_rows = B;
+      find_unique_columns();
       const SparseScan sc = scan_symmetric(As);
       spec.nonnegative = sc.nonnegative;
       spec.metzler = sc.metzler;
@@ -527,8 +550,8 @@ struct ExactDesigner::Impl {
         sd.res_err = gamma_k(op.max_row_terms() + 2.0) * absn;
       } else {
         const detail::ShiftedSymmetric op(As, rho, sign);
-        if (sd.Y.rows() != nn || sd.Y.cols() != B.cols()) sd.Y = detail::Block::Zero(nn, B.cols());
         const bool defl = s.cg_deflation && sign < 0 && v_max.size() == nn;
+        if (defl && (sd.Y.rows() != nn || sd.Y.cols() != B.cols())) sd.Y = detail::Block::Zero(nn, B.cols());
         if (defl) {
           // Deflated CG of the top Ritz vector (the column-major kernel).
           Mat Y = sd.Y;
@@ -536,6 +559,19 @@ struct ExactDesigner::Impl {
           e.iterations += cg.iterations;
           if (cg.indefinite) { ok = false; sd.Y.resize(0, 0); break; }
           sd.Y = Y;
+        } else if (!unique_cols.empty() && B_unique.cols() < B.cols()) {
+          // Columns of B that repeat exactly (influencers with the same followers and weights)
+          // have identical CG iterates (the m recurrences do not mix): solve for one copy each.
+          detail::Block Yu;
+          if (sd.Y.rows() == nn && sd.Y.cols() == B.cols()) {
+            Yu.resize(nn, B_unique.cols());
+            for (Index j = 0; j < B_unique.cols(); ++j) Yu.col(j) = sd.Y.col(unique_cols[static_cast<std::size_t>(j)]);
+          }
+          const detail::CgResult cg = detail::kyp_block_cg_rows(op, B_unique, Yu, s.cg_tol, s.cg_max_iter);
+          e.iterations += cg.iterations;
+          if (cg.indefinite) { ok = false; sd.Y.resize(0, 0); break; }
+          sd.Y.resize(nn, B.cols());
+          for (Index j = 0; j < B.cols(); ++j) sd.Y.col(j) = Yu.col(copy_of[static_cast<std::size_t>(j)]);
         } else {
           const detail::CgResult cg = detail::kyp_block_cg_rows(op, B_rows, sd.Y, s.cg_tol, s.cg_max_iter);
           e.iterations += cg.iterations;
@@ -900,6 +936,8 @@ void ExactDesigner::setup(const SpMat& A, const Mat& B, int N, double theta_hat,
   d.gersh_hi = kInf;
   d.plus_dominated = false;
   d.B_rows.resize(0, 0);
+  d.B_unique.resize(0, 0);
+  d.unique_cols.clear();
   d.v_max.resize(0);
   d.As = A;
   d.As.makeCompressed();

@@ -602,10 +602,14 @@ CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, 
     return out;
   }
   const Vec dinv = diag.cwiseInverse();
-  if (Y.rows() != n || Y.cols() != m) Y = Block::Zero(n, m);
   Block R, Q, D(n, m);
-  P.apply(Y, Q);
-  R = B - Q;
+  if (Y.rows() != n || Y.cols() != m) {
+    Y = Block::Zero(n, m);  // zero initial guess: R = B, no product needed
+    R = B;
+  } else {
+    P.apply(Y, Q);
+    R = B - Q;
+  }
   Vec bn = Vec::Zero(m), rz = Vec::Zero(m), rr = Vec::Zero(m);
   for (Index i = 0; i < n; ++i)
     for (Index j = 0; j < m; ++j) {
@@ -689,14 +693,14 @@ void for_chunks(Index n, F&& f) {
   for (Index i0 = 0; i0 < n; i0 += kChunk) f(i0, std::min(kChunk, n - i0));
 }
 
-/// Y = X T in place, row chunk by row chunk (T r x r; no second n x r block), and, if G is
-/// given, G = Y^T Y in the same pass.
-void times_small_in_place(Block& X, const Mat& T, Mat* G) {
-  const Index r = X.cols();
-  Block tmp(std::min<Index>(kChunk, X.rows()), r);
-  if (G != nullptr) G->setZero(r, r);
+/// X <- (X - Q C) T in place, row chunk by row chunk (Q, C optional; T r x r; no second n x r
+/// block), and, if G is given, G = X^T X of the result in the same pass.
+void update_in_place(Block& X, const Block* Q, const Mat* C, const Mat& T, Mat* G) {
+  Block tmp(std::min<Index>(kChunk, X.rows()), T.cols());
+  if (G != nullptr) G->setZero(T.cols(), T.cols());
   for_chunks(X.rows(), [&](Index i0, Index len) {
     auto Xc = X.middleRows(i0, len);
+    if (Q != nullptr) Xc.noalias() -= Q->middleRows(i0, len) * (*C);
     auto Tc = tmp.topRows(len);
     Tc.noalias() = Xc * T;
     Xc = Tc;
@@ -704,51 +708,58 @@ void times_small_in_place(Block& X, const Mat& T, Mat* G) {
   });
 }
 
-/// Q R = W by CholQR2 (two Gram-Cholesky passes) from the Gram matrix G = W^T W; false if W is
-/// numerically rank deficient. W is overwritten by Q (two passes: Q1 = W L1^{-T} with the second
-/// Gram matrix, then Q = Q1 L2^{-T}).
-bool chol_qr2_in_place(Block& W, const Mat& G, Mat& R) {
-  const Index m = W.cols();
-  Eigen::LLT<Mat> l1(G);
-  if (l1.info() != Eigen::Success) return false;
-  const Mat L1 = l1.matrixL();
-  if (!(L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff())) return false;
-  const Mat T1 = L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
-  // From here on W is overwritten. If the second Cholesky fails (not seen: with the condition
-  // test above Q1 is orthonormal to O(eps kappa^2)), W is restored up to rounding for the caller's
-  // Householder fallback.
-  Mat G2;
-  times_small_in_place(W, T1, &G2);
-  Eigen::LLT<Mat> l2(G2);
-  if (l2.info() != Eigen::Success) {
-    times_small_in_place(W, L1.transpose(), nullptr);  // back to W (up to rounding)
-    return false;
-  }
-  const Mat L2 = l2.matrixL();
-  const Mat T2 = L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
-  times_small_in_place(W, T2, nullptr);
-  R = L2.transpose() * L1.transpose();
-  return true;
-}
-
-/// W = Q R with Q n x r orthonormal, r the number of directions of W above `floor` (deflation:
-/// a Krylov block may lose rank, e.g. when E 1 lies in the span of B). G = W^T W is given (the
-/// caller computed it in a fused pass). Well-conditioned blocks take CholQR2 (two Gram-Cholesky
-/// passes); when the Gram matrix cannot resolve the smallest singular value (sigma_min /
-/// sigma_max below ~sqrt(eps), where the Gram eigenvalues are rounding), Householder QR with
-/// column pivoting decides the rank (it resolves singular values down to eps sigma_max): keeping
-/// a rounding-level direction would inject noise into the Krylov basis. r = 0 (Q empty) when
-/// every direction is below the floor. W is overwritten (by Q on the CholQR2 path).
-bool rank_revealing_qr(Block& W, const Mat& G, double floor, Block& Q, Mat& R) {
+/// Qn R = W - Q C with Qn n x r orthonormal, r the number of directions above `floor`
+/// (deflation: a Krylov block may lose rank, e.g. when E 1 lies in the span of B); W is
+/// overwritten and becomes Qn (swapped). G is the Gram matrix of W - Q C, computed by the caller
+/// in an earlier fused pass (for the Lanczos step, G = W^T W - C^T C with C = Q^T W, exact up to
+/// rounding since Q^T Q = I).
+///
+/// Well-conditioned blocks (the usual case) take CholQR: Q1 = (W - Q C) L1^{-T}, L1 L1^T = G, in
+/// one pass that also forms Q1^T Q1; if Q1 is orthonormal to rounding (max |Q1^T Q1 - I| <=
+/// 4 r eps, as the second pass of CholQR2 would leave it) it is kept, else the second
+/// CholQR pass is made (CholQR2). When the Gram matrix cannot resolve the smallest singular value
+/// (sigma_min / sigma_max below ~sqrt(eps), where the Gram eigenvalues are rounding), Householder
+/// QR with column pivoting decides the rank (it resolves singular values down to eps sigma_max):
+/// keeping a rounding-level direction would inject noise into the Krylov basis. r = 0 (Qn empty)
+/// when every direction is below the floor.
+bool orthonormalize(Block& W, const Block* Q, const Mat* C, const Mat& G, double floor, Block& Qn, Mat& R) {
   const Index n = W.rows(), m = W.cols();
+  bool subtracted = false;  // W already holds W - Q C
   {
     Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
     const Vec ev = es.eigenvalues();
-    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-16 * ev(ev.size() - 1) && ev(0) > floor * floor)
-      if (chol_qr2_in_place(W, G, R)) {
-        Q.swap(W);
-        return true;
+    Eigen::LLT<Mat> l1(G);
+    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-16 * ev(ev.size() - 1) && ev(0) > floor * floor &&
+        l1.info() == Eigen::Success) {
+      const Mat L1 = l1.matrixL();
+      if (L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff()) {
+        const Mat T1 = L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+        Mat G2;
+        update_in_place(W, Q, C, T1, &G2);
+        subtracted = true;
+        const double eps = std::numeric_limits<double>::epsilon();
+        if ((G2 - Mat::Identity(m, m)).cwiseAbs().maxCoeff() <= 4.0 * static_cast<double>(m) * eps) {
+          R = L1.transpose();
+          Qn.swap(W);
+          return true;
+        }
+        Eigen::LLT<Mat> l2(G2);
+        if (l2.info() == Eigen::Success) {
+          const Mat L2 = l2.matrixL();
+          const Mat T2 = L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+          update_in_place(W, nullptr, nullptr, T2, nullptr);
+          R = L2.transpose() * L1.transpose();
+          Qn.swap(W);
+          return true;
+        }
+        // Not seen (Q1 is orthonormal to O(eps kappa^2) after the test above): back to W - Q C
+        // up to rounding, for Householder.
+        update_in_place(W, nullptr, nullptr, L1.transpose(), nullptr);
       }
+    }
+  }
+  if (Q != nullptr && !subtracted) {
+    for_chunks(n, [&](Index i0, Index len) { W.middleRows(i0, len).noalias() -= Q->middleRows(i0, len) * (*C); });
   }
   const Mat Wc = W;
   Eigen::ColPivHouseholderQR<Mat> qr(Wc);
@@ -757,12 +768,12 @@ bool rank_revealing_qr(Block& W, const Mat& G, double floor, Block& Q, Mat& R) {
   Index r = 0;
   while (r < Rf.rows() && std::abs(Rf(r, r)) > std::max(floor, 1e-10 * r00)) ++r;
   if (r == 0) {
-    Q.resize(n, 0);
+    Qn.resize(n, 0);
     R.resize(0, m);
     return true;
   }
   Mat Qt = qr.householderQ() * Mat::Identity(n, r);
-  Q = Qt;
+  Qn = Qt;
   R = Rf.topRows(r) * qr.colsPermutation().transpose();  // W P = Q R_f, so W = Q R_f P^T
   return true;
 }
@@ -776,7 +787,7 @@ BlockLanczosQuadrature::BlockLanczosQuadrature(const SpMat& A, const Block& B)
   const double bnorm = B.norm();
   Block W = B;
   const Mat G = B.transpose() * B;
-  if (!(bnorm > 0.0) || !rank_revealing_qr(W, G, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
+  if (!(bnorm > 0.0) || !orthonormalize(W, nullptr, nullptr, G, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
     m_breakdown = true;
     return;
   }
@@ -793,10 +804,11 @@ bool BlockLanczosQuadrature::extend(int steps) {
   Block& W = m_work;
   const Index n = m_cur.rows();
   for (int s = 0; s < steps && !m_breakdown; ++s) {
-    // One block step in three passes over the rows (chunks kept in cache):
+    // One block step in two passes over the rows (chunks kept in cache) and the QR:
     //   1. W = E Q_k - Q_{k-1} B_{k-1}^T and A_k = Q_k^T W;
-    //   2. W -= Q_k A_k and C = Q_k^T W (local re-orthogonalization);
-    //   3. W -= Q_k C and G = W^T W (for the QR of the next block).
+    //   2. W -= Q_k A_k, C = Q_k^T W (local re-orthogonalization) and G = W^T W;
+    //   3. (orthonormalize) W - Q_k C = Q_{k+1} B_k, whose Gram matrix is G - C^T C (Q_k^T Q_k = I),
+    //      in one pass when the block is well conditioned (CholQR), two otherwise (CholQR2).
     const Index r = m_cur.cols();
     W.resize(n, r);
     const bool has_prev = !m_sub_blocks.empty();
@@ -814,18 +826,17 @@ bool BlockLanczosQuadrature::extend(int steps) {
       const auto Qc = m_cur.middleRows(i0, len);
       Wc.noalias() -= Qc * Ak;
       C.noalias() += Qc.transpose() * Wc;
-    });
-    for_chunks(n, [&](Index i0, Index len) {
-      auto Wc = W.middleRows(i0, len);
-      Wc.noalias() -= m_cur.middleRows(i0, len) * C;
       G.noalias() += Wc.transpose() * Wc;
     });
+    G.noalias() -= C.transpose() * C;
+    G = 0.5 * (G + G.transpose());
     Ak += C;
     Ak = 0.5 * (Ak + Ak.transpose());
     m_diag_blocks.push_back(Ak);
     Block& Qn = m_next;
     Mat Bk;
-    if (!rank_revealing_qr(W, G, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) || Qn.cols() == 0) {
+    if (!orthonormalize(W, &m_cur, &C, G, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) ||
+        Qn.cols() == 0) {
       m_breakdown = true;  // invariant Krylov space (or a failed factorization): stop here
       break;
     }

@@ -136,8 +136,9 @@ class ShiftedSymmetric {
 
 /// Jacobi-preconditioned CG for P Y = B, m recurrences sharing one pass over P per iteration
 /// (fused: the product, the m inner products and the updates run over the rows of the blocks).
-/// Y is the initial guess on entry. Stops when max_j ||r_j|| / ||b_j|| <= tol (recursive
-/// residual); returns the recursive residual (the caller computes the true one).
+/// Y is the initial guess on entry (an empty Y, or one of the wrong size, means zero, and saves
+/// the first product). Stops when max_j ||r_j|| / ||b_j|| <= tol (recursive residual); returns
+/// the recursive residual (the caller computes the true one).
 [[nodiscard]] CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, double tol,
                                          int max_iter);
 
