@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 #include <queue>
+#include <type_traits>
 #include <random>
 
 namespace coevo::certificate::detail {
@@ -593,6 +594,89 @@ bool ShiftedSymmetric::m_matrix_test(const Vec& x, double g) const {
   return true;
 }
 
+namespace {
+
+template <int M>
+void cg_update_m(Index n, Index m_rt, const double* __restrict dinv, const double* __restrict a_in, double* __restrict yv,
+                 double* __restrict rv, const double* __restrict dv, const double* __restrict qv, double* rz_out,
+                 double* rr_out) {
+  constexpr int kMax = 64;
+  const Index m = M > 0 ? M : m_rt;
+  double a[kMax], rz[kMax], rr[kMax];
+  for (Index j = 0; j < m; ++j) {
+    a[j] = a_in[j];
+    rz[j] = 0.0;
+    rr[j] = 0.0;
+  }
+  for (Index i = 0; i < n; ++i) {
+    const double di = dinv[i];
+    for (Index j = 0; j < m; ++j) {
+      const Index k = i * m + j;
+      yv[k] += a[j] * dv[k];
+      rv[k] -= a[j] * qv[k];
+      rz[j] += di * rv[k] * rv[k];
+      rr[j] += rv[k] * rv[k];
+    }
+  }
+  for (Index j = 0; j < m; ++j) {
+    rz_out[j] += rz[j];
+    rr_out[j] += rr[j];
+  }
+}
+
+template <int M>
+void cg_direction_m(Index n, Index m_rt, const double* __restrict dinv, const double* __restrict beta_in,
+                    const double* __restrict rv, double* __restrict pv) {
+  constexpr int kMax = 64;
+  const Index m = M > 0 ? M : m_rt;
+  double beta[kMax];
+  for (Index j = 0; j < m; ++j) beta[j] = beta_in[j];
+  for (Index i = 0; i < n; ++i) {
+    const double di = dinv[i];
+    for (Index j = 0; j < m; ++j) {
+      const Index k = i * m + j;
+      pv[k] = di * rv[k] + beta[j] * pv[k];
+    }
+  }
+}
+
+void cg_update(Index n, Index m, const double* dinv, const double* a, double* y, double* r, const double* d,
+               const double* q, double* rz, double* rr) {
+  switch (m) {
+    case 9: cg_update_m<9>(n, m, dinv, a, y, r, d, q, rz, rr); return;
+    case 10: cg_update_m<10>(n, m, dinv, a, y, r, d, q, rz, rr); return;
+    default: break;
+  }
+  if (m <= 64) {
+    cg_update_m<0>(n, m, dinv, a, y, r, d, q, rz, rr);
+    return;
+  }
+  for (Index i = 0; i < n; ++i)  // wide blocks: the plain loop
+    for (Index j = 0; j < m; ++j) {
+      const Index k = i * m + j;
+      y[k] += a[j] * d[k];
+      r[k] -= a[j] * q[k];
+      rz[j] += dinv[i] * r[k] * r[k];
+      rr[j] += r[k] * r[k];
+    }
+}
+
+void cg_direction(Index n, Index m, const double* dinv, const double* beta, const double* r, double* p) {
+  switch (m) {
+    case 9: cg_direction_m<9>(n, m, dinv, beta, r, p); return;
+    case 10: cg_direction_m<10>(n, m, dinv, beta, r, p); return;
+    default: break;
+  }
+  if (m <= 64) {
+    cg_direction_m<0>(n, m, dinv, beta, r, p);
+    return;
+  }
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < m; ++j) p[i * m + j] = dinv[i] * r[i * m + j] + beta[j] * p[i * m + j];
+}
+
+}  // namespace
+
 CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, double tol, int max_iter) {
   CgResult out;
   const Index n = P.rows(), m = B.cols();
@@ -640,30 +724,12 @@ CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, 
     }
     rz_new.setZero();
     rr.setZero();
-    double* yv = Y.data();
-    double* rv = R.data();
-    const double* dv = D.data();
-    const double* qv = Q.data();
-    for (Index i = 0; i < n; ++i) {
-      const double di = dinv(i);
-      for (Index j = 0; j < m; ++j) {
-        const Index k = i * m + j;
-        yv[k] += a(j) * dv[k];
-        rv[k] -= a(j) * qv[k];
-        rz_new(j) += di * rv[k] * rv[k];
-        rr(j) += rv[k] * rv[k];
-      }
-    }
+    // The two update passes with the m coefficients and sums in local arrays (restrict-qualified
+    // pointers, no aliasing with the blocks): the same operations in the same order per column.
+    cg_update(n, m, dinv.data(), a.data(), Y.data(), R.data(), D.data(), Q.data(), rz_new.data(), rr.data());
     for (Index j = 0; j < m; ++j) beta(j) = rz(j) > 0.0 ? rz_new(j) / rz(j) : 0.0;
     rz = rz_new;
-    double* pv = D.data();
-    for (Index i = 0; i < n; ++i) {
-      const double di = dinv(i);
-      for (Index j = 0; j < m; ++j) {
-        const Index k = i * m + j;
-        pv[k] = di * rv[k] + beta(j) * pv[k];
-      }
-    }
+    cg_direction(n, m, dinv.data(), beta.data(), R.data(), D.data());
     out.relative_residual = worst();
   }
   out.converged = out.relative_residual <= tol;
@@ -693,9 +759,166 @@ void for_chunks(Index n, F&& f) {
   for (Index i0 = 0; i0 < n; i0 += kChunk) f(i0, std::min(kChunk, n - i0));
 }
 
+/// Row kernels of the block Lanczos step for a block width R fixed at compile time (row-major
+/// n x R blocks, R x R matrices row-major). Compiled twice: with AVX2 + FMA (chosen at run time
+/// when the CPU has them) and for the baseline ISA. These passes do ~650 flops per row at R = 9
+/// and were compute-bound in the portable build (4 GFlop/s, 0.29 s of a 0.4 s step at n = 1e6).
+/// Rounding differs from the Eigen path only in the order of the sums (and FMA contraction).
+template <int R>
+[[gnu::always_inline]] inline void rows_prev_ak(double* w, const double* prev, const double* q, const double* bt,
+                                                double* ak, Index len) {
+  for (Index i = 0; i < len; ++i) {
+    double t[R];
+    for (int b = 0; b < R; ++b) t[b] = w[i * R + b];
+    if (prev != nullptr)
+      for (int c = 0; c < R; ++c) {
+        const double pc = prev[i * R + c];
+        for (int b = 0; b < R; ++b) t[b] -= pc * bt[c * R + b];
+      }
+    for (int b = 0; b < R; ++b) w[i * R + b] = t[b];
+    for (int c = 0; c < R; ++c) {
+      const double qc = q[i * R + c];
+      for (int b = 0; b < R; ++b) ak[c * R + b] += qc * t[b];
+    }
+  }
+}
+
+template <int R>
+[[gnu::always_inline]] inline void rows_project(double* w, const double* q, const double* a, double* cacc,
+                                                double* gacc, Index len) {
+  for (Index i = 0; i < len; ++i) {
+    double t[R];
+    for (int b = 0; b < R; ++b) t[b] = w[i * R + b];
+    for (int c = 0; c < R; ++c) {
+      const double qc = q[i * R + c];
+      for (int b = 0; b < R; ++b) t[b] -= qc * a[c * R + b];
+    }
+    for (int b = 0; b < R; ++b) w[i * R + b] = t[b];
+    for (int c = 0; c < R; ++c) {
+      const double qc = q[i * R + c], tc = t[c];
+      for (int b = 0; b < R; ++b) {
+        cacc[c * R + b] += qc * t[b];
+        gacc[c * R + b] += tc * t[b];
+      }
+    }
+  }
+}
+
+/// x <- (x - q C) T, G += x^T x (q may be null: x <- x T).
+template <int R>
+[[gnu::always_inline]] inline void rows_update(double* x, const double* q, const double* cm, const double* tm,
+                                               double* gacc, Index len) {
+  for (Index i = 0; i < len; ++i) {
+    double t[R], u[R];
+    for (int b = 0; b < R; ++b) t[b] = x[i * R + b];
+    if (q != nullptr)
+      for (int c = 0; c < R; ++c) {
+        const double qc = q[i * R + c];
+        for (int b = 0; b < R; ++b) t[b] -= qc * cm[c * R + b];
+      }
+    for (int b = 0; b < R; ++b) u[b] = 0.0;
+    for (int c = 0; c < R; ++c) {
+      const double tc = t[c];
+      for (int b = 0; b < R; ++b) u[b] += tc * tm[c * R + b];
+    }
+    for (int b = 0; b < R; ++b) x[i * R + b] = u[b];
+    if (gacc != nullptr)
+      for (int c = 0; c < R; ++c) {
+        const double uc = u[c];
+        for (int b = 0; b < R; ++b) gacc[c * R + b] += uc * u[b];
+      }
+  }
+}
+
+template <int R>
+[[gnu::target("avx2,fma")]] void rows_prev_ak_avx2(double* w, const double* prev, const double* q, const double* bt,
+                                                   double* ak, Index len) {
+  rows_prev_ak<R>(w, prev, q, bt, ak, len);
+}
+template <int R>
+void rows_prev_ak_base(double* w, const double* prev, const double* q, const double* bt, double* ak, Index len) {
+  rows_prev_ak<R>(w, prev, q, bt, ak, len);
+}
+template <int R>
+[[gnu::target("avx2,fma")]] void rows_project_avx2(double* w, const double* q, const double* a, double* cacc,
+                                                   double* gacc, Index len) {
+  rows_project<R>(w, q, a, cacc, gacc, len);
+}
+template <int R>
+void rows_project_base(double* w, const double* q, const double* a, double* cacc, double* gacc, Index len) {
+  rows_project<R>(w, q, a, cacc, gacc, len);
+}
+template <int R>
+[[gnu::target("avx2,fma")]] void rows_update_avx2(double* x, const double* q, const double* cm, const double* tm,
+                                                  double* gacc, Index len) {
+  rows_update<R>(x, q, cm, tm, gacc, len);
+}
+template <int R>
+void rows_update_base(double* x, const double* q, const double* cm, const double* tm, double* gacc, Index len) {
+  rows_update<R>(x, q, cm, tm, gacc, len);
+}
+
+bool cpu_has_avx2_fma() {
+  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return yes;
+}
+
+/// Calls f(std::integral_constant<int, R>) for the block widths with compiled row kernels.
+template <typename F>
+bool with_width(Index r, F&& f) {
+  switch (r) {
+    case 2: f(std::integral_constant<int, 2>{}); return true;
+    case 3: f(std::integral_constant<int, 3>{}); return true;
+    case 4: f(std::integral_constant<int, 4>{}); return true;
+    case 5: f(std::integral_constant<int, 5>{}); return true;
+    case 6: f(std::integral_constant<int, 6>{}); return true;
+    case 7: f(std::integral_constant<int, 7>{}); return true;
+    case 8: f(std::integral_constant<int, 8>{}); return true;
+    case 9: f(std::integral_constant<int, 9>{}); return true;
+    case 10: f(std::integral_constant<int, 10>{}); return true;
+    case 11: f(std::integral_constant<int, 11>{}); return true;
+    case 12: f(std::integral_constant<int, 12>{}); return true;
+    case 16: f(std::integral_constant<int, 16>{}); return true;
+    default: return false;
+  }
+}
+
+/// Row-major copy of a small matrix.
+std::vector<double> row_major(const Mat& M) {
+  std::vector<double> out(static_cast<std::size_t>(M.size()));
+  for (Index i = 0; i < M.rows(); ++i)
+    for (Index j = 0; j < M.cols(); ++j) out[static_cast<std::size_t>(i * M.cols() + j)] = M(i, j);
+  return out;
+}
+
+Mat from_row_major(const std::vector<double>& v, Index r, Index c) {
+  Mat M(r, c);
+  for (Index i = 0; i < r; ++i)
+    for (Index j = 0; j < c; ++j) M(i, j) = v[static_cast<std::size_t>(i * c + j)];
+  return M;
+}
+
 /// X <- (X - Q C) T in place, row chunk by row chunk (Q, C optional; T r x r; no second n x r
 /// block), and, if G is given, G = X^T X of the result in the same pass.
 void update_in_place(Block& X, const Block* Q, const Mat* C, const Mat& T, Mat* G) {
+  if (T.rows() == X.cols() && T.cols() == X.cols() && (Q == nullptr || Q->cols() == X.cols())) {
+    const bool done = with_width(X.cols(), [&](auto rc) {
+      constexpr int R = decltype(rc)::value;
+      const std::vector<double> tv = row_major(T);
+      const std::vector<double> cv = Q != nullptr ? row_major(*C) : std::vector<double>();
+      std::vector<double> g(static_cast<std::size_t>(R * R), 0.0);
+      const bool avx = cpu_has_avx2_fma();
+      for_chunks(X.rows(), [&](Index i0, Index len) {
+        double* x = X.data() + i0 * R;
+        const double* q = Q != nullptr ? Q->data() + i0 * R : nullptr;
+        double* ga = G != nullptr ? g.data() : nullptr;
+        if (avx) rows_update_avx2<R>(x, q, cv.data(), tv.data(), ga, len);
+        else rows_update_base<R>(x, q, cv.data(), tv.data(), ga, len);
+      });
+      if (G != nullptr) *G = from_row_major(g, R, R);
+    });
+    if (done) return;
+  }
   Block tmp(std::min<Index>(kChunk, X.rows()), T.cols());
   if (G != nullptr) G->setZero(T.cols(), T.cols());
   for_chunks(X.rows(), [&](Index i0, Index len) {
@@ -814,6 +1037,31 @@ bool BlockLanczosQuadrature::extend(int steps) {
     const bool has_prev = !m_sub_blocks.empty();
     const Mat BprevT = has_prev ? Mat(m_sub_blocks.back().transpose()) : Mat();
     Mat Ak = Mat::Zero(r, r), C = Mat::Zero(r, r), G = Mat::Zero(r, r);
+    const bool fast = (!has_prev || m_prev.cols() == r) && with_width(r, [&](auto rc) {
+      constexpr int R = decltype(rc)::value;
+      const bool avx = cpu_has_avx2_fma();
+      const std::vector<double> bt = has_prev ? row_major(BprevT) : std::vector<double>();
+      std::vector<double> ak(static_cast<std::size_t>(R * R), 0.0), cacc = ak, gacc = ak;
+      for_chunks(n, [&](Index i0, Index len) {
+        m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
+        double* w = W.data() + i0 * R;
+        const double* q = m_cur.data() + i0 * R;
+        const double* pv = has_prev ? m_prev.data() + i0 * R : nullptr;
+        if (avx) rows_prev_ak_avx2<R>(w, pv, q, bt.data(), ak.data(), len);
+        else rows_prev_ak_base<R>(w, pv, q, bt.data(), ak.data(), len);
+      });
+      const std::vector<double> av = ak;
+      for_chunks(n, [&](Index i0, Index len) {
+        double* w = W.data() + i0 * R;
+        const double* q = m_cur.data() + i0 * R;
+        if (avx) rows_project_avx2<R>(w, q, av.data(), cacc.data(), gacc.data(), len);
+        else rows_project_base<R>(w, q, av.data(), cacc.data(), gacc.data(), len);
+      });
+      Ak = from_row_major(ak, R, R);
+      C = from_row_major(cacc, R, R);
+      G = from_row_major(gacc, R, R);
+    });
+    if (!fast) {
     for_chunks(n, [&](Index i0, Index len) {
       m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
       auto Wc = W.middleRows(i0, len);
@@ -828,6 +1076,7 @@ bool BlockLanczosQuadrature::extend(int steps) {
       C.noalias() += Qc.transpose() * Wc;
       G.noalias() += Wc.transpose() * Wc;
     });
+    }
     G.noalias() -= C.transpose() * C;
     G = 0.5 * (G + G.transpose());
     Ak += C;

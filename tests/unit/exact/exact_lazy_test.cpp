@@ -228,6 +228,28 @@ TEST(ExactLazy, SetGameEqualsAFreshSetup) {
   EXPECT_THROW(unset.set_game(1.0, eta), coevo::invalid_input);
 }
 
+TEST(ExactLazy, RepeatedColumnsOfBAreSolvedOnceWithTheSameResult) {
+  // Block CG solves one copy of each distinct column of B (two case-study influencers follow
+  // everybody with the same weight). Reference: the dense two-point formula on the full B.
+  const auto inst = market(600, 4, 23);
+  const Mat B0 = inst.B_F_dense();
+  Mat B(B0.rows(), 6);
+  B << B0.col(0), B0.col(1), B0.col(0), B0.col(2), B0.col(1), B0.col(3);
+  cc::ExactSettings s;
+  s.solve_method = cc::SolveMethod::BlockCg;
+  cc::ExactDesigner d(s);
+  d.setup(inst.A_F, B, 2, 0.05, cc::constant_eta(0.3));
+  const double sr = dense_sr(inst.A_F);
+  for (double gap : {1e-3, 0.05}) {
+    const double rho = std::max(sr + gap, d.spectral_known().lambda_max_upper + gap);
+    const cc::ExactResult r = d.solve(rho);
+    const double href = dense_h(inst.A_F, B, 2, rho);
+    EXPECT_NEAR(r.h, href, 1e-9 * href) << gap;
+    EXPECT_TRUE(r.verified) << r.message;
+    EXPECT_GE(r.h_upper, href * (1 - 1e-12));
+  }
+}
+
 TEST(ExactLazy, EtaFunctionEqualsEtaBitForBit) {
   std::function<double(double)> f;
   std::vector<double> ref;
