@@ -1062,20 +1062,20 @@ bool BlockLanczosQuadrature::extend(int steps) {
       G = from_row_major(gacc, R, R);
     });
     if (!fast) {
-    for_chunks(n, [&](Index i0, Index len) {
-      m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
-      auto Wc = W.middleRows(i0, len);
-      const auto Qc = m_cur.middleRows(i0, len);
-      if (has_prev) Wc.noalias() -= m_prev.middleRows(i0, len) * BprevT;
-      Ak.noalias() += Qc.transpose() * Wc;
-    });
-    for_chunks(n, [&](Index i0, Index len) {
-      auto Wc = W.middleRows(i0, len);
-      const auto Qc = m_cur.middleRows(i0, len);
-      Wc.noalias() -= Qc * Ak;
-      C.noalias() += Qc.transpose() * Wc;
-      G.noalias() += Wc.transpose() * Wc;
-    });
+      for_chunks(n, [&](Index i0, Index len) {
+        m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
+        auto Wc = W.middleRows(i0, len);
+        const auto Qc = m_cur.middleRows(i0, len);
+        if (has_prev) Wc.noalias() -= m_prev.middleRows(i0, len) * BprevT;
+        Ak.noalias() += Qc.transpose() * Wc;
+      });
+      for_chunks(n, [&](Index i0, Index len) {
+        auto Wc = W.middleRows(i0, len);
+        const auto Qc = m_cur.middleRows(i0, len);
+        Wc.noalias() -= Qc * Ak;
+        C.noalias() += Qc.transpose() * Wc;
+        G.noalias() += Wc.transpose() * Wc;
+      });
     }
     G.noalias() -= C.transpose() * C;
     G = 0.5 * (G + G.transpose());
