@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -954,6 +955,46 @@ void ExactDesigner::setup(const SpMat& A, const Mat& B, int N, double theta_hat,
   d.dense = false;
   d.Ad = Mat();
   d.finish_setup(false);
+}
+
+namespace {
+
+double theta_of_norm(const std::function<double(double)>& f, double norm_A) {
+  if (!f) throw invalid_input("theta_hat_of_norm_A must be a callable theta_hat(||A||), got an empty function");
+  const double t = f(norm_A);
+  if (!(t > 0) || !std::isfinite(t)) {
+    std::ostringstream os;
+    os << "theta_hat_of_norm_A(||A|| = " << norm_A << ") must be finite and > 0, got " << t;
+    throw invalid_input(os.str());
+  }
+  return t;
+}
+
+}  // namespace
+
+void ExactDesigner::setup(const Mat& A, const Mat& B, int N, const std::function<double(double)>& theta_hat_of_norm_A,
+                          EtaFunction eta) {
+  setup(A, B, N, 1.0, std::move(eta));  // provisional theta_hat (nothing in setup depends on it)
+  m_impl->theta_hat = theta_of_norm(theta_hat_of_norm_A, norm_A());
+}
+
+void ExactDesigner::setup(const SpMat& A, const Mat& B, int N,
+                          const std::function<double(double)>& theta_hat_of_norm_A, EtaFunction eta) {
+  setup(A, B, N, 1.0, std::move(eta));  // provisional theta_hat (nothing in setup depends on it)
+  m_impl->theta_hat = theta_of_norm(theta_hat_of_norm_A, norm_A());
+}
+
+double ExactDesigner::theta_hat() const { return m_impl->theta_hat; }
+
+double ExactDesigner::norm_A() const {
+  auto& d = *m_impl;
+  if (!d.ready) throw invalid_input("ExactDesigner::norm_A called before setup()");
+  if (d.spec.symmetric) {
+    d.ensure_spectrum();
+    return std::max(std::abs(d.spec.lambda_max), std::abs(d.spec.lambda_min));
+  }
+  Eigen::JacobiSVD<Mat> svd(d.Ad);  // general A is dense here
+  return svd.singularValues().size() > 0 ? svd.singularValues()(0) : 0.0;
 }
 
 void ExactDesigner::set_game(double theta_hat, EtaFunction eta) {

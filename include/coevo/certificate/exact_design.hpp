@@ -249,6 +249,18 @@ class ExactDesigner {
   /// A: n x n, B: n x m (follower input matrix), N >= 1 copies in Bbar, theta_hat > 0.
   void setup(const Mat& A, const Mat& B, int N, double theta_hat, EtaFunction eta);
   void setup(const SpMat& A, const Mat& B, int N, double theta_hat, EtaFunction eta);
+  /// The same with theta_hat given as a function of ||A||_2 (e.g. ||q|| ||A|| ||B||,
+  /// prop:controller-omega-BMI), evaluated once set-up knows ||A||_2: for symmetric A the Lanczos
+  /// (sparse) or eigenvalue (dense) estimate max(|lambda_min|, |lambda_max|) of spectral(), so the
+  /// caller needs no spectral-norm run of its own; for non-symmetric dense A a dense SVD.
+  void setup(const Mat& A, const Mat& B, int N, const std::function<double(double)>& theta_hat_of_norm_A,
+             EtaFunction eta);
+  void setup(const SpMat& A, const Mat& B, int N, const std::function<double(double)>& theta_hat_of_norm_A,
+             EtaFunction eta);
+  /// theta_hat in use (given to setup / set_game, or computed from ||A||_2).
+  [[nodiscard]] double theta_hat() const;
+  /// ||A||_2 as used by the setup overload above (runs the Lanczos estimate on demand).
+  [[nodiscard]] double norm_A() const;
 
   /// h(rho) = sup_{|z|=1} ||(rho z I - A)^{-1} Bbar||_2 (+inf when rho <= spectral radius).
   [[nodiscard]] HEvaluation h(double rho);

@@ -14,6 +14,7 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/market_generator.hpp"
+#include "coevo/dynamics/spectral.hpp"
 
 namespace {
 
@@ -248,6 +249,46 @@ TEST(ExactLazy, RepeatedColumnsOfBAreSolvedOnceWithTheSameResult) {
     EXPECT_TRUE(r.verified) << r.message;
     EXPECT_GE(r.h_upper, href * (1 - 1e-12));
   }
+}
+
+TEST(ExactLazy, ThetaHatFromTheDesignersNormEqualsTheSpectralNormPath) {
+  // setup(A, B, N, theta_hat(||A||), eta) against setup with theta_hat = ||q|| ||A_F|| ||B_F|| from
+  // dynamics::spectral_norm (Spectra), sparse and dense A; and a non-symmetric dense A (SVD).
+  const auto inst = market(300, 4, 31);
+  const Mat B = inst.B_F_dense();
+  const double nB = coevo::dynamics::spectral_norm(inst.B_F);
+  const double theta_ref = inst.q.norm() * coevo::dynamics::spectral_norm(inst.A_F) * nB;
+  const auto f = [&](double nA) { return inst.q.norm() * nA * nB; };
+  const auto eta = coevo::dynamics::eta_function(inst);
+  const int N = static_cast<int>(inst.N);
+  const double sr = dense_sr(inst.A_F);
+  for (const bool sparse : {true, false}) {
+    SCOPED_TRACE(sparse ? "sparse" : "dense");
+    cc::ExactDesigner by_norm, by_ref;
+    if (sparse) {
+      by_norm.setup(inst.A_F, B, N, f, eta);
+      by_ref.setup(inst.A_F, B, N, theta_ref, eta);
+    } else {
+      by_norm.setup(inst.A_F_dense(), B, N, f, eta);
+      by_ref.setup(inst.A_F_dense(), B, N, theta_ref, eta);
+    }
+    EXPECT_NEAR(by_norm.theta_hat(), theta_ref, 1e-11 * theta_ref);
+    EXPECT_EQ(by_ref.theta_hat(), theta_ref);
+    for (double gap : {1e-6, 1e-4, 1e-2}) {
+      const auto r1 = by_norm.solve(sr + gap), r2 = by_ref.solve(sr + gap);
+      EXPECT_NEAR(r1.omega, r2.omega, 1e-10) << gap;
+      EXPECT_NEAR(r1.omega_certified, r2.omega_certified, 1e-10) << gap;
+      EXPECT_EQ(r1.verified, r2.verified) << gap;
+    }
+  }
+  // Non-symmetric dense A: ||A||_2 by SVD.
+  Mat An = inst.A_F_dense();
+  An(0, 1) += 0.01;
+  cc::ExactDesigner g;
+  g.setup(An, B, N, f, eta);
+  Eigen::BDCSVD<Mat> svd(An);
+  EXPECT_NEAR(g.theta_hat(), f(svd.singularValues()(0)), 1e-12 * g.theta_hat());
+  EXPECT_THROW(g.setup(An, B, N, [](double) { return -1.0; }, eta), coevo::invalid_input);
 }
 
 TEST(ExactLazy, EtaFunctionEqualsEtaBitForBit) {
