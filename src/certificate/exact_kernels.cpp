@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 #include <queue>
+#include <type_traits>
 #include <random>
 
 namespace coevo::certificate::detail {
@@ -487,12 +488,23 @@ void shifted_apply(const SpMat& A, const Vec& diag, double sign, const double* x
   double acc[M > 0 ? M : 1];
   std::vector<double> acc_rt(M > 0 ? 0 : static_cast<std::size_t>(m));
   double* a = M > 0 ? acc : acc_rt.data();
+  // The rows x_k are gathered at random (a random graph has no locality): the product is bound by
+  // memory latency, so the row needed kPrefetch entries ahead is prefetched (both cache lines of
+  // a row of m doubles; 2x faster at n = 1e6, m = 9; no change to the arithmetic). Not for
+  // m = 1 (the vector stays in cache; no gain measured).
+  constexpr int kPrefetch = 16;
+  const int p_end = (M != 1 && i1 > i0) ? outer[i1] : 0;
   for (Index i = i0; i < i1; ++i) {
     const double* xi = x + i * m;
     const double d = diag(i);
     for (Index j = 0; j < m; ++j) a[j] = d * xi[j];
     const int pe = outer[i + 1];
     for (int p = outer[i]; p < pe; ++p) {
+      if (p + kPrefetch < p_end) {
+        const double* xf = x + static_cast<Index>(inner[p + kPrefetch]) * m;
+        __builtin_prefetch(xf);
+        __builtin_prefetch(xf + (m - 1));
+      }
       const Index k = inner[p];
       const double v = k == i ? 0.0 : sign * val[p];
       const double* xk = x + k * m;
@@ -582,6 +594,89 @@ bool ShiftedSymmetric::m_matrix_test(const Vec& x, double g) const {
   return true;
 }
 
+namespace {
+
+template <int M>
+void cg_update_m(Index n, Index m_rt, const double* __restrict dinv, const double* __restrict a_in, double* __restrict yv,
+                 double* __restrict rv, const double* __restrict dv, const double* __restrict qv, double* rz_out,
+                 double* rr_out) {
+  constexpr int kMax = 64;
+  const Index m = M > 0 ? M : m_rt;
+  double a[kMax], rz[kMax], rr[kMax];
+  for (Index j = 0; j < m; ++j) {
+    a[j] = a_in[j];
+    rz[j] = 0.0;
+    rr[j] = 0.0;
+  }
+  for (Index i = 0; i < n; ++i) {
+    const double di = dinv[i];
+    for (Index j = 0; j < m; ++j) {
+      const Index k = i * m + j;
+      yv[k] += a[j] * dv[k];
+      rv[k] -= a[j] * qv[k];
+      rz[j] += di * rv[k] * rv[k];
+      rr[j] += rv[k] * rv[k];
+    }
+  }
+  for (Index j = 0; j < m; ++j) {
+    rz_out[j] += rz[j];
+    rr_out[j] += rr[j];
+  }
+}
+
+template <int M>
+void cg_direction_m(Index n, Index m_rt, const double* __restrict dinv, const double* __restrict beta_in,
+                    const double* __restrict rv, double* __restrict pv) {
+  constexpr int kMax = 64;
+  const Index m = M > 0 ? M : m_rt;
+  double beta[kMax];
+  for (Index j = 0; j < m; ++j) beta[j] = beta_in[j];
+  for (Index i = 0; i < n; ++i) {
+    const double di = dinv[i];
+    for (Index j = 0; j < m; ++j) {
+      const Index k = i * m + j;
+      pv[k] = di * rv[k] + beta[j] * pv[k];
+    }
+  }
+}
+
+void cg_update(Index n, Index m, const double* dinv, const double* a, double* y, double* r, const double* d,
+               const double* q, double* rz, double* rr) {
+  switch (m) {
+    case 9: cg_update_m<9>(n, m, dinv, a, y, r, d, q, rz, rr); return;
+    case 10: cg_update_m<10>(n, m, dinv, a, y, r, d, q, rz, rr); return;
+    default: break;
+  }
+  if (m <= 64) {
+    cg_update_m<0>(n, m, dinv, a, y, r, d, q, rz, rr);
+    return;
+  }
+  for (Index i = 0; i < n; ++i)  // wide blocks: the plain loop
+    for (Index j = 0; j < m; ++j) {
+      const Index k = i * m + j;
+      y[k] += a[j] * d[k];
+      r[k] -= a[j] * q[k];
+      rz[j] += dinv[i] * r[k] * r[k];
+      rr[j] += r[k] * r[k];
+    }
+}
+
+void cg_direction(Index n, Index m, const double* dinv, const double* beta, const double* r, double* p) {
+  switch (m) {
+    case 9: cg_direction_m<9>(n, m, dinv, beta, r, p); return;
+    case 10: cg_direction_m<10>(n, m, dinv, beta, r, p); return;
+    default: break;
+  }
+  if (m <= 64) {
+    cg_direction_m<0>(n, m, dinv, beta, r, p);
+    return;
+  }
+  for (Index i = 0; i < n; ++i)
+    for (Index j = 0; j < m; ++j) p[i * m + j] = dinv[i] * r[i * m + j] + beta[j] * p[i * m + j];
+}
+
+}  // namespace
+
 CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, double tol, int max_iter) {
   CgResult out;
   const Index n = P.rows(), m = B.cols();
@@ -591,10 +686,14 @@ CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, 
     return out;
   }
   const Vec dinv = diag.cwiseInverse();
-  if (Y.rows() != n || Y.cols() != m) Y = Block::Zero(n, m);
   Block R, Q, D(n, m);
-  P.apply(Y, Q);
-  R = B - Q;
+  if (Y.rows() != n || Y.cols() != m) {
+    Y = Block::Zero(n, m);  // zero initial guess: R = B, no product needed
+    R = B;
+  } else {
+    P.apply(Y, Q);
+    R = B - Q;
+  }
   Vec bn = Vec::Zero(m), rz = Vec::Zero(m), rr = Vec::Zero(m);
   for (Index i = 0; i < n; ++i)
     for (Index j = 0; j < m; ++j) {
@@ -625,30 +724,12 @@ CgResult kyp_block_cg_rows(const ShiftedSymmetric& P, const Block& B, Block& Y, 
     }
     rz_new.setZero();
     rr.setZero();
-    double* yv = Y.data();
-    double* rv = R.data();
-    const double* dv = D.data();
-    const double* qv = Q.data();
-    for (Index i = 0; i < n; ++i) {
-      const double di = dinv(i);
-      for (Index j = 0; j < m; ++j) {
-        const Index k = i * m + j;
-        yv[k] += a(j) * dv[k];
-        rv[k] -= a(j) * qv[k];
-        rz_new(j) += di * rv[k] * rv[k];
-        rr(j) += rv[k] * rv[k];
-      }
-    }
+    // The two update passes with the m coefficients and sums in local arrays (restrict-qualified
+    // pointers, no aliasing with the blocks): the same operations in the same order per column.
+    cg_update(n, m, dinv.data(), a.data(), Y.data(), R.data(), D.data(), Q.data(), rz_new.data(), rr.data());
     for (Index j = 0; j < m; ++j) beta(j) = rz(j) > 0.0 ? rz_new(j) / rz(j) : 0.0;
     rz = rz_new;
-    double* pv = D.data();
-    for (Index i = 0; i < n; ++i) {
-      const double di = dinv(i);
-      for (Index j = 0; j < m; ++j) {
-        const Index k = i * m + j;
-        pv[k] = di * rv[k] + beta(j) * pv[k];
-      }
-    }
+    cg_direction(n, m, dinv.data(), beta.data(), R.data(), D.data());
     out.relative_residual = worst();
   }
   out.converged = out.relative_residual <= tol;
@@ -678,14 +759,171 @@ void for_chunks(Index n, F&& f) {
   for (Index i0 = 0; i0 < n; i0 += kChunk) f(i0, std::min(kChunk, n - i0));
 }
 
-/// Y = X T in place, row chunk by row chunk (T r x r; no second n x r block), and, if G is
-/// given, G = Y^T Y in the same pass.
-void times_small_in_place(Block& X, const Mat& T, Mat* G) {
-  const Index r = X.cols();
-  Block tmp(std::min<Index>(kChunk, X.rows()), r);
-  if (G != nullptr) G->setZero(r, r);
+/// Row kernels of the block Lanczos step for a block width R fixed at compile time (row-major
+/// n x R blocks, R x R matrices row-major). Compiled twice: with AVX2 + FMA (chosen at run time
+/// when the CPU has them) and for the baseline ISA. These passes do ~650 flops per row at R = 9
+/// and were compute-bound in the portable build (4 GFlop/s, 0.29 s of a 0.4 s step at n = 1e6).
+/// Rounding differs from the Eigen path only in the order of the sums (and FMA contraction).
+template <int R>
+[[gnu::always_inline]] inline void rows_prev_ak(double* w, const double* prev, const double* q, const double* bt,
+                                                double* ak, Index len) {
+  for (Index i = 0; i < len; ++i) {
+    double t[R];
+    for (int b = 0; b < R; ++b) t[b] = w[i * R + b];
+    if (prev != nullptr)
+      for (int c = 0; c < R; ++c) {
+        const double pc = prev[i * R + c];
+        for (int b = 0; b < R; ++b) t[b] -= pc * bt[c * R + b];
+      }
+    for (int b = 0; b < R; ++b) w[i * R + b] = t[b];
+    for (int c = 0; c < R; ++c) {
+      const double qc = q[i * R + c];
+      for (int b = 0; b < R; ++b) ak[c * R + b] += qc * t[b];
+    }
+  }
+}
+
+template <int R>
+[[gnu::always_inline]] inline void rows_project(double* w, const double* q, const double* a, double* cacc,
+                                                double* gacc, Index len) {
+  for (Index i = 0; i < len; ++i) {
+    double t[R];
+    for (int b = 0; b < R; ++b) t[b] = w[i * R + b];
+    for (int c = 0; c < R; ++c) {
+      const double qc = q[i * R + c];
+      for (int b = 0; b < R; ++b) t[b] -= qc * a[c * R + b];
+    }
+    for (int b = 0; b < R; ++b) w[i * R + b] = t[b];
+    for (int c = 0; c < R; ++c) {
+      const double qc = q[i * R + c], tc = t[c];
+      for (int b = 0; b < R; ++b) {
+        cacc[c * R + b] += qc * t[b];
+        gacc[c * R + b] += tc * t[b];
+      }
+    }
+  }
+}
+
+/// x <- (x - q C) T, G += x^T x (q may be null: x <- x T).
+template <int R>
+[[gnu::always_inline]] inline void rows_update(double* x, const double* q, const double* cm, const double* tm,
+                                               double* gacc, Index len) {
+  for (Index i = 0; i < len; ++i) {
+    double t[R], u[R];
+    for (int b = 0; b < R; ++b) t[b] = x[i * R + b];
+    if (q != nullptr)
+      for (int c = 0; c < R; ++c) {
+        const double qc = q[i * R + c];
+        for (int b = 0; b < R; ++b) t[b] -= qc * cm[c * R + b];
+      }
+    for (int b = 0; b < R; ++b) u[b] = 0.0;
+    for (int c = 0; c < R; ++c) {
+      const double tc = t[c];
+      for (int b = 0; b < R; ++b) u[b] += tc * tm[c * R + b];
+    }
+    for (int b = 0; b < R; ++b) x[i * R + b] = u[b];
+    if (gacc != nullptr)
+      for (int c = 0; c < R; ++c) {
+        const double uc = u[c];
+        for (int b = 0; b < R; ++b) gacc[c * R + b] += uc * u[b];
+      }
+  }
+}
+
+template <int R>
+[[gnu::target("avx2,fma")]] void rows_prev_ak_avx2(double* w, const double* prev, const double* q, const double* bt,
+                                                   double* ak, Index len) {
+  rows_prev_ak<R>(w, prev, q, bt, ak, len);
+}
+template <int R>
+void rows_prev_ak_base(double* w, const double* prev, const double* q, const double* bt, double* ak, Index len) {
+  rows_prev_ak<R>(w, prev, q, bt, ak, len);
+}
+template <int R>
+[[gnu::target("avx2,fma")]] void rows_project_avx2(double* w, const double* q, const double* a, double* cacc,
+                                                   double* gacc, Index len) {
+  rows_project<R>(w, q, a, cacc, gacc, len);
+}
+template <int R>
+void rows_project_base(double* w, const double* q, const double* a, double* cacc, double* gacc, Index len) {
+  rows_project<R>(w, q, a, cacc, gacc, len);
+}
+template <int R>
+[[gnu::target("avx2,fma")]] void rows_update_avx2(double* x, const double* q, const double* cm, const double* tm,
+                                                  double* gacc, Index len) {
+  rows_update<R>(x, q, cm, tm, gacc, len);
+}
+template <int R>
+void rows_update_base(double* x, const double* q, const double* cm, const double* tm, double* gacc, Index len) {
+  rows_update<R>(x, q, cm, tm, gacc, len);
+}
+
+bool cpu_has_avx2_fma() {
+  static const bool yes = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return yes;
+}
+
+/// Calls f(std::integral_constant<int, R>) for the block widths with compiled row kernels.
+template <typename F>
+bool with_width(Index r, F&& f) {
+  switch (r) {
+    case 2: f(std::integral_constant<int, 2>{}); return true;
+    case 3: f(std::integral_constant<int, 3>{}); return true;
+    case 4: f(std::integral_constant<int, 4>{}); return true;
+    case 5: f(std::integral_constant<int, 5>{}); return true;
+    case 6: f(std::integral_constant<int, 6>{}); return true;
+    case 7: f(std::integral_constant<int, 7>{}); return true;
+    case 8: f(std::integral_constant<int, 8>{}); return true;
+    case 9: f(std::integral_constant<int, 9>{}); return true;
+    case 10: f(std::integral_constant<int, 10>{}); return true;
+    case 11: f(std::integral_constant<int, 11>{}); return true;
+    case 12: f(std::integral_constant<int, 12>{}); return true;
+    case 16: f(std::integral_constant<int, 16>{}); return true;
+    default: return false;
+  }
+}
+
+/// Row-major copy of a small matrix.
+std::vector<double> row_major(const Mat& M) {
+  std::vector<double> out(static_cast<std::size_t>(M.size()));
+  for (Index i = 0; i < M.rows(); ++i)
+    for (Index j = 0; j < M.cols(); ++j) out[static_cast<std::size_t>(i * M.cols() + j)] = M(i, j);
+  return out;
+}
+
+Mat from_row_major(const std::vector<double>& v, Index r, Index c) {
+  Mat M(r, c);
+  for (Index i = 0; i < r; ++i)
+    for (Index j = 0; j < c; ++j) M(i, j) = v[static_cast<std::size_t>(i * c + j)];
+  return M;
+}
+
+/// X <- (X - Q C) T in place, row chunk by row chunk (Q, C optional; T r x r; no second n x r
+/// block), and, if G is given, G = X^T X of the result in the same pass.
+void update_in_place(Block& X, const Block* Q, const Mat* C, const Mat& T, Mat* G) {
+  if (T.rows() == X.cols() && T.cols() == X.cols() && (Q == nullptr || Q->cols() == X.cols())) {
+    const bool done = with_width(X.cols(), [&](auto rc) {
+      constexpr int R = decltype(rc)::value;
+      const std::vector<double> tv = row_major(T);
+      const std::vector<double> cv = Q != nullptr ? row_major(*C) : std::vector<double>();
+      std::vector<double> g(static_cast<std::size_t>(R * R), 0.0);
+      const bool avx = cpu_has_avx2_fma();
+      for_chunks(X.rows(), [&](Index i0, Index len) {
+        double* x = X.data() + i0 * R;
+        const double* q = Q != nullptr ? Q->data() + i0 * R : nullptr;
+        double* ga = G != nullptr ? g.data() : nullptr;
+        if (avx) rows_update_avx2<R>(x, q, cv.data(), tv.data(), ga, len);
+        else rows_update_base<R>(x, q, cv.data(), tv.data(), ga, len);
+      });
+      if (G != nullptr) *G = from_row_major(g, R, R);
+    });
+    if (done) return;
+  }
+  Block tmp(std::min<Index>(kChunk, X.rows()), T.cols());
+  if (G != nullptr) G->setZero(T.cols(), T.cols());
   for_chunks(X.rows(), [&](Index i0, Index len) {
     auto Xc = X.middleRows(i0, len);
+    if (Q != nullptr) Xc.noalias() -= Q->middleRows(i0, len) * (*C);
     auto Tc = tmp.topRows(len);
     Tc.noalias() = Xc * T;
     Xc = Tc;
@@ -693,51 +931,58 @@ void times_small_in_place(Block& X, const Mat& T, Mat* G) {
   });
 }
 
-/// Q R = W by CholQR2 (two Gram-Cholesky passes) from the Gram matrix G = W^T W; false if W is
-/// numerically rank deficient. W is overwritten by Q (two passes: Q1 = W L1^{-T} with the second
-/// Gram matrix, then Q = Q1 L2^{-T}).
-bool chol_qr2_in_place(Block& W, const Mat& G, Mat& R) {
-  const Index m = W.cols();
-  Eigen::LLT<Mat> l1(G);
-  if (l1.info() != Eigen::Success) return false;
-  const Mat L1 = l1.matrixL();
-  if (!(L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff())) return false;
-  const Mat T1 = L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
-  // From here on W is overwritten. If the second Cholesky fails (not seen: with the condition
-  // test above Q1 is orthonormal to O(eps kappa^2)), W is restored up to rounding for the caller's
-  // Householder fallback.
-  Mat G2;
-  times_small_in_place(W, T1, &G2);
-  Eigen::LLT<Mat> l2(G2);
-  if (l2.info() != Eigen::Success) {
-    times_small_in_place(W, L1.transpose(), nullptr);  // back to W (up to rounding)
-    return false;
-  }
-  const Mat L2 = l2.matrixL();
-  const Mat T2 = L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
-  times_small_in_place(W, T2, nullptr);
-  R = L2.transpose() * L1.transpose();
-  return true;
-}
-
-/// W = Q R with Q n x r orthonormal, r the number of directions of W above `floor` (deflation:
-/// a Krylov block may lose rank, e.g. when E 1 lies in the span of B). G = W^T W is given (the
-/// caller computed it in a fused pass). Well-conditioned blocks take CholQR2 (two Gram-Cholesky
-/// passes); when the Gram matrix cannot resolve the smallest singular value (sigma_min /
-/// sigma_max below ~sqrt(eps), where the Gram eigenvalues are rounding), Householder QR with
-/// column pivoting decides the rank (it resolves singular values down to eps sigma_max): keeping
-/// a rounding-level direction would inject noise into the Krylov basis. r = 0 (Q empty) when
-/// every direction is below the floor. W is overwritten (by Q on the CholQR2 path).
-bool rank_revealing_qr(Block& W, const Mat& G, double floor, Block& Q, Mat& R) {
+/// Qn R = W - Q C with Qn n x r orthonormal, r the number of directions above `floor`
+/// (deflation: a Krylov block may lose rank, e.g. when E 1 lies in the span of B); W is
+/// overwritten and becomes Qn (swapped). G is the Gram matrix of W - Q C, computed by the caller
+/// in an earlier fused pass (for the Lanczos step, G = W^T W - C^T C with C = Q^T W, exact up to
+/// rounding since Q^T Q = I).
+///
+/// Well-conditioned blocks (the usual case) take CholQR: Q1 = (W - Q C) L1^{-T}, L1 L1^T = G, in
+/// one pass that also forms Q1^T Q1; if Q1 is orthonormal to rounding (max |Q1^T Q1 - I| <=
+/// 4 r eps, as the second pass of CholQR2 would leave it) it is kept, else the second
+/// CholQR pass is made (CholQR2). When the Gram matrix cannot resolve the smallest singular value
+/// (sigma_min / sigma_max below ~sqrt(eps), where the Gram eigenvalues are rounding), Householder
+/// QR with column pivoting decides the rank (it resolves singular values down to eps sigma_max):
+/// keeping a rounding-level direction would inject noise into the Krylov basis. r = 0 (Qn empty)
+/// when every direction is below the floor.
+bool orthonormalize(Block& W, const Block* Q, const Mat* C, const Mat& G, double floor, Block& Qn, Mat& R) {
   const Index n = W.rows(), m = W.cols();
+  bool subtracted = false;  // W already holds W - Q C
   {
     Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
     const Vec ev = es.eigenvalues();
-    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-16 * ev(ev.size() - 1) && ev(0) > floor * floor)
-      if (chol_qr2_in_place(W, G, R)) {
-        Q.swap(W);
-        return true;
+    Eigen::LLT<Mat> l1(G);
+    if (es.info() == Eigen::Success && ev.size() > 0 && ev(0) > 1e-16 * ev(ev.size() - 1) && ev(0) > floor * floor &&
+        l1.info() == Eigen::Success) {
+      const Mat L1 = l1.matrixL();
+      if (L1.diagonal().minCoeff() > 1e-13 * L1.diagonal().maxCoeff()) {
+        const Mat T1 = L1.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+        Mat G2;
+        update_in_place(W, Q, C, T1, &G2);
+        subtracted = true;
+        const double eps = std::numeric_limits<double>::epsilon();
+        if ((G2 - Mat::Identity(m, m)).cwiseAbs().maxCoeff() <= 4.0 * static_cast<double>(m) * eps) {
+          R = L1.transpose();
+          Qn.swap(W);
+          return true;
+        }
+        Eigen::LLT<Mat> l2(G2);
+        if (l2.info() == Eigen::Success) {
+          const Mat L2 = l2.matrixL();
+          const Mat T2 = L2.transpose().triangularView<Eigen::Upper>().solve(Mat::Identity(m, m));
+          update_in_place(W, nullptr, nullptr, T2, nullptr);
+          R = L2.transpose() * L1.transpose();
+          Qn.swap(W);
+          return true;
+        }
+        // Not seen (Q1 is orthonormal to O(eps kappa^2) after the test above): back to W - Q C
+        // up to rounding, for Householder.
+        update_in_place(W, nullptr, nullptr, L1.transpose(), nullptr);
       }
+    }
+  }
+  if (Q != nullptr && !subtracted) {
+    for_chunks(n, [&](Index i0, Index len) { W.middleRows(i0, len).noalias() -= Q->middleRows(i0, len) * (*C); });
   }
   const Mat Wc = W;
   Eigen::ColPivHouseholderQR<Mat> qr(Wc);
@@ -746,12 +991,12 @@ bool rank_revealing_qr(Block& W, const Mat& G, double floor, Block& Q, Mat& R) {
   Index r = 0;
   while (r < Rf.rows() && std::abs(Rf(r, r)) > std::max(floor, 1e-10 * r00)) ++r;
   if (r == 0) {
-    Q.resize(n, 0);
+    Qn.resize(n, 0);
     R.resize(0, m);
     return true;
   }
   Mat Qt = qr.householderQ() * Mat::Identity(n, r);
-  Q = Qt;
+  Qn = Qt;
   R = Rf.topRows(r) * qr.colsPermutation().transpose();  // W P = Q R_f, so W = Q R_f P^T
   return true;
 }
@@ -765,7 +1010,7 @@ BlockLanczosQuadrature::BlockLanczosQuadrature(const SpMat& A, const Block& B)
   const double bnorm = B.norm();
   Block W = B;
   const Mat G = B.transpose() * B;
-  if (!(bnorm > 0.0) || !rank_revealing_qr(W, G, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
+  if (!(bnorm > 0.0) || !orthonormalize(W, nullptr, nullptr, G, 1e-13 * bnorm, m_cur, m_R0) || m_cur.cols() == 0) {
     m_breakdown = true;
     return;
   }
@@ -782,39 +1027,65 @@ bool BlockLanczosQuadrature::extend(int steps) {
   Block& W = m_work;
   const Index n = m_cur.rows();
   for (int s = 0; s < steps && !m_breakdown; ++s) {
-    // One block step in three passes over the rows (chunks kept in cache):
+    // One block step in two passes over the rows (chunks kept in cache) and the QR:
     //   1. W = E Q_k - Q_{k-1} B_{k-1}^T and A_k = Q_k^T W;
-    //   2. W -= Q_k A_k and C = Q_k^T W (local re-orthogonalization);
-    //   3. W -= Q_k C and G = W^T W (for the QR of the next block).
+    //   2. W -= Q_k A_k, C = Q_k^T W (local re-orthogonalization) and G = W^T W;
+    //   3. (orthonormalize) W - Q_k C = Q_{k+1} B_k, whose Gram matrix is G - C^T C (Q_k^T Q_k = I),
+    //      in one pass when the block is well conditioned (CholQR), two otherwise (CholQR2).
     const Index r = m_cur.cols();
     W.resize(n, r);
     const bool has_prev = !m_sub_blocks.empty();
     const Mat BprevT = has_prev ? Mat(m_sub_blocks.back().transpose()) : Mat();
     Mat Ak = Mat::Zero(r, r), C = Mat::Zero(r, r), G = Mat::Zero(r, r);
-    for_chunks(n, [&](Index i0, Index len) {
-      m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
-      auto Wc = W.middleRows(i0, len);
-      const auto Qc = m_cur.middleRows(i0, len);
-      if (has_prev) Wc.noalias() -= m_prev.middleRows(i0, len) * BprevT;
-      Ak.noalias() += Qc.transpose() * Wc;
+    const bool fast = (!has_prev || m_prev.cols() == r) && with_width(r, [&](auto rc) {
+      constexpr int R = decltype(rc)::value;
+      const bool avx = cpu_has_avx2_fma();
+      const std::vector<double> bt = has_prev ? row_major(BprevT) : std::vector<double>();
+      std::vector<double> ak(static_cast<std::size_t>(R * R), 0.0), cacc = ak, gacc = ak;
+      for_chunks(n, [&](Index i0, Index len) {
+        m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
+        double* w = W.data() + i0 * R;
+        const double* q = m_cur.data() + i0 * R;
+        const double* pv = has_prev ? m_prev.data() + i0 * R : nullptr;
+        if (avx) rows_prev_ak_avx2<R>(w, pv, q, bt.data(), ak.data(), len);
+        else rows_prev_ak_base<R>(w, pv, q, bt.data(), ak.data(), len);
+      });
+      const std::vector<double> av = ak;
+      for_chunks(n, [&](Index i0, Index len) {
+        double* w = W.data() + i0 * R;
+        const double* q = m_cur.data() + i0 * R;
+        if (avx) rows_project_avx2<R>(w, q, av.data(), cacc.data(), gacc.data(), len);
+        else rows_project_base<R>(w, q, av.data(), cacc.data(), gacc.data(), len);
+      });
+      Ak = from_row_major(ak, R, R);
+      C = from_row_major(cacc, R, R);
+      G = from_row_major(gacc, R, R);
     });
-    for_chunks(n, [&](Index i0, Index len) {
-      auto Wc = W.middleRows(i0, len);
-      const auto Qc = m_cur.middleRows(i0, len);
-      Wc.noalias() -= Qc * Ak;
-      C.noalias() += Qc.transpose() * Wc;
-    });
-    for_chunks(n, [&](Index i0, Index len) {
-      auto Wc = W.middleRows(i0, len);
-      Wc.noalias() -= m_cur.middleRows(i0, len) * C;
-      G.noalias() += Wc.transpose() * Wc;
-    });
+    if (!fast) {
+      for_chunks(n, [&](Index i0, Index len) {
+        m_E.apply_rows(m_cur.data(), W.data(), r, nullptr, i0, i0 + len);
+        auto Wc = W.middleRows(i0, len);
+        const auto Qc = m_cur.middleRows(i0, len);
+        if (has_prev) Wc.noalias() -= m_prev.middleRows(i0, len) * BprevT;
+        Ak.noalias() += Qc.transpose() * Wc;
+      });
+      for_chunks(n, [&](Index i0, Index len) {
+        auto Wc = W.middleRows(i0, len);
+        const auto Qc = m_cur.middleRows(i0, len);
+        Wc.noalias() -= Qc * Ak;
+        C.noalias() += Qc.transpose() * Wc;
+        G.noalias() += Wc.transpose() * Wc;
+      });
+    }
+    G.noalias() -= C.transpose() * C;
+    G = 0.5 * (G + G.transpose());
     Ak += C;
     Ak = 0.5 * (Ak + Ak.transpose());
     m_diag_blocks.push_back(Ak);
     Block& Qn = m_next;
     Mat Bk;
-    if (!rank_revealing_qr(W, G, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) || Qn.cols() == 0) {
+    if (!orthonormalize(W, &m_cur, &C, G, 64.0 * std::numeric_limits<double>::epsilon() * m_E_norm, Qn, Bk) ||
+        Qn.cols() == 0) {
       m_breakdown = true;  // invariant Krylov space (or a failed factorization): stop here
       break;
     }
