@@ -7,7 +7,6 @@
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/network.hpp"
 #include "coevo/coevolution/certificates.hpp"
-#include "coevo/dynamics/spectral.hpp"
 
 namespace coevo::coevolution {
 
@@ -17,16 +16,14 @@ CertifiedGain exact_gain(const certificate::ExactResult& r, double rho) {
   return {rho, r.verified ? r.omega_certified : 0.0, r.verified, r.status, r.message, r.info.total_s};
 }
 
-// theta_hat = ||q|| ||A_F|| ||B_F|| needs ||A_F||_2: for the symmetric A_F it is the spectral
-// radius that the designer computes anyway, so the designer is set up with a provisional
-// theta_hat and given the real one from its own eigenvalues (one Lanczos run in all, not two).
+// theta_hat = ||q|| ||A_F|| ||B_F|| needs ||A_F||_2, which the designer computes anyway (for the
+// symmetric A_F, max |lambda| from its one Lanczos run): the set-up takes theta_hat as a function
+// of that norm, so there is one spectral computation of A_F in all, not two.
 PreparedMethod exact_prepare(const dynamics::MarketInstance& inst) {
   auto designer = std::make_shared<certificate::ExactDesigner>();
-  const auto eta = dynamics::eta_function(inst);  // eigenvalues of B^T B once
-  designer->setup(inst.A_F, inst.B_F_dense(), inst.N, /*provisional theta_hat*/ 1.0, eta);
-  const double norm_A_F = designer->spectral_known().symmetric ? designer->spectral().spectral_radius
-                                                                : dynamics::spectral_norm(inst.A_F);
-  designer->set_game(dynamics::theta_hat(inst, norm_A_F), eta);
+  designer->setup(
+      inst.A_F, inst.B_F_dense(), inst.N, [&inst](double norm_A_F) { return dynamics::theta_hat(inst, norm_A_F); },
+      dynamics::eta_function(inst));  // eigenvalues of B^T B once
   PreparedMethod p;
   p.largest_omega = [designer](double rho) { return exact_gain(designer->solve(rho), rho); };
   p.spectral_radius = designer->spectral().spectral_radius;

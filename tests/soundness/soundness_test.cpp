@@ -169,9 +169,9 @@ void run_market_instance(const MarketCase& mc, const MarketBudget& b, const co::
       if (m.name == "exact") {
         // as src/coevolution/certificate_methods.cpp: theta_hat from the designer's ||A_F||
         cert::ExactDesigner d;
-        const auto eta = dyn::eta_function(inst);
-        d.setup(inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N), 1.0, eta);
-        d.set_game(dyn::theta_hat(inst, d.spectral().spectral_radius), eta);
+        d.setup(
+            inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N),
+            [&inst](double norm_A_F) { return dyn::theta_hat(inst, norm_A_F); }, dyn::eta_function(inst));
         const auto r = d.solve(rho);
         EXPECT_EQ(r.omega_certified, g.omega) << at;
         if (r.backing == cert::Backing::RiccatiLmi) {
