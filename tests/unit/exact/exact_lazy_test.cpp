@@ -262,9 +262,13 @@ TEST(ExactLazy, ThetaHatFromTheDesignersNormEqualsTheSpectralNormPath) {
   const auto eta = coevo::dynamics::eta_function(inst);
   const int N = static_cast<int>(inst.N);
   const double sr = dense_sr(inst.A_F);
+  // certificates by the frequency bound (b): the Riccati certificate (a) at n = 300, twelve times,
+  // took 13 s (3 min under ASan) and is not what this test is about
+  cc::ExactSettings es;
+  es.riccati_max_n = 100;
   for (const bool sparse : {true, false}) {
     SCOPED_TRACE(sparse ? "sparse" : "dense");
-    cc::ExactDesigner by_norm, by_ref;
+    cc::ExactDesigner by_norm(es), by_ref(es);
     if (sparse) {
       by_norm.setup(inst.A_F, B, N, f, eta);
       by_ref.setup(inst.A_F, B, N, theta_ref, eta);
@@ -284,7 +288,7 @@ TEST(ExactLazy, ThetaHatFromTheDesignersNormEqualsTheSpectralNormPath) {
   // Non-symmetric dense A: ||A||_2 by SVD.
   Mat An = inst.A_F_dense();
   An(0, 1) += 0.01;
-  cc::ExactDesigner g;
+  cc::ExactDesigner g(es);
   g.setup(An, B, N, f, eta);
   Eigen::BDCSVD<Mat> svd(An);
   EXPECT_NEAR(g.theta_hat(), f(svd.singularValues()(0)), 1e-12 * g.theta_hat());
