@@ -37,6 +37,7 @@
 
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/detail/quad_precision.hpp"
 
 namespace coevo::sdp {
 namespace {
@@ -1405,6 +1406,22 @@ struct Scaling {
   double spread = 1.0;  // max / min of the factors d_j^2 and s_i: ~1 means already well scaled
 };
 
+// Largest eigenvalue over the blocks of M (0 if M does not have the structure of `blocks`).
+double max_eigenvalue(const std::vector<BlockSpec>& blocks, const BlockMatrix& M) {
+  if (M.blocks.size() != blocks.size()) return 0.0;
+  double v = 0.0;
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    if (M.blocks[k].size() == 0 || !M.blocks[k].allFinite()) return 0.0;
+    if (blocks[k].kind == BlockKind::Diagonal) {
+      v = std::max(v, M.blocks[k].maxCoeff());
+    } else {
+      Eigen::SelfAdjointEigenSolver<Mat> es(M.blocks[k], Eigen::EigenvaluesOnly);
+      if (es.info() == Eigen::Success) v = std::max(v, es.eigenvalues().maxCoeff());
+    }
+  }
+  return v;
+}
+
 Scaling make_scaling(const Problem& p) {
   Scaling sc;
   const Index m = p.num_variables();
@@ -1497,6 +1514,38 @@ const Result& Solver::solve() {
       r2.message += " (restarted from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
                     " x larger initial X / Y; the first run outgrew its start and stopped: " + m_result.message + ")";
       m_result = std::move(r2);
+    }
+  }
+  // Quad-precision re-solve of tiny problems that double precision could not finish
+  // (docs/sdp.md, "Quad precision re-solve"): kept only if its pair, rounded to double, passes
+  // check_solution at the requested tolerances.
+  {
+    const Status s = m_result.status;
+    // (not after MaxIterations or TimeLimit: those are the caller's limits)
+    const bool unfinished = s == Status::AlmostSolved || s == Status::Stalled || s == Status::NumericalError;
+    if (st.quad_precision_on_failure && unfinished && timer.seconds() < st.time_limit_s &&
+        detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops) {
+      // Start at ten times the size the double run reached (SDPA's rule: X0, Y0 >= the solution).
+      const double sx = 10.0 * std::max(1.0, max_eigenvalue(m_impl->original.blocks, m_result.X));
+      const double sy = 10.0 * std::max(1.0, max_eigenvalue(m_impl->original.blocks, m_result.Y));
+      Settings st2 = st;
+      st2.time_limit_s = st.time_limit_s - timer.seconds();
+      if (st.verbose)
+        *st.log << "    (double precision stopped: " << m_result.message << "; re-solving in "
+                << detail::quad_mantissa_bits() << "-bit precision from X0 = " << fmt("%.3g", sx) << " I, Y0 = "
+                << fmt("%.3g", sy) << " I)\n";
+      detail::QuadOutcome q = detail::solve_in_quad_precision(m_impl->original, sx, sy, st2);
+      if (q.accepted) {
+        q.result.info.iterations += m_result.info.iterations;
+        q.result.info.setup_time_s = m_result.info.setup_time_s;
+        q.result.info.solve_time_s = timer.seconds();
+        q.result.message = "optimal (" + std::to_string(detail::quad_mantissa_bits()) +
+                           "-bit re-solve, its rounded pair checked at the tolerances: " + q.why +
+                           "; double run: " + m_result.message + ")";
+        m_result = std::move(q.result);
+        return m_result;
+      }
+      m_result.message += " (" + std::to_string(detail::quad_mantissa_bits()) + "-bit re-solve did not pass: " + q.why + ")";
     }
   }
   const Status first = m_result.status;

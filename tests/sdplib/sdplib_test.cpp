@@ -2,9 +2,8 @@
 // here from the table (no value restated in code), with the returned pair checked independently.
 //   feasible, well posed ("yes"): Status::Solved and |obj - ref| <= max(1e-6, rel_unc) * max(1, |ref|)
 //   (control2/control3 included: before the extended-precision Schur endgame they were AlmostSolved)
-//   "yes (barely)" (hinf2):  Solved or AlmostSolved, both objectives in that band, and the same
-//                            independent checks (docs/sdp.md: why Solved at 1e-8 is out of reach
-//                            in double precision there; before the restart it stalled 4e-5 off)
+//   (hinf2, "yes (barely)", included: it ends optimal through the quad-precision re-solve of
+//   tiny problems, docs/sdp.md; before that it was AlmostSolved 2.9e-7 off)
 //   well_posed = no:      never Solved with a value outside that band
 //   infp*/infd*:          the matching infeasibility status and a certificate that checks out
 #include <gtest/gtest.h>
@@ -91,11 +90,9 @@ TEST_P(Sdplib, MatchesRefinedValueWithIndependentCheck) {
   const auto chk = coevo::sdp::check_solution(problem, r.x, r.Y, &r.X);
   const double err_p = std::abs(chk.primal_objective - ref.value) / std::max(1.0, std::abs(ref.value));
   const double err_d = std::abs(chk.dual_objective - ref.value) / std::max(1.0, std::abs(ref.value));
-  // Reading of the table: well_posed == "yes" gets the strict rule; "yes (barely)" (hinf2) must
-  // reach the band with a usable status (Solved or AlmostSolved) and pass the same independent
-  // checks; "no (fU=Inf)" gets "never reported optimal outside the band" (docs/reproduction.md).
+  // Reading of the table: well_posed "yes" and "yes (barely)" (hinf2) get the strict rule;
+  // "no (fU=Inf)" gets "never reported optimal outside the band" (docs/reproduction.md).
   const bool ill_posed = ref.well_posed.rfind("no", 0) == 0;
-  const bool barely = ref.well_posed == "yes (barely)";
   if (ill_posed) {
     if (r.status == coevo::Status::Solved) {
       EXPECT_LE(err_p, band) << ref.name << ": reported optimal at " << chk.primal_objective
@@ -105,17 +102,12 @@ TEST_P(Sdplib, MatchesRefinedValueWithIndependentCheck) {
               << chk.primal_objective << ", rel. error " << err_p << " (band " << band << ")\n";
     return;
   }
-  if (barely) {
-    ASSERT_TRUE(r.status == coevo::Status::Solved || r.status == coevo::Status::AlmostSolved)
-        << ref.name << ": " << coevo::to_string(r.status) << ": " << r.message;
-    std::cout << "[ info ] " << ref.name << " (well_posed: " << ref.well_posed << "): " << coevo::to_string(r.status)
-              << ", c'x = " << chk.primal_objective << ", <F_0,Y> = " << chk.dual_objective << ", rel. errors "
-              << err_p << " / " << err_d << " (band " << band << "), gap " << r.info.rel_gap << "\n";
-  } else {
-    // The rule: every feasible, well-posed problem ends optimal (Status::Solved) at the
-    // default tolerances, and its value lies in the band of the refined reference.
-    ASSERT_EQ(r.status, coevo::Status::Solved) << ref.name << ": " << r.message;
-  }
+  // The rule: every feasible, well-posed problem ends optimal (Status::Solved) at the
+  // default tolerances, and its value lies in the band of the refined reference.
+  ASSERT_EQ(r.status, coevo::Status::Solved) << ref.name << ": " << r.message;
+  std::cout << "[ info ] " << ref.name << " (well_posed: " << ref.well_posed << "): c'x = " << chk.primal_objective
+            << ", <F_0,Y> = " << chk.dual_objective << ", rel. errors " << err_p << " / " << err_d << " (band "
+            << band << "), gap " << r.info.rel_gap << "\n";
   EXPECT_LE(err_p, band) << ref.name << ": c'x = " << chk.primal_objective << ", reference " << ref.value;
   EXPECT_LE(err_d, band) << ref.name << ": <F_0,Y> = " << chk.dual_objective << ", reference " << ref.value;
   // Independent check of the returned pair: cones and equations from the data only.

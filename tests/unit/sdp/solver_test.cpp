@@ -2,11 +2,13 @@
 // built from a known complementary optimal pair, Farkas-infeasible problems; API behaviour.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <random>
 #include <sstream>
 
 #include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/detail/quad_precision.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "tolerances.hpp"
 
@@ -487,6 +489,66 @@ TEST(SdpSolver, SteinLmiWithCongruenceShapedMatricesMatchesClosedForm) {
   bad.factors[1].terms[2][1].weight *= 1.001;
   coevo::sdp::Solver solver;
   EXPECT_THROW(solver.setup(bad), coevo::invalid_input);
+}
+
+}  // namespace
+
+namespace {
+
+// Independent acceptance of a returned pair at the default tolerances (1e-8), plus Cholesky of
+// the returned X and Y in double.
+void expect_checked_optimal(const Problem& p, const coevo::sdp::Result& r, double ref, double value_tol,
+                            const std::string& what) {
+  ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+  const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+  EXPECT_LE(std::abs(c.primal_objective - ref), value_tol * std::max(1.0, std::abs(ref))) << what;
+  EXPECT_LE(std::abs(c.dual_objective - ref), value_tol * std::max(1.0, std::abs(ref))) << what;
+  EXPECT_LE(c.rel_gap, 1e-8) << what;
+  EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
+  EXPECT_LE(c.slack_residual, 1e-8) << what;
+  EXPECT_LE(c.primal_cone_violation, 1e-8) << what;
+  for (std::size_t k = 0; k < p.blocks.size(); ++k) {
+    if (p.blocks[k].kind == BlockKind::Diagonal) {
+      EXPECT_GT(r.X.blocks[k].minCoeff(), 0.0) << what;
+      EXPECT_GT(r.Y.blocks[k].minCoeff(), 0.0) << what;
+    } else {
+      EXPECT_EQ(Eigen::LLT<coevo::Mat>(r.X.blocks[k]).info(), Eigen::Success) << what << ": X block " << k;
+      EXPECT_EQ(Eigen::LLT<coevo::Mat>(r.Y.blocks[k]).info(), Eigen::Success) << what << ": Y block " << k;
+    }
+  }
+}
+
+TEST(SdpQuadPrecision, SolvesPlantedPairsFromTheIdentity) {
+  // The binary128 method alone (a second implementation of the method, dense and plain), on the
+  // planted problems of RandomKnownOptimalPairs, LP blocks included.
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
+    const auto q = coevo::sdp::detail::solve_in_quad_precision(kp.p, 10.0, 10.0, Settings{});
+    const std::string what = "seed " + std::to_string(seed) + " (" + q.why + ")";
+    ASSERT_TRUE(q.accepted) << what;
+    expect_checked_optimal(kp.p, q.result, kp.p.c.dot(kp.x), 1e-7, what);
+  }
+}
+
+TEST(SdpQuadPrecision, FinishesPlantedPairsThatStallInDouble) {
+  // Planted pairs 1e6 and 1e7 times the data scale (large_known_pair): on 2026-12-13 the double
+  // method stalled on each of these seeds (c'x off by 1.0-3.9) or ended AlmostSolved. The quad
+  // re-solve must end them optimal, with a rounded pair that passes the independent check at 1e-8
+  // and Cholesky in double. (Other seeds at 1e7 and every seed at 1e8 stay unsolved: their X has
+  // eigenvalues ~1e7 beside ~1e-9 at a gap of 1e-8, which double cannot hold positive definite.)
+  if (coevo::sdp::detail::quad_mantissa_bits() < 113) GTEST_SKIP() << "no binary128 type on this compiler";
+  const std::vector<std::pair<double, unsigned>> cases = {{1e6, 2u}, {1e6, 7u}, {1e6, 11u}, {1e7, 3u}, {1e7, 7u}};
+  for (const auto& [scale, seed] : cases) {
+    const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
+    const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed);
+    const auto r = coevo::sdp::solve(kp.p, Settings{});
+    EXPECT_NE(r.message.find("113-bit re-solve"), std::string::npos) << what << ": " << r.message;
+    expect_checked_optimal(kp.p, r, kp.p.c.dot(kp.x), 1e-7, what);
+    Settings off;  // the switch
+    off.quad_precision_on_failure = false;
+    const auto r0 = coevo::sdp::solve(kp.p, off);
+    EXPECT_EQ(r0.message.find("re-solve"), std::string::npos) << what;
+  }
 }
 
 }  // namespace
