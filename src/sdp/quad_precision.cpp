@@ -409,12 +409,14 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
       const SolutionCheck chk = check_solution(p, xd, Yd, &Xd);
       const bool pd_X = positive_definite(p.blocks, Xd), pd_Y = positive_definite(p.blocks, Yd);
       const bool pass = chk.slack_residual <= st.eps_feas && chk.dual_equation_residual <= st.eps_feas &&
-                        chk.rel_gap <= st.eps_gap && chk.primal_cone_violation <= st.eps_feas && pd_X && pd_Y;
+                        chk.rel_gap <= st.eps_gap && chk.primal_cone_violation <= st.eps_feas &&
+                        chk.min_lambda_Y >= 0.0 && pd_X && pd_Y;
       if (st.verbose) {
         char line[200];
-        std::snprintf(line, sizeof line, "    (rounded to double: rel-gap %.2e, p-infeas %.2e, d-infeas %.2e, X %s, Y %s)\n",
+        std::snprintf(line, sizeof line, "    (rounded to double: rel-gap %.2e, p-infeas %.2e, d-infeas %.2e, X %s, Y %s, "
+                      "lambda_min(Y) %.2e)\n",
                       chk.rel_gap, chk.slack_residual, chk.dual_equation_residual, pd_X ? "PD" : "not PD",
-                      pd_Y ? "PD" : "not PD");
+                      pd_Y ? "PD" : "not PD", chk.min_lambda_Y);
         *st.log << line;
       }
       if (pass) {

@@ -29,9 +29,11 @@ struct QuadOutcome {
 /// Infeasible primal-dual path-following in binary128 (__float128 where the compiler has it,
 /// long double otherwise): HKM direction, Mehrotra predictor-corrector, dense Schur matrix,
 /// start X0 = start_X I, Y0 = start_Y I, x0 = 0. Every iterate whose quad residuals meet the
-/// tolerances is rounded to double and checked independently (check_solution, Cholesky of the
-/// rounded X and Y); the first that also meets them with 100x margin in quad ends the run, and
-/// otherwise the last one that passed is returned.
+/// tolerances is rounded to double and checked independently (check_solution at the tolerances
+/// with lambda_min(Y) >= 0, Cholesky of the rounded X and Y); the first that also meets them
+/// with 100x margin in quad ends the run, and otherwise the last one that passed is returned.
+/// A run that fails after its iterates outgrew the start tenfold is repeated (at most twice) from
+/// ten times the size reached.
 QuadOutcome solve_in_quad_precision(const Problem& p, double start_X, double start_Y, const Settings& st);
 
 /// Number of mantissa bits of the quad type (113 for binary128; 64 where only x87 long double
