@@ -143,9 +143,8 @@ QMat lower_inverse(const QMat& L) {
 
 // Largest step a in (0, inf] with V + a dV positive definite, from the eigenvalues (in double) of
 // Li dV Li' where Li = L^{-1}, V = L L'.
-double step_to_boundary(const QMat& L, const QMat& dV) {
-  const int n = L.n;
-  const QMat Li = lower_inverse(L);
+double step_to_boundary(const QMat& Li, const QMat& dV) {
+  const int n = Li.n;
   QMat T(n);  // Li dV
   for (int i = 0; i < n; ++i)
     for (int k = 0; k <= i; ++k) {
@@ -205,7 +204,22 @@ struct QuadProblem {
           F[i].push_back({base[k] + static_cast<int>(e.row), 0, 0, real(e.value)});
       }
     for (int i = 0; i < m; ++i) c.push_back(real(p.c(i)));
+    // positions (r, c) and (c, r) of every F_i, i >= 1, per block: the entries of X^{-1} F_j Y
+    // that the Schur matrix reads
+    needed.resize(size.size());
+    std::vector<std::vector<char>> seen(size.size());
+    for (std::size_t k = 0; k < size.size(); ++k)
+      seen[k].assign(static_cast<std::size_t>(size[k]) * static_cast<std::size_t>(size[k]), 0);
+    for (std::size_t i = 1; i < F.size(); ++i)
+      for (const auto& e : F[i])
+        for (const auto& [a, b] : {std::pair{e.r, e.c}, std::pair{e.c, e.r}}) {
+          const auto k = static_cast<std::size_t>(e.block);
+          char& flag = seen[k][static_cast<std::size_t>(a) * static_cast<std::size_t>(size[k]) + static_cast<std::size_t>(b)];
+          if (!flag) needed[k].emplace_back(a, b);
+          flag = 1;
+        }
   }
+  std::vector<std::vector<std::pair<int, int>>> needed;
 
   [[nodiscard]] Blocks zeros() const {
     Blocks B;
@@ -461,11 +475,12 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
     }
 
     // ---- Schur matrix M_ij = <F_i, X^{-1} F_j Y> (HKM) ----
-    Blocks Xinv;
+    // Cholesky factors of X and Y (inverse factors Li, reused by the step lengths) and X^{-1}
+    Blocks Xinv, LiX, LiY;
     for (std::size_t k = 0; k < nb; ++k) {
-      QMat L;
-      if (!cholesky(X[k], L)) {
-        out.why = "lost positive definiteness of X";
+      QMat L, LY;
+      if (!cholesky(X[k], L) || !cholesky(Y[k], LY)) {
+        out.why = "lost positive definiteness of X or Y";
         goto done;
       }
       const QMat Li = lower_inverse(L);
@@ -477,14 +492,43 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
           Xi(i, j) = s;
         }
       Xinv.push_back(std::move(Xi));
+      LiX.push_back(Li);
+      LiY.push_back(lower_inverse(LY));
     }
     {
+      // M_ij = <F_i, X^{-1} F_j Y>: W = X^{-1} F_j from the entries of F_j, then W Y only at the
+      // positions that some F_i reads
       QMat M(m);
+      Blocks G = q.zeros(), W = q.zeros();
+      std::vector<char> touched(nb);
       for (int j = 0; j < m; ++j) {
-        Blocks Fj = q.zeros();
-        q.scatter(static_cast<std::size_t>(j) + 1, 1, Fj);
-        Blocks G(nb);
-        for (std::size_t k = 0; k < nb; ++k) G[k] = mul(mul(Xinv[k], Fj[k]), Y[k]);
+        std::fill(touched.begin(), touched.end(), 0);
+        for (const auto& e : q.F[static_cast<std::size_t>(j) + 1]) touched[static_cast<std::size_t>(e.block)] = 1;
+        for (std::size_t k = 0; k < nb; ++k)
+          if (touched[k]) W[k].set_zero();
+        for (const auto& e : q.F[static_cast<std::size_t>(j) + 1]) {
+          const auto k = static_cast<std::size_t>(e.block);
+          const QMat& Xi = Xinv[k];
+          QMat& Wk = W[k];
+          for (int a = 0; a < Xi.n; ++a) {
+            Wk(a, e.c) += e.v * Xi(a, e.r);
+            if (e.r != e.c) Wk(a, e.r) += e.v * Xi(a, e.c);
+          }
+        }
+        for (std::size_t k = 0; k < nb; ++k) {
+          QMat& Gk = G[k];
+          if (!touched[k]) {
+            for (const auto& [a, b] : q.needed[k]) Gk(a, b) = 0;
+            continue;
+          }
+          const QMat& Wk = W[k];
+          const QMat& Yk = Y[k];
+          for (const auto& [a, b] : q.needed[k]) {
+            real t = 0;
+            for (int u = 0; u < Wk.n; ++u) t += Wk(a, u) * Yk(u, b);
+            Gk(a, b) = t;
+          }
+        }
         for (int i = 0; i < m; ++i) M(i, j) = q.inner(static_cast<std::size_t>(i) + 1, G);
       }
       M = sym(M);
@@ -503,12 +547,14 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
       }
 
       // One Newton direction for X^{-1} R, R = sigma mu I - X Y - dXa dYa (HKM linearisation).
+      Blocks XiRpY(nb);  // X^{-1} Rp Y
+      for (std::size_t k = 0; k < nb; ++k) XiRpY[k] = mul(mul(Xinv[k], Rp[k]), Y[k]);
       auto direction = [&](const Blocks& XiR, std::vector<real>& dx, Blocks& dX, Blocks& dY) {
         std::vector<real> r(static_cast<std::size_t>(m));
         Blocks T(nb);
         for (std::size_t k = 0; k < nb; ++k) {
           T[k] = XiR[k];
-          axpy(-1, mul(mul(Xinv[k], Rp[k]), Y[k]), T[k]);
+          axpy(-1, XiRpY[k], T[k]);
         }
         for (int i = 0; i < m; ++i)
           r[static_cast<std::size_t>(i)] = q.inner(static_cast<std::size_t>(i) + 1, T) - rd[static_cast<std::size_t>(i)];
@@ -527,9 +573,8 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
         ap = std::numeric_limits<double>::infinity();
         ad = ap;
         for (std::size_t k = 0; k < nb; ++k) {
-          QMat L;
-          if (cholesky(X[k], L)) ap = std::min(ap, step_to_boundary(L, dX[k]));
-          if (cholesky(Y[k], L)) ad = std::min(ad, step_to_boundary(L, dY[k]));
+          ap = std::min(ap, step_to_boundary(LiX[k], dX[k]));
+          ad = std::min(ad, step_to_boundary(LiY[k], dY[k]));
         }
       };
 
