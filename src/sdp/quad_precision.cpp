@@ -42,10 +42,21 @@ real qabs(real a) { return a < 0 ? -a : a; }
 
 real qsqrt(real a) {
   if (!(a > 0)) return 0;
+  // Bring a into the range of double by exact powers of 4 (the quad exponent range is far wider).
+  const real up = real(1ULL << 50) * real(1ULL << 50);  // 2^100
+  real scale = 1;
+  while (a < real(1e-280)) {
+    a *= up * up;
+    scale /= up;
+  }
+  while (a > real(1e280)) {
+    a /= up * up;
+    scale *= up;
+  }
   real y = std::sqrt(static_cast<double>(a));
   y = (y + a / y) / 2;  // each Newton step doubles the correct bits: 53 -> 106 -> 212
   y = (y + a / y) / 2;
-  return y;
+  return y * scale;
 }
 
 // Dense square matrix, row-major.
@@ -286,8 +297,9 @@ double quad_iteration_flops(const Problem& p) {
   double f = m * m * m / 3.0;
   for (const auto& b : p.blocks) {
     const auto n = static_cast<double>(b.size);
-    // per constraint: X^{-1} F_j Y (2 n^3 per block), then <F_i, G_j> for all i (m n^2 at most)
-    f += b.kind == BlockKind::Dense ? m * (2.0 * n * n * n + m * n * n) : m * n * (2.0 + m);
+    // per constraint: X^{-1} F_j Y (at most 2 n^3 per block), then <F_i, G_j> for all i (at most
+    // m n^2); per iteration: factors, inverses, the two directions and four step lengths (~14 n^3)
+    f += b.kind == BlockKind::Dense ? m * (2.0 * n * n * n + m * n * n) + 14.0 * n * n * n : m * n * (2.0 + m) + 14.0 * n;
   }
   return f;
 }

@@ -14,7 +14,7 @@ namespace coevo::sdp::detail {
 double quad_iteration_flops(const Problem& p);
 
 /// Largest quad_iteration_flops that Solver::solve() re-solves in quad precision: software
-/// binary128 runs at ~30-50 MFlop/s, so one iteration costs <= ~15 ms (hinf2: 3e4 flops).
+/// binary128 runs at ~30-50 MFlop/s, so one iteration costs <= ~15 ms (hinf2: 3.4e4 flops).
 inline constexpr double kQuadMaxIterationFlops = 5e5;
 
 struct QuadOutcome {
