@@ -55,9 +55,10 @@ struct Settings {
   /// tenfold (lambda_max of X or Y), solve again from an initial point of that observed size and
   /// keep that answer if it is optimal, almost optimal or a certificate (docs/sdp.md, hinf2).
   bool restart_on_growth = true;
-  /// When the method ends AlmostSolved, Stalled or NumericalError on a tiny problem (quad-precision iteration <= 5e5 flops, e.g. m, n <= ~30),
-  /// solve it again in binary128 arithmetic and keep that answer only if its pair, rounded to
-  /// double, passes check_solution at these tolerances (docs/sdp.md, "Quad precision re-solve").
+  /// When the method ends AlmostSolved, Stalled or NumericalError on a tiny problem (one
+  /// quad-precision iteration <= 5e5 flops, e.g. m and the block sizes <= ~30), solve it again in
+  /// binary128 arithmetic and keep that answer only if its pair, rounded to double, passes
+  /// check_solution at these tolerances (docs/sdp.md, "Quad precision re-solve").
   bool quad_precision_on_failure = true;
   int max_iter = 100;
   double time_limit_s = std::numeric_limits<double>::infinity();
