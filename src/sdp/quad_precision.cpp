@@ -18,6 +18,7 @@
 #include <limits>
 #include <vector>
 
+#include "coevo/core/errors.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
 
@@ -42,6 +43,7 @@ real qabs(real a) { return a < 0 ? -a : a; }
 
 real qsqrt(real a) {
   if (!(a > 0)) return 0;
+  if (a - a != 0) return a;  // +inf (the scaling loop below would never end)
   // Bring a into the range of double by exact powers of 4 (the quad exponent range is far wider).
   const real up = real(1ULL << 50) * real(1ULL << 50);  // 2^100
   real scale = 1;
@@ -299,7 +301,9 @@ double quad_iteration_flops(const Problem& p) {
     const auto n = static_cast<double>(b.size);
     // per constraint: X^{-1} F_j Y (at most 2 n^3 per block), then <F_i, G_j> for all i (at most
     // m n^2); per iteration: factors, inverses, the two directions and four step lengths (~14 n^3)
-    f += b.kind == BlockKind::Dense ? m * (2.0 * n * n * n + m * n * n) + 14.0 * n * n * n : m * n * (2.0 + m) + 14.0 * n;
+    // (and ~200 flops' worth of allocations and small eigenproblems per block: LP entries are 1 x 1 blocks)
+    f += b.kind == BlockKind::Dense ? m * (2.0 * n * n * n + m * n * n) + 14.0 * n * n * n + 200.0
+                                    : m * n * (2.0 + m) + 214.0 * n;
   }
   return f;
 }
@@ -319,39 +323,51 @@ double lambda_max(const Blocks& B) {
   return v;
 }
 
-// One run from X0 = start_X I, Y0 = start_Y I; *grown_X / *grown_Y receive lambda_max of the last
-// iterate.
-QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Settings& st, double* grown_X,
-                     double* grown_Y);
+// One run from X0 = start_X I, Y0 = start_Y I, at most st.max_iter iterations; the log and the
+// callback number its iterations from first_iteration and time them from elapsed_s plus `clock`.
+// *grown_X / *grown_Y receive lambda_max of the last iterate.
+QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Settings& st, int first_iteration,
+                     double elapsed_s, const Timer& clock, double* grown_X, double* grown_Y);
 
 }  // namespace
 
-QuadOutcome solve_in_quad_precision(const Problem& p, double start_X, double start_Y, const Settings& st) {
+QuadOutcome solve_in_quad_precision(const Problem& p, double start_X, double start_Y, const Settings& st,
+                                    int first_iteration, double elapsed_s) {
+  p.validate();
+  if (!(start_X > 0 && start_Y > 0) || !std::isfinite(start_X) || !std::isfinite(start_Y))
+    throw invalid_input("solve_in_quad_precision: the start scales must be finite and > 0, got " + fmt_g(start_X) +
+                        " and " + fmt_g(start_Y));
   // As in Solver::solve(): when a run fails after its iterates outgrew the start tenfold, start
-  // again at ten times the size reached (at most twice).
-  Timer timer;
+  // again at ten times the size reached (at most twice). st.max_iter bounds all runs together.
+  Timer clock;
   QuadOutcome out;
   int iterations = 0;
+  std::string restarts;
   for (int attempt = 0; attempt < 3; ++attempt) {
     double gx = 0.0, gy = 0.0;
     Settings sa = st;
-    sa.time_limit_s = st.time_limit_s - timer.seconds();
-    out = quad_run(p, start_X, start_Y, sa, &gx, &gy);
+    sa.time_limit_s = st.time_limit_s - clock.seconds();
+    sa.max_iter = st.max_iter - iterations;
+    out = quad_run(p, start_X, start_Y, sa, first_iteration + iterations, elapsed_s, clock, &gx, &gy);
     if (out.accepted) out.result.info.iterations += iterations;  // earlier attempts count too
     iterations += out.iterations;
     out.iterations = iterations;
-    if (out.accepted || std::max(gx / start_X, gy / start_Y) < 10.0 || timer.seconds() >= st.time_limit_s) break;
+    const bool grew = std::isfinite(gx) && std::isfinite(gy) && std::max(gx / start_X, gy / start_Y) >= 10.0;
+    if (out.accepted || !grew || attempt == 2 || iterations >= st.max_iter || clock.seconds() >= st.time_limit_s)
+      break;
     start_X = 10.0 * std::max(gx, start_X);
     start_Y = 10.0 * std::max(gy, start_Y);
-    out.why += "; restarted from X0 = " + fmt_g(start_X) + " I, Y0 = " + fmt_g(start_Y) + " I";
+    restarts += "; the run from the previous start stopped (" + out.why + ") after outgrowing it, restarted from X0 = " +
+                fmt_g(start_X) + " I, Y0 = " + fmt_g(start_Y) + " I";
   }
+  out.why += restarts;
   return out;
 }
 
 namespace {
 
-QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Settings& st, double* grown_X,
-                     double* grown_Y) {
+QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Settings& st, int first_iteration,
+                     double elapsed_s, const Timer& clock, double* grown_X, double* grown_Y) {
   QuadOutcome out;
   Timer timer;
   const QuadProblem q(p);
@@ -384,6 +400,7 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
   int last_progress = 0;
   double step_p = 0, step_d = 0, sigma_used = 0;
   bool have_candidate = false;
+  int candidate_it = 0;
 
   for (int it = 0;; ++it) {
     // ---- residuals at the current iterate ----
@@ -407,7 +424,7 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
     const double score = std::max({rel_gap / st.eps_gap, pinf / st.eps_feas, dinf / st.eps_feas});
 
     IterationInfo ii;
-    ii.iteration = it;
+    ii.iteration = first_iteration + it;
     ii.primal_objective = static_cast<double>(pobj);
     ii.dual_objective = static_cast<double>(dobj);
     ii.rel_gap = rel_gap;
@@ -417,10 +434,10 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
     ii.step_primal = step_p;
     ii.step_dual = step_d;
     ii.sigma = sigma_used;
-    ii.time_s = timer.seconds();
+    ii.time_s = elapsed_s + clock.seconds();
     if (st.verbose) {
       char line[200];
-      std::snprintf(line, sizeof line, "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e %8.2e %8.2e %7.2e\n", it,
+      std::snprintf(line, sizeof line, "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e %8.2e %8.2e %7.2e\n", ii.iteration,
                     ii.primal_objective, ii.dual_objective, rel_gap, pinf, dinf, ii.mu, step_p, step_d, sigma_used);
       *st.log << line;
     }
@@ -459,13 +476,15 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
         r.info.dual_infeasibility = chk.dual_equation_residual;
         r.info.mu = chk.complementarity / static_cast<double>(n);
         have_candidate = true;
+        candidate_it = it;
         if (score <= 1e-2) {
           out.why = "tolerances met in quad precision with 100x margin and by the rounded pair";
           break;
         }
-      } else if (have_candidate) {
+      } else if (have_candidate && (!pd_X || !pd_Y || chk.min_lambda_Y < 0.0)) {
         // Smaller mu makes the rounded X or Y indefinite: an earlier iterate passed, keep it.
-        out.why = "tolerances met by the rounded pair; the next iterate rounds to an indefinite X or Y";
+        out.why = "tolerances met by the rounded pair of quad iteration " + std::to_string(first_iteration + candidate_it) +
+                  "; the next iterate rounds to an indefinite X or Y";
         break;
       }
     }
@@ -553,7 +572,7 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
           out.why = "Schur matrix not positive definite after 8 shifts";
           goto done;
         }
-        const real next = shift == 0 ? maxdiag * real(1e-28) : shift * 100;
+        const real next = shift == 0 ? std::max(maxdiag, real(1)) * real(1e-28) : shift * 100;
         for (int i = 0; i < m; ++i) M(i, i) += next - shift;
         shift = next;
       }
@@ -663,6 +682,9 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
     }
   }
 done:
+  if (have_candidate && out.why.rfind("tolerances", 0) != 0)
+    out.why = "tolerances met by the rounded pair of quad iteration " + std::to_string(first_iteration + candidate_it) +
+              ", then: " + out.why;
   *grown_X = lambda_max(X);
   *grown_Y = lambda_max(Y);
   out.accepted = have_candidate;

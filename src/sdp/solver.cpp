@@ -1523,18 +1523,22 @@ const Result& Solver::solve() {
     const Status s = m_result.status;
     // (not after MaxIterations or TimeLimit: those are the caller's limits)
     const bool unfinished = s == Status::AlmostSolved || s == Status::Stalled || s == Status::NumericalError;
-    if (st.quad_precision_on_failure && unfinished && timer.seconds() < st.time_limit_s &&
+    if (st.quad_precision_on_failure && unfinished && detail::quad_mantissa_bits() > 53 &&
+        timer.seconds() < st.time_limit_s &&
         detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops) {
       // Start at ten times the size the double run reached (SDPA's rule: X0, Y0 >= the solution).
-      const double sx = 10.0 * std::max(1.0, max_eigenvalue(m_impl->original.blocks, m_result.X));
-      const double sy = 10.0 * std::max(1.0, max_eigenvalue(m_impl->original.blocks, m_result.Y));
+      // (an overflowing size falls back to the unit start, which the quad restarts then grow)
+      auto start_of = [](double lam) { return std::isfinite(10.0 * lam) ? 10.0 * std::max(1.0, lam) : 10.0; };
+      const double sx = start_of(max_eigenvalue(m_impl->original.blocks, m_result.X));
+      const double sy = start_of(max_eigenvalue(m_impl->original.blocks, m_result.Y));
       Settings st2 = st;
       st2.time_limit_s = st.time_limit_s - timer.seconds();
       if (st.verbose)
         *st.log << "    (double precision stopped: " << m_result.message << "; re-solving in "
                 << detail::quad_mantissa_bits() << "-bit precision from X0 = " << fmt("%.3g", sx) << " I, Y0 = "
                 << fmt("%.3g", sy) << " I)\n";
-      detail::QuadOutcome q = detail::solve_in_quad_precision(m_impl->original, sx, sy, st2);
+      detail::QuadOutcome q =
+          detail::solve_in_quad_precision(m_impl->original, sx, sy, st2, m_result.info.iterations, timer.seconds());
       if (q.accepted) {
         q.result.info.iterations += m_result.info.iterations;
         q.result.info.setup_time_s = m_result.info.setup_time_s;

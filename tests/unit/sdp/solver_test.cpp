@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -528,6 +529,26 @@ TEST(SdpQuadPrecision, SolvesPlantedPairsFromTheIdentity) {
     ASSERT_TRUE(q.accepted) << what;
     expect_checked_optimal(kp.p, q.result, kp.p.c.dot(kp.x), 1e-7, what);
   }
+}
+
+TEST(SdpQuadPrecision, RejectsBadStartsAndKeepsTheIterationBudget) {
+  const auto kp = random_known_pair(1, 9, {4, 5, 3}, 4, 0.5);
+  for (double bad : {0.0, -1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    EXPECT_THROW((void)coevo::sdp::detail::solve_in_quad_precision(kp.p, bad, 1.0, Settings{}), coevo::invalid_input);
+    EXPECT_THROW((void)coevo::sdp::detail::solve_in_quad_precision(kp.p, 1.0, bad, Settings{}), coevo::invalid_input);
+  }
+  // A start 1e12 times too large needs more than 5 iterations: the budget holds over all runs.
+  Settings five;
+  five.max_iter = 5;
+  int calls = 0;
+  five.callback = [&](const coevo::sdp::IterationInfo&) { ++calls; };
+  const auto q = coevo::sdp::detail::solve_in_quad_precision(kp.p, 1e12, 1e12, five);
+  EXPECT_FALSE(q.accepted) << q.why;
+  EXPECT_LE(q.iterations, 5) << q.why;
+  EXPECT_LE(calls, 6) << q.why;  // iterates 0..5
+  const auto full = coevo::sdp::detail::solve_in_quad_precision(kp.p, 1e12, 1e12, Settings{});
+  EXPECT_TRUE(full.accepted) << full.why;
+  EXPECT_GT(full.iterations, 5) << full.why;
 }
 
 TEST(SdpQuadPrecision, FinishesPlantedPairsThatStallInDouble) {

@@ -34,7 +34,11 @@ struct QuadOutcome {
 /// with 100x margin in quad ends the run, and otherwise the last one that passed is returned.
 /// A run that fails after its iterates outgrew the start tenfold is repeated (at most twice) from
 /// ten times the size reached.
-QuadOutcome solve_in_quad_precision(const Problem& p, double start_X, double start_Y, const Settings& st);
+/// st.max_iter bounds the quad iterations of all runs together; the log and st.callback number
+/// them from first_iteration and time them from elapsed_s (both: where the double run stopped).
+/// Throws coevo::invalid_input for an invalid problem or a start scale that is not finite and > 0.
+QuadOutcome solve_in_quad_precision(const Problem& p, double start_X, double start_Y, const Settings& st,
+                                    int first_iteration = 0, double elapsed_s = 0.0);
 
 /// Number of mantissa bits of the quad type (113 for binary128; 64 where only x87 long double
 /// exists).
