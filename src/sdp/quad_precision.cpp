@@ -497,7 +497,7 @@ QuadOutcome quad_run(const Problem& p, double start_X, double start_Y, const Set
       break;
     }
     if (it >= max_iterations) {
-      out.why = "iteration limit " + std::to_string(max_iterations) + " (Settings::max_iter)";
+      out.why = "Settings::max_iter reached (it counts the iterations of all quad runs together)";
       break;
     }
     if (timer.seconds() > st.time_limit_s) {
