@@ -8,6 +8,7 @@
 #include "coevo/certificate/lmi_certificate.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
+#include "coevo/dynamics/spectral.hpp"
 
 namespace coevo::certificate::detail {
 
@@ -25,15 +26,17 @@ void fill_from_solution(Certificate& c, const lmi::Solution& s);
 inline SpMat sp(const Mat& M) { return SpMat(M.sparseView()); }
 
 /// The game constants every market certificate uses (prop:controller-omega-BMI): theta_hat and
-/// eta(omega) of the instance's game, the latter evaluated on a shared copy of the instance.
+/// eta(omega) of the instance's game (dynamics::eta_function: the eigenvalues of B^T B once, no
+/// copy of the instance), and ||A_F||_2 that theta_hat needed (one spectral computation).
 struct MarketConstants {
   double theta_hat = 0.0;
+  double norm_A_F = 0.0;
   std::function<double(double)> eta;
   std::string source;
 };
 inline MarketConstants market_constants(const dynamics::MarketInstance& inst) {
-  auto shared = std::make_shared<dynamics::MarketInstance>(inst);
-  return {dynamics::theta_hat(inst), [shared](double omega) { return dynamics::eta(*shared, omega); },
+  const double norm_A_F = dynamics::spectral_norm(inst.A_F);
+  return {dynamics::theta_hat(inst, norm_A_F), norm_A_F, dynamics::eta_function(inst),
           "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I"};
 }
 

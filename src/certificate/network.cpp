@@ -3,6 +3,7 @@
 #include "coevo/certificate/network.hpp"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "coevo/certificate/detail/search.hpp"
@@ -26,6 +27,7 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   p.N = inst.N;
   auto constants = detail::market_constants(inst);
   p.theta_hat = constants.theta_hat;
+  p.norm_A_F = constants.norm_A_F;
   p.eta = std::move(constants.eta);
   p.constants_source = std::move(constants.source);
   return p;
@@ -186,17 +188,53 @@ SProcedureCertificate certify_s_procedure(const NetworkProblem& p, double omega,
 }
 
 Mat reduced_matrix(ReducedVariant variant, double alpha, double c, double omega, double rho, double chi,
-                   double lambda, double r1, double r2, double t1, double t2) {
-  // (x, gamma_1, gamma_2, u): the congruence of end.lmi2 with omega D (docs/certificates.md)
+                   double lambda, double r1, double r2, double t1, double t2, double sigma) {
+  // (x, gamma_1, gamma_2, u): the congruence of end.lmi2 with omega D (docs/certificates.md),
+  // then diag(1, 1, sigma, 1) (.) diag(1, 1, sigma, 1): gamma_2 measured in units of 1 / sigma
   Mat M = Mat::Zero(4, 4);
   M(0, 0) = (alpha * alpha - rho * rho) * chi + r1 + lambda * c * c * omega * omega;
   M(0, 1) = M(1, 0) = alpha * chi;
-  M(0, 2) = M(2, 0) = alpha * chi;
+  M(0, 2) = M(2, 0) = sigma * alpha * chi;
   M(1, 1) = chi + t1;
-  M(2, 2) = chi + t2;
-  M(1, 2) = M(2, 1) = variant == ReducedVariant::Derived ? chi : 0.0;  // chi 1 1' vs chi I_2
+  M(2, 2) = sigma * sigma * chi + sigma * sigma * t2;
+  M(1, 2) = M(2, 1) = variant == ReducedVariant::Derived ? sigma * chi : 0.0;  // chi 1 1' vs chi I_2
   M(3, 3) = omega * omega * r2 - lambda;
   return M;
+}
+
+namespace {
+
+/// x > rel_tol * scale, the test of one scalar condition against the size of its own terms.
+bool holds_relative(double x, double scale, double rel_tol) { return std::isfinite(x) && x > rel_tol * scale; }
+
+}  // namespace
+
+ReducedCheck check_reduced(const ReducedCertificate& c, double alpha, double theta_over_eta, double rel_tol) {
+  const double d1 = c.deltas.delta1, d2 = c.deltas.delta2, s = c.gamma2_scale, w = c.omega;
+  const Mat M4 = reduced_matrix(c.variant, alpha, theta_over_eta, w, c.rho, c.chi, c.lambda, c.r1, c.r2, c.t1,
+                                c.t2, s);
+  ReducedCheck ck;
+  // the (x, gamma) block and the u entry are decoupled (structural zeros): each is checked on its
+  // own. The block is checked after the congruence D G D, D = diag(|G_ii|^-1/2), which has G's
+  // inertia and unit diagonal: a large multiplier on one coordinate (t2) no longer sets the
+  // threshold of another (x); the entries of D G D are rounded to a few ulp each
+  const Mat G = M4.topLeftCorner(3, 3);
+  Vec dg(3);
+  for (Index i = 0; i < 3; ++i) dg(i) = G(i, i) < 0.0 ? 1.0 / std::sqrt(-G(i, i)) : 0.0;
+  const bool diagonal_ok = (dg.array() > 0.0).all() && dg.allFinite();
+  const Mat DGD = dg.asDiagonal() * G * dg.asDiagonal();
+  ck.block_margin = diagonal_ok ? -detail::lambda_max_sym(DGD) : -std::numeric_limits<double>::infinity();
+  ck.u_margin = c.lambda - w * w * c.r2;
+  const double r2s = s * s * c.r2, t2s = s * s * c.t2;  // start.lmi2 j = 2 times sigma^2 > 0
+  ck.start1 = c.r1 + c.t1 * d1 * d1;
+  ck.start2 = r2s + t2s * d2 * d2;
+  const bool block_ok = M4.allFinite() && diagonal_ok && holds_relative(ck.block_margin, 1.0, rel_tol);
+  const bool u_ok = holds_relative(ck.u_margin, std::max(std::abs(c.lambda), std::abs(w * w * c.r2)), rel_tol);
+  const bool start_ok = holds_relative(ck.start1, std::max(std::abs(c.r1), std::abs(c.t1) * d1 * d1), rel_tol) &&
+                        holds_relative(ck.start2, std::max(std::abs(r2s), std::abs(t2s) * d2 * d2), rel_tol);
+  ck.holds = block_ok && u_ok && start_ok && c.chi > 0.0 && c.r1 > 0.0 && c.r2 > 0.0 && c.lambda >= 0.0;
+  ck.margin = std::min({ck.block_margin, ck.u_margin, ck.start1, ck.start2, c.r1, r2s, c.chi});
+  return ck;
 }
 
 ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas& d, double omega, double rho,
@@ -204,44 +242,54 @@ ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas&
   p.validate();
   detail::check_settings(settings);
   check_point(p, omega, rho, "certify_reduced");
-  if (!(d.delta1 >= 0.0) || !(d.delta2 >= 0.0)) throw invalid_input("certify_reduced: deltas must be >= 0");
+  if (!(d.delta1 >= 0.0) || !(d.delta2 >= 0.0) || !std::isfinite(d.delta1) || !std::isfinite(d.delta2))
+    throw invalid_input("certify_reduced: deltas: expected finite values >= 0, found delta1 = " +
+                        std::to_string(d.delta1) + ", delta2 = " + std::to_string(d.delta2));
   Timer timer;
-  const double c = p.c(omega), a = p.alpha;
+  const double eta = p.eta(omega);
+  const double c = p.theta_hat / eta, a = p.alpha;
+  // gamma_2 = Bbar omega u scales like omega, and so do its multipliers (t_2, r_2 ~ 1 / omega^2 as
+  // omega -> 0): the congruence diag(1, 1, sigma, 1), sigma = omega, and the variables
+  // r2s = sigma^2 r2, t2s = sigma^2 t2 keep every entry of order one (docs/certificates.md)
+  const double sigma = omega > 0.0 ? omega : 1.0;
+  const double u_coef = (omega / sigma) * (omega / sigma);  // omega^2 r2 = (omega / sigma)^2 r2s
   lmi::Model m;
-  const auto chi = m.scalar("chi"), lam = m.scalar("lambda"), r1 = m.scalar("r1"), r2 = m.scalar("r2"),
-             t1 = m.scalar("t1"), t2 = m.scalar("t2");
+  const auto chi = m.scalar("chi"), lam = m.scalar("lambda"), r1 = m.scalar("r1"), r2s = m.scalar("sigma^2 r2"),
+             t1 = m.scalar("t1"), t2s = m.scalar("sigma^2 t2");
   using lmi::Expr;
   lmi::SymmetricBlocks M({1, 1, 1, 1});  // eq:lmi2_controller, derived from end.lmi2
   M.set(0, 0, (a * a - rho * rho) * Expr(chi) + Expr(r1) + c * c * omega * omega * Expr(lam));
   M.set(1, 0, a * Expr(chi));
-  M.set(2, 0, a * Expr(chi));
+  M.set(2, 0, sigma * a * Expr(chi));
   M.set(1, 1, Expr(chi) + Expr(t1));
-  M.set(2, 2, Expr(chi) + Expr(t2));
-  if (variant == ReducedVariant::Derived) M.set(2, 1, Expr(chi));
-  M.set(3, 3, omega * omega * Expr(r2) - Expr(lam));
+  M.set(2, 2, sigma * sigma * Expr(chi) + Expr(t2s));
+  if (variant == ReducedVariant::Derived) M.set(2, 1, sigma * Expr(chi));
+  M.set(3, 3, u_coef * Expr(r2s) - Expr(lam));
   m.add_lmi(M, lmi::Sense::NegativeDefinite, variant == ReducedVariant::Derived ? "eq:lmi2_controller (derived)"
                                                                                   : "eq:lmi2_controller (as printed)");
-  // start.lmi2 with the theorem's r_j > 0 (from eq.dd2 at sigma = 0)
+  // start.lmi2 with the theorem's r_j > 0 (from eq.dd2 at sigma = 0); j = 2 times sigma^2
   auto form = [&](std::initializer_list<std::pair<lmi::Variable, double>> terms) {
     lmi::LinearForm f;
     for (const auto& [v, w] : terms) f.terms.emplace_back(lmi::value(v).terms[0].first, w);
     return f;
   };
   m.add_nonnegative(form({{r1, 1.0}}), true, "r1 > 0");
-  m.add_nonnegative(form({{r2, 1.0}}), true, "r2 > 0");
+  m.add_nonnegative(form({{r2s, 1.0}}), true, "r2 > 0");
   m.add_nonnegative(form({{r1, 1.0}, {t1, d.delta1 * d.delta1}}), true, "start.lmi2 j=1");
-  m.add_nonnegative(form({{r2, 1.0}, {t2, d.delta2 * d.delta2}}), true, "start.lmi2 j=2");
+  m.add_nonnegative(form({{r2s, 1.0}, {t2s, d.delta2 * d.delta2}}), true, "start.lmi2 j=2");
   m.add_nonnegative(form({{lam, 1.0}}), false, "lambda >= 0");
   m.add_equality(lmi::value(chi), 1.0);  // w.l.o.g.: a cone, chi > 0
-  if (c * omega == 0.0) {  // lambda and r2 are otherwise unbounded: cap them
-    auto cap = [&](const lmi::Variable& v, const char* name) {
-      lmi::LinearForm f = form({{v, -1.0}});
-      f.constant = settings.lambda_cap;
-      m.add_nonnegative(f, false, name);
-    };
-    cap(lam, "lambda <= cap");
-    cap(r2, "r2 <= cap");
-  }
+  // Bounds (not w.l.o.g.; they can only lose certificates): lambda's coefficient c^2 omega^2 in
+  // the x entry vanishes as omega -> 0, and -t1 (delta1 = 0), -t2s grow along the optimal face;
+  // a bounded feasible set keeps the SDP's answer well scaled (docs/certificates.md).
+  auto cap = [&](const lmi::Variable& v, double sign, const char* name) {
+    lmi::LinearForm f = form({{v, -sign}});
+    f.constant = settings.lambda_cap;
+    m.add_nonnegative(f, false, name);
+  };
+  cap(lam, 1.0, "lambda <= lambda_cap");
+  cap(t1, -1.0, "-t1 <= lambda_cap");
+  cap(t2s, -1.0, "-sigma^2 t2 <= lambda_cap");
   m.maximize_margin();
   const auto sol = lmi::solve(m, detail::backend_of(settings), settings.verify_rel_tol);
 
@@ -251,22 +299,20 @@ ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas&
   rc.omega = omega;
   rc.rho = rho;
   rc.deltas = d;
+  rc.gamma2_scale = sigma;
   rc.chi = sol.values.scalar(chi);
   rc.lambda = sol.values.scalar(lam);
   rc.r1 = sol.values.scalar(r1);
-  rc.r2 = sol.values.scalar(r2);
+  rc.r2 = sol.values.scalar(r2s) / (sigma * sigma);
   rc.t1 = sol.values.scalar(t1);
-  rc.t2 = sol.values.scalar(t2);
+  rc.t2 = sol.values.scalar(t2s) / (sigma * sigma);
   // independent check with Eigen and plain arithmetic
-  const Mat M4 = reduced_matrix(variant, a, c, omega, rho, rc.chi, rc.lambda, rc.r1, rc.r2, rc.t1, rc.t2);
-  const double s1 = rc.r1 + rc.t1 * d.delta1 * d.delta1, s2 = rc.r2 + rc.t2 * d.delta2 * d.delta2;
-  rc.margin = std::min({-detail::lambda_max_sym(M4), rc.r1, rc.r2, s1, s2, rc.chi});
-  const double scale = std::max({1.0, M4.cwiseAbs().maxCoeff(), std::abs(rc.t1) * d.delta1 * d.delta1,
-                                 std::abs(rc.t2) * d.delta2 * d.delta2});
-  rc.verified = rc.margin > settings.verify_rel_tol * scale && rc.lambda >= 0.0 && M4.allFinite();
+  const auto ck = check_reduced(rc, a, c, settings.verify_rel_tol);
+  rc.margin = ck.margin;
+  rc.verified = ck.holds;
   rc.message = std::string(to_string(sol.sdp.status)) + "; " + sol.verification.message;
   rc.constants.theta = p.theta_hat * omega;
-  rc.constants.eta = p.eta(omega);
+  rc.constants.eta = eta;
   rc.constants.theta_over_eta = c * omega;
   rc.constants.source = p.constants_source;
   rc.time_s = timer.seconds();

@@ -70,11 +70,13 @@ Design design(const PreparedMethod& prepared, const std::string& method_name, co
   Design d;
   d.method = method_name;
   const auto& largest_omega = prepared.largest_omega;
-  auto take = [&](const CertifiedGain& g) {
+  // omega_min is the grid search's threshold (alg:bisection's epsilon); at a given rho the design
+  // is whatever the method certified there, however small
+  auto take = [&](const CertifiedGain& g, double threshold) {
     ++d.evaluations;
     d.status = g.status;
     d.message = g.message;
-    if (g.omega >= s.omega_min) {
+    if (g.verified && g.omega > 0.0 && g.omega >= threshold) {
       d.found = true;
       d.omega = g.omega;
       d.rho = g.rho;
@@ -89,7 +91,7 @@ Design design(const PreparedMethod& prepared, const std::string& method_name, co
       os << "design: rho must lie in (0, 1], got " << *rho;
       throw invalid_input(os.str());
     }
-    if (!take(largest_omega(*rho))) {
+    if (!take(largest_omega(*rho), 0.0)) {
       d.rho = *rho;
       d.omega = 0.0;
     }
@@ -103,7 +105,7 @@ Design design(const PreparedMethod& prepared, const std::string& method_name, co
       if (sr >= r0) r0 = r0 + s.rho_step * std::ceil((sr - r0) / s.rho_step + 1e-12);
     }
     for (double r = r0; r < 1.0 + 1e-12; r += s.rho_step)
-      if (take(largest_omega(std::min(r, 1.0)))) break;
+      if (take(largest_omega(std::min(r, 1.0)), s.omega_min)) break;
     if (!d.found) d.message = "no omega >= " + std::to_string(s.omega_min) + " certified for any rho < 1";
   }
   d.time_s = timer.seconds();

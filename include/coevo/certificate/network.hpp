@@ -7,6 +7,7 @@
 //    delta_2 = sigma_max(Bbar_F), and its light-touch design by bisection on omega^2.
 #pragma once
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,8 @@ struct NetworkProblem {
   double theta_hat = 0.0;
   std::function<double(double)> eta;
   std::string constants_source = "given";
+  /// ||A_F||_2 (= its spectral radius: A_F is symmetric) when from() computed it for theta_hat, else NaN
+  double norm_A_F = std::numeric_limits<double>::quiet_NaN();
 
   static NetworkProblem from(const dynamics::MarketInstance& inst);
   [[nodiscard]] Index n() const { return tau_L.rows(); }
@@ -81,22 +84,48 @@ struct ReducedCertificate {
   Status status = Status::Unsolved;
   std::string message;
   double omega = 0.0, rho = 0.0;
-  double chi = 0.0, lambda = 0.0, r1 = 0.0, r2 = 0.0, t1 = 0.0, t2 = 0.0;
+  double chi = 0.0, lambda = 0.0, r1 = 0.0, r2 = 0.0, t1 = 0.0, t2 = 0.0;  ///< the theorem's scalars
+  /// sigma of the congruence diag(1, 1, sigma, 1) the check is made in (sigma = omega > 0, else
+  /// 1): gamma_2 and its multipliers r2, t2 scale like omega (docs/certificates.md)
+  double gamma2_scale = 1.0;
   NetworkDeltas deltas;
   ConstantsUsed constants;
   double time_s = 0.0;
 };
 
 /// start.lmi2 + the 4 x 4 condition at (omega, rho), with chi = 1 (w.l.o.g.: the conditions are
-/// a cone in (chi, lambda, r, t) and chi > 0).
+/// a cone in (chi, lambda, r, t) and chi > 0), solved in the variables sigma^2 r2, sigma^2 t2 of
+/// the congruence diag(1, 1, sigma, 1), sigma = omega, with lambda, -t1, -sigma^2 t2 <= lambda_cap.
+/// `verified` is check_reduced's verdict.
 ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas& deltas,
                                    double omega, double rho,
                                    ReducedVariant variant = ReducedVariant::Derived,
                                    const Settings& settings = {});
 
-/// The 4 x 4 matrix (x, gamma_1, gamma_2, u) of the chosen variant at the given scalars.
+/// The 4 x 4 matrix (x, gamma_1, gamma_2, u) of the chosen variant at the given scalars, in the
+/// congruence diag(1, 1, sigma, 1) (sigma = 1: eq:lmi2_controller as derived; any sigma > 0 has
+/// the same inertia).
 Mat reduced_matrix(ReducedVariant variant, double alpha, double c, double omega, double rho,
-                   double chi, double lambda, double r1, double r2, double t1, double t2);
+                   double chi, double lambda, double r1, double r2, double t1, double t2,
+                   double sigma = 1.0);
+
+/// The independent check of a reduced certificate with Eigen and plain arithmetic, each condition
+/// against the size of its own terms (scale-invariant: a large multiplier in one condition does not
+/// raise the threshold of another): the (x, gamma) 3 x 3 block G of reduced_matrix at
+/// c.gamma2_scale, negative diagonal and -lambda_max(D G D) > rel_tol with D = diag(|G_ii|^-1/2)
+/// (same inertia, unit diagonal); the u entry lambda - omega^2 r2 > rel_tol max(lambda, omega^2
+/// r2); start.lmi2 r_j + t_j delta_j^2 (j = 2 times sigma^2) > rel_tol times its larger term; and
+/// the signs chi, r_j > 0, lambda >= 0. `theta_over_eta` is c = theta_hat / eta(omega).
+struct ReducedCheck {
+  double block_margin = 0.0;  ///< -lambda_max(D G D) of the (x, gamma) block (dimensionless)
+  double u_margin = 0.0;      ///< lambda - omega^2 r2
+  double start1 = 0.0;        ///< r1 + t1 delta1^2
+  double start2 = 0.0;        ///< sigma^2 (r2 + t2 delta2^2)
+  double margin = 0.0;        ///< the smallest of the above and chi, r1, sigma^2 r2
+  bool holds = false;
+};
+ReducedCheck check_reduced(const ReducedCertificate& c, double alpha, double theta_over_eta,
+                           double rel_tol = 1e-9);
 
 /// Lifts a reduced certificate to X = chi I, R = diag(r1 I_n, r2 I_{Nm}), T = diag(t1, t2) (x)
 /// I_n, S = 0 and checks start.lmi / end.lmi at full size (an independent check of the

@@ -73,7 +73,7 @@ struct Design {
 struct DesignSettings {
   double rho_start = 0.01;  ///< paper: epsilon = 0.01
   double rho_step = 0.01;   ///< paper: varsigma = 0.01
-  double omega_min = 0.01;  ///< the smallest omega that counts as a design (paper: epsilon)
+  double omega_min = 0.01;  ///< the grid search's smallest omega that counts as a design (paper: epsilon); not applied at a given rho
   /// Start the rho grid at the spectral radius of A_F (no smaller rho can be certified).
   bool start_at_spectral_radius = true;
   [[nodiscard]] std::optional<std::string> validate() const;
@@ -98,7 +98,8 @@ void register_builtin_certificate_methods(CertificateRegistry& registry);
 [[nodiscard]] CertificateRegistry builtin_certificate_methods();
 
 /// Algorithm alg:bisection on a method's largest_omega (see Design). With `rho` set, designs for
-/// that rho only (the largest certified omega at rho).
+/// that rho only: the largest verified omega at rho, however small (found = a verified omega > 0;
+/// omega_min is the grid search's threshold only).
 [[nodiscard]] Design design(const CertificateMethod& method, const dynamics::MarketInstance& inst,
                             const DesignSettings& settings = {}, std::optional<double> rho = std::nullopt);
 

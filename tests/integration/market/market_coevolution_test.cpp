@@ -67,21 +67,39 @@ TEST(MarketCoevolution, DefaultInstanceConvergesToCoevolutionaryEquilibrium) {
 }
 
 TEST(MarketCoevolution, ObservedRateAtMostCertifiedRho) {
-  const auto inst = dyn::default_instance();
-  // Every compiled-in certificate: the observed rate is at most the certified rho.
+  // Every compiled-in certificate: the observed rate is at most the certified rho, on the default
+  // instance and on small generated ones with a macro influencer (tau small enough for the reduced
+  // condition to certify). A run is compared when its design is verified and no state bound binds
+  // (the certificate covers the unconstrained loop); each method must be compared at least twice.
   const auto registry = co::builtin_certificate_methods();
   if (registry.empty()) GTEST_SKIP() << "no certificate method is compiled in yet: nothing to compare with";
+  std::vector<dyn::MarketInstance> insts{dyn::default_instance()};
+  for (std::uint64_t seed = 11; seed < 23; ++seed) {
+    dyn::MarketSettings s;
+    s.N = 2;
+    s.m = 4;
+    s.n_F = 24;
+    s.num_edges = 48;
+    s.seed = seed;
+    insts.push_back(dyn::generate_market(s));
+  }
+  constexpr int kMinCompared = 2;
   for (const auto& m : registry.methods()) {
     // "full" (the SDP design of eq:LMI_test) takes minutes at n_F = 100; it is checked against
-    // the exact method on the reference instances (certificate tests, label slow).
+    // the exact method on the reference instances (certificate tests).
     if (m.name == "full") continue;
-    const auto d = co::design(m, inst);
-    if (!d.found || !d.verified) continue;
-    const auto rd = simulate(inst, d.omega);
-    expect_equilibrium(inst, rd);
-    if (!rd.state_constraint_active) {
-      EXPECT_LE(rd.observed_rate, d.rho + 1e-6) << m.name;
+    int compared = 0;
+    for (const auto& inst : insts) {
+      if (compared >= kMinCompared + 1) break;
+      const auto d = co::design(m, inst);
+      if (!d.found || !d.verified) continue;
+      const auto rd = simulate(inst, d.omega);
+      expect_equilibrium(inst, rd);
+      if (rd.state_constraint_active) continue;
+      EXPECT_LE(rd.observed_rate, d.rho + 1e-6) << m.name << " seed " << inst.seed;
+      ++compared;
     }
+    EXPECT_GE(compared, kMinCompared) << m.name << ": too few verified designs with no binding state bound";
   }
 }
 

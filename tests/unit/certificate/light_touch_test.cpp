@@ -6,6 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
+#include <complex>
+#include <numbers>
+
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/spectral.hpp"
 #include "instances.hpp"
@@ -149,7 +155,20 @@ TEST(LightTouch, CertificateRecordsTheConstantsAtItsGain) {
   cert::Settings s;
   s.formulation = cert::Formulation::AsPrinted;
   const auto d = cert::certify_light_touch(p, 0.7, 0.95, s);
-  EXPECT_EQ(c.verified, d.verified);
+  // a certificate exists there (KYP: eq:LMI_test is feasible iff c(w) w^2 h(rho) < 1, h sampled
+  // here on the unit circle with dense Eigen; a 2x margin covers the sampling), so both must find it
+  const Mat A = inst.A_F_dense(), Bb = p.Bbar();
+  double h = 0.0;
+  for (int k = 0; k <= 4000; ++k) {
+    const std::complex<double> z = std::polar(0.95, std::numbers::pi * k / 4000.0);
+    const Eigen::MatrixXcd R = (z * Eigen::MatrixXcd::Identity(A.rows(), A.cols()) - A.cast<std::complex<double>>())
+                                   .partialPivLu()
+                                   .solve(Bb.cast<std::complex<double>>());
+    h = std::max(h, Eigen::JacobiSVD<Eigen::MatrixXcd>(R).singularValues()(0));
+  }
+  ASSERT_LT(c.constants.theta_over_eta * 0.7 * h, 0.5) << "pick a point further inside the feasible set";
+  EXPECT_TRUE(c.verified) << c.message;
+  EXPECT_TRUE(d.verified) << d.message;
 }
 
 TEST(LightTouch, FrontierIsMonotoneInRho) {
@@ -159,10 +178,17 @@ TEST(LightTouch, FrontierIsMonotoneInRho) {
   const auto f = cert::frontier(p, {sr + 5e-4, sr + 2e-3, sr + 1e-2, 0.99}, {}, 1e-5);
   ASSERT_EQ(f.size(), 4u);
   for (std::size_t i = 1; i < f.size(); ++i) EXPECT_GE(f[i].omega, f[i - 1].omega - 1e-5);
+  int certified = 0;
   for (const auto& pt : f)
     if (pt.certified) {
+      ++certified;
+      EXPECT_GT(pt.omega, 0.0);
       EXPECT_TRUE(pt.certificate.verified);
     }
+  // every rho above the spectral radius certifies some omega > 0 (KYP: c(w) w^2 h(rho) < 1 for
+  // small w), and at 0.99 the largest: a frontier of zeros is not monotone evidence
+  EXPECT_EQ(certified, 4);
+  EXPECT_GT(f.back().omega, f.front().omega);
   EXPECT_EQ(cert::largest_omega(p, sr).omega, 0.0);  // rho = spectral radius: nothing
 }
 
