@@ -109,13 +109,36 @@ Factors factors(const NetworkProblem& p, double omega) {
 
 }  // namespace
 
+namespace {
+
+/// end.lmi's and start.lmi's matrices at (X, P, lambda), with Eigen.
+std::pair<Mat, Mat> s_procedure_matrices(const NetworkProblem& p, double omega, double rho, const Mat& X,
+                                         const Mat& P, double lambda) {
+  const auto f = factors(p, omega);
+  // paper end.lmi and start.lmi
+  Mat E = f.G1.transpose() * X * f.G1 - rho * rho * f.G2.transpose() * X * f.G2 +
+          f.F2.transpose() * P * f.F2 + lambda * f.Lam;
+  Mat S = f.H.transpose() * P * f.H;
+  return {std::move(E), std::move(S)};
+}
+
+/// D M D with D = diag(|M_ii|^-1/2): the same inertia, unit diagonal; empty when a diagonal
+/// entry is zero or not finite.
+Mat jacobi_scaled(const Mat& M) {
+  Vec d(M.rows());
+  for (Index i = 0; i < M.rows(); ++i) {
+    const double a = std::abs(M(i, i));
+    if (!(a > 0.0) || !std::isfinite(a)) return {};
+    d(i) = 1.0 / std::sqrt(a);
+  }
+  return d.asDiagonal() * M * d.asDiagonal();
+}
+
+}  // namespace
+
 SProcedureCheck check_s_procedure(const NetworkProblem& p, double omega, double rho, const Mat& X,
                                   const Mat& P, double lambda, double rel_tol) {
-  const auto f = factors(p, omega);
-  // paper end.lmi and start.lmi, with Eigen
-  const Mat E = f.G1.transpose() * X * f.G1 - rho * rho * f.G2.transpose() * X * f.G2 +
-                f.F2.transpose() * P * f.F2 + lambda * f.Lam;
-  const Mat S = f.H.transpose() * P * f.H;
+  const auto [E, S] = s_procedure_matrices(p, omega, rho, X, P, lambda);
   SProcedureCheck ck;
   ck.end_lambda_max = detail::lambda_max_sym(E);
   ck.start_lambda_min = detail::lambda_min_sym(S);
@@ -327,7 +350,18 @@ SProcedureCheck check_lifted(const NetworkProblem& p, const ReducedCertificate& 
   P.diagonal().segment(n, nu).setConstant(c.r2);
   P.diagonal().segment(np, n).setConstant(c.t1);   // T = diag(t1, t2) (x) I_n, S = 0
   P.diagonal().segment(np + n, n).setConstant(c.t2);
-  return check_s_procedure(p, c.omega, c.rho, X, P, c.lambda, rel_tol);
+  // The lifted matrices carry the reduced certificate's spread of scales (t2 ~ 1 / omega^2, lambda
+  // up to lambda_cap): checked after the diagonal congruence D M D, D = diag(|M_ii|^-1/2) (same
+  // inertia), against rel_tol, so that no large entry sets the threshold of a small one.
+  const auto [E, S] = s_procedure_matrices(p, c.omega, c.rho, X, P, c.lambda);
+  const Mat Es = jacobi_scaled(E), Ss = jacobi_scaled(S);
+  SProcedureCheck ck;
+  ck.X_lambda_min = c.chi;
+  if (Es.size() == 0 || Ss.size() == 0 || !Es.allFinite() || !Ss.allFinite()) return ck;  // holds = false
+  ck.end_lambda_max = detail::lambda_max_sym(Es);
+  ck.start_lambda_min = detail::lambda_min_sym(Ss);
+  ck.holds = -ck.end_lambda_max > rel_tol && ck.start_lambda_min > rel_tol && c.chi > 0.0 && c.lambda >= 0.0;
+  return ck;
 }
 
 ReducedOmegaResult reduced_largest_omega(const NetworkProblem& p, const NetworkDeltas& d, double rho,

@@ -129,7 +129,8 @@ ReducedCheck check_reduced(const ReducedCertificate& c, double alpha, double the
 
 /// Lifts a reduced certificate to X = chi I, R = diag(r1 I_n, r2 I_{Nm}), T = diag(t1, t2) (x)
 /// I_n, S = 0 and checks start.lmi / end.lmi at full size (an independent check of the
-/// reduction; dense, for moderate n).
+/// reduction; dense, for moderate n). Each matrix M is checked as D M D, D = diag(|M_ii|^-1/2)
+/// (same inertia, unit diagonal): the margins reported are those of the scaled matrices.
 SProcedureCheck check_lifted(const NetworkProblem& p, const ReducedCertificate& c,
                              double rel_tol = 1e-9);
 
