@@ -497,7 +497,7 @@ int main(int argc, char** argv) {
                 << std::setw(10) << "rho" << std::setw(10) << "verified" << "time [s]\n";
       if (designs.empty()) std::cout << "  (no certificate method in this build)\n";
       for (const auto& d : designs) {
-        std::cout << "  " << std::setw(12) << d.method << std::setw(10) << d.omega << std::setw(10)
+        std::cout << "  " << std::setw(12) << d.method << std::setw(9) << d.omega << " " << std::setw(10)
                   << (d.found ? std::to_string(d.rho) : std::string("-")) << std::setw(10)
                   << (d.verified ? "yes" : "no") << d.time_s << "\n";
       }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <sstream>
 
 #include "coevo/certificate/detail/search.hpp"
 #include "coevo/certificate/light_touch.hpp"
@@ -333,7 +334,13 @@ ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas&
   const auto ck = check_reduced(rc, a, c, settings.verify_rel_tol);
   rc.margin = ck.margin;
   rc.verified = ck.holds;
-  rc.message = std::string(to_string(sol.sdp.status)) + "; " + sol.verification.message;
+  {  // the verdict is check_reduced's, not the modelling layer's generic check of the SDP's matrices
+    std::ostringstream os;
+    os << to_string(sol.sdp.status) << "; check_reduced: (x, gamma) block margin " << ck.block_margin
+       << " (diagonally scaled), u entry " << ck.u_margin << ", start.lmi2 " << ck.start1 << ", " << ck.start2 << ": "
+       << (ck.holds ? "holds" : "fails");
+    rc.message = os.str();
+  }
   rc.constants.theta = p.theta_hat * omega;
   rc.constants.eta = eta;
   rc.constants.theta_over_eta = c * omega;
