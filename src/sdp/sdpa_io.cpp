@@ -1,6 +1,7 @@
 // SDPA sparse format reader/writer (see include/coevo/sdp/sdpa_io.hpp for the layout).
 #include "coevo/sdp/sdpa_io.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -71,7 +72,19 @@ class Tokenizer {
   [[noreturn]] void fail(const std::string& what) const {
     throw parse_error(m_source + ":" + std::to_string(m_lineno) + ": " + what);
   }
+  [[noreturn]] void fail_at(long line, const std::string& what) const {
+    throw parse_error(m_source + ":" + std::to_string(line) + ": " + what);
+  }
   [[nodiscard]] long lineno() const noexcept { return m_lineno; }
+  /// True when no further non-blank line follows (a following line becomes the current one,
+  /// unconsumed).
+  [[nodiscard]] bool at_end() {
+    while (!m_have_line || only_space_left()) {
+      if (!read_line()) return true;
+      m_have_line = true;
+    }
+    return false;
+  }
 
   long parse_int(const std::string& tok, const std::string& what) const {
     if (tok.empty()) fail("unexpected end of file, expected " + what);
@@ -139,24 +152,42 @@ Problem parse_sdpa(std::istream& in, const std::string& source) {
   const long nb = tk.parse_int(tk.next(), "the number of blocks");
   if (nb < 1) tk.fail("the number of blocks must be >= 1, found " + std::to_string(nb));
   tk.skip_rest_of_line();
+  // The block sizes and the costs must each be on one line (as CSDP and SDPA read them): a short
+  // line is refused, naming it, instead of being completed from the next line (which used to take
+  // the first entry "matno blkno i j value" as the missing costs).
+  const auto sizes = tk.next_line_tokens();
+  const long sizes_line = tk.lineno();
   for (long k = 0; k < nb; ++k) {
-    const long s = tk.parse_int(tk.next(), "the size of block " + std::to_string(k + 1));
-    if (s == 0) tk.fail("block " + std::to_string(k + 1) + " has size 0 (expected nonzero)");
+    if (k >= static_cast<long>(sizes.size())) {
+      if (tk.at_end()) tk.fail("unexpected end of file, expected the size of block " + std::to_string(k + 1));
+      tk.fail_at(sizes_line, "expected " + std::to_string(nb) + " block sizes on this line, found " +
+                                 std::to_string(sizes.size()) + " (the list must not continue on the next line)");
+    }
+    const long s = tk.parse_int(sizes[static_cast<std::size_t>(k)], "the size of block " + std::to_string(k + 1));
+    if (s == 0) tk.fail_at(sizes_line, "block " + std::to_string(k + 1) + " has size 0 (expected nonzero)");
     // Limits (sdpa_io.hpp): a dense block's n x n storage must be possible at all.
     if (s > 0 && s > max_dense_block_size)
-      tk.fail("block " + std::to_string(k + 1) + " has size " + std::to_string(s) +
-              ", above the limit " + std::to_string(max_dense_block_size) + " for a dense block");
+      tk.fail_at(sizes_line, "block " + std::to_string(k + 1) + " has size " + std::to_string(s) +
+                                 ", above the limit " + std::to_string(max_dense_block_size) + " for a dense block");
     if (s < 0 && s < -max_diagonal_block_size)  // also keeps -s from overflowing
-      tk.fail("block " + std::to_string(k + 1) + " has size " + std::to_string(s) +
-              ", above the limit " + std::to_string(max_diagonal_block_size) +
-              " for a diagonal (LP) block");
+      tk.fail_at(sizes_line, "block " + std::to_string(k + 1) + " has size " + std::to_string(s) +
+                                 ", above the limit " + std::to_string(max_diagonal_block_size) +
+                                 " for a diagonal (LP) block");
     p.blocks.push_back({s < 0 ? BlockKind::Diagonal : BlockKind::Dense, s < 0 ? -s : s});
   }
-  tk.skip_rest_of_line();
-  // c is read before anything of size m is allocated: m is then bounded by the data present.
+  // c is read from its line before anything of size m is allocated: m is then bounded by the data
+  // present.
+  const auto costs = m > 0 ? tk.next_line_tokens() : std::vector<std::string>{};
+  const long costs_line = tk.lineno();
   std::vector<double> c;
-  for (long i = 0; i < m; ++i) c.push_back(tk.parse_double(tk.next(), "c_" + std::to_string(i + 1)));
-  tk.skip_rest_of_line();
+  for (long i = 0; i < m; ++i) {
+    if (i >= static_cast<long>(costs.size())) {
+      if (tk.at_end()) tk.fail("unexpected end of file, expected c_" + std::to_string(i + 1));
+      tk.fail_at(costs_line, "expected m = " + std::to_string(m) + " costs c_1..c_m on this line, found " +
+                                 std::to_string(costs.size()) + " (the costs must not continue on the next line)");
+    }
+    c.push_back(tk.parse_double(costs[static_cast<std::size_t>(i)], "c_" + std::to_string(i + 1)));
+  }
   p.resize_variables(m);
   for (long i = 0; i < m; ++i) p.c(i) = c[static_cast<std::size_t>(i)];
 
@@ -186,6 +217,18 @@ Problem parse_sdpa(std::istream& in, const std::string& source) {
               ") in diagonal (LP) block " + std::to_string(blk));
     if (i > j) std::swap(i, j);
     p.F[static_cast<std::size_t>(mat)].push_back({blk - 1, i - 1, j - 1, v});
+  }
+  // A constraint matrix F_i without a nonzero entry is refused, as CSDP refuses it ("Constraint i
+  // is empty"): such a file is almost always truncated or misnumbered, and the SDP it would state
+  // is degenerate (F_i = 0 with c_i != 0: (D) has no feasible Y; c_i = 0: x_i is free and
+  // irrelevant), docs/sdp.md.
+  for (long i = 1; i <= m; ++i) {
+    const auto& Fi = p.F[static_cast<std::size_t>(i)];
+    const bool empty = std::none_of(Fi.begin(), Fi.end(), [](const Entry& e) { return e.value != 0.0; });
+    if (empty)
+      tk.fail("constraint " + std::to_string(i) + ": expected at least one nonzero entry of F_" + std::to_string(i) +
+              ", found " + (Fi.empty() ? std::string("none") : std::to_string(Fi.size()) + " zero entries") +
+              " (checked at the end of the file)");
   }
   p.validate();
   return p;

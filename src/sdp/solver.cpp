@@ -241,6 +241,9 @@ struct Solver::Impl {
   // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.
   double start_X = 1.0, start_Y = 1.0;
   double growth_X = 0.0, growth_Y = 0.0;
+  // Number given to the first iterate of run() in the log and the callback: a later run of the
+  // same solve() continues the numbering of the earlier ones.
+  int first_iteration = 0;
   Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
@@ -1082,10 +1085,12 @@ void Solver::Impl::run(const Settings& st, Result& res) {
     measure_growth();  // the last iterate (the best one is measured at the end of run())
     // Restore the best iterate; classify it against the tolerances and reduced tolerances.
     if (best_x.size() == w.m && !best_X.blocks.empty()) {
+      const int performed = res.info.iterations;  // the iterations made, not the best one's number
       w.x = best_x;
       w.X = best_X;
       w.Y = best_Y;
       res.info = best_info;
+      res.info.iterations = performed;
     }
     const double f = st.reduced_factor;
     const bool ok = res.info.primal_infeasibility <= st.eps_feas &&
@@ -1098,7 +1103,15 @@ void Solver::Impl::run(const Settings& st, Result& res) {
       why = "optimal (best iterate; " + reason + ")";
     } else if (almost) {
       stop = Status::AlmostSolved;
-      why = "tolerances met only at reduced accuracy (x" + fmt("%g", f) + "): " + reason;
+      // Which tolerance was met at full and which only at reduced accuracy.
+      auto met = [&](const char* name, double value, double tol) {
+        return std::string(name) + " " + fmt("%.2g", value) +
+               (value <= tol ? " <= " + fmt("%g", tol) : " <= " + fmt("%g", f * tol) + " only");
+      };
+      why = "solved to reduced accuracy (tolerances x" + fmt("%g", f) + "): " +
+            met("primal infeasibility", res.info.primal_infeasibility, st.eps_feas) + ", " +
+            met("dual infeasibility", res.info.dual_infeasibility, st.eps_feas) + ", " +
+            met("relative gap", res.info.rel_gap, st.eps_gap) + "; stopped: " + reason;
     } else {
       stop = fallback;
       why = reason;
@@ -1149,7 +1162,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
     const double dobj = w.f0_dot(w.Y);
     const double mu = xy / n;
     IterationInfo ii;
-    ii.iteration = it;
+    ii.iteration = w.first_iteration + it;
     if (it == 0) {
       mu0 = mu;
       pinf0 = std::max(std::sqrt(rp2) / (1.0 + w.norm_F0), 1e-300);
@@ -1175,7 +1188,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
     if (st.verbose) {
       char line[200];
       std::snprintf(line, sizeof line,
-                    "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e %8.2e %8.2e %7.2e\n", it, pobj, dobj,
+                    "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e %8.2e %8.2e %7.2e\n", ii.iteration, pobj, dobj,
                     ii.rel_gap, ii.primal_infeasibility, ii.dual_infeasibility, mu, step_p, step_d,
                     sigma);
       *st.log << line;
@@ -1475,6 +1488,28 @@ void congruence(const std::vector<BlockSpec>& blocks, const Scaling& sc, bool in
   }
 }
 
+
+// Worst of the independently recomputed relative errors of a returned pair (certificate.hpp: slack
+// residual, cone violations of X and Y, dual equations, objective gap), +inf when the pair is
+// missing or not finite. Used to pick the better of two failed runs (Solver::solve()).
+double checked_merit(const Problem& p, const Result& r) {
+  if (r.x.size() != p.num_variables() || r.X.blocks.size() != p.blocks.size() || r.Y.blocks.size() != p.blocks.size())
+    return std::numeric_limits<double>::infinity();
+  if (!r.x.allFinite()) return std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < p.blocks.size(); ++k)
+    if (!r.X.blocks[k].allFinite() || !r.Y.blocks[k].allFinite()) return std::numeric_limits<double>::infinity();
+  const SolutionCheck c = check_solution(p, r.x, r.Y, &r.X);
+  const double worst = std::max({c.slack_residual, c.primal_cone_violation, c.dual_cone_violation,
+                                 c.dual_equation_residual, c.rel_gap});
+  return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
+}
+
+// An answer a caller can use as it stands: optimal, optimal at reduced accuracy, or a certificate.
+bool is_answer(Status s) {
+  return s == Status::Solved || s == Status::AlmostSolved || s == Status::PrimalInfeasible ||
+         s == Status::DualInfeasible;
+}
+
 }  // namespace
 
 const Result& Solver::solve() {
@@ -1484,7 +1519,31 @@ const Result& Solver::solve() {
   Timer timer;
   m_impl->start_X = 1.0;
   m_impl->start_Y = 1.0;
+  m_impl->first_iteration = 0;
   m_impl->run(st, m_result);
+  // Every run is counted (Info::iterations) and named in the message, whichever one is returned.
+  struct Run {
+    std::string what;
+    std::string outcome;
+    int iterations;
+  };
+  auto outcome = [](const Result& r) { return std::string(coevo::to_string(r.status)); };
+  std::vector<Run> runs{{"double run from CSDP's start", outcome(m_result), m_result.info.iterations}};
+  std::size_t returned = 0;  // index into runs of the run whose pair is returned
+  auto total_iterations = [&] {
+    int n = 0;
+    for (const Run& r : runs) n += r.iterations;
+    return n;
+  };
+  // The message ends with the list of runs when there was more than one.
+  auto runs_note = [&] {
+    if (runs.size() < 2) return std::string();
+    std::string s = " [runs:";
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      s += std::string(i ? ";" : "") + " (" + std::to_string(i + 1) + ") " + runs[i].what + ": " +
+           runs[i].outcome + ", " + std::to_string(runs[i].iterations) + " iterations";
+    return s + "; returned: run (" + std::to_string(returned + 1) + ")]";
+  };
   // Restart from a larger initial point when the run failed after its iterates outgrew the start
   // tenfold. The infeasible-start method needs X0, Y0 that dominate a solution (Kojima-Megiddo-
   // Mizuno; SDPA's manual asks for lambda* with X*, Y* below lambda* I): CSDP's start is scaled
@@ -1493,8 +1552,9 @@ const Result& Solver::solve() {
   // singular, and they stall (SDPA 7.3 stalls the same way on hinf2 with lambda* = 10 instead of
   // its default 100). The restart starts at the observed size, X0 = lambda_max(X) I and
   // Y0 = lambda_max(Y) I of the returned iterate (the old start times its growth, never smaller
-  // than the old start), and its answer replaces the first one only if it is better (optimal,
-  // almost optimal or a certificate, where the first run was none of these).
+  // than the old start). Its answer replaces the first one when it is an answer (optimal, almost
+  // optimal or a certificate) or, when both runs failed, when its pair is better by the
+  // independent check (checked_merit): the best checked iterate over both runs is returned.
   constexpr double kRestartGrowth = 10.0;
   if (st.restart_on_growth && (m_result.status == Status::Stalled || m_result.status == Status::NumericalError) &&
       std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth && timer.seconds() < st.time_limit_s) {
@@ -1505,17 +1565,26 @@ const Result& Solver::solve() {
     st2.time_limit_s = st.time_limit_s - timer.seconds();
     Result r2;
     r2.info.setup_time_s = m_result.info.setup_time_s;
+    m_impl->first_iteration = m_result.info.iterations;
     m_impl->run(st2, r2);
-    const bool better = r2.status == Status::Solved || r2.status == Status::AlmostSolved ||
-                        r2.status == Status::PrimalInfeasible || r2.status == Status::DualInfeasible;
-    if (better) {
-      r2.info.iterations += m_result.info.iterations;
-      r2.info.solve_time_s = timer.seconds();
-      r2.message += " (restarted from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
-                    " x larger initial X / Y; the first run outgrew its start and stopped: " + m_result.message + ")";
+    runs.push_back({"restart from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
+                        " x larger initial X / Y",
+                    outcome(r2), r2.info.iterations});
+    const double merit1 = checked_merit(m_impl->original, m_result);
+    const double merit2 = checked_merit(m_impl->original, r2);
+    if (is_answer(r2.status) || merit2 < merit1) {
+      r2.message += " (restarted: the first run outgrew its start and stopped: " + m_result.message +
+                    "; checked worst relative error " + fmt("%.2g", merit1) + " there, " + fmt("%.2g", merit2) +
+                    " here)";
       m_result = std::move(r2);
+      returned = 1;
+    } else {
+      m_result.message += " (a restart from a larger start also stopped, with a worse checked pair: " +
+                          fmt("%.2g", merit2) + " against " + fmt("%.2g", merit1) + " here: " + r2.message + ")";
     }
+    m_result.info.solve_time_s = timer.seconds();
   }
+  m_result.info.iterations = total_iterations();
   // Quad-precision re-solve of tiny problems that double precision could not finish
   // (docs/sdp.md, "Quad precision re-solve"): kept only if its pair, rounded to double, passes
   // check_solution at the requested tolerances.
@@ -1539,19 +1608,31 @@ const Result& Solver::solve() {
                 << fmt("%.3g", sy) << " I)\n";
       detail::QuadOutcome q =
           detail::solve_in_quad_precision(m_impl->original, sx, sy, st2, m_result.info.iterations, timer.seconds());
+      const std::string quad_name = std::to_string(detail::quad_mantissa_bits()) + "-bit re-solve";
       if (q.accepted) {
-        q.result.info.iterations += m_result.info.iterations;
+        // (q.iterations: every quad iteration made, also those after the returned one)
+        runs.push_back({quad_name, "passed the check", q.iterations});
+        returned = runs.size() - 1;
+        q.result.info.iterations = total_iterations();
         q.result.info.setup_time_s = m_result.info.setup_time_s;
         q.result.info.solve_time_s = timer.seconds();
-        q.result.message = "optimal (" + std::to_string(detail::quad_mantissa_bits()) +
-                           "-bit re-solve, its rounded pair checked at the tolerances: " + q.why +
-                           "; double run: " + m_result.message + ")";
+        q.result.message = "optimal (" + quad_name + ", its rounded pair checked at the tolerances: " + q.why +
+                           "; double run: " + m_result.message + ")" + runs_note();
         m_result = std::move(q.result);
         return m_result;
       }
-      m_result.message += " (" + std::to_string(detail::quad_mantissa_bits()) + "-bit re-solve did not pass: " + q.why + ")";
+      runs.push_back({quad_name, "no rounded iterate passed the check", q.iterations});
+      m_result.info.iterations = total_iterations();
+      m_result.info.solve_time_s = timer.seconds();
+      m_result.message += " (" + quad_name + " did not pass: " + q.why + ")";
     }
   }
+  // The counts and the list of runs go into every answer returned from here on.
+  auto finish = [&]() -> const Result& {
+    m_result.info.iterations = total_iterations();
+    m_result.message += runs_note();
+    return m_result;
+  };
   const Status first = m_result.status;
   // (not after AlmostSolved: that answer is usually what the caller needs, and a second solve of
   // the many near-boundary LMIs of the certificate searches would double their time)
@@ -1560,23 +1641,24 @@ const Result& Solver::solve() {
   // first result stands.
   constexpr Index kRescaleMaxM = 500;
   if (!failed || !st.rescale_on_failure || m_impl->m > kRescaleMaxM || timer.seconds() > st.time_limit_s)
-    return m_result;
+    return finish();
   // Fallback: solve the diagonally scaled problem and keep its pair only if the unscaled pair,
   // checked from the original data (certificate.hpp), meets the tolerances, or its certificate of
   // infeasibility checks out on the original data.
   const Problem& p = m_impl->original;
   const Scaling sc = make_scaling(p);
-  if (sc.spread < 10.0) return m_result;  // nothing to gain from rescaling
+  if (sc.spread < 10.0) return finish();  // nothing to gain from rescaling
   Impl scaled;
   scaled.build(sc.scaled);
   Settings st2 = st;
   st2.rescale_on_failure = false;
   st2.time_limit_s = st.time_limit_s - timer.seconds();
   Result r2;
+  scaled.first_iteration = total_iterations();
   scaled.run(st2, r2);
-  const int iterations = m_result.info.iterations + r2.info.iterations;
+  runs.push_back({"diagonally rescaled run", outcome(r2), r2.info.iterations});
   auto note = [&](Result& r, const std::string& what) {
-    r.info.iterations = iterations;
+    returned = runs.size() - 1;
     r.info.setup_time_s = m_result.info.setup_time_s;
     r.info.solve_time_s = timer.seconds();
     r.message = what + " after diagonal rescaling (unscaled run: " + m_result.message + ")";
@@ -1619,7 +1701,7 @@ const Result& Solver::solve() {
       note(r2, "dual infeasible (certificate checked on the original data)");
     }
   }
-  return m_result;
+  return finish();
 }
 
 Result solve(const Problem& problem, const Settings& settings) {

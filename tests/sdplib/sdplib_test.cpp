@@ -4,8 +4,10 @@
 //   (control2/control3 included: before the extended-precision Schur endgame they were AlmostSolved)
 //   (hinf2, "yes (barely)", included: it ends optimal through the quad-precision re-solve of
 //   tiny problems, docs/sdp.md; before that it was AlmostSolved 2.9e-7 off)
-//   well_posed = no:      never Solved with a value outside that band
+//   well_posed = no:      the same rule (gpp100, hinf1, qap5 end optimal; issue 21: AlmostSolved
+//                         used to pass with any value, NumericalError/MaxIterations with a log line)
 //   infp*/infd*:          the matching infeasibility status and a certificate that checks out
+// Without the shared data (or its table) the suite has one test that skips and says why.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -34,11 +36,14 @@ struct Reference {
   std::string well_posed;
 };
 
+// Without the data, one Reference named "data_absent" stands for the suite: its test skips.
 std::vector<Reference> load_references() {
   std::vector<Reference> out;
+  const Reference absent{"data_absent", "", 0.0, 0.0, ""};
   const auto dir = coevo::test::shared_path("sdplib");
-  if (dir.empty()) return out;
+  if (dir.empty()) return {absent};
   std::ifstream in(dir / "optimal-values.tsv");
+  if (!in) return {absent};
   std::string line;
   std::getline(in, line);  // header
   while (std::getline(in, line)) {
@@ -56,6 +61,7 @@ std::vector<Reference> load_references() {
     r.well_posed = f[8];
     out.push_back(r);
   }
+  if (out.empty()) return {absent};
   return out;
 }
 
@@ -66,6 +72,9 @@ class Sdplib : public ::testing::TestWithParam<Reference> {};
 TEST_P(Sdplib, MatchesRefinedValueWithIndependentCheck) {
   COEVO_REQUIRE_SHARED("sdplib");
   const Reference& ref = GetParam();
+  if (ref.name == "data_absent")
+    GTEST_SKIP() << (coevo::test::shared_dir() / "sdplib" / "optimal-values.tsv").string()
+                 << " is missing or has no rows: no SDPLIB reference to test against";
   const auto problem = coevo::sdp::read_sdpa(coevo::test::shared_path("sdplib") / (ref.name + ".dat-s"));
   const coevo::sdp::Settings settings;  // defaults: what a user gets
   const auto r = coevo::sdp::solve(problem, settings);
@@ -90,24 +99,16 @@ TEST_P(Sdplib, MatchesRefinedValueWithIndependentCheck) {
   const auto chk = coevo::sdp::check_solution(problem, r.x, r.Y, &r.X);
   const double err_p = std::abs(chk.primal_objective - ref.value) / std::max(1.0, std::abs(ref.value));
   const double err_d = std::abs(chk.dual_objective - ref.value) / std::max(1.0, std::abs(ref.value));
-  // Reading of the table: well_posed "yes" and "yes (barely)" (hinf2) get the issue's strict rule;
-  // "no (fU=Inf)" gets "never reported optimal outside the band" (docs/reproduction.md).
-  const bool ill_posed = ref.well_posed.rfind("no", 0) == 0;
-  if (ill_posed) {
-    if (r.status == coevo::Status::Solved) {
-      EXPECT_LE(err_p, band) << ref.name << ": reported optimal at " << chk.primal_objective
-                             << ", reference " << ref.value;
-    }
-    std::cout << "[ info ] " << ref.name << " (well_posed: " << ref.well_posed << "): " << coevo::to_string(r.status) << ", c'x = "
-              << chk.primal_objective << ", rel. error " << err_p << " (band " << band << ")\n";
-    return;
-  }
-  // The issue's rule: every feasible, well-posed problem ends optimal (Status::Solved) at the
-  // default tolerances, and its value lies in the band of the refined reference.
-  ASSERT_EQ(r.status, coevo::Status::Solved) << ref.name << ": " << r.message;
-  std::cout << "[ info ] " << ref.name << " (well_posed: " << ref.well_posed << "): c'x = " << chk.primal_objective
-            << ", <F_0,Y> = " << chk.dual_objective << ", rel. errors " << err_p << " / " << err_d << " (band "
-            << band << "), gap " << r.info.rel_gap << "\n";
+  // Every feasible problem of the subset, ill-posed ones (well_posed "no (fU=Inf)": gpp100, hinf1,
+  // qap5) included, must end optimal (Status::Solved) at the default tolerances with both values
+  // of the checked pair in the band of the reference: issue 17's goal, "14/14 optimal or
+  // correctly infeasible at 1e-8". (Issue 21: the ill-posed ones used to pass as AlmostSolved with
+  // any value, and as NumericalError / MaxIterations with a log line.)
+  std::cout << "[ info ] " << ref.name << " (well_posed: " << ref.well_posed << "): " << coevo::to_string(r.status)
+            << ", " << r.info.iterations << " iterations, c'x = " << chk.primal_objective << ", <F_0,Y> = "
+            << chk.dual_objective << ", rel. errors " << err_p << " / " << err_d << " (band " << band << "), gap "
+            << r.info.rel_gap << "\n";
+  ASSERT_EQ(r.status, coevo::Status::Solved) << ref.name << ": " << coevo::to_string(r.status) << ": " << r.message;
   EXPECT_LE(err_p, band) << ref.name << ": c'x = " << chk.primal_objective << ", reference " << ref.value;
   EXPECT_LE(err_d, band) << ref.name << ": <F_0,Y> = " << chk.dual_objective << ", reference " << ref.value;
   // Independent check of the returned pair: cones and equations from the data only.
@@ -119,6 +120,5 @@ TEST_P(Sdplib, MatchesRefinedValueWithIndependentCheck) {
 
 INSTANTIATE_TEST_SUITE_P(SDPLIB, Sdplib, ::testing::ValuesIn(load_references()),
                          [](const ::testing::TestParamInfo<Reference>& info) { return info.param.name; });
-GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Sdplib);
 
 }  // namespace

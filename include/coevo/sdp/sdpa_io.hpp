@@ -4,9 +4,11 @@
 //   comment lines beginning with '"' or '*' before the data
 //   m                      (rest of the line ignored, e.g. "174 =mdim")
 //   nblocks                (rest of the line ignored)
-//   s_1 s_2 ... s_nblocks  (s_k < 0: diagonal (LP) block of size |s_k|)
-//   c_1 ... c_m
+//   s_1 s_2 ... s_nblocks  (s_k < 0: diagonal (LP) block of size |s_k|; all on this one line)
+//   c_1 ... c_m            (all on this one line; a short line is a parse_error naming it)
 //   matno blkno i j value  (one entry per line; matno 0 = F_0; upper triangle, i > j is swapped)
+// Every F_i (i = 1..m) needs at least one nonzero entry: an empty constraint matrix is refused as
+// CSDP refuses it (docs/sdp.md, "SDPA sparse files"); F_0 may be empty.
 // The punctuation `{ } ( ) ,` is treated as white space, a leading '+' is accepted.
 // Malformed input throws coevo::parse_error naming the source, the line and what was expected.
 // Limits: a dense block has size <= max_dense_block_size (2^16: its n x n storage alone is

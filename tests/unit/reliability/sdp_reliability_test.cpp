@@ -262,22 +262,6 @@ Built from_optimal_pair(unsigned seed, Index n, Index m, double lo, double hi, b
   return {dense_problem(F, c), value};
 }
 
-void expect_accurate_or_honest(const char* name, const Built& b, double rel, const std::string& file) {
-  dump(b.p, file);
-  const auto r = sdp::solve(b.p);
-  report(name, r);
-  std::cout << "[ info ] " << name << ": reference value " << b.value << "\n";
-  if (coevo::is_usable(r.status)) {
-    const double err = std::abs(r.info.primal_objective - b.value) / std::max(1.0, std::abs(b.value));
-    EXPECT_LE(err, rel) << name << ": usable status with value " << r.info.primal_objective << ", reference "
-                        << b.value;
-    const auto chk = sdp::check_solution(b.p, r.x, r.Y);
-    EXPECT_LE(std::abs(chk.dual_objective - b.value) / std::max(1.0, std::abs(b.value)), rel);
-  } else {
-    EXPECT_FALSE(r.message.empty());
-  }
-}
-
 TEST(SdpRobustness, KnownSolutionWellScaledIsSolved) {
   // the unscaled versions of the instances below (seeds 5, 6, 7)
   for (unsigned seed : {5u, 6u, 7u}) {
@@ -317,9 +301,28 @@ TEST(SdpRobustness, BadlyScaledKnownSolution) {
   }
 }
 
+// F_m = F_1 + 1e-9 G: the Schur matrix is near singular, but the planted pair is optimal and
+// strictly complementary, so the value is well defined. Giving up is not an acceptable outcome
+// (issue 21): the planted value is required, with the pair checked independently, on several
+// seeds of the construction. (CSDP 6.2 on the dumped files, 2026-12-22: seeds 7 and 9 "Success"
+// with primal / dual objectives 3.1935 / 3.2166 and 12.2624 / 12.2886, seed 8 return code 7; the
+// planted values are 3.19421, 12.2627 and -14.2966. coevo reaches them through the quad re-solve.)
 TEST(SdpRobustness, NearlyDependentConstraints) {
-  expect_accurate_or_honest("nearly dependent F_m = F_1 + 1e-9 G", from_optimal_pair(7, 8, 6, 1.0, 1.0, true), 1e-6,
-                            "near_dependent.dat-s");
+  for (unsigned seed : {7u, 8u, 9u}) {
+    const std::string name = "nearly dependent F_m = F_1 + 1e-9 G, seed " + std::to_string(seed);
+    const Built b = from_optimal_pair(seed, 8, 6, 1.0, 1.0, true);
+    dump(b.p, "near_dependent_" + std::to_string(seed) + ".dat-s");
+    const auto r = sdp::solve(b.p);
+    report(name.c_str(), r);
+    ASSERT_EQ(r.status, Status::Solved) << name << ": " << r.message;
+    const double scale = std::max(1.0, std::abs(b.value));
+    const auto chk = sdp::check_solution(b.p, r.x, r.Y, &r.X);
+    EXPECT_LE(std::abs(chk.primal_objective - b.value) / scale, 1e-6) << name;
+    EXPECT_LE(std::abs(chk.dual_objective - b.value) / scale, 1e-6) << name;
+    EXPECT_GE(chk.min_lambda_Y, 0.0) << name;
+    EXPECT_LE(chk.primal_cone_violation, 1e-8) << name;
+    EXPECT_LE(chk.dual_equation_residual, 1e-8) << name;
+  }
 }
 
 // ---- part 1: the solver's entry checks ----

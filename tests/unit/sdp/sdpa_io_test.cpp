@@ -125,6 +125,68 @@ TEST(SdpaRead, MalformedFilesNameTheLine) {
   expect_parse_error("1\n1\n2\n1\n\n1 1 1 1 1.0x\n", "bad:6: expected an entry value");
 }
 
+// Issue 17 item 2. A header line (block sizes, costs) shorter than announced used to be completed
+// from the next line: the first entry line became costs. The class: every short header line, with
+// entries following or at the end of the file, for several m and nblocks.
+TEST(SdpaRead, ShortHeaderLinesAreRefusedNamingTheLine) {
+  for (int m = 1; m <= 4; ++m)
+    for (int given = 0; given < m; ++given) {
+      std::string costs;
+      for (int i = 0; i < given; ++i) {
+        if (i > 0) costs += ' ';
+        costs += std::to_string(i + 1);
+        costs += ".5";
+      }
+      std::string entries;
+      for (int i = 1; i <= m; ++i) entries += std::to_string(i) + " 1 1 1 1.0\n";
+      // Line 4 holds the costs; with nothing on it the reader must not take line 5 instead.
+      const std::string text = std::to_string(m) + "\n1\n2\n" + costs + "\n" + entries;
+      if (given == 0) {
+        // A blank line is skipped as blank lines are everywhere, so the first entry line is taken
+        // as the cost line; F_1 has then lost its only entry and the file is still refused.
+        expect_parse_error(text, "constraint 1: expected at least one nonzero entry of F_1, found none");
+      } else {
+        expect_parse_error(text, "bad:4: expected m = " + std::to_string(m) + " costs c_1..c_m on this line, found " +
+                                     std::to_string(given));
+      }
+      // The same short line at the end of the file.
+      if (given > 0)
+        expect_parse_error(std::to_string(m) + "\n1\n2\n" + costs + "\n",
+                           "bad:4: unexpected end of file, expected c_" + std::to_string(given + 1));
+    }
+  expect_parse_error("1\n3\n2 2\n1\n1 1 1 1 1\n", "bad:3: expected 3 block sizes on this line, found 2");
+  expect_parse_error("1\n3\n2 2\n", "bad:3: unexpected end of file, expected the size of block 3");
+  // Extra tokens after the m costs stay allowed (trailing text, as on the m and nblocks lines).
+  std::istringstream ok("2\n1\n2\n1 2 extra\n1 1 1 1 1\n2 1 2 2 1\n");
+  const Problem p = coevo::sdp::parse_sdpa(ok);
+  EXPECT_EQ(p.c(0), 1.0);
+  EXPECT_EQ(p.c(1), 2.0);
+}
+
+// Issue 17 item 2, second half: a constraint matrix without any nonzero entry (the file lists no
+// entry, or only zeros, for some F_i) is refused like CSDP refuses it ("Constraint i is empty"),
+// for every position of the empty matrix, with c_i zero or not.
+TEST(SdpaRead, EmptyConstraintMatrixIsRefusedNamingIt) {
+  for (int empty = 1; empty <= 3; ++empty)
+    for (const char* ci : {"0", "2.5"}) {
+      std::string costs, entries = "0 1 1 1 1.0\n";
+      for (int i = 1; i <= 3; ++i) {
+        if (i > 1) costs += ' ';
+        costs += i == empty ? ci : "1";
+        if (i != empty) entries += std::to_string(i) + " 1 " + std::to_string(i) + " " + std::to_string(i) + " 1.0\n";
+      }
+      const std::string text = "3\n1\n3\n" + costs + "\n" + entries;
+      expect_parse_error(text, "constraint " + std::to_string(empty) + ": expected at least one nonzero entry of F_" +
+                                   std::to_string(empty) + ", found none");
+      // Only explicit zeros for F_i: still empty.
+      expect_parse_error(text + std::to_string(empty) + " 1 2 3 0.0\n",
+                         "F_" + std::to_string(empty) + ", found 1 zero entries");
+    }
+  // F_0 may be empty (a pure feasibility problem with zero right-hand side).
+  std::istringstream ok("1\n1\n2\n1\n1 1 1 1 1\n");
+  EXPECT_EQ(coevo::sdp::parse_sdpa(ok).F[0].size(), 0u);
+}
+
 TEST(SdpaRead, MissingFileIsAParseError) {
   EXPECT_THROW((void)coevo::sdp::read_sdpa("/nonexistent/file.dat-s"), coevo::parse_error);
 }

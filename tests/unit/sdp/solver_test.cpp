@@ -4,6 +4,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <algorithm>
+#include <iostream>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -214,6 +216,62 @@ TEST(SdpSolver, SolutionFarLargerThanTheStartIsReachedByTheRestart) {
     off.restart_on_growth = false;
     EXPECT_EQ(coevo::sdp::solve(kp.p, off).message.find("restarted"), std::string::npos) << what;
   }
+}
+
+// Worst independently recomputed relative error of a returned pair (certificate.hpp).
+double worst_checked_error(const Problem& p, const coevo::sdp::Result& r) {
+  const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+  return std::max({c.slack_residual, c.primal_cone_violation, c.dual_cone_violation, c.dual_equation_residual,
+                   c.rel_gap});
+}
+
+// Issue 17 item 3: a restart whose pair is better than the first run's must not be thrown away
+// because it, too, did not end optimal; every iteration of every run (double, restart, quad
+// re-solve) is counted; the message lists the runs and says which one is returned. The class:
+// planted pairs 1e5..1e8 times larger than CSDP's start (large_known_pair), where the first run
+// stalls and the restart fires, ending optimal, almost optimal or stalled again.
+TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
+  int restarted = 0, both_failed = 0;
+  for (double scale : {1e5, 1e6, 1e7, 1e8})
+    for (unsigned seed : {2u, 3u, 5u, 7u, 11u}) {
+      const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
+      const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed);
+      Settings first_only;
+      first_only.restart_on_growth = false;
+      first_only.quad_precision_on_failure = false;
+      const auto r1 = coevo::sdp::solve(kp.p, first_only);
+      Settings no_quad = first_only;
+      no_quad.restart_on_growth = true;
+      int calls = 0, last = -1;
+      no_quad.callback = [&](const coevo::sdp::IterationInfo& ii) {
+        ++calls;
+        EXPECT_GE(ii.iteration, last) << what << ": the numbering goes on over the runs";
+        last = ii.iteration;
+      };
+      const auto r = coevo::sdp::solve(kp.p, no_quad);
+      EXPECT_EQ(r.info.iterations, last) << what << ": " << r.message;
+      if (r.message.find("[runs:") == std::string::npos) {
+        EXPECT_EQ(r.info.iterations, r1.info.iterations) << what;  // no restart: the same single run
+        continue;
+      }
+      ++restarted;
+      EXPECT_NE(r.message.find("(2) restart from a"), std::string::npos) << what << ": " << r.message;
+      EXPECT_NE(r.message.find("returned: run ("), std::string::npos) << what << ": " << r.message;
+      EXPECT_GT(r.info.iterations, r1.info.iterations) << what << ": the restart's iterations are counted";
+      EXPECT_EQ(calls, r.info.iterations + 2) << what << ": iterates 0..k of each of the two runs";
+      // The returned pair is never worse, by the independent check, than the first run's alone.
+      EXPECT_LE(worst_checked_error(kp.p, r), worst_checked_error(kp.p, r1)) << what << ": " << r.message;
+      if (!coevo::is_usable(r.status) && !coevo::is_usable(r1.status)) ++both_failed;
+      // With the quad re-solve on, its iterations are counted too.
+      Settings all;
+      int last_all = -1;
+      all.callback = [&](const coevo::sdp::IterationInfo& ii) { last_all = std::max(last_all, ii.iteration); };
+      const auto ra = coevo::sdp::solve(kp.p, all);
+      EXPECT_EQ(ra.info.iterations, last_all) << what << ": " << ra.message;
+      EXPECT_GE(ra.info.iterations, r.info.iterations) << what;
+    }
+  EXPECT_GE(restarted, 5) << "the class must exercise the restart";
+  std::cout << "[ info ] restarts: " << restarted << ", of which both runs failed: " << both_failed << "\n";
 }
 
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
