@@ -274,6 +274,75 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
   std::cout << "[ info ] restarts: " << restarted << ", of which both runs failed: " << both_failed << "\n";
 }
 
+// Issue 17 item 2 (the API side of an SDPA file with an empty F_i, which the reader refuses): a
+// variable whose constraint matrix is zero. With c_i != 0, (D)'s equation <F_i, Y> = c_i has no
+// solution: dual infeasible, certificate x = -e_i / c_i (sum x_j F_j = 0 ⪰ 0, c'x = -1), checked
+// independently. With c_i = 0, x_i is free and irrelevant: the answer is that of the problem
+// without it (the closed form min x s.t. [x 1; 1 x] ⪰ 0, x* = 1). For each position of the zero
+// F_i among the variables.
+TEST(SdpSolver, ZeroConstraintMatrixIsClassifiedExactly) {
+  for (int pos = 0; pos < 3; ++pos)
+    for (double ci : {0.0, 2.5, -0.5}) {
+      Problem p;
+      const auto b = p.add_block(BlockKind::Dense, 2);
+      coevo::Index used = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (k == pos) {
+          p.add_variable(ci);  // F_k+1 = 0
+        } else if (used < 0) {
+          used = p.add_variable(1.0);
+          p.add_entry(used, b, 0, 0, 1.0);
+          p.add_entry(used, b, 1, 1, 1.0);
+        } else {
+          const auto j = p.add_variable(0.0);  // x_j pinned by the second block below
+          const auto b2 = p.add_block(BlockKind::Diagonal, 2);
+          p.add_entry(j, b2, 0, 0, 1.0);
+          p.add_entry(j, b2, 1, 1, -1.0);
+        }
+      }
+      p.add_entry(0, b, 0, 1, -1.0);
+      const std::string what = "zero F_" + std::to_string(pos + 1) + ", c = " + std::to_string(ci);
+      const auto r = coevo::sdp::solve(p, Settings{});
+      std::cout << "[ info ] " << what << ": " << coevo::to_string(r.status) << ", " << r.info.iterations
+                << " iterations: " << r.message << "\n";
+      if (ci != 0.0) {
+        ASSERT_EQ(r.status, Status::DualInfeasible) << what << ": " << r.message;
+        const auto chk = coevo::sdp::check_dual_infeasibility(p, r.certificate_x);
+        EXPECT_TRUE(chk.valid(1e-12)) << what << ": c'x " << chk.c_dot_x << ", lambda_min " << chk.lambda_min;
+      } else {
+        ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+        const auto chk = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+        EXPECT_NEAR(chk.primal_objective, 1.0, 1e-7) << what;
+        EXPECT_NEAR(chk.dual_objective, 1.0, 1e-7) << what;
+      }
+    }
+}
+
+// Every F_i zero (an SDPA file with entries for F_0 only). With F_0 = -I, (P) is feasible
+// (X = I for every x) and unbounded along c: dual infeasible. With c = 0 as well every x is
+// optimal with value 0.
+TEST(SdpSolver, AllConstraintMatricesZero) {
+  for (double c1 : {1.0, 0.0}) {
+    Problem p;
+    const auto b = p.add_block(BlockKind::Dense, 2);
+    p.add_variable(c1);
+    p.add_variable(0.0);
+    p.add_entry(0, b, 0, 0, -1.0);
+    p.add_entry(0, b, 1, 1, -1.0);
+    const auto r = coevo::sdp::solve(p, Settings{});
+    std::cout << "[ info ] all F_i = 0, c_1 = " << c1 << ": " << coevo::to_string(r.status) << ": " << r.message << "\n";
+    if (c1 != 0.0) {
+      ASSERT_EQ(r.status, Status::DualInfeasible) << r.message;
+      EXPECT_TRUE(coevo::sdp::check_dual_infeasibility(p, r.certificate_x).valid(1e-12));
+    } else {
+      ASSERT_EQ(r.status, Status::Solved) << r.message;
+      const auto chk = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+      EXPECT_NEAR(chk.primal_objective, 0.0, 1e-8);
+      EXPECT_NEAR(chk.dual_objective, 0.0, 1e-8);
+    }
+  }
+}
+
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
   // Dense F_i (F1 kernel by cost) and very sparse F_i (F3 by cost), each forced through all three.
   for (double density : {1.0, 0.15}) {
