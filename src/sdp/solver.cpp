@@ -1555,32 +1555,43 @@ const Result& Solver::solve() {
   // than the old start). Its answer replaces the first one when it is an answer (optimal, almost
   // optimal or a certificate) or, when both runs failed, when its pair is better by the
   // independent check (checked_merit): the best checked iterate over both runs is returned.
+  // A restart that fails again after outgrowing its own start tenfold is restarted in turn from
+  // the size it reached (at most kMaxRestarts in all: planted pairs 1e8 times the data scale
+  // outgrow CSDP's start only ~30x before the first run stalls).
   constexpr double kRestartGrowth = 10.0;
-  if (st.restart_on_growth && (m_result.status == Status::Stalled || m_result.status == Status::NumericalError) &&
-      std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth && timer.seconds() < st.time_limit_s) {
-    const double gx = m_impl->growth_X, gy = m_impl->growth_Y;
-    m_impl->start_X = std::max(1.0, gx);
-    m_impl->start_Y = std::max(1.0, gy);
+  constexpr int kMaxRestarts = 3;
+  double merit_best = std::numeric_limits<double>::quiet_NaN();  // checked merit of m_result, once needed
+  Status latest = m_result.status;
+  for (int k = 0; k < kMaxRestarts && st.restart_on_growth &&
+                  (latest == Status::Stalled || latest == Status::NumericalError) &&
+                  std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth && timer.seconds() < st.time_limit_s;
+       ++k) {
+    // growth_* is relative to the start of the latest run: the new start is that start times it.
+    m_impl->start_X = std::max(m_impl->start_X, m_impl->start_X * m_impl->growth_X);
+    m_impl->start_Y = std::max(m_impl->start_Y, m_impl->start_Y * m_impl->growth_Y);
+    if (!std::isfinite(m_impl->start_X) || !std::isfinite(m_impl->start_Y)) break;
     Settings st2 = st;
     st2.time_limit_s = st.time_limit_s - timer.seconds();
     Result r2;
     r2.info.setup_time_s = m_result.info.setup_time_s;
-    m_impl->first_iteration = m_result.info.iterations;
+    m_impl->first_iteration = total_iterations();
     m_impl->run(st2, r2);
+    latest = r2.status;
     runs.push_back({"restart from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
                         " x larger initial X / Y",
                     outcome(r2), r2.info.iterations});
-    const double merit1 = checked_merit(m_impl->original, m_result);
+    if (std::isnan(merit_best)) merit_best = checked_merit(m_impl->original, m_result);
     const double merit2 = checked_merit(m_impl->original, r2);
-    if (is_answer(r2.status) || merit2 < merit1) {
-      r2.message += " (restarted: the first run outgrew its start and stopped: " + m_result.message +
-                    "; checked worst relative error " + fmt("%.2g", merit1) + " there, " + fmt("%.2g", merit2) +
-                    " here)";
+    if (is_answer(r2.status) || merit2 < merit_best) {
+      r2.message += " (restarted, restart " + std::to_string(k + 1) + ", after runs that outgrew their start and stopped: " +
+                    m_result.message + "; checked worst relative error " + fmt("%.2g", merit_best) + " there, " +
+                    fmt("%.2g", merit2) + " here)";
       m_result = std::move(r2);
-      returned = 1;
+      merit_best = merit2;
+      returned = runs.size() - 1;
     } else {
-      m_result.message += " (a restart from a larger start also stopped, with a worse checked pair: " +
-                          fmt("%.2g", merit2) + " against " + fmt("%.2g", merit1) + " here: " + r2.message + ")";
+      m_result.message += " (restart " + std::to_string(k + 1) + " also stopped, with a worse checked pair: " +
+                          fmt("%.2g", merit2) + " against " + fmt("%.2g", merit_best) + " here: " + r2.message + ")";
     }
     m_result.info.solve_time_s = timer.seconds();
   }

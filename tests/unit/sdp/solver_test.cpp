@@ -232,7 +232,7 @@ double worst_checked_error(const Problem& p, const coevo::sdp::Result& r) {
 // stalls and the restart fires, ending optimal, almost optimal or stalled again.
 TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
   int restarted = 0, both_failed = 0;
-  for (double scale : {1e5, 1e6, 1e7, 1e8})
+  for (double scale : {1e5, 1e6, 1e7, 1e8, 1e9})
     for (unsigned seed : {2u, 3u, 5u, 7u, 11u}) {
       const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
       const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed);
@@ -258,7 +258,11 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
       EXPECT_NE(r.message.find("(2) restart from a"), std::string::npos) << what << ": " << r.message;
       EXPECT_NE(r.message.find("returned: run ("), std::string::npos) << what << ": " << r.message;
       EXPECT_GT(r.info.iterations, r1.info.iterations) << what << ": the restart's iterations are counted";
-      EXPECT_EQ(calls, r.info.iterations + 2) << what << ": iterates 0..k of each of the two runs";
+      int run_count = 1;
+      for (auto at = r.message.find(" restart from a"); at != std::string::npos;
+           at = r.message.find(" restart from a", at + 1))
+        ++run_count;
+      EXPECT_EQ(calls, r.info.iterations + run_count) << what << ": iterates 0..k of each run";
       // The returned pair is never worse, by the independent check, than the first run's alone.
       EXPECT_LE(worst_checked_error(kp.p, r), worst_checked_error(kp.p, r1)) << what << ": " << r.message;
       if (!coevo::is_usable(r.status) && !coevo::is_usable(r1.status)) ++both_failed;
