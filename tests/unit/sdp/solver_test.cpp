@@ -347,6 +347,43 @@ TEST(SdpSolver, AllConstraintMatricesZero) {
   }
 }
 
+// Issue 17 item 4 (library side): an answer that meets the tolerances only at reduced accuracy
+// (x reduced_factor) is AlmostSolved, never NumericalError or Stalled, and its message says which
+// tolerance was met at full and which only at reduced accuracy. Checked against check_solution's
+// numbers (recomputed from the data) on the planted pairs far from the start, where the double
+// method ends in every status (quad re-solve off, so the double outcome is what is returned).
+TEST(SdpSolver, ReducedAccuracyIsAlmostSolvedAndSaysWhichToleranceWasMet) {
+  int almost = 0, failed = 0;
+  for (double scale : {1e5, 1e6, 1e7, 1e8, 1e9})
+    for (unsigned seed : {2u, 3u, 5u, 7u, 11u, 13u})
+      for (bool restart : {false, true}) {
+        const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
+        Settings st;
+        st.quad_precision_on_failure = false;
+        st.restart_on_growth = restart;
+        const auto r = coevo::sdp::solve(kp.p, st);
+        const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed) +
+                                 (restart ? " restart" : "") + ": " + r.message;
+        const auto c = coevo::sdp::check_solution(kp.p, r.x, r.Y, &r.X);
+        // the solver's three measures, recomputed: primal residual, dual equations, objective gap
+        const double worst = std::max({c.slack_residual / st.eps_feas, c.dual_equation_residual / st.eps_feas,
+                                       c.rel_gap / st.eps_gap});
+        if (r.status == Status::AlmostSolved) {
+          ++almost;
+          EXPECT_LE(worst, 1.01 * st.reduced_factor) << what;
+          EXPECT_NE(r.message.find("solved to reduced accuracy (tolerances x100)"), std::string::npos) << what;
+          EXPECT_NE(r.message.find(" only"), std::string::npos) << what;
+          EXPECT_NE(r.message.find("relative gap "), std::string::npos) << what;
+        } else if (r.status == Status::Stalled || r.status == Status::NumericalError) {
+          ++failed;
+          EXPECT_GT(worst, 0.99 * st.reduced_factor) << what << ": a failure status on a reduced-accuracy answer";
+        }
+      }
+  EXPECT_GE(almost, 3) << "the class must produce reduced-accuracy answers";
+  EXPECT_GE(failed, 3) << "and failures";
+  std::cout << "[ info ] AlmostSolved " << almost << ", Stalled/NumericalError " << failed << " of 60 solves\n";
+}
+
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
   // Dense F_i (F1 kernel by cost) and very sparse F_i (F3 by cost), each forced through all three.
   for (double density : {1.0, 0.15}) {
