@@ -214,7 +214,13 @@ struct Solver::Impl {
   // Flops of one extended Schur matrix (F1 for every constraint: k_j^2 n + 2 k_j n^2 per block);
   // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
   // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
-  static constexpr double kExtendedFlops = 3e7;
+  // Raised from 3e7 to 1.5e8 (issue 17 item 4): control-type LMIs with blocks of 40 (control4's
+  // size, 4e7) and 50 (control5, 1.2e8) end AlmostSolved in double, as control3 did, and several of
+  // them end optimal with a few extended iterations. Above kExtendedCheapFlops (the old cap) the
+  // extended matrix is kept for at most kExtendedCostlyIterations iterations (see run()).
+  static constexpr double kExtendedFlops = 1.5e8;
+  static constexpr double kExtendedCheapFlops = 3e7;
+  static constexpr int kExtendedCostlyIterations = 8;
   // Away from the endgame (the direction failing at a large gap, see run()) the extended matrix is
   // taken only when it is cheap: its build plus its long double Cholesky (m^3 / 3) <= 3e6 flops,
   // ~0.03 s per iteration (hinf2: 2e4; the m = 275 S-procedure LMIs of the certificate tests,
@@ -1264,6 +1270,18 @@ void Solver::Impl::run(const Settings& st, Result& res) {
       break;
     }
 
+    // Beyond kExtendedCheapFlops one extended iteration costs ~0.4-1.2 s (control-type LMIs with
+    // blocks of 40-50): there the extended matrix gets kExtendedCostlyIterations iterations to
+    // finish, then the solve returns to double for good.
+    if (w.extended && w.extended_build_flops() > Impl::kExtendedCheapFlops &&
+        it - w.extended_since >= Impl::kExtendedCostlyIterations) {
+      // (the double direction had already stopped reducing the dual residual when the extended
+      // matrix was switched on, so the run ends here with its best iterate)
+      finish_with_best(Status::Stalled, "the extended-precision Schur complement did not finish within " +
+                                            std::to_string(Impl::kExtendedCostlyIterations) +
+                                            " iterations (each costs ~1 s here) and double precision had stopped");
+      break;
+    }
     // Schur complement and its factorisation.
     bool factored = false;
     if (w.extended) {

@@ -384,6 +384,81 @@ TEST(SdpSolver, ReducedAccuracyIsAlmostSolvedAndSaysWhichToleranceWasMet) {
   std::cout << "[ info ] AlmostSolved " << almost << ", Stalled/NumericalError " << failed << " of 60 solves\n";
 }
 
+// A control-type LMI of SDPLIB's "control" kind (control1..control11 have exactly this shape:
+// m = n(n+1)/2 + n + 1, blocks 2n and n): maximise t over symmetric P, diagonal R and t with
+//   [ -(A'P + PA) + sum_k r_k c_k c_k'   -PB     ]
+//   [ -B'P                               diag(r) ]  - t I  ⪰ 0,        P ⪰ I,
+// A, B, C random with entries of the magnitudes of SDPLIB's files (|A|, |B| <= 50, |C| <= 30).
+Problem control_type_lmi(int n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  coevo::Mat A(n, n), B(n, n), C(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      A(i, j) = 50.0 * u(gen);
+      B(i, j) = 50.0 * u(gen);
+      C(i, j) = 30.0 * u(gen);
+    }
+  Problem p;
+  const auto b1 = p.add_block(BlockKind::Dense, 2 * n);
+  const auto b2 = p.add_block(BlockKind::Dense, n);
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      const auto v = p.add_variable(0.0);
+      coevo::Mat E = coevo::Mat::Zero(n, n);
+      E(a, b) = E(b, a) = 1.0;
+      coevo::Mat M = coevo::Mat::Zero(2 * n, 2 * n);
+      M.topLeftCorner(n, n) = A.transpose() * E + E * A;
+      M.topRightCorner(n, n) = E * B;
+      M.bottomLeftCorner(n, n) = (E * B).transpose();
+      for (int i = 0; i < 2 * n; ++i)
+        for (int j = i; j < 2 * n; ++j)
+          if (M(i, j) != 0.0) p.add_entry(v, b1, i, j, -M(i, j));
+      p.add_entry(v, b2, a, b, 1.0);
+    }
+  for (int k = 0; k < n; ++k) {
+    const auto v = p.add_variable(0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j) p.add_entry(v, b1, i, j, -C(k, i) * C(k, j));
+    p.add_entry(v, b1, n + k, n + k, 1.0);
+  }
+  const auto t = p.add_variable(-1.0);
+  for (int i = 0; i < 2 * n; ++i) p.add_entry(t, b1, i, i, -1.0);
+  for (int i = 0; i < n; ++i) p.add_entry(0, b2, i, i, 1.0);
+  return p;
+}
+
+// Issue 17 item 4: control-type LMIs larger than control3 (blocks 40 + 20, m = 231, control4's
+// size) ended AlmostSolved ("reduced accuracy": gap 6e-8 .. 2e-7, the dual residual stuck at ~3e-7
+// as on control3 before its extended-precision endgame, which their size excluded; main at 2239ef7
+// on four instances of this generator, 2026-12-22). Now the extended Schur matrix is allowed up to
+// 1.5e8 flops, for at most 8 iterations above the old cap. Every seed must end with a usable
+// answer whose pair checks out from the data (X = sum x_i F_i - F_0 and Y positive semidefinite,
+// dual equations, objective gap: weak duality then bounds the error of the value by the gap);
+// optimal ones at 1e-8. Regression guard: at least half of the seeds end optimal (3 of 6 on
+// 2026-12-22; 0 of 4 before the change).
+TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
+  int optimal = 0;
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    const Problem p = control_type_lmi(20, seed);
+    ASSERT_EQ(p.num_variables(), 231);
+    const std::string what = "n = 20, seed " + std::to_string(seed);
+    const auto r = coevo::sdp::solve(p, Settings{});
+    std::cout << "[ info ] control-type " << what << ": " << coevo::to_string(r.status) << ", "
+              << r.info.iterations << " iterations, c'x = " << r.info.primal_objective << ": " << r.message << "\n";
+    ASSERT_TRUE(r.status == Status::Solved || r.status == Status::AlmostSolved) << what << ": " << r.message;
+    const double tol = r.status == Status::Solved ? 1e-8 : 1e-6;
+    if (r.status == Status::Solved) ++optimal;
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    EXPECT_LE(c.rel_gap, tol) << what;
+    EXPECT_LE(c.dual_equation_residual, tol) << what;
+    EXPECT_LE(c.slack_residual, tol) << what;
+    EXPECT_LE(c.primal_cone_violation, tol) << what;
+    EXPECT_GE(c.min_lambda_Y, -1e-12) << what;
+  }
+  EXPECT_GE(optimal, 3);
+}
+
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
   // Dense F_i (F1 kernel by cost) and very sparse F_i (F3 by cost), each forced through all three.
   for (double density : {1.0, 0.15}) {
