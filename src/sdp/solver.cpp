@@ -215,12 +215,12 @@ struct Solver::Impl {
   // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
   // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
   // Raised from 3e7 to 1.5e8 (issue 17 item 4): control-type LMIs with blocks of 40 (control4's
-  // size, 4e7) and 50 (control5, 1.2e8) end AlmostSolved in double, as control3 did, and several of
-  // them end optimal with a few extended iterations. Above kExtendedCheapFlops (the old cap) the
+  // size, 4e7) and 50 (control5, 1.2e8) end AlmostSolved in double, as control3 did, and some of
+  // them end optimal with 1-4 extended iterations (docs/sdp.md). Above kExtendedCheapFlops (the old cap) the
   // extended matrix is kept for at most kExtendedCostlyIterations iterations (see run()).
   static constexpr double kExtendedFlops = 1.5e8;
   static constexpr double kExtendedCheapFlops = 3e7;
-  static constexpr int kExtendedCostlyIterations = 8;
+  static constexpr int kExtendedCostlyIterations = 4;
   // Away from the endgame (the direction failing at a large gap, see run()) the extended matrix is
   // taken only when it is cheap: its build plus its long double Cholesky (m^3 / 3) <= 3e6 flops,
   // ~0.03 s per iteration (hinf2: 2e4; the m = 275 S-procedure LMIs of the certificate tests,

@@ -432,11 +432,12 @@ Problem control_type_lmi(int n, unsigned seed) {
 // size) ended AlmostSolved ("reduced accuracy": gap 6e-8 .. 2e-7, the dual residual stuck at ~3e-7
 // as on control3 before its extended-precision endgame, which their size excluded; main at 2239ef7
 // on four instances of this generator, 2026-12-22). Now the extended Schur matrix is allowed up to
-// 1.5e8 flops, for at most 8 iterations above the old cap. Every seed must end with a usable
+// 1.5e8 flops, for at most 4 iterations above the old cap. Every seed must end with a usable
 // answer whose pair checks out from the data (X = sum x_i F_i - F_0 and Y positive semidefinite,
 // dual equations, objective gap: weak duality then bounds the error of the value by the gap);
-// optimal ones at 1e-8. Regression guard: at least half of the seeds end optimal (3 of 6 on
-// 2026-12-22; 0 of 4 before the change).
+// optimal ones at 1e-8. Regression guard: at least 2 of the 6 seeds end optimal (2 on 2026-12-22,
+// seeds 2 and 6; with 8 extended iterations 3, at twice the cost of the failures; before the change
+// none of four instances of this family did).
 TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
   int optimal = 0;
   for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
@@ -456,7 +457,7 @@ TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
     EXPECT_LE(c.primal_cone_violation, tol) << what;
     EXPECT_GE(c.min_lambda_Y, -1e-12) << what;
   }
-  EXPECT_GE(optimal, 3);
+  EXPECT_GE(optimal, 2);
 }
 
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
