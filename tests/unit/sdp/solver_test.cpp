@@ -4,6 +4,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <algorithm>
+#include <iostream>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -214,6 +216,248 @@ TEST(SdpSolver, SolutionFarLargerThanTheStartIsReachedByTheRestart) {
     off.restart_on_growth = false;
     EXPECT_EQ(coevo::sdp::solve(kp.p, off).message.find("restarted"), std::string::npos) << what;
   }
+}
+
+// Worst independently recomputed relative error of a returned pair (certificate.hpp).
+double worst_checked_error(const Problem& p, const coevo::sdp::Result& r) {
+  const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+  return std::max({c.slack_residual, c.primal_cone_violation, c.dual_cone_violation, c.dual_equation_residual,
+                   c.rel_gap});
+}
+
+// Issue 17 item 3: a restart whose pair is better than the first run's must not be thrown away
+// because it, too, did not end optimal; every iteration of every run (double, restart, quad
+// re-solve) is counted; the message lists the runs and says which one is returned. The class:
+// planted pairs 1e5..1e8 times larger than CSDP's start (large_known_pair), where the first run
+// stalls and the restart fires, ending optimal, almost optimal or stalled again.
+TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
+  int restarted = 0, both_failed = 0;
+  for (double scale : {1e5, 1e6, 1e7, 1e8, 1e9})
+    for (unsigned seed : {2u, 3u, 5u, 7u, 11u}) {
+      const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
+      const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed);
+      Settings first_only;
+      first_only.restart_on_growth = false;
+      first_only.quad_precision_on_failure = false;
+      const auto r1 = coevo::sdp::solve(kp.p, first_only);
+      Settings no_quad = first_only;
+      no_quad.restart_on_growth = true;
+      int calls = 0, last = -1;
+      no_quad.callback = [&](const coevo::sdp::IterationInfo& ii) {
+        ++calls;
+        EXPECT_GE(ii.iteration, last) << what << ": the numbering goes on over the runs";
+        last = ii.iteration;
+      };
+      const auto r = coevo::sdp::solve(kp.p, no_quad);
+      EXPECT_EQ(r.info.iterations, last) << what << ": " << r.message;
+      if (r.message.find("[runs:") == std::string::npos) {
+        EXPECT_EQ(r.info.iterations, r1.info.iterations) << what;  // no restart: the same single run
+        continue;
+      }
+      ++restarted;
+      EXPECT_NE(r.message.find("(2) restart from a"), std::string::npos) << what << ": " << r.message;
+      EXPECT_NE(r.message.find("returned: run ("), std::string::npos) << what << ": " << r.message;
+      EXPECT_GT(r.info.iterations, r1.info.iterations) << what << ": the restart's iterations are counted";
+      int run_count = 1;
+      for (auto at = r.message.find(" restart from a"); at != std::string::npos;
+           at = r.message.find(" restart from a", at + 1))
+        ++run_count;
+      EXPECT_EQ(calls, r.info.iterations + run_count) << what << ": iterates 0..k of each run";
+      // The returned pair is never worse, by the independent check, than the first run's alone.
+      EXPECT_LE(worst_checked_error(kp.p, r), worst_checked_error(kp.p, r1)) << what << ": " << r.message;
+      if (!coevo::is_usable(r.status) && !coevo::is_usable(r1.status)) ++both_failed;
+      // With the quad re-solve on, its iterations are counted too.
+      Settings all;
+      int last_all = -1;
+      all.callback = [&](const coevo::sdp::IterationInfo& ii) { last_all = std::max(last_all, ii.iteration); };
+      const auto ra = coevo::sdp::solve(kp.p, all);
+      EXPECT_EQ(ra.info.iterations, last_all) << what << ": " << ra.message;
+      EXPECT_GE(ra.info.iterations, r.info.iterations) << what;
+    }
+  EXPECT_GE(restarted, 5) << "the class must exercise the restart";
+  std::cout << "[ info ] restarts: " << restarted << ", of which both runs failed: " << both_failed << "\n";
+}
+
+// Issue 17 item 2 (the API side of an SDPA file with an empty F_i, which the reader refuses): a
+// variable whose constraint matrix is zero. With c_i != 0, (D)'s equation <F_i, Y> = c_i has no
+// solution: dual infeasible, certificate x = -e_i / c_i (sum x_j F_j = 0 ⪰ 0, c'x = -1), checked
+// independently. With c_i = 0, x_i is free and irrelevant: the answer is that of the problem
+// without it (the closed form min x s.t. [x 1; 1 x] ⪰ 0, x* = 1). For each position of the zero
+// F_i among the variables.
+TEST(SdpSolver, ZeroConstraintMatrixIsClassifiedExactly) {
+  for (int pos = 0; pos < 3; ++pos)
+    for (double ci : {0.0, 2.5, -0.5}) {
+      Problem p;
+      const auto b = p.add_block(BlockKind::Dense, 2);
+      coevo::Index used = -1;
+      for (int k = 0; k < 3; ++k) {
+        if (k == pos) {
+          p.add_variable(ci);  // F_k+1 = 0
+        } else if (used < 0) {
+          used = p.add_variable(1.0);
+          p.add_entry(used, b, 0, 0, 1.0);
+          p.add_entry(used, b, 1, 1, 1.0);
+        } else {
+          const auto j = p.add_variable(0.0);  // x_j pinned by the second block below
+          const auto b2 = p.add_block(BlockKind::Diagonal, 2);
+          p.add_entry(j, b2, 0, 0, 1.0);
+          p.add_entry(j, b2, 1, 1, -1.0);
+        }
+      }
+      p.add_entry(0, b, 0, 1, -1.0);
+      const std::string what = "zero F_" + std::to_string(pos + 1) + ", c = " + std::to_string(ci);
+      const auto r = coevo::sdp::solve(p, Settings{});
+      std::cout << "[ info ] " << what << ": " << coevo::to_string(r.status) << ", " << r.info.iterations
+                << " iterations: " << r.message << "\n";
+      if (ci != 0.0) {
+        ASSERT_EQ(r.status, Status::DualInfeasible) << what << ": " << r.message;
+        const auto chk = coevo::sdp::check_dual_infeasibility(p, r.certificate_x);
+        EXPECT_TRUE(chk.valid(1e-12)) << what << ": c'x " << chk.c_dot_x << ", lambda_min " << chk.lambda_min;
+      } else {
+        ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+        const auto chk = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+        EXPECT_NEAR(chk.primal_objective, 1.0, 1e-7) << what;
+        EXPECT_NEAR(chk.dual_objective, 1.0, 1e-7) << what;
+      }
+    }
+}
+
+// Every F_i zero (an SDPA file with entries for F_0 only). With F_0 = -I, (P) is feasible
+// (X = I for every x) and unbounded along c: dual infeasible. With c = 0 as well every x is
+// optimal with value 0.
+TEST(SdpSolver, AllConstraintMatricesZero) {
+  for (double c1 : {1.0, 0.0}) {
+    Problem p;
+    const auto b = p.add_block(BlockKind::Dense, 2);
+    p.add_variable(c1);
+    p.add_variable(0.0);
+    p.add_entry(0, b, 0, 0, -1.0);
+    p.add_entry(0, b, 1, 1, -1.0);
+    const auto r = coevo::sdp::solve(p, Settings{});
+    std::cout << "[ info ] all F_i = 0, c_1 = " << c1 << ": " << coevo::to_string(r.status) << ": " << r.message << "\n";
+    if (c1 != 0.0) {
+      ASSERT_EQ(r.status, Status::DualInfeasible) << r.message;
+      EXPECT_TRUE(coevo::sdp::check_dual_infeasibility(p, r.certificate_x).valid(1e-12));
+    } else {
+      ASSERT_EQ(r.status, Status::Solved) << r.message;
+      const auto chk = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+      EXPECT_NEAR(chk.primal_objective, 0.0, 1e-8);
+      EXPECT_NEAR(chk.dual_objective, 0.0, 1e-8);
+    }
+  }
+}
+
+// Issue 17 item 4 (library side): an answer that meets the tolerances only at reduced accuracy
+// (x reduced_factor) is AlmostSolved, never NumericalError or Stalled, and its message says which
+// tolerance was met at full and which only at reduced accuracy. Checked against check_solution's
+// numbers (recomputed from the data) on the planted pairs far from the start, where the double
+// method ends in every status (quad re-solve off, so the double outcome is what is returned).
+TEST(SdpSolver, ReducedAccuracyIsAlmostSolvedAndSaysWhichToleranceWasMet) {
+  int almost = 0, failed = 0;
+  for (double scale : {1e5, 1e6, 1e7, 1e8, 1e9})
+    for (unsigned seed : {2u, 3u, 5u, 7u, 11u, 13u})
+      for (bool restart : {false, true}) {
+        const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
+        Settings st;
+        st.quad_precision_on_failure = false;
+        st.restart_on_growth = restart;
+        const auto r = coevo::sdp::solve(kp.p, st);
+        const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed) +
+                                 (restart ? " restart" : "") + ": " + r.message;
+        const auto c = coevo::sdp::check_solution(kp.p, r.x, r.Y, &r.X);
+        // the solver's three measures, recomputed: primal residual, dual equations, objective gap
+        const double worst = std::max({c.slack_residual / st.eps_feas, c.dual_equation_residual / st.eps_feas,
+                                       c.rel_gap / st.eps_gap});
+        if (r.status == Status::AlmostSolved) {
+          ++almost;
+          EXPECT_LE(worst, 1.01 * st.reduced_factor) << what;
+          EXPECT_NE(r.message.find("solved to reduced accuracy (tolerances x100)"), std::string::npos) << what;
+          EXPECT_NE(r.message.find(" only"), std::string::npos) << what;
+          EXPECT_NE(r.message.find("relative gap "), std::string::npos) << what;
+        } else if (r.status == Status::Stalled || r.status == Status::NumericalError) {
+          ++failed;
+          EXPECT_GT(worst, 0.99 * st.reduced_factor) << what << ": a failure status on a reduced-accuracy answer";
+        }
+      }
+  EXPECT_GE(almost, 3) << "the class must produce reduced-accuracy answers";
+  EXPECT_GE(failed, 3) << "and failures";
+  std::cout << "[ info ] AlmostSolved " << almost << ", Stalled/NumericalError " << failed << " of 60 solves\n";
+}
+
+// A control-type LMI of SDPLIB's "control" kind (control1..control11 have exactly this shape:
+// m = n(n+1)/2 + n + 1, blocks 2n and n): maximise t over symmetric P, diagonal R and t with
+//   [ -(A'P + PA) + sum_k r_k c_k c_k'   -PB     ]
+//   [ -B'P                               diag(r) ]  - t I  ⪰ 0,        P ⪰ I,
+// A, B, C random with entries of the magnitudes of SDPLIB's files (|A|, |B| <= 50, |C| <= 30).
+Problem control_type_lmi(int n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  coevo::Mat A(n, n), B(n, n), C(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      A(i, j) = 50.0 * u(gen);
+      B(i, j) = 50.0 * u(gen);
+      C(i, j) = 30.0 * u(gen);
+    }
+  Problem p;
+  const auto b1 = p.add_block(BlockKind::Dense, 2 * n);
+  const auto b2 = p.add_block(BlockKind::Dense, n);
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      const auto v = p.add_variable(0.0);
+      coevo::Mat E = coevo::Mat::Zero(n, n);
+      E(a, b) = E(b, a) = 1.0;
+      coevo::Mat M = coevo::Mat::Zero(2 * n, 2 * n);
+      M.topLeftCorner(n, n) = A.transpose() * E + E * A;
+      M.topRightCorner(n, n) = E * B;
+      M.bottomLeftCorner(n, n) = (E * B).transpose();
+      for (int i = 0; i < 2 * n; ++i)
+        for (int j = i; j < 2 * n; ++j)
+          if (M(i, j) != 0.0) p.add_entry(v, b1, i, j, -M(i, j));
+      p.add_entry(v, b2, a, b, 1.0);
+    }
+  for (int k = 0; k < n; ++k) {
+    const auto v = p.add_variable(0.0);
+    for (int i = 0; i < n; ++i)
+      for (int j = i; j < n; ++j) p.add_entry(v, b1, i, j, -C(k, i) * C(k, j));
+    p.add_entry(v, b1, n + k, n + k, 1.0);
+  }
+  const auto t = p.add_variable(-1.0);
+  for (int i = 0; i < 2 * n; ++i) p.add_entry(t, b1, i, i, -1.0);
+  for (int i = 0; i < n; ++i) p.add_entry(0, b2, i, i, 1.0);
+  return p;
+}
+
+// Issue 17 item 4: control-type LMIs larger than control3 (blocks 40 + 20, m = 231, control4's
+// size) ended AlmostSolved ("reduced accuracy": gap 6e-8 .. 2e-7, the dual residual stuck at ~3e-7
+// as on control3 before its extended-precision endgame, which their size excluded; main at 2239ef7
+// on four instances of this generator, 2026-12-22). Now the extended Schur matrix is allowed up to
+// 1.5e8 flops, for at most 4 iterations above the old cap. Every seed must end with a usable
+// answer whose pair checks out from the data (X = sum x_i F_i - F_0 and Y positive semidefinite,
+// dual equations, objective gap: weak duality then bounds the error of the value by the gap);
+// optimal ones at 1e-8. Regression guard: at least 2 of the 6 seeds end optimal (2 on 2026-12-22,
+// seeds 2 and 6; with 8 extended iterations 3, at twice the cost of the failures; before the change
+// none of four instances of this family did).
+TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
+  int optimal = 0;
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    const Problem p = control_type_lmi(20, seed);
+    ASSERT_EQ(p.num_variables(), 231);
+    const std::string what = "n = 20, seed " + std::to_string(seed);
+    const auto r = coevo::sdp::solve(p, Settings{});
+    std::cout << "[ info ] control-type " << what << ": " << coevo::to_string(r.status) << ", "
+              << r.info.iterations << " iterations, c'x = " << r.info.primal_objective << ": " << r.message << "\n";
+    ASSERT_TRUE(r.status == Status::Solved || r.status == Status::AlmostSolved) << what << ": " << r.message;
+    const double tol = r.status == Status::Solved ? 1e-8 : 1e-6;
+    if (r.status == Status::Solved) ++optimal;
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    EXPECT_LE(c.rel_gap, tol) << what;
+    EXPECT_LE(c.dual_equation_residual, tol) << what;
+    EXPECT_LE(c.slack_residual, tol) << what;
+    EXPECT_LE(c.primal_cone_violation, tol) << what;
+    EXPECT_GE(c.min_lambda_Y, -1e-12) << what;
+  }
+  EXPECT_GE(optimal, 2);
 }
 
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
