@@ -1,5 +1,6 @@
 # The ctest suite. GoogleTest from Debian; every TEST is one ctest entry (gtest_discover_tests).
-# Labels: unit, integration, slow, sdplib, gnep, soundness. `ctest -L unit`, `ctest -LE slow`.
+# Labels: unit, integration, slow, sdplib, gnep, soundness, package (docs/testing.md).
+# `ctest -L unit`, `ctest -LE slow`.
 find_package(GTest 1.10 REQUIRED CONFIG)
 include(GoogleTest)
 
@@ -30,5 +31,35 @@ foreach(dir IN LISTS _coevo_test_dirs)
   endif()
 endforeach()
 
-# The installed package, consumed by tests/package (a separate CMake project), runs in .ci/run:
-#   cmake --install build --prefix P && cmake -S tests/package -B B -DCMAKE_PREFIX_PATH=P
+# The installed package: tests/package is a separate CMake project (a user's consumer). The ctest
+# `package.consumer` installs this build tree into a scratch prefix, builds the consumer against it
+# and runs it (tests/package/run.cmake). Not added with add_subdirectory: it must see only the
+# installed files. The consumer gets the same compiler, launcher and (sanitizer) flags.
+if(COEVO_INSTALL)
+  set(_pkg_flags "${CMAKE_CXX_FLAGS}")
+  set(_pkg_link "")
+  if(COEVO_SANITIZE)
+    string(APPEND _pkg_flags " -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined")
+    set(_pkg_link "-fsanitize=address,undefined")
+  endif()
+  set(_pkg_type "${CMAKE_BUILD_TYPE}")
+  if(NOT _pkg_type)
+    set(_pkg_type Release)
+  endif()
+  string(TOUPPER "${_pkg_type}" _pkg_cfg)
+  add_test(NAME package.consumer
+           COMMAND ${CMAKE_COMMAND}
+                   "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
+                   "-DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/package"
+                   "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package"
+                   "-DBUILD_TYPE=${_pkg_type}"
+                   "-DCXX_COMPILER=${CMAKE_CXX_COMPILER}"
+                   "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+                   "-DCXX_FLAGS=${_pkg_flags}"
+                   "-DLINKER_FLAGS=${_pkg_link}"
+                   "-DCONFIG_FLAGS=${CMAKE_CXX_FLAGS_${_pkg_cfg}}"
+                   "-DEXPECT_TOOLS=${COEVO_BUILD_EXAMPLES}"
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/package/run.cmake")
+  # RUN_SERIAL: it compiles a translation unit of the whole public API (2 cores shared with ctest -j).
+  set_tests_properties(package.consumer PROPERTIES LABELS package TIMEOUT 900 RUN_SERIAL TRUE)
+endif()

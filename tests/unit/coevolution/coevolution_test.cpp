@@ -4,12 +4,15 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
+#include <vector>
 
 #include "coevo/coevolution/market_game.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/gne/extragradient.hpp"
 #include "coevo/gne/quadratic_game.hpp"
+#include "generators.hpp"
 
 namespace {
 
@@ -72,6 +75,86 @@ TEST(CoEvolution, ScalarGameMatchesClosedForm) {
     EXPECT_NEAR(rec.y(0), -k * b * q * (a * x - xbar) / (q * b * b * k * k + r), 1e-9);
     x = a * (1 - s) * x + s * xbar;
   }
+}
+
+// Several agents with local boxes that bind, no shared rows: every step of the loop and its final
+// equilibrium check recomputed here from the game's matrices with Eigen alone (not the loop's
+// self-reported residuals):
+//   x_{k+1} = A x_k + B sum_i K_i y_{k,i}                     (eq:closed_loop_dynamics)
+//   F_i(y, x) = K_i' B' Q_i (A x + B K y - xbar_i) + R_i y_i  (eq:costfun_new)
+//   natural residual ||y - clip(y - F(y, x), lo, hi)||_2 of y_k at x_k (a GNE of the boxes),
+//   x* = (I - A)^{-1} B K y* with y* the GNE at x* (Definition def:e_GNEP).
+TEST(CoEvolution, EveryStepRecheckedFromTheGameMatrices) {
+  const Index n = 6, m = 2, N = 3, p_i = 2;
+  const Mat A = coevo::test::random_stable(n, 71, 0.6);
+  const Mat B = 0.5 * coevo::test::random_matrix(n, m, 72);
+  gne::QuadraticGame game(SpMat(A.sparseView()), SpMat(B.sparseView()));
+  std::vector<Mat> K(N);
+  std::vector<Vec> xbar(N);
+  const Vec q = Vec::LinSpaced(N, 1.0, 2.0), r = Vec::LinSpaced(N, 0.5, 1.5);
+  const Vec lo = Vec::Constant(p_i, -0.4), hi = Vec::Constant(p_i, 0.3);
+  for (Index i = 0; i < N; ++i) {
+    K[static_cast<std::size_t>(i)] = coevo::test::random_matrix(m, p_i, 80 + static_cast<unsigned>(i));
+    xbar[static_cast<std::size_t>(i)] = 3.0 * coevo::test::random_matrix(n, 1, 90 + static_cast<unsigned>(i)).col(0);
+    gne::QuadraticAgent agent;
+    agent.K = K[static_cast<std::size_t>(i)];
+    agent.Q = gne::Weight::scalar(q(i));
+    agent.xbar = xbar[static_cast<std::size_t>(i)];
+    agent.R = r(i) * Mat::Identity(p_i, p_i);
+    agent.local = gne::Box(lo, hi);
+    game.add_agent(agent);
+  }
+  Mat BK(n, N * p_i);  // B [K_1 ... K_N]
+  for (Index i = 0; i < N; ++i) BK.middleCols(i * p_i, p_i) = B * K[static_cast<std::size_t>(i)];
+  const auto F = [&](const Vec& y, const Vec& x) {
+    const Vec next = A * x + BK * y;
+    Vec out(N * p_i);
+    for (Index i = 0; i < N; ++i)
+      out.segment(i * p_i, p_i) = (B * K[static_cast<std::size_t>(i)]).transpose() * (q(i) * (next - xbar[static_cast<std::size_t>(i)])) +
+                                  r(i) * y.segment(i * p_i, p_i);
+    return out;
+  };
+  const auto natural_residual = [&](const Vec& y, const Vec& x) {
+    Vec z = y - F(y, x);
+    for (Index i = 0; i < N; ++i) z.segment(i * p_i, p_i) = z.segment(i * p_i, p_i).cwiseMax(lo).cwiseMin(hi);
+    return (y - z).norm();
+  };
+  gne::Settings gs;
+  gs.eps_abs = 1e-11;
+  gne::SolodovTseng<gne::QuadraticGame> solver(gs);
+  co::Settings cs;
+  cs.tol = 1e-10;
+  co::CoEvolution loop(game, solver, cs);
+  const Vec x0 = Vec::LinSpaced(n, -2.0, 2.0);
+  const auto& res = loop.run(x0);
+  ASSERT_TRUE(res.converged) << res.message;
+  ASSERT_EQ(res.trajectory.size(), static_cast<std::size_t>(res.steps + 1));
+  ASSERT_GE(res.steps, 5);
+  EXPECT_EQ(res.trajectory.front().x, x0);
+  int binding = 0;
+  for (std::size_t k = 0; k < res.trajectory.size(); ++k) {
+    const auto& rec = res.trajectory[k];
+    const double nr = natural_residual(rec.y, rec.x);
+    EXPECT_LE(nr, gs.eps_abs + 1e-13) << "step " << k << ": y_k is not a GNE at x_k";
+    EXPECT_NEAR(rec.gne_residual, nr, 1e-12) << "step " << k;
+    for (Index e = 0; e < rec.y.size(); ++e)
+      if (rec.y(e) == lo(e % p_i) || rec.y(e) == hi(e % p_i)) ++binding;
+    if (k + 1 < res.trajectory.size()) {
+      const Vec next = A * rec.x + BK * rec.y;
+      EXPECT_LE((res.trajectory[k + 1].x - next).norm(), 1e-13 * (1.0 + next.norm())) << "step " << k;
+      EXPECT_NEAR(rec.step_norm, (next - rec.x).norm(), 1e-12 * (1.0 + next.norm())) << "step " << k;
+    }
+  }
+  EXPECT_GT(binding, 0) << "the boxes never bind: the projection is not exercised";
+  EXPECT_EQ(res.x_final, res.trajectory.back().x);
+  // the final equilibrium check (Definition def:e_GNEP) redone here
+  ASSERT_TRUE(res.equilibrium.done);
+  const Vec& ys = res.equilibrium.y_star;
+  const Vec xs = (Mat::Identity(n, n) - A).partialPivLu().solve(BK * res.y_final);
+  EXPECT_LE((res.equilibrium.x_star - xs).norm(), 1e-10 * (1.0 + xs.norm()));
+  EXPECT_LE(natural_residual(ys, res.equilibrium.x_star), 1e-9);
+  EXPECT_LE(((Mat::Identity(n, n) - A) * res.equilibrium.x_star - BK * ys).norm(), 1e-8);
+  EXPECT_LE(res.equilibrium.residual, 1e-8);
 }
 
 TEST(CoEvolution, ActiveStateBoundIsFlagged) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "coevo/core/errors.hpp"
+#include "generators.hpp"
 
 namespace {
 
@@ -46,7 +47,7 @@ TEST(Spectral, LanczosMatchesClosedFormOnPathLaplacian) {
 
 TEST(Spectral, LanczosMatchesDenseOnRandomSparse) {
   const Index n = 400;
-  Mat R = Mat::Random(n, n);
+  Mat R = coevo::test::random_matrix(n, n, 47);  // seeded (std::mt19937): the same matrix every run
   for (Index i = 0; i < n; ++i)
     for (Index j = 0; j < n; ++j)
       if (std::abs(i - j) > 3) R(i, j) = 0.0;

@@ -167,6 +167,18 @@ TEST(LmiSolve, OursAndCsdpAgreeOnTheExportedProblem) {
   EXPECT_TRUE(peer.verification.verified);
   EXPECT_NEAR(ours.solver_margin, peer.solver_margin, 1e-6 * std::max(1.0, std::abs(peer.solver_margin)));
   EXPECT_NEAR(ours.verification.margin, peer.verification.margin, 1e-6);
+  // Both X rebuilt into A'XA - X with Eigen alone (not Model::verify): negative definite, X > 0,
+  // trace n, and the two solvers' optimal margins are the same number.
+  for (const auto* s : {&ours, &peer}) {
+    const Mat Xv = s->values[X];
+    const Mat L = A.transpose() * Xv * A - Xv;
+    const double lmax = Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (L + L.transpose())).eigenvalues().maxCoeff();
+    const double xmin = Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (Xv + Xv.transpose())).eigenvalues().minCoeff();
+    EXPECT_LT(lmax, 0.0);
+    EXPECT_GT(xmin, 0.0);
+    EXPECT_NEAR(Xv.trace(), static_cast<double>(n), 1e-8 * n);
+    EXPECT_NEAR(std::min(-lmax, xmin), peer.verification.margin, 1e-6);
+  }
 }
 
 // The compiled outer-product description (sdp::BlockFactors) of a congruence-shaped LMI with a

@@ -24,6 +24,11 @@ using coevo::Mat;
 using coevo::Vec;
 namespace lmi = coevo::lmi;
 
+/// lambda_max of the symmetric part, by Eigen's dense solver.
+double max_eigenvalue(const Mat& M) {
+  return Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+}
+
 bool lyapunov_feasible(const Mat& A) {
   const Index n = A.rows();
   lmi::Model m;
@@ -33,6 +38,14 @@ bool lyapunov_feasible(const Mat& A) {
   m.add_equality(lmi::trace(X), static_cast<double>(n));
   m.maximize_margin();
   const auto s = lmi::solve(m, lmi::default_backend());
+  if (s.verification.verified) {
+    // the library's check, redone here with Eigen alone from the returned X
+    const Mat Xv = s.values[X];
+    const Mat L = A.transpose() * Xv * A - Xv;
+    EXPECT_LT(max_eigenvalue(L), 0.0) << "verified, but A'XA - X is not negative definite";
+    EXPECT_GT(-max_eigenvalue(-Xv), 0.0) << "verified, but X is not positive definite";
+    EXPECT_NEAR(Xv.trace(), static_cast<double>(n), 1e-8 * n);
+  }
   return s.verification.verified;
 }
 
@@ -90,6 +103,16 @@ bool bounded_real_feasible(const Mat& A, const Mat& B, const Mat& C, double gamm
   mod.add_lmi(X, lmi::Sense::PositiveDefinite, "X > 0");
   mod.maximize_margin(1.0);
   const auto s = lmi::solve(mod, lmi::default_backend());
+  if (s.verification.verified) {
+    const Mat Xv = s.values[X];
+    Mat Mv(n + m, n + m);
+    Mv.topLeftCorner(n, n) = A.transpose() * Xv * A - Xv + C.transpose() * C;
+    Mv.bottomLeftCorner(m, n) = B.transpose() * Xv * A;
+    Mv.topRightCorner(n, m) = Mv.bottomLeftCorner(m, n).transpose();
+    Mv.bottomRightCorner(m, m) = B.transpose() * Xv * B - gamma * gamma * Mat::Identity(m, m);
+    EXPECT_LT(max_eigenvalue(Mv), 0.0) << "verified, but the bounded-real matrix is not negative definite";
+    EXPECT_GT(-max_eigenvalue(-Xv), 0.0) << "verified, but X is not positive definite";
+  }
   return s.verification.verified;
 }
 

@@ -4,7 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 
 #include "coevo/certificate/exact_design.hpp"
@@ -50,6 +55,46 @@ Mat unstable_A() {
   Mat A(2, 2);
   A << 1.1, 0.2, 0.0, 0.5;  // eigenvalues 1.1, 0.5
   return A;
+}
+
+/// sup over the unit circle of ||(rho z I - A)^{-1} G||_2: a sweep of theta in [0, pi] (real data),
+/// then golden-section refinement around the sweep's best point.
+double circle_gain(const Mat& A, const Mat& G, double rho) {
+  using Cd = std::complex<double>;
+  const double pi = std::acos(-1.0);
+  const auto at = [&](double theta) {
+    const Eigen::MatrixXcd Z = rho * std::exp(Cd(0.0, theta)) * Eigen::MatrixXcd::Identity(A.rows(), A.rows()) - A.cast<Cd>();
+    const Eigen::MatrixXcd H = Z.partialPivLu().solve(G.cast<Cd>());
+    return Eigen::JacobiSVD<Eigen::MatrixXcd>(H).singularValues()(0);
+  };
+  const int K = 2000;
+  int best_k = 0;
+  double best = -1.0;
+  for (int k = 0; k <= K; ++k) {
+    const double v = at(pi * k / K);
+    if (v > best) {
+      best = v;
+      best_k = k;
+    }
+  }
+  double a = pi * std::max(0, best_k - 1) / K, b = pi * std::min(K, best_k + 1) / K;
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  for (int it = 0; it < 80; ++it) {
+    const double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    if (at(x1) > at(x2)) b = x2; else a = x1;
+  }
+  return std::max(best, at(0.5 * (a + b)));
+}
+
+/// The smallest rho > spectral radius with c * circle_gain(rho) < 1 (bisection; the gain
+/// decreases in rho).
+double smallest_bounded_real_rho(const Mat& A, const Mat& G, double c) {
+  double lo = v::spectral_radius(A), hi = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (c * circle_gain(A, G, mid) < 1.0) hi = mid; else lo = mid;
+  }
+  return hi;
 }
 
 // ---- core/validate.hpp: the helpers ----
@@ -113,7 +158,31 @@ TEST(CertificateValidation, StabilityRejectsNonSchurAWithThePreStabilizingHint) 
   Mat H(1, 2);
   H << -0.8, -0.2;  // A + B H = [[0.3, 0], [-0.8, 0.3]]: eigenvalues 0.3
   d.A = unstable_A() + d.B * H;
-  EXPECT_NO_THROW((void)cert::certify_stability(d, 0.9));
+  const double rho = 0.9;
+  const auto c = cert::certify_stability(d, rho);
+  ASSERT_TRUE(c.verified) << c.message;
+  // eq:LMI rebuilt here from the returned (X, lambda) with Eigen alone: negative definite, X > 0
+  const Mat G = d.B * d.K;
+  const double t = d.theta_over_eta;
+  Mat M(3, 3);
+  M.topLeftCorner(2, 2) = d.A.transpose() * c.X * d.A - rho * rho * c.X + c.lambda * t * t * Mat::Identity(2, 2);
+  M.topRightCorner(2, 1) = d.A.transpose() * c.X * G;
+  M.bottomLeftCorner(1, 2) = M.topRightCorner(2, 1).transpose();
+  M.bottomRightCorner(1, 1) = G.transpose() * c.X * G - c.lambda * Mat::Identity(1, 1);
+  const double lmax = Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (M + M.transpose())).eigenvalues().maxCoeff();
+  const double xmin = Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (c.X + c.X.transpose())).eigenvalues().minCoeff();
+  EXPECT_LT(lmax, 0.0);
+  EXPECT_GT(xmin, 0.0);
+  EXPECT_GT(c.lambda, 0.0);
+  // The best certified rate against the bounded-real form of eq:LMI, computed here: eq:LMI is
+  // feasible at rho exactly when A / rho is Schur and (theta/eta) sup_{|z|=1} ||(rho z I - A)^{-1} B K|| < 1
+  // (divide eq:LMI by rho^2: the discrete bounded real lemma with C = (theta/eta)/rho I, gamma = 1/rho).
+  const double rho_true = smallest_bounded_real_rho(d.A, G, t);
+  const auto rate = cert::best_rate(d);
+  ASSERT_TRUE(rate.certified) << rate.certificate.message;
+  EXPECT_GE(rate.rho, rho_true - 1e-9) << "certified below the true boundary " << rho_true;
+  EXPECT_LE(rate.rho, rho_true + 1e-4) << "boundary " << rho_true;  // SDP accuracy (shared/reference README)
+  EXPECT_TRUE(rate.certificate.verified);
   d.A = 0.5 * Mat::Identity(2, 2);
   for (double rho : {0.0, -0.1, 1.5, kNaN})
     EXPECT_THROW((void)cert::certify_stability(d, rho), coevo::invalid_input) << rho;
