@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <random>
 
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/light_touch.hpp"
@@ -252,6 +254,33 @@ TEST(CertificateValidation, ExactDesignChecksSchurAndArguments) {
   EXPECT_THROW((void)d.solve(-0.5), coevo::invalid_input);
   EXPECT_THROW((void)d.solve(kNaN), coevo::invalid_input);
   EXPECT_THAT(message_of([&] { (void)d.rho_min(1.5); }), HasSubstr("omega: expected a value in [0, 1], found 1.5"));
+}
+
+// kyp_check_lmi_test claims X > 0 only when a Cholesky proves it with the rounding allowance.
+// X = G G' with an integer 3 x 2 matrix G is exactly singular (rank 2) and exactly representable;
+// the last pivot of its Jacobi-scaled Cholesky is pure rounding noise, so a Cholesky without the
+// allowance accepts some of them. With A = 0, B = 0, c = 0 the matrix of eq:LMI_test is
+// blkdiag(-rho^2 X, -lambda I, -X): the check reduces to "X > 0", false for every such X.
+TEST(CertificateValidation, ExactCheckNeverProvesAnExactlySingularX) {
+  std::mt19937 gen(20261222);
+  std::uniform_int_distribution<int> entry(-6, 6);
+  int naive_accepts = 0, cases = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Mat G(3, 2);
+    for (Index i = 0; i < 3; ++i)
+      for (Index j = 0; j < 2; ++j) G(i, j) = entry(gen);
+    const Mat X = G * G.transpose();  // small integers: exact, rank <= 2
+    if ((X.diagonal().array() <= 0.0).any()) continue;
+    // what a Cholesky without the allowance says (the same Jacobi scaling)
+    const Vec dinv = X.diagonal().array().rsqrt().matrix();
+    Mat T = dinv.asDiagonal() * X * dinv.asDiagonal();
+    T = 0.5 * (T + T.transpose());
+    if (Eigen::LLT<Mat>(T).info() == Eigen::Success) ++naive_accepts;
+    ++cases;
+    EXPECT_FALSE(cert::kyp_check_lmi_test(Mat::Zero(3, 3), Mat::Zero(3, 1), 1, X, 1.0, 0.0, 1.0, 1.0))
+        << "singular X = G G', G = " << G;
+  }
+  EXPECT_GT(naive_accepts, 0) << "no case where rounding alone makes a Cholesky accept (of " << cases << ")";
 }
 
 // ---- dynamics ----
