@@ -4,8 +4,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
+#include <random>
 
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/light_touch.hpp"
@@ -50,6 +57,46 @@ Mat unstable_A() {
   Mat A(2, 2);
   A << 1.1, 0.2, 0.0, 0.5;  // eigenvalues 1.1, 0.5
   return A;
+}
+
+/// sup over the unit circle of ||(rho z I - A)^{-1} G||_2: a sweep of theta in [0, pi] (real data),
+/// then golden-section refinement around the sweep's best point.
+double circle_gain(const Mat& A, const Mat& G, double rho) {
+  using Cd = std::complex<double>;
+  const double pi = std::acos(-1.0);
+  const auto at = [&](double theta) {
+    const Eigen::MatrixXcd Z = rho * std::exp(Cd(0.0, theta)) * Eigen::MatrixXcd::Identity(A.rows(), A.rows()) - A.cast<Cd>();
+    const Eigen::MatrixXcd H = Z.partialPivLu().solve(G.cast<Cd>());
+    return Eigen::JacobiSVD<Eigen::MatrixXcd>(H).singularValues()(0);
+  };
+  const int K = 2000;
+  int best_k = 0;
+  double best = -1.0;
+  for (int k = 0; k <= K; ++k) {
+    const double v = at(pi * k / K);
+    if (v > best) {
+      best = v;
+      best_k = k;
+    }
+  }
+  double a = pi * std::max(0, best_k - 1) / K, b = pi * std::min(K, best_k + 1) / K;
+  const double g = (std::sqrt(5.0) - 1.0) / 2.0;
+  for (int it = 0; it < 80; ++it) {
+    const double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    if (at(x1) > at(x2)) b = x2; else a = x1;
+  }
+  return std::max(best, at(0.5 * (a + b)));
+}
+
+/// The smallest rho > spectral radius with c * circle_gain(rho) < 1 (bisection; the gain
+/// decreases in rho).
+double smallest_bounded_real_rho(const Mat& A, const Mat& G, double c) {
+  double lo = v::spectral_radius(A), hi = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (c * circle_gain(A, G, mid) < 1.0) hi = mid; else lo = mid;
+  }
+  return hi;
 }
 
 // ---- core/validate.hpp: the helpers ----
@@ -113,7 +160,31 @@ TEST(CertificateValidation, StabilityRejectsNonSchurAWithThePreStabilizingHint) 
   Mat H(1, 2);
   H << -0.8, -0.2;  // A + B H = [[0.3, 0], [-0.8, 0.3]]: eigenvalues 0.3
   d.A = unstable_A() + d.B * H;
-  EXPECT_NO_THROW((void)cert::certify_stability(d, 0.9));
+  const double rho = 0.9;
+  const auto c = cert::certify_stability(d, rho);
+  ASSERT_TRUE(c.verified) << c.message;
+  // eq:LMI rebuilt here from the returned (X, lambda) with Eigen alone: negative definite, X > 0
+  const Mat G = d.B * d.K;
+  const double t = d.theta_over_eta;
+  Mat M(3, 3);
+  M.topLeftCorner(2, 2) = d.A.transpose() * c.X * d.A - rho * rho * c.X + c.lambda * t * t * Mat::Identity(2, 2);
+  M.topRightCorner(2, 1) = d.A.transpose() * c.X * G;
+  M.bottomLeftCorner(1, 2) = M.topRightCorner(2, 1).transpose();
+  M.bottomRightCorner(1, 1) = G.transpose() * c.X * G - c.lambda * Mat::Identity(1, 1);
+  const double lmax = Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (M + M.transpose())).eigenvalues().maxCoeff();
+  const double xmin = Eigen::SelfAdjointEigenSolver<Mat>(0.5 * (c.X + c.X.transpose())).eigenvalues().minCoeff();
+  EXPECT_LT(lmax, 0.0);
+  EXPECT_GT(xmin, 0.0);
+  EXPECT_GT(c.lambda, 0.0);
+  // The best certified rate against the bounded-real form of eq:LMI, computed here: eq:LMI is
+  // feasible at rho exactly when A / rho is Schur and (theta/eta) sup_{|z|=1} ||(rho z I - A)^{-1} B K|| < 1
+  // (divide eq:LMI by rho^2: the discrete bounded real lemma with C = (theta/eta)/rho I, gamma = 1/rho).
+  const double rho_true = smallest_bounded_real_rho(d.A, G, t);
+  const auto rate = cert::best_rate(d);
+  ASSERT_TRUE(rate.certified) << rate.certificate.message;
+  EXPECT_GE(rate.rho, rho_true - 1e-9) << "certified below the true boundary " << rho_true;
+  EXPECT_LE(rate.rho, rho_true + 1e-4) << "boundary " << rho_true;  // SDP accuracy (shared/reference README)
+  EXPECT_TRUE(rate.certificate.verified);
   d.A = 0.5 * Mat::Identity(2, 2);
   for (double rho : {0.0, -0.1, 1.5, kNaN})
     EXPECT_THROW((void)cert::certify_stability(d, rho), coevo::invalid_input) << rho;
@@ -183,6 +254,33 @@ TEST(CertificateValidation, ExactDesignChecksSchurAndArguments) {
   EXPECT_THROW((void)d.solve(-0.5), coevo::invalid_input);
   EXPECT_THROW((void)d.solve(kNaN), coevo::invalid_input);
   EXPECT_THAT(message_of([&] { (void)d.rho_min(1.5); }), HasSubstr("omega: expected a value in [0, 1], found 1.5"));
+}
+
+// kyp_check_lmi_test claims X > 0 only when a Cholesky proves it with the rounding allowance.
+// X = G G' with an integer 3 x 2 matrix G is exactly singular (rank 2) and exactly representable;
+// the last pivot of its Jacobi-scaled Cholesky is pure rounding noise, so a Cholesky without the
+// allowance accepts some of them. With A = 0, B = 0, c = 0 the matrix of eq:LMI_test is
+// blkdiag(-rho^2 X, -lambda I, -X): the check reduces to "X > 0", false for every such X.
+TEST(CertificateValidation, ExactCheckNeverProvesAnExactlySingularX) {
+  std::mt19937 gen(20261222);
+  std::uniform_int_distribution<int> entry(-6, 6);
+  int naive_accepts = 0, cases = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    Mat G(3, 2);
+    for (Index i = 0; i < 3; ++i)
+      for (Index j = 0; j < 2; ++j) G(i, j) = entry(gen);
+    const Mat X = G * G.transpose();  // small integers: exact, rank <= 2
+    if ((X.diagonal().array() <= 0.0).any()) continue;
+    // what a Cholesky without the allowance says (the same Jacobi scaling)
+    const Vec dinv = X.diagonal().array().rsqrt().matrix();
+    Mat T = dinv.asDiagonal() * X * dinv.asDiagonal();
+    T = 0.5 * (T + T.transpose());
+    if (Eigen::LLT<Mat>(T).info() == Eigen::Success) ++naive_accepts;
+    ++cases;
+    EXPECT_FALSE(cert::kyp_check_lmi_test(Mat::Zero(3, 3), Mat::Zero(3, 1), 1, X, 1.0, 0.0, 1.0, 1.0))
+        << "singular X = G G', G = " << G;
+  }
+  EXPECT_GT(naive_accepts, 0) << "no case where rounding alone makes a Cholesky accept (of " << cases << ")";
 }
 
 // ---- dynamics ----
