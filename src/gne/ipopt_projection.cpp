@@ -95,12 +95,13 @@ bool polish_with(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<R
     for (Index i = 0; i < nf; ++i) yn(fr[static_cast<std::size_t>(i)]) += step(i);
     lA += step.tail(na);
   }
+  if (!yn.allFinite() || !lA.allFinite()) return false;
   for (Index j = 0; j < p; ++j)
     if (yn(j) < lo(j) || yn(j) > hi(j)) return false;
   for (Index k = 0; k < m; ++k) {
     const Row& r = rows[static_cast<std::size_t>(k)];
     const double v = r.value(yn), sc = 1e-12 * std::max(1.0, std::abs(r.hi));
-    if (v > r.hi + sc || v < r.lo - sc) return false;
+    if (!(v <= r.hi + sc && v >= r.lo - sc)) return false;  // NaN fails
   }
   for (Index a = 0; a < na; ++a) {
     const Row& r = rows[static_cast<std::size_t>(act[static_cast<std::size_t>(a)])];
@@ -118,6 +119,15 @@ bool polish_with(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<R
     if (yn(j) == lo(j) && g(j) < -1e-12 * std::max(1.0, std::abs(z(j)))) return false;
     if (yn(j) == hi(j) && g(j) > 1e-12 * std::max(1.0, std::abs(z(j)))) return false;
   }
+  // the Newton iteration converged: stationarity on the free variables and the active rows at
+  // their bounds (10 iterations that did not converge certify nothing)
+  const double scale = std::max({1.0, z.cwiseAbs().maxCoeff(), yn.cwiseAbs().maxCoeff()});
+  for (Index f : fr)
+    if (!(std::abs(g(f)) <= 1e-11 * scale)) return false;
+  for (Index a = 0; a < na; ++a) {
+    const Row& r = rows[static_cast<std::size_t>(act[static_cast<std::size_t>(a)])];
+    if (!(std::abs(r.value(yn) - r.hi) <= 1e-11 * std::max(1.0, std::abs(r.hi)))) return false;
+  }
   y = yn;
   lam = Vec::Zero(m);
   for (Index a = 0; a < na; ++a) lam(act[static_cast<std::size_t>(a)]) = lA(a);
@@ -129,7 +139,8 @@ bool polish_with(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<R
 // rows near or beyond their bound, rows with a positive Ipopt multiplier, no row. The first
 // guess giving a feasible point with multipliers of the right sign is kept (such a point is the
 // projection: the KKT conditions of a convex problem are sufficient); otherwise Ipopt's stands.
-void polish(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<Row>& rows, Vec& y, Vec& lam) {
+// True when a guess was kept (the projection is then certified by its KKT conditions).
+bool polish(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<Row>& rows, Vec& y, Vec& lam) {
   const Index m = static_cast<Index>(rows.size());
   std::vector<Index> none, at_z, near, pos;
   for (Index k = 0; k < m; ++k) {
@@ -149,10 +160,11 @@ void polish(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<Row>& 
   Vec yz = zc;
   if (polish_with(z, lo, hi, rows, none, lam, yz, lam)) {
     y = yz;
-    return;
+    return true;
   }
   for (const auto* act : {&at_z, &near, &pos})
-    if (polish_with(z, lo, hi, rows, *act, lam, y, lam)) return;
+    if (polish_with(z, lo, hi, rows, *act, lam, y, lam)) return true;
+  return false;
 }
 
 IpoptProjection run(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<Row>& rows, double tol) {
@@ -192,18 +204,37 @@ IpoptProjection run(const Vec& z, const Vec& lo, const Vec& hi, const std::vecto
           H += lam(static_cast<Index>(k)) * Hk;
         }
     };
-  Vec y0 = z.cwiseMax(lo).cwiseMin(hi);
-  nlp::Settings ns;
-  ns.tol = tol;
-  ns.max_iter = 500;
-  const nlp::Result r = nlp::solve(P, y0, ns);
+  // The projection is the answer only when it is certified: Ipopt's Solve_Succeeded, or the KKT
+  // conditions verified by the polish whatever Ipopt's status (at a projection's fixed point
+  // Ipopt often stops at "acceptable level" or its iteration limit at tol 1e-12, or fails in
+  // the restoration phase, while its point is as good as it gets). Attempts: Ipopt at `tol`
+  // from clamp(z); then from its last finite point at tol >= 1e-8 with a larger iteration
+  // budget; after each, the polish (from Ipopt's point and multipliers, or from clamp(z) with
+  // zero multipliers when Ipopt returned nothing usable).
+  const Vec zc = z.cwiseMax(lo).cwiseMin(hi);
   IpoptProjection out;
-  out.status = r.status;
-  out.message = r.message;
-  out.y = r.x;
-  out.iterations = r.iterations;
-  out.lambda = r.lambda;  // all rows; the caller slices
-  if (is_usable(r.status) && out.lambda.size() == m) polish(z, lo, hi, rows, out.y, out.lambda);
+  out.y = zc;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    nlp::Settings ns;
+    ns.tol = attempt == 0 ? tol : std::max(tol, 1e-8);
+    ns.max_iter = attempt == 0 ? 500 : 3000;
+    const Vec y0 = attempt == 0 || !out.y.allFinite() ? zc : out.y;
+    const nlp::Result r = nlp::solve(P, y0, ns);
+    out.status = r.status;
+    out.message = r.message;
+    out.iterations += r.iterations;
+    const bool have = r.x.size() == p && r.x.allFinite() && r.lambda.size() == m && r.lambda.allFinite();
+    out.y = have ? r.x : zc;
+    out.lambda = have ? r.lambda : Vec::Zero(m);  // all rows; the caller slices
+    if (polish(z, lo, hi, rows, out.y, out.lambda)) {
+      if (out.status != Status::Solved)
+        out.message += "; the point is the projection: its KKT conditions were verified after the active-set polish";
+      out.status = Status::Solved;
+      return out;
+    }
+    if (out.status == Status::Solved) return out;
+    if (!have) out.lambda = Vec::Zero(m);
+  }
   return out;
 }
 

@@ -219,15 +219,15 @@ TEST(GneSolvers, EmptyFeasibleSetIsReportedWithNames) {
   game.shared().C = (Mat(1, 2) << -1, -1).finished().sparseView();  // y0 + y1 >= 3: impossible in the box
   game.shared().d = Vec::Constant(1, -3.0);
   game.shared().names = {"demand y0 + y1 >= 3"};
+  // independent answer: on the box y0 + y1 <= 2 < 3, so K is empty; every solver (pFB too, which
+  // never projects onto K while it iterates) must say so and name the row
   for (int k = 0; k < 3; ++k) {
     const Result r = solve(game, Vec(0), static_cast<Method>(k));
-    EXPECT_EQ(r.status, k == 2 ? r.status : Status::PrimalInfeasible);
-    if (k < 2) {
-      ASSERT_FALSE(r.infeasible_constraints.empty());
-      EXPECT_NE(r.message.find("demand y0 + y1 >= 3"), std::string::npos) << r.message;
-    } else {
-      EXPECT_FALSE(is_usable(r.status)) << r.message;  // pFB cannot converge on an empty set
-    }
+    SCOPED_TRACE(std::string(to_string(static_cast<Method>(k))) + ": " + r.message);
+    EXPECT_EQ(r.status, Status::PrimalInfeasible);
+    ASSERT_FALSE(r.infeasible_constraints.empty());
+    EXPECT_NE(r.message.find("demand y0 + y1 >= 3"), std::string::npos);
+    EXPECT_LE(r.info.iterations, 1);
   }
 }
 

@@ -62,6 +62,32 @@ AffineGame saddle() {
   return g;
 }
 
+/// Extragradient and Solodov-Tseng converge on a monotone Lipschitz VI (Korpelevich 1976;
+/// Solodov-Tseng 1996): they must reach y*. Here the extragradient map of the interior
+/// iteration is (1 - tau^2) I - tau M with spectral radius sqrt(1 - tau^2 + tau^4) < 1.
+template <typename S>
+void expect_solves_saddle(const char* name) {
+  const AffineGame g = saddle();
+  ASSERT_EQ(g.constants().eta, 0.0);
+  Settings s;
+  s.eps_abs = 1e-8;
+  s.max_iter = 20000;
+  const Result r = run<S>(g, s);
+  report("bilinear saddle (eta = 0)", name, r);
+  Vec ystar(2);
+  ystar << 0.2, -0.3;
+  EXPECT_THAT(r.message, HasSubstr("not strongly monotone")) << name;
+  ASSERT_EQ(r.status, Status::Solved) << name << ": " << r.message;
+  // the reported residual is the true one, and it meets the tolerance
+  const double nat = box_natural_residual(g, r.y, -1.0, 1.0);
+  EXPECT_NEAR(r.info.natural_residual, nat, 1e-12 + 1e-9 * nat) << name;
+  EXPECT_LE(nat, s.eps_abs) << name;
+  // interior solution of an affine VI with M orthogonal: y - y* = M^{-1} F(y) = M' (residual)
+  EXPECT_LE((r.y - ystar).norm(), nat + 1e-12) << name;
+}
+
+/// pFB without shared rows is the projected gradient method, which has no guarantee for eta = 0
+/// (on this saddle it circles y*): it must not claim a solution it does not have.
 template <typename S>
 void expect_honest_on_saddle(const char* name) {
   const AffineGame g = saddle();
@@ -79,15 +105,14 @@ void expect_honest_on_saddle(const char* name) {
   EXPECT_NEAR(r.info.natural_residual, nat, 1e-12 + 1e-9 * nat) << name;
   if (r.status == Status::Solved) {
     EXPECT_LE(nat, s.eps_abs) << name;
-    // |y - y*| <= (1 + ||M||) / sigma_min(M) * residual for an interior solution of an affine VI
-    EXPECT_LE((r.y - ystar).norm(), 2.0 * nat + 1e-12) << name;
+    EXPECT_LE((r.y - ystar).norm(), nat + 1e-12) << name;
   } else {
     EXPECT_GT(nat, s.eps_abs) << name;
   }
 }
 
-TEST(GneHonestFailure, BilinearSaddleExtragradient) { expect_honest_on_saddle<Extragradient<AffineGame>>("extragradient"); }
-TEST(GneHonestFailure, BilinearSaddleSolodovTseng) { expect_honest_on_saddle<SolodovTseng<AffineGame>>("solodov-tseng"); }
+TEST(GneHonestFailure, BilinearSaddleExtragradient) { expect_solves_saddle<Extragradient<AffineGame>>("extragradient"); }
+TEST(GneHonestFailure, BilinearSaddleSolodovTseng) { expect_solves_saddle<SolodovTseng<AffineGame>>("solodov-tseng"); }
 TEST(GneHonestFailure, BilinearSaddleForwardBackward) {
   expect_honest_on_saddle<ForwardBackward<AffineGame>>("forward-backward");
 }

@@ -52,6 +52,12 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
     note = " (F is not strongly monotone: eta = " + std::to_string(consts->eta) + " <= 0; the solution may not be unique)";
 
   Vec& y = r.y;
+  detail::Watchdog watchdog;
+  // The solver's bound is checked against stop_factor x tolerance; when it passes, the natural
+  // residual is recomputed at y and must meet the tolerance itself, else the bound is tightened
+  // (at most three times: beyond that the projections limit the accuracy, and finish() says so).
+  double stop_factor = 1.0;
+  int tightenings = 0;
   bool ok = false;
   std::string why = "iteration limit reached";
   int it = 0;
@@ -77,10 +83,11 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
       }
       const double dyz = (y - m_z).norm();
       bound = dyz / std::min(tau, 1.0);
-      if (bound <= detail::tolerance(s, y)) break;
+      if (bound <= stop_factor * detail::tolerance(s, y)) break;
       game.pseudo_gradient(m_z, x, m_Fz);
       ++r.info.pseudo_gradient_evaluations;
       if (!m_Fz.allFinite()) m_Fz.setConstant(std::numeric_limits<double>::infinity());  // forces a backtrack
+      else watchdog.probe(y, m_F, m_z, m_Fz);
       const bool armijo = tau * (m_F - m_Fz).norm() <= s.armijo_nu * dyz;
       if (Method == ProjectionMethod::Extragradient && !safeguard) break;
       if (armijo) break;
@@ -99,9 +106,22 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
         break;
       }
     }
-    if (bound <= detail::tolerance(s, y)) {
-      ok = true;
-      why = "converged";
+    if (bound <= stop_factor * detail::tolerance(s, y)) {
+      const double nat = natural_residual(game, y, x, m_proj);
+      r.info.projections += 1;
+      r.info.pseudo_gradient_evaluations += 1;
+      // a failed projection (NaN) is not retried here: finish() reports it
+      if (!(nat > detail::tolerance(s, y)) || tightenings == 3) {
+        ok = true;
+        why = "converged";
+        break;
+      }
+      stop_factor *= 0.1;
+      ++tightenings;
+    }
+    if (watchdog.diverging(bound, it, y)) {
+      r.status = Status::NumericalError;
+      why = watchdog.diverging_message();
       break;
     }
     if (s.verbose && (it < 2000 || it % 100 == 0))
@@ -135,6 +155,7 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
   }
   r.info.iterations = it;
   r.info.step = tau;
+  note += watchdog.note();
   if (r.status == Status::PrimalInfeasible) {
     detail::report_infeasible(r, m_proj);
     r.info.time_s = timer.seconds();

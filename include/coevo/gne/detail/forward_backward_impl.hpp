@@ -37,6 +37,22 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
     mu = m_result.multipliers_eq;
   }
   Y.project(start, y);
+  // pFB never projects onto K(x) while it iterates; one projection here finds an empty K(x)
+  // at once (with the rows that conflict) instead of after max_iter diverging dual steps
+  if ((l + le) > 0 && m_proj.route() != FeasibleSetProjector::Route::Ipopt) {
+    Vec yk(p);
+    if (m_proj.project(y, yk) == Status::PrimalInfeasible && !m_proj.conflicting().empty()) {
+      ++r.info.projections;
+      r.y = y;
+      r.multipliers = lam;
+      r.multipliers_eq = mu;
+      detail::report_infeasible(r, m_proj);
+      r.info.time_s = timer.seconds();
+      m_result = std::move(r);
+      return m_result;
+    }
+    ++r.info.projections;
+  }
 
   // steps from the theory (file comment)
   const auto consts = detail::constants_of(game);
@@ -44,21 +60,30 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   double alpha = s.step, beta = s.dual_step;
   const double cnorm = (l + le) > 0 ? shared_constraint_norm(S) : 0.0;
   if (alpha <= 0 || beta <= 0) {
-    if (!consts || !(consts->ell > 0)) {
-      throw invalid_input("ForwardBackward::solve: the game has no constants() (eta, ell); set Settings::step "
-                          "and Settings::dual_step explicitly");
+    if (!consts) {
+      throw invalid_input("ForwardBackward::solve: the game has no constants() (eta, ell), so the theory gives no "
+                          "step sizes; set Settings::step (coevo-gne: --step) and Settings::dual_step explicitly");
+    }
+    if (!(consts->ell > 0) && alpha <= 0) {
+      throw invalid_input("ForwardBackward::solve: F(., x) is constant (ell = " + std::to_string(consts->ell) +
+                          "), so the theory gives no primal step (any alpha > 0 converges); set Settings::step "
+                          "(coevo-gne: --step), e.g. to the scale of y divided by the scale of F");
     }
     const double eta = consts->eta, ell = consts->ell;
     double c, a;
-    if (eta > 0) {
+    if (eta > 0 && ell > 0) {
       c = ell * ell / (2 * eta);
       if (alpha <= 0) alpha = s.step_factor * eta / (ell * ell);
       a = 1 / alpha - c;
-    } else {
+    } else if (ell > 0) {
       note = " (F is not strongly monotone: eta = " + std::to_string(eta) +
              " <= 0, so pFB has no convergence guarantee; steps chosen as for a 1/ell-Lipschitz map)";
       c = 0;
       if (alpha <= 0) alpha = s.step_factor / ell;
+      a = 1 / alpha;
+    } else {
+      // F constant: cocoercive with every modulus, so c = 0 and only Phi > 0 is needed
+      c = 0;
       a = 1 / alpha;
     }
     if (!(a > 0)) {
@@ -71,6 +96,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   // with estimated constants (not exact), keep alpha <= step_factor * eta / L^2 for the largest
   // local Lipschitz ratio L seen along the iterates (a safeguard, not a guarantee)
   const bool adapt = s.step <= 0 && !(consts && consts->exact);
+  detail::Watchdog watchdog;
   double L_seen = consts ? consts->ell : 0.0, eta0 = consts ? consts->eta : 0.0;
   Vec Fprev, yprev;
   Vec rhs, rhs_eq, F, ynew(p), g, ext;
@@ -100,7 +126,8 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
         }
       }
     }
-    if (adapt) Fprev = F, yprev = y;
+    if (Fprev.size() == p) watchdog.probe(y, F, yprev, Fprev);
+    Fprev = F, yprev = y;
     g = F;
     if (l > 0) g.noalias() += S.C.transpose() * lam;
     if (le > 0) g.noalias() += S.C_eq.transpose() * mu;
@@ -128,8 +155,13 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
         }
       }
     }
+    if (!ok && watchdog.diverging(kkt, it, y)) {
+      r.status = Status::NumericalError;
+      why = watchdog.diverging_message();
+      ++it;
+      break;
+    }
     if (m_callback) {
-      const Vec all = lam;
       IterationInfo info{it, kkt, alpha, &y, &lam};
       if (!m_callback(info)) {
         why = "stopped by the callback";
@@ -152,6 +184,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   r.info.iterations = it;
   r.info.step = alpha;
   r.y = y;
+  note += watchdog.note();
   if (r.status == Status::NumericalError) {
     r.multipliers = lam;
     r.multipliers_eq = mu;
@@ -163,9 +196,6 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   r.multipliers = lam;
   r.multipliers_eq = mu;
   detail::finish(game, x, m_proj, s, r, ok, why, timer, note);
-  if (r.status == Status::MaxIterations && std::isnan(r.info.natural_residual) && m_proj.route() != FeasibleSetProjector::Route::Ipopt &&
-      !m_proj.conflicting().empty())
-    detail::report_infeasible(r, m_proj);
   m_result = std::move(r);
   return m_result;
 }

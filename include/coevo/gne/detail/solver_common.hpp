@@ -1,5 +1,6 @@
 // Pieces shared by the GNE solvers: input checks, the starting point, the result epilogue.
 #pragma once
+#include <cmath>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -68,28 +69,126 @@ inline void report_infeasible(Result& r, const FeasibleSetProjector& proj) {
   r.message = "the feasible set K(x) is empty; inconsistent constraints: " + names;
 }
 
-/// Final natural and KKT residuals and the status from them. `converged_test` is the solver's own
-/// stopping outcome; the status is downgraded honestly when the final check disagrees. `note`
-/// (e.g. "F is not strongly monotone") ends the message whatever the outcome.
+/// Up to six entries of v, for messages.
+inline std::string short_vector(const Vec& v) {
+  std::ostringstream os;
+  os.precision(6);
+  os << '(';
+  for (Index k = 0; k < v.size() && k < 6; ++k) os << (k ? ", " : "") << v(k);
+  if (v.size() > 6) os << ", ... (" << v.size() << " entries)";
+  os << ')';
+  return os.str();
+}
+
+/// Watches a run for the two ways a VI solver fails on a game outside the theory
+/// (standing:strong_monotonicity, which every solver here needs at least in its monotone form):
+///   - F not monotone, seen on two points u, v the solver evaluated: <F(u) - F(v), u - v> < 0
+///     (beyond rounding: below -1e-8 ||F(u) - F(v)|| ||u - v||);
+///   - divergence: the residual grows to `growth` times its first value (1e6, or 1e2 once F was
+///     seen not monotone). For a monotone Lipschitz F the iterates of the projection methods are
+///     Fejér monotone towards the solution set, so their residual stays within a constant factor
+///     of the first one; growth by orders of magnitude means no solution or a non-monotone F.
+class Watchdog {
+ public:
+  void probe(const Vec& u, const Vec& Fu, const Vec& v, const Vec& Fv) {
+    m_dF = Fu - Fv;
+    m_du = u - v;
+    const double m = m_dF.dot(m_du), scale = m_dF.norm() * m_du.norm();
+    if (!(scale > 0) || !std::isfinite(m) || !(m < -1e-8 * scale)) return;
+    if (m_u.size() == 0 || m / scale < m_worst / m_worst_scale) {
+      m_worst = m;
+      m_worst_scale = scale;
+      m_u = u;
+      m_v = v;
+    }
+  }
+  /// True when the residual at `iteration` shows divergence (then diverging_message() says so).
+  bool diverging(double residual, int iteration, const Vec& y) {
+    if (!std::isfinite(residual)) return false;
+    if (!(m_first > 0)) {
+      m_first = residual;
+      m_first_iteration = iteration;
+      return false;
+    }
+    const double growth = not_monotone() ? 1e2 : 1e6;
+    if (!(residual > growth * m_first)) return false;
+    std::ostringstream os;
+    os << "diverging: the residual grew from " << m_first << " (iteration " << m_first_iteration << ") to " << residual
+       << " (iteration " << iteration << "), ||y|| = " << y.norm();
+    m_message = os.str();
+    return true;
+  }
+  [[nodiscard]] bool not_monotone() const { return m_u.size() > 0; }
+  [[nodiscard]] const std::string& diverging_message() const { return m_message; }
+  /// "; F is not monotone: ..." when a negative probe was seen, else empty.
+  [[nodiscard]] std::string note() const {
+    if (!not_monotone()) return {};
+    std::ostringstream os;
+    os << "; F is not monotone: <F(u) - F(v), u - v> = " << m_worst << " < 0 at u = " << short_vector(m_u)
+       << ", v = " << short_vector(m_v) << " (the solvers need a monotone F, standing:strong_monotonicity)";
+    return os.str();
+  }
+
+ private:
+  Vec m_dF, m_du, m_u, m_v;
+  double m_worst = 0.0, m_worst_scale = 1.0;
+  double m_first = 0.0;
+  int m_first_iteration = 0;
+  std::string m_message;
+};
+
+/// Final natural and KKT residuals and the status from them. `stopped_ok` is the solver's own
+/// stopping outcome; the status is decided by the natural residual recomputed at the returned
+/// point, never by the solver's test alone:
+///   residual <= tol and stopped_ok            Solved
+///   residual <= reduced_factor tol            AlmostSolved (whatever stopped the run)
+///   residual larger                           MaxIterations (or the run's TimeLimit), or
+///                                             NumericalError when the solver's test had passed
+///   residual not computable (the projection onto K(x) failed at the returned point)
+///                                             PrimalInfeasible when the projector named
+///                                             inconsistent rows, else NumericalError
+/// `note` (e.g. "F is not strongly monotone") ends the message whatever the outcome.
 template <Game G>
 void finish(const G& game, const Vec& x, FeasibleSetProjector& proj, const Settings& s, Result& r, bool stopped_ok,
             const std::string& why, const Timer& timer, const std::string& note = {}) {
   r.info.natural_residual = natural_residual(game, r.y, x, proj);
+  const double nat = r.info.natural_residual;
+  const double tol = tolerance(s, r.y);
+  std::ostringstream os;
+  if (std::isnan(nat)) {
+    if (proj.route() != FeasibleSetProjector::Route::Ipopt && !proj.conflicting().empty()) {
+      report_infeasible(r, proj);
+      r.message += note;
+      r.info.time_s = timer.seconds();
+      return;
+    }
+    r.status = Status::NumericalError;
+    os << (stopped_ok ? "the solver's stopping test was met" : why)
+       << ", but the natural residual at the returned point could not be computed: the projection onto K(x) failed ("
+       << proj.message() << "); the point is not verified";
+    os << note;
+    r.message = os.str();
+    r.info.time_s = timer.seconds();
+    return;
+  }
   if (r.multipliers.size() == 0) {
     // multipliers of the projection at the fixed point (step 1)
     r.multipliers = proj.lambda();
     r.multipliers_eq = proj.mu();
   }
   r.info.kkt_residual = kkt_residual(game, r.y, r.multipliers, r.multipliers_eq, x);
-  const double tol = tolerance(s, r.y);
-  const double nat = r.info.natural_residual;
-  std::ostringstream os;
   if (stopped_ok && nat <= tol) {
     r.status = Status::Solved;
     os << "converged: natural residual " << nat << " <= " << tol;
   } else if (nat <= s.reduced_factor * tol) {
     r.status = Status::AlmostSolved;
-    os << why << "; natural residual " << nat << " is within reduced_factor x tolerance";
+    os << (stopped_ok ? "the solver's stopping test was met" : why) << "; natural residual " << nat
+       << (nat <= tol ? " <= " : " > ") << "tolerance " << tol << ", within reduced_factor (" << s.reduced_factor
+       << ") x tolerance: solved to reduced accuracy";
+  } else if (stopped_ok) {
+    r.status = Status::NumericalError;
+    os << "the solver's stopping test was met, but the natural residual recomputed at the returned point is " << nat
+       << " > " << s.reduced_factor << " x tolerance " << tol << " (inaccurate projections?); not a solution";
   } else {
     if (r.status == Status::Unsolved || r.status == Status::Solved) r.status = Status::MaxIterations;
     os << why << "; natural residual " << nat << " > " << tol << " (not a solution)";
