@@ -4,6 +4,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "coevo/core/errors.hpp"
@@ -161,6 +162,46 @@ bool polish(const Vec& z, const Vec& lo, const Vec& hi, const std::vector<Row>& 
   if (polish_with(z, lo, hi, rows, none, lam, yz, lam)) {
     y = yz;
     return true;
+  }
+  // Subsets of the candidate inequality rows (violated at z or near their bound at Ipopt's
+  // point), smallest first, when there are 2 to 6 of them: a KKT point on the smallest set is
+  // the projection, and the order matters on degenerate sets (LICQ fails, e.g. two quadratic
+  // constraints tangent at the projection): there a larger set also passes the KKT test in
+  // floating point, at a point off by O(distance to the tangency), because the constraint
+  // values cannot see second-order differences.
+  std::vector<Index> eq, cand;
+  for (Index k = 0; k < m; ++k) {
+    const Row& r = rows[static_cast<std::size_t>(k)];
+    if (r.lo == r.hi) eq.push_back(k);
+    else if (std::find(at_z.begin(), at_z.end(), k) != at_z.end()) cand.push_back(k);
+  }
+  // Among the sets that pass, the point violating the rows least is kept (the first one that
+  // violates none ends the search).
+  const int c = static_cast<int>(cand.size());
+  if (c >= 2 && c <= 6) {
+    auto violation = [&](const Vec& v) {
+      double worst = 0.0;
+      for (const Row& r : rows) worst = std::max(worst, (r.value(v) - r.hi) / std::max(1.0, std::abs(r.hi)));
+      return worst;
+    };
+    bool found = false;
+    double best = 0.0;
+    Vec best_y, best_lam;
+    for (int size = 1; size <= c; ++size)
+      for (unsigned mask = 1; mask < (1u << c); ++mask) {
+        if (std::popcount(mask) != size) continue;
+        std::vector<Index> act = eq;
+        for (int b = 0; b < c; ++b)
+          if (mask & (1u << b)) act.push_back(cand[static_cast<std::size_t>(b)]);
+        std::sort(act.begin(), act.end());
+        Vec yt = y, lt = lam;
+        if (!polish_with(z, lo, hi, rows, act, lam, yt, lt)) continue;
+        const double v = violation(yt);
+        if (!found || v < best) found = true, best = v, best_y = yt, best_lam = lt;
+        if (best <= 0.0) break;
+      }
+    if (found) y = best_y, lam = best_lam;
+    return found;
   }
   for (const auto* act : {&at_z, &near, &pos})
     if (polish_with(z, lo, hi, rows, *act, lam, y, lam)) return true;

@@ -5,6 +5,7 @@
 // strongly monotone (eta > 0). Published non-variational GNEs must not be returned.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -119,6 +120,44 @@ TEST(GnepReader, RejectsMalformedFiles) {
   EXPECT_DOUBLE_EQ(F(0), 3.0 + 3.0 + 4.5);
   EXPECT_DOUBLE_EQ(F(1), -1.0 + 2.0);
   EXPECT_DOUBLE_EQ(prob.game->cost(0, (Vec(2) << 1.5, -0.5).finished(), Vec()), 2.25 + 4.5);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(GnepReader, QuadraticConstraintsTangentAtTheSolution) {
+  // Issue 17 item 5, class "VI with convex quadratic constraints" through the file reader (its
+  // derivatives are finite differences): Fukushima's F (vi_fukushima1986) on the ellipsoid and
+  // the unit ball, which lies inside it and touches it at (1, 0, 0). K is the ball and y* =
+  // (1, 0, 0): F(y*) = (-1.8, 0, 0) = -1.8 y*, minus a normal of the ball (closed form). The
+  // final natural residual must be a number meeting the tolerance, the status Solved.
+  const auto dir = std::filesystem::temp_directory_path() / "coevo_gnep_reader_test3";
+  std::filesystem::create_directories(dir);
+  const auto p = dir / "tangent.json";
+  std::ofstream(p) << R"J({"schema": "gnep-anchor/1", "class": "vi", "n": 3,
+    "players": [{"name": "VI", "vars": [0, 1, 2]}],
+    "F": ["2*x[0] + 0.2*x[0]^3 - 0.5*x[1] + 0.1*x[2] - 4", "-0.5*x[0] + x[1] + 0.1*x[1]^3 + 0.5",
+          "0.5*x[0] - 0.2*x[1] + 2*x[2] - 0.5"],
+    "local_nonlinear": [{"player": 0, "g": "x[0]^2 + 0.4*x[1]^2 + 0.6*x[2]^2 - 1"},
+                        {"player": 0, "g": "x[0]^2 + x[1]^2 + x[2]^2 - 1"}]})J";
+  const FileProblem prob = read_gnep_file(p);
+  const Vec ystar = Vec::Unit(3, 0);
+  auto residual_on_ball = [&](const Vec& y) {
+    Vec F;
+    prob.game->pseudo_gradient(y, Vec(), F);
+    const Vec w = y - F;
+    return (y - w / std::max(1.0, w.norm())).norm();
+  };
+  ASSERT_LE(residual_on_ball(ystar), 1e-14);
+  Settings s;
+  s.eps_abs = 1e-10;
+  s.max_iter = 5000;
+  for (Method m : {Method::Extragradient, Method::SolodovTseng}) {
+    const Result r = solve(*prob.game, Vec(), m, s, Vec::Ones(3) / 3.0);
+    SCOPED_TRACE(std::string(to_string(m)) + ": " + r.message);
+    EXPECT_EQ(r.status, Status::Solved);
+    ASSERT_TRUE(std::isfinite(r.info.natural_residual));
+    EXPECT_LE(residual_on_ball(r.y), s.eps_abs);
+    EXPECT_LE((r.y - ystar).norm(), 1e-8);
+  }
   std::filesystem::remove_all(dir);
 }
 
