@@ -447,10 +447,11 @@ TEST(GneOutsideTheory, IndefiniteAffineGameIsStoppedEarly) {
   expect_diverging_reported(ForwardBackward<AffineGame>().solve(g, Vec(), y0), "pfb");
 }
 
-TEST(GneOutsideTheory, NonMonotoneNoteOnAnUnfinishedBoundedRun) {
-  // the same F on the box [-1, 1]^2: iterates stay bounded (no divergence); y* = 0 still solves
-  // the VI, but the run from (1, 0.5) ends elsewhere (a corner, where the box pushes back). If it
-  // does not converge, the message must say that F is not monotone.
+TEST(GneOutsideTheory, NonMonotoneBoundedGameSolvedWithTheWarning) {
+  // the same F on the box [-1, 1]^2: iterates stay bounded (no divergence). The VI has the
+  // solutions 0, (1, -1) and (-1, 1) (at those two corners y - F(y) = 3 y projects back to y).
+  // A run may stop at any of them; whatever it returns must be one of them by the residual
+  // recomputed here, and the message must say that F is not monotone.
   Mat M(2, 2);
   M << 0, 2, 2, 0;
   AffineGame g(M, Vec::Zero(2), {1, 1});
@@ -459,11 +460,17 @@ TEST(GneOutsideTheory, NonMonotoneNoteOnAnUnfinishedBoundedRun) {
   g.set_local_set(Y);
   Settings s;
   s.max_iter = 2000;
-  const Result r = SolodovTseng<AffineGame>(s).solve(g, Vec(), (Vec(2) << 1.0, 0.5).finished());
-  // independent residual on the box
-  const Vec F = M * r.y;
-  const double nat = (r.y - (r.y - F).cwiseMax(-1.0).cwiseMin(1.0)).norm();
-  EXPECT_NEAR(r.info.natural_residual, nat, 1e-12);
-  if (r.status == Status::Solved) EXPECT_LE(nat, s.eps_abs) << r.message;
-  else EXPECT_THAT(r.message, HasSubstr("not monotone")) << r.message;
+  for (int m = 0; m < 3; ++m) {
+    const Result r = solve(g, Vec(), static_cast<Method>(m), s, (Vec(2) << 1.0, 0.5).finished());
+    SCOPED_TRACE(std::string(to_string(static_cast<Method>(m))) + ": " + r.message);
+    const Vec F = M * r.y;
+    const double nat = (r.y - (r.y - F).cwiseMax(-1.0).cwiseMin(1.0)).norm();
+    EXPECT_EQ(r.status, Status::Solved);
+    EXPECT_NEAR(r.info.natural_residual, nat, 1e-12);
+    EXPECT_LE(nat, s.eps_abs);
+    const double d = std::min({r.y.norm(), (r.y - Vec::Unit(2, 0) + Vec::Unit(2, 1)).norm(),
+                               (r.y + Vec::Unit(2, 0) - Vec::Unit(2, 1)).norm()});
+    EXPECT_LE(d, 1e-8);
+    EXPECT_THAT(r.message, HasSubstr("not monotone"));
+  }
 }

@@ -49,7 +49,10 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
   if (tau <= 0) tau = 1.0;
   std::string note;
   if (consts && consts->exact && consts->eta <= 0)
-    note = " (F is not strongly monotone: eta = " + std::to_string(consts->eta) + " <= 0; the solution may not be unique)";
+    note = consts->eta < 0 ? " (F is not monotone: eta = lambda_min(sym dF/dy) = " + std::to_string(consts->eta) +
+                                 " < 0; the solution may not be unique and the method has no guarantee)"
+                           : " (F is not strongly monotone: eta = " + std::to_string(consts->eta) +
+                                 " <= 0; the solution may not be unique)";
 
   Vec& y = r.y;
   detail::Watchdog watchdog;

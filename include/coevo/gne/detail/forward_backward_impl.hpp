@@ -76,7 +76,8 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
       if (alpha <= 0) alpha = s.step_factor * eta / (ell * ell);
       a = 1 / alpha - c;
     } else if (ell > 0) {
-      note = " (F is not strongly monotone: eta = " + std::to_string(eta) +
+      note = std::string(eta < 0 ? " (F is not monotone: eta = lambda_min(sym dF/dy) = " : " (F is not strongly monotone: eta = ") +
+             std::to_string(eta) +
              " <= 0, so pFB has no convergence guarantee; steps chosen as for a 1/ell-Lipschitz map)";
       c = 0;
       if (alpha <= 0) alpha = s.step_factor / ell;
