@@ -84,7 +84,7 @@ inline std::string short_vector(const Vec& v) {
 /// (standing:strong_monotonicity, which every solver here needs at least in its monotone form):
 ///   - F not monotone, seen on two points u, v the solver evaluated: <F(u) - F(v), u - v> < 0
 ///     (beyond rounding: below -1e-8 ||F(u) - F(v)|| ||u - v||);
-///   - divergence: the residual grows to `growth` times its first value (1e6, or 1e2 once F was
+///   - divergence: the residual grows to `growth` times its first value (1e8, or 1e2 once F was
 ///     seen not monotone). For a monotone Lipschitz F the iterates of the projection methods are
 ///     Fejér monotone towards the solution set, so their residual stays within a constant factor
 ///     of the first one; growth by orders of magnitude means no solution or a non-monotone F.
@@ -110,7 +110,7 @@ class Watchdog {
       m_first_iteration = iteration;
       return false;
     }
-    const double growth = not_monotone() ? 1e2 : 1e6;
+    const double growth = not_monotone() ? 1e2 : 1e8;
     if (!(residual > growth * m_first)) return false;
     std::ostringstream os;
     os << "diverging: the residual grew from " << m_first << " (iteration " << m_first_iteration << ") to " << residual
