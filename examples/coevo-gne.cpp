@@ -2,14 +2,16 @@
 //   coevo-gne FILE.json [--solver NAME] [--tol T] [--max-iter K] [--json]
 // Solvers: solodov-tseng (default), extragradient, pfb. Classes jointly_convex_gnep, nep and vi
 // are solved; gnep_player_convex has no variational reformulation and is reported as
-// not_applicable. Exit code: 0 converged, 1 not converged (iteration limit, infeasible, solver
-// error), 2 not_applicable, 10 bad input (flags, file, settings; status "bad_input"), 11 internal
-// error (an unexpected exception; status "internal_error").
+// not_applicable. Exit codes: cli::gne_exit_codes (examples/cli_common.hpp), printed by --help.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <string_view>
+#include <utility>
 
+#include "cli_common.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/gne/best_response.hpp"
 #include "coevo/gne/file_game.hpp"
@@ -18,14 +20,15 @@
 
 namespace {
 
-constexpr int kExitBadInput = 10;
-constexpr int kExitInternal = 11;
+namespace cli = coevo::cli;
+constexpr std::string_view kTool = "coevo-gne";
 
+/// The --json status word of a solver status (the rows of cli::gne_exit_codes).
 std::string status_word(coevo::Status s) {
   switch (s) {
     case coevo::Status::Solved: return "converged";
+    case coevo::Status::AlmostSolved: return "reduced_accuracy";
     case coevo::Status::PrimalInfeasible: return "infeasible";
-    case coevo::Status::AlmostSolved:
     case coevo::Status::MaxIterations:
     case coevo::Status::TimeLimit:
     case coevo::Status::Stalled: return "max_iterations";
@@ -42,28 +45,36 @@ int main(int argc, char** argv) {
   std::string file, solver_name = "solodov-tseng";
   double tol = 1e-10;
   int max_iter = 100000;
+  double step = 0.0, dual_step = 0.0;
   bool as_json = false, verbose = false;
   app.add_option("FILE", file, "problem file (gnep-anchor/1 JSON)")->required();
   app.add_option("--solver", solver_name, "solodov-tseng | extragradient | pfb");
   app.add_option("--tol", tol, "stop when the natural residual ||x - P_K(x - F(x))||_2 <= T");
   app.add_option("--max-iter", max_iter, "iteration limit");
+  app.add_option("--step", step,
+                 "explicit primal step, > 0 (gne::Settings::step; default: from the game's constants, "
+                 "needed when they cannot be estimated, e.g. pfb on a constant F)");
+  app.add_option("--dual-step", dual_step, "explicit pfb dual step, > 0 (gne::Settings::dual_step)");
   app.add_flag("--json", as_json, "print one JSON object");
   app.add_flag("--verbose", verbose, "print the solver's progress");
+  app.footer(cli::exit_code_footer(cli::gne_exit_codes));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "coevo-gne: " << e.what() << " (see --help)\n";
-    return kExitBadInput;
+    return cli::report(kTool, cli::gne_exit_codes, "bad_input", std::string(e.what()) + " (see --help)",
+                       cli::has_flag(argc, argv, "--json"));
   }
 
   nlohmann::json out{{"file", file}, {"solver", solver_name}};
-  auto emit = [&](int code) {
+  // every exit goes through emit: the exit code is the status's row of cli::gne_exit_codes
+  auto emit = [&]() {
+    const int code = cli::exit_code_of(cli::gne_exit_codes, out.value("status", "internal_error"));
     if (as_json) {
-      std::cout << out.dump() << "\n";
+      std::cout << cli::dump(out) << "\n";
     } else {
-      std::cout << "status: " << out.value("status", "") << "\n" << out.value("message", "") << "\n";
+      std::cout << "status: " << out.value("status", "") << "\n" << cli::escape_bytes(out.value("message", "")) << "\n";
       if (out.contains("x")) {
         std::cout << std::setprecision(15) << "x = [";
         bool first = true;
@@ -83,10 +94,17 @@ int main(int argc, char** argv) {
   if (!method) {
     out["status"] = "bad_input";
     out["message"] = "--solver: expected solodov-tseng, extragradient or pfb, found '" + solver_name + "'";
-    return emit(kExitBadInput);
+    return emit();
   }
+  for (const auto& [flag, value] : {std::pair{"--step", step}, std::pair{"--dual-step", dual_step}})
+    if (app.count(flag) > 0 && !(value > 0 && std::isfinite(value))) {
+      out["status"] = "bad_input";
+      out["message"] = std::string(flag) + ": expected a finite number > 0, found " + std::to_string(value);
+      return emit();
+    }
   out["solver"] = std::string(coevo::gne::to_string(*method));
   try {
+    cli::check_input_file(file, "FILE");
     coevo::gne::FileProblem prob = coevo::gne::read_gnep_file(file);
     out["id"] = prob.id;
     out["class"] = coevo::gne::to_string(prob.problem_class);
@@ -95,11 +113,13 @@ int main(int argc, char** argv) {
       out["message"] =
           "class gnep_player_convex: the coupling constraints differ across players, so the problem has no "
           "variational (VI) reformulation; coevo-gne computes variational GNEs only";
-      return emit(2);
+      return emit();
     }
     coevo::gne::Settings s;
     s.eps_abs = tol;
     s.max_iter = max_iter;
+    s.step = step;
+    s.dual_step = dual_step;
     s.verbose = verbose;
     const coevo::gne::FileGame& game = *prob.game;
     if (*method == coevo::gne::Method::ForwardBackward && !game.is_affine()) {
@@ -131,14 +151,14 @@ int main(int argc, char** argv) {
         out["best_response_max_relative_decrease"] = br.max_relative_decrease;
       }
     }
-    return emit(r.status == coevo::Status::Solved ? 0 : 1);
+    return emit();
   } catch (const coevo::invalid_input& e) {
     out["status"] = "bad_input";
     out["message"] = e.what();
-    return emit(kExitBadInput);
+    return emit();
   } catch (const std::exception& e) {
     out["status"] = "internal_error";
     out["message"] = std::string("internal error: ") + e.what();
-    return emit(kExitInternal);
+    return emit();
   }
 }

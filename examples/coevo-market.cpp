@@ -7,7 +7,9 @@
 //   coevo-market --instance DIR --out run/    # a saved or user-made instance
 //   coevo-market --followers 1000 --edges 4000 --seed 7 --json
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_common.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/coevolution/coevolution.hpp"
@@ -43,7 +46,11 @@ using coevo::Index;
 using coevo::Vec;
 using json = nlohmann::json;
 
+namespace cli = coevo::cli;
+constexpr std::string_view kTool = "coevo-market";
+
 struct Options {
+  std::string max_memory;
   std::string instance, graph, methods = "exact,reduced", out, save_instance, tau_rule = "full", gne_method = "st";
   std::uint64_t seed = 2024;
   Index firms = 10, influencers = 5, followers = 100, edges = 582;
@@ -120,6 +127,16 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
+/// A lower estimate of the bytes a market of this size takes (the generator's edge list, A_F,
+/// W_FI and B_F with their triplets, the dense N x n_F targets xbar, the per-follower vectors),
+/// plus, when simulating, the recorded trajectory of up to max_steps steps (x_k and y_k). In
+/// doubles, so that no product of the sizes overflows.
+double market_memory_bytes(double N, double m, double n_F, double edges, double simulated_steps) {
+  const double instance = 16 * edges + 3 * (24 * edges + 20 * n_F) + 40 * m * n_F + 8 * N * n_F + 80 * n_F;
+  const double trajectory = simulated_steps > 0 ? (simulated_steps + 1) * 8 * (n_F + N * m) : 0.0;
+  return instance + trajectory;
+}
+
 dyn::MarketInstance load(const Options& o) {
   if (!o.instance.empty()) return dyn::read_instance(o.instance);
   dyn::MarketSettings s;
@@ -140,6 +157,13 @@ dyn::MarketInstance load(const Options& o) {
   return dyn::generate_market(s);
 }
 
+/// An output file opened for writing; io_error naming the path otherwise.
+std::ofstream open_output(const fs::path& p) {
+  std::ofstream f(p);
+  if (!f) throw cli::io_error("cannot write '" + p.string() + "': " + std::strerror(errno));
+  return f;
+}
+
 void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, const co::Result* sim,
                          const std::vector<co::Design>& designs,
                          const std::vector<std::pair<std::string, std::vector<co::CertifiedGain>>>& fronts,
@@ -148,7 +172,7 @@ void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, c
   std::string plots;
   if (sim && !sim->trajectory.empty()) {
     {
-      std::ofstream f(dir / "states.csv");
+      std::ofstream f = open_output(dir / "states.csv");
       f << std::setprecision(17) << "k";
       for (Index i = 0; i < inst.n_F; ++i) f << ",x" << i;
       f << "\n";
@@ -159,7 +183,7 @@ void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, c
       }
     }
     {
-      std::ofstream f(dir / "decisions.csv");
+      std::ofstream f = open_output(dir / "decisions.csv");
       f << std::setprecision(17) << "k";
       for (Index i = 0; i < inst.N; ++i)
         for (Index j = 0; j < inst.m; ++j) f << ",y" << i << "_" << j;
@@ -174,7 +198,7 @@ void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, c
     const Vec xref = sim->equilibrium.done ? sim->equilibrium.x_star : sim->x_final;
     const double e0 = sim->trajectory.front().x.size() ? (sim->trajectory.front().x - xref).norm() : 0.0;
     {
-      std::ofstream f(dir / "convergence.csv");
+      std::ofstream f = open_output(dir / "convergence.csv");
       f << std::setprecision(17) << "k,distance,gne_iterations,gne_residual,state_constraint_active";
       for (const auto& d : designs)
         if (d.found) f << ",bound_" << d.method;
@@ -214,7 +238,7 @@ void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, c
     plots += p.str();
   }
   {
-    std::ofstream f(dir / "frontier.csv");
+    std::ofstream f = open_output(dir / "frontier.csv");
     f << std::setprecision(17) << "method,rho,omega,verified,time_s\n";
     for (const auto& [name, pts] : fronts)
       for (const auto& g : pts) f << name << "," << g.rho << "," << g.omega << "," << (g.verified ? 1 : 0) << "," << g.time_s << "\n";
@@ -235,7 +259,7 @@ void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, c
     plots += s;
   }
   {
-    std::ofstream f(dir / "plots.gp");
+    std::ofstream f = open_output(dir / "plots.gp");
     f << "# gnuplot script written by coevo-market; re-render with: cd " << dir.string() << " && gnuplot plots.gp\n"
       << plots;
   }
@@ -258,7 +282,9 @@ int main(int argc, char** argv) {
   Options o;
   app.add_option("--instance", o.instance, "read the instance from DIR (or a .json file); see docs/instance-format.md");
   app.add_option("--graph", o.graph, "generate firms and influencers on this follower edge list (i j per line)");
-  app.add_option("--seed", o.seed, "generator seed")->capture_default_str();
+  app.add_option("--seed", o.seed, "generator seed, an integer >= 0")
+      ->check(CLI::NonNegativeNumber)  // CLI11 would wrap -1 to 2^64 - 1
+      ->capture_default_str();
   app.add_option("--firms", o.firms, "N, number of firms")->capture_default_str();
   app.add_option("--influencers", o.influencers, "m, number of influencers")->capture_default_str();
   app.add_option("--followers", o.followers, "n_F, number of followers")->capture_default_str();
@@ -283,13 +309,17 @@ int main(int argc, char** argv) {
   app.add_flag("--tables", o.tables, "reproduce Tables tab:procedures_fol and tab:procedures_inf with the selected methods");
   app.add_flag("--quick", o.quick, "with --tables: n_F in {50, 100}, m in {1, 5}, 2 instances (small enough for CI)");
   app.add_option("--table-instances", o.table_instances, "with --tables: instances per column")->capture_default_str();
+  app.add_option("--max-memory", o.max_memory,
+                 "refuse a request whose estimated memory exceeds this (e.g. 8G, 512M; default: "
+                 "$COEVO_MAX_MEMORY, else the machine's physical memory)");
+  app.footer(cli::exit_code_footer(cli::market_exit_codes));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "coevo-market: " << e.what() << " (see --help)\n";
-    return 1;  // bad input, as an invalid instance
+    return cli::report(kTool, cli::market_exit_codes, "bad_input", std::string(e.what()) + " (see --help)",
+                       cli::has_flag(argc, argv, "--json"));
   }
 
   try {
@@ -298,9 +328,24 @@ int main(int argc, char** argv) {
     if (app.count("--omega") > 0) coevo::validate::in_range(o.omega, 0.0, 1.0, "--omega");
     if (app.count("--rho") > 0 && !(o.rho > 0.0 && o.rho <= 1.0))
       coevo::validate::fail("--rho", "a value in (0, 1]", std::to_string(o.rho));
+    if (o.table_instances < 1) coevo::validate::fail("--table-instances", "an integer >= 1", std::to_string(o.table_instances));
+    if (o.max_steps < 1) coevo::validate::fail("--max-steps", "an integer >= 1", std::to_string(o.max_steps));
+    // item 8 of issue 17: sizes are checked against the memory limit before anything is allocated
+    const double memory_limit = cli::memory_limit(o.max_memory);
+    if (!o.graph.empty()) cli::check_input_file(o.graph, "--graph");
+    if (o.instance.empty() && o.graph.empty() && !o.tables)
+      cli::check_memory(market_memory_bytes(static_cast<double>(o.firms), static_cast<double>(o.influencers),
+                                            static_cast<double>(o.followers), static_cast<double>(o.edges),
+                                            o.no_simulate ? 0.0 : o.max_steps),
+                        memory_limit,
+                        "--firms " + std::to_string(o.firms) + " --influencers " + std::to_string(o.influencers) +
+                            " --followers " + std::to_string(o.followers) + " --edges " + std::to_string(o.edges));
+    // output directories: created and probed now, so that an unwritable path fails before any work
+    if (!o.out.empty()) cli::prepare_output_directory(o.out, "--out");
+    if (!o.save_instance.empty()) cli::prepare_output_directory(o.save_instance, "--save-instance");
     coevo::Timer total;
     auto log = [&](const std::string& s) {
-      if (!o.quiet) std::cerr << "[coevo-market] " << s << "\n";
+      if (!o.quiet) std::cerr << "[coevo-market] " << cli::escape_bytes(s) << "\n";
     };
     if (o.tables) {
       const co::CertificateRegistry reg = co::builtin_certificate_methods();
@@ -310,11 +355,10 @@ int main(int argc, char** argv) {
       if (ms.empty()) log("--tables: no certificate method available in this build: the tables are empty");
       const json rows = run_tables(o, ms, log);
       if (!o.out.empty()) {
-        fs::create_directories(o.out);
-        std::ofstream(fs::path(o.out) / "tables.json") << rows.dump(1) << "\n";
+        open_output(fs::path(o.out) / "tables.json") << cli::dump(rows, 1) << "\n";
       }
       if (o.json_out) {
-        std::cout << json{{"tables", rows}}.dump(1) << "\n";
+        std::cout << cli::dump(json{{"status", "ok"}, {"tables", rows}}, 1) << "\n";
       } else {
         auto num = [](const json& v, int digits, bool fixed) {
           if (v.is_null()) return std::string("—");
@@ -336,6 +380,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     const dyn::MarketInstance inst = load(o);
+    if (!o.no_simulate)  // a read instance or graph: its simulation's trajectory, before it is recorded
+      cli::check_memory(market_memory_bytes(static_cast<double>(inst.N), static_cast<double>(inst.m),
+                                            static_cast<double>(inst.n_F), static_cast<double>(inst.num_edges()),
+                                            o.max_steps),
+                        memory_limit, "the simulation of " + std::to_string(o.max_steps) + " steps (--max-steps)");
     {
       std::ostringstream os;
       os << "instance: N = " << inst.N << ", m = " << inst.m << ", n_F = " << inst.n_F
@@ -352,7 +401,11 @@ int main(int argc, char** argv) {
       return sr;
     };
     if (!o.save_instance.empty()) {
-      dyn::write_instance(inst, o.save_instance);
+      try {
+        dyn::write_instance(inst, o.save_instance);
+      } catch (const coevo::invalid_input& e) {  // the instance was read or generated: only writing can fail
+        throw cli::io_error(std::string("--save-instance: ") + e.what());
+      }
       log("instance written to " + o.save_instance);
     }
 
@@ -487,8 +540,10 @@ int main(int argc, char** argv) {
       j["simulation"] = nullptr;
     }
     j["time_s"] = total.seconds();
+    const std::string status = simulated && !sim.converged ? "not_converged" : "ok";
+    j["status"] = status;
     if (o.json_out) {
-      std::cout << j.dump(1) << "\n";
+      std::cout << cli::dump(j, 1) << "\n";
     } else {
       std::cout << "coevo-market: N = " << inst.N << " firms, m = " << inst.m << " influencers, n_F = " << inst.n_F
                 << " followers, |E| = " << inst.num_edges() << ", alpha = " << inst.alpha << ", tau = " << inst.tau
@@ -503,7 +558,7 @@ int main(int argc, char** argv) {
       }
       if (simulated) {
         std::cout << "\nsimulation (omega = " << omega << ", " << omega_from << ")\n"
-                  << "  " << sim.message << "\n"
+                  << "  " << cli::escape_bytes(sim.message) << "\n"
                   << "  steps                 " << sim.steps << "\n"
                   << "  observed rate         " << sim.observed_rate << "\n"
                   << "  equilibrium residual  " << sim.equilibrium.residual
@@ -518,12 +573,13 @@ int main(int argc, char** argv) {
                   << "\n";
       }
     }
-    return simulated && !sim.converged ? 2 : 0;
+    return cli::exit_code_of(cli::market_exit_codes, status);
   } catch (const coevo::invalid_input& e) {
-    std::cerr << "coevo-market: " << e.what() << "\n";
-    return 1;
+    return cli::report(kTool, cli::market_exit_codes, "bad_input", e.what(), o.json_out);
+  } catch (const cli::io_error& e) {
+    return cli::report(kTool, cli::market_exit_codes, "io_error", e.what(), o.json_out);
   } catch (const std::exception& e) {
-    std::cerr << "coevo-market: internal error: " << e.what() << "\n";
-    return 3;
+    return cli::report(kTool, cli::market_exit_codes, "internal_error", std::string("internal error: ") + e.what(),
+                       o.json_out);
   }
 }

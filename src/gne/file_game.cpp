@@ -4,6 +4,7 @@
 
 #include <muParser.h>
 
+#include <algorithm>
 #include <cctype>
 #include <fstream>
 #include <map>
@@ -40,6 +41,22 @@ std::string rename_variables(const std::string& expr) {
   }
   return out;
 }
+
+// The indices k of the names "xv_k" (whole words) in a renamed expression, without repeats.
+std::vector<Index> variables_named(const std::string& e) {
+  std::vector<Index> out;
+  const auto word = [&](std::size_t i) { return std::isalnum(static_cast<unsigned char>(e[i])) || e[i] == '_'; };
+  for (std::size_t i = e.find("xv_"); i != std::string::npos; i = e.find("xv_", i + 1)) {
+    if (i > 0 && word(i - 1)) continue;
+    std::size_t j = i + 3;
+    while (j < e.size() && std::isdigit(static_cast<unsigned char>(e[j]))) ++j;
+    if (j == i + 3 || j - (i + 3) > 18 || (j < e.size() && word(j))) continue;
+    out.push_back(std::stoll(e.substr(i + 3, j - i - 3)));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
 }  // namespace
 
 struct FileGame::Impl {
@@ -60,10 +77,14 @@ struct FileGame::Impl {
   std::unique_ptr<mu::Parser> make(const std::string& expr, const std::string& where) {
     auto p = std::make_unique<mu::Parser>();
     try {
-      for (Index k = 0; k < n; ++k) p->DefineVar("xv_" + std::to_string(k), &xv[static_cast<std::size_t>(k)]);
+      const std::string e = rename_variables(expr);
+      // only the variables the expression names: defining all n in each of the n expressions of
+      // F cost n^2 (a file with 10^5 variables took minutes before any check); an index >= n stays
+      // undefined and muparser names it
+      for (const Index k : variables_named(e))
+        if (k < n) p->DefineVar("xv_" + std::to_string(k), &xv[static_cast<std::size_t>(k)]);
       for (const auto& [name, v] : params) p->DefineConst(name, v);
       for (std::size_t k = 0; k < def_names.size(); ++k) p->DefineVar(def_names[k], &defv[k]);
-      const std::string e = rename_variables(expr);
       p->SetExpr(e);
       p->Eval();  // forces parsing now: unknown names and syntax errors surface here
     } catch (const mu::Parser::exception_type& ex) {
@@ -96,6 +117,12 @@ Vec read_vec(const json& j, const std::string& file, const std::string& key, Ind
 
 Mat read_mat(const json& j, const std::string& file, const std::string& key, Index cols) {
   if (!j.is_array()) perr(file, key + " must be an array of rows");
+  // every row's length is checked before the rows x cols matrix is allocated: a few bytes of
+  // "[]" rows must not allocate rows * n doubles
+  for (std::size_t r = 0; r < j.size(); ++r)
+    if (!j[r].is_array() || static_cast<Index>(j[r].size()) != cols)
+      perr(file, key + "[" + std::to_string(r) + "] must be an array of " + std::to_string(cols) + " entries, got " +
+                     (j[r].is_array() ? std::to_string(j[r].size()) + " entries" : std::string(j[r].type_name())));
   Mat M(static_cast<Index>(j.size()), cols);
   for (std::size_t r = 0; r < j.size(); ++r)
     M.row(static_cast<Index>(r)) = read_vec(j[r], file, key + "[" + std::to_string(r) + "]", cols, 0.0).transpose();
@@ -191,14 +218,24 @@ MonotonicityConstants FileGame::constants() const {
 
 FileProblem read_gnep_file(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw parse_error(file + ": expected a file, found a directory");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw parse_error(file + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw parse_error(file + ": cannot read the file");
+  return parse_gnep(text.str(), file);
+}
+
+FileProblem parse_gnep(const std::string& text, const std::string& file) {
   json j;
   try {
-    in >> j;
+    j = json::parse(text);
   } catch (const json::exception& e) {
     throw parse_error(file + ": not valid JSON: " + e.what());
   }
+  const std::filesystem::path path(file);
   FileProblem prob;
   prob.path = file;
   auto need = [&](const char* key) -> const json& {
@@ -220,8 +257,16 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
     prob.game = std::make_unique<FileGame>();
     FileGame::Impl& g = *prob.game->m;
     g.file = file;
-    g.n = need("n").get<Index>();
-    if (g.n < 1) perr(file, "n must be >= 1");
+    const json& nj = need("n");
+    if (!nj.is_number_integer() || nj.get<Index>() < 1)
+      perr(file, "n must be an integer >= 1, got " + (nj.is_number() ? nj.dump() : std::string(nj.type_name())));
+    g.n = nj.get<Index>();
+    // n is bounded by the data present: F holds one expression per variable, checked before
+    // anything of size n is allocated (n = 1e9 with a short F used to allocate 8 GB first)
+    const auto& Fj = need("F");
+    if (!Fj.is_array() || static_cast<Index>(Fj.size()) != g.n)
+      perr(file, "F must be an array of n = " + std::to_string(g.n) + " expressions, got " +
+                     (Fj.is_array() ? std::to_string(Fj.size()) + " entries" : std::string(Fj.type_name())));
     g.xv.assign(static_cast<std::size_t>(g.n), 0.0);
     // players: contiguous blocks covering 0..n-1 in order
     Index next = 0;
@@ -259,8 +304,6 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
         g.defs.push_back(std::move(p));
       }
     }
-    const auto& Fj = need("F");
-    if (static_cast<Index>(Fj.size()) != g.n) perr(file, "F must have n = " + std::to_string(g.n) + " entries, got " + std::to_string(Fj.size()));
     for (std::size_t k = 0; k < Fj.size(); ++k) g.F.push_back(g.make(Fj[k].get<std::string>(), "F[" + std::to_string(k) + "]"));
     if (j.contains("cost")) {
       const auto& c = j.at("cost");

@@ -3,7 +3,9 @@
 //   file-valued field is a clear error and the fuzzer never opens files), and
 //   coevo::dynamics::parse_matrix_market (the .mtx files an instance names).
 // Expected outcomes: a value, or coevo::parse_error / coevo::invalid_input. Anything else (another
-// exception, a crash, an ASan/UBSan report, a hang) is a finding.
+// exception, a crash, an ASan/UBSan report, a hang) is a finding. The outcome goes through
+// coevo-market's --json and text output in the loop (tool_output.hpp): the message of a refused
+// input (it quotes the input's bytes), the tau rule of an accepted one.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -14,6 +16,7 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/instance_io.hpp"
+#include "tool_output.hpp"
 
 namespace {
 
@@ -35,7 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (inst.B_F.rows() != inst.n_F || inst.B_F.cols() != inst.m) finding("B_F has the wrong size");
     if (inst.xbar.rows() != inst.N || inst.xbar.cols() != inst.n_F) finding("xbar has the wrong size");
     if (!(inst.tau > 0) || !std::isfinite(inst.tau)) finding("accepted a tau that is not finite and > 0");
-  } catch (const coevo::invalid_input&) {  // parse_error derives from invalid_input
+    coevo::fuzz::check_tool_output({{"instance", "fuzz.json"}, {"tau_rule", inst.tau_rule}});
+  } catch (const coevo::invalid_input& e) {  // parse_error derives from invalid_input
+    coevo::fuzz::check_tool_output({{"status", "bad_input"}, {"message", e.what()}});
   }
   try {
     std::istringstream in(text);
@@ -45,7 +50,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     for (int k = 0; k < M.outerSize(); ++k)
       for (coevo::SpMat::InnerIterator it(M, k); it; ++it)
         if (!std::isfinite(it.value())) finding("accepted a Matrix Market entry that is not finite");
-  } catch (const coevo::invalid_input&) {
+  } catch (const coevo::invalid_input& e) {
+    coevo::fuzz::check_tool_output({{"status", "bad_input"}, {"message", e.what()}});
   }
   return 0;
 }

@@ -2,7 +2,8 @@
 // Expected outcomes: a Problem, or coevo::parse_error / coevo::invalid_input (the "clear error").
 // Anything else (another exception, a crash, an ASan/UBSan report, a hang) is a finding.
 // A problem that was accepted must also survive write_sdpa -> parse_sdpa unchanged, so a value
-// that the reader silently mangles is caught as well.
+// that the reader silently mangles is caught as well. The message of a refused file goes through
+// coevo-sdp's --json and text output in the loop (tool_output.hpp): it quotes the file's bytes.
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -12,6 +13,7 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
+#include "tool_output.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -19,7 +21,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   coevo::sdp::Problem p;
   try {
     p = coevo::sdp::parse_sdpa(in, "fuzz");
-  } catch (const coevo::invalid_input&) {  // parse_error derives from invalid_input
+  } catch (const coevo::invalid_input& e) {  // parse_error derives from invalid_input
+    coevo::fuzz::check_tool_output({{"status", "bad_input"}, {"message", e.what()}});
     return 0;
   }
   std::ostringstream out;

@@ -60,7 +60,7 @@ class FileGame {
 
  private:
   std::unique_ptr<Impl> m;
-  friend FileProblem read_gnep_file(const std::filesystem::path& path);
+  friend FileProblem parse_gnep(const std::string& text, const std::string& source);
 };
 
 /// A published point of the file.
@@ -88,6 +88,11 @@ struct FileProblem {
 /// Reads and validates a gnep-anchor/1 file. Throws parse_error naming the file and the key.
 /// For gnep_player_convex problems `game` is still built (without the player constraints).
 FileProblem read_gnep_file(const std::filesystem::path& path);
+
+/// The same from memory: `text` is the file's content, `source` names it in messages (and gives
+/// the default id, its stem). Opens no file. Sizes are bounded by the data present (n by the
+/// length of F, matrix rows checked before allocation). Throws parse_error.
+FileProblem parse_gnep(const std::string& text, const std::string& source);
 
 [[nodiscard]] std::string to_string(ProblemClass c);
 

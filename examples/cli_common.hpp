@@ -1,0 +1,192 @@
+// Shared by the command-line tools (examples/*.cpp):
+//   - the exit-code table of each tool: the single source of its --help footer ("Exit codes"),
+//     of the exit codes it returns, and (checked by the ctest cli_exit_codes_doc_<tool>) of the
+//     tables in docs/tools.md, docs/gne.md and docs/coevolution.md;
+//   - reporting: one function that prints a status and message as text or as one JSON object
+//     (bad command lines included), with every string escaped (cli_output.hpp);
+//   - input and output paths: a directory given as FILE is bad input, an output directory that
+//     cannot be written is an I/O error, found before any computation;
+//   - the memory limit for size checks before allocating (--max-memory, COEVO_MAX_MEMORY, else
+//     the machine's physical memory).
+#pragma once
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <span>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "cli_output.hpp"
+#include "coevo/core/errors.hpp"
+
+namespace coevo::cli {
+
+/// One exit code of a tool: the code, the `status` word of its --json output, the meaning.
+struct ExitCode {
+  int code;
+  std::string_view status;
+  std::string_view meaning;
+};
+
+inline constexpr ExitCode sdp_exit_codes[] = {
+    {0, "optimal", "solved: relative gap and both infeasibilities within --tol"},
+    {2, "primal_infeasible", "(P) is infeasible: a certificate Y was found and checked"},
+    {3, "dual_infeasible", "(D) is infeasible: a certificate x was found and checked"},
+    {4, "max_iterations", "the iteration limit --max-iter was reached"},
+    {5, "time_limit", "the wall-clock limit --time-limit was reached"},
+    {6, "numerical_error", "the solver stopped on numerical trouble or a stall, tolerances not met"},
+    {7, "reduced_accuracy", "solved only to reduced accuracy (the tolerances times sdp::Settings::reduced_factor)"},
+    {10, "bad_input", "bad command line, unreadable or malformed file, invalid settings"},
+    {11, "internal_error", "an unexpected exception (a bug: please report it)"},
+    {12, "io_error", "the --write-solution file cannot be written"},
+};
+
+inline constexpr ExitCode gne_exit_codes[] = {
+    {0, "converged", "natural residual <= --tol"},
+    {1, "max_iterations", "not converged: iteration limit --max-iter, time limit or stall"},
+    {1, "infeasible", "the feasible set is empty"},
+    {1, "error", "the solver failed (numerical error)"},
+    {2, "not_applicable", "class gnep_player_convex: no variational reformulation"},
+    {3, "reduced_accuracy", "stopped with the natural residual above --tol but within --tol times gne::Settings::reduced_factor"},
+    {10, "bad_input", "bad command line, unreadable or malformed file, invalid settings"},
+    {11, "internal_error", "an unexpected exception (a bug: please report it)"},
+};
+
+inline constexpr ExitCode market_exit_codes[] = {
+    {0, "ok", "done: the simulation converged, or none was run (--no-simulate, --tables)"},
+    {1, "bad_input", "bad command line, instance, graph or value, or a request above --max-memory"},
+    {2, "not_converged", "the co-evolution did not converge within --max-steps"},
+    {3, "internal_error", "an unexpected exception (a bug: please report it)"},
+    {4, "io_error", "--out or --save-instance cannot be written"},
+};
+
+/// The --help footer of a tool: one line "  <code> <status> <meaning>" per exit code.
+inline std::string exit_code_footer(std::span<const ExitCode> table) {
+  std::ostringstream os;
+  os << "Exit codes (status: the \"status\" of --json output):\n";
+  for (const auto& e : table) {
+    std::string code = std::to_string(e.code), status(e.status);
+    code.resize(std::max<std::size_t>(code.size(), 4), ' ');
+    status.resize(std::max<std::size_t>(status.size(), 19), ' ');
+    os << "  " << code << status << " " << e.meaning << "\n";
+  }
+  return os.str();
+}
+
+/// The exit code of `status` in the tool's table; a status missing from the table is a bug.
+inline int exit_code_of(std::span<const ExitCode> table, std::string_view status) {
+  for (const auto& e : table)
+    if (e.status == status) return e.code;
+  throw std::logic_error("exit-code table: no entry for status '" + std::string(status) + "'");
+}
+
+/// True when the command line holds `flag` (used before parsing, so that a bad command line is
+/// reported as JSON when --json was asked for).
+inline bool has_flag(int argc, char** argv, std::string_view flag) {
+  for (int a = 1; a < argc; ++a)
+    if (argv[a] == flag) return true;
+  return false;
+}
+
+/// Prints {"status": status, "message": message} (as one JSON object on stdout when `as_json`,
+/// else "tool: message" on stderr) and returns the status's exit code.
+inline int report(std::string_view tool, std::span<const ExitCode> table, std::string_view status,
+                  const std::string& message, bool as_json) {
+  if (as_json) {
+    std::cout << dump(nlohmann::json{{"status", status}, {"message", message}}) << "\n";
+  } else {
+    std::cerr << tool << ": " << escape_bytes(message) << "\n";
+  }
+  return exit_code_of(table, status);
+}
+
+/// An output file or directory that cannot be written (exit status "io_error").
+class io_error : public std::runtime_error {
+ public:
+  explicit io_error(const std::string& what) : std::runtime_error(what) {}
+};
+
+/// Refuses a directory given where a file is read (bad input, before the reader runs).
+inline void check_input_file(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw coevo::invalid_input(what + ": expected a file, found a directory '" + path + "'");
+}
+
+/// Creates `dir` (and its parents) and checks that a file can be written there; throws io_error
+/// naming `flag`, the path and the reason otherwise.
+inline void prepare_output_directory(const std::string& dir, const std::string& flag) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw io_error(flag + ": expected a directory, found a file '" + dir + "'");
+  fs::create_directories(dir, ec);
+  if (ec) throw io_error(flag + ": cannot create the directory '" + dir + "': " + ec.message());
+  const fs::path probe = fs::path(dir) / ".coevo-write-test";
+  {
+    std::ofstream f(probe);
+    if (!f) throw io_error(flag + ": cannot write into the directory '" + dir + "': " + std::strerror(errno));
+  }
+  fs::remove(probe, ec);
+}
+
+/// Physical memory of the machine in bytes (sysconf), or 0 when unknown.
+inline double physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+/// A byte count "<number>[K|M|G|T]" (binary multiples), e.g. "8G", "512M", "1e9". Throws
+/// invalid_input naming `what` otherwise.
+inline double parse_bytes(const std::string& text, const std::string& what) {
+  const auto bad = [&]() {
+    return coevo::invalid_input(what + ": expected a positive byte count such as 8G, 512M or 1e9, found '" +
+                                escape_bytes(text) + "'");
+  };
+  if (text.empty()) throw bad();
+  std::string number = text;
+  double unit = 1.0;
+  switch (text.back()) {
+    case 'K': case 'k': unit = 1024.0; break;
+    case 'M': case 'm': unit = 1024.0 * 1024.0; break;
+    case 'G': case 'g': unit = 1024.0 * 1024.0 * 1024.0; break;
+    case 'T': case 't': unit = 1024.0 * 1024.0 * 1024.0 * 1024.0; break;
+    default: break;
+  }
+  if (unit > 1.0) number.pop_back();
+  char* end = nullptr;
+  errno = 0;
+  const double v = number.empty() ? 0.0 : std::strtod(number.c_str(), &end);
+  if (number.empty() || end != number.c_str() + number.size() || errno != 0 || !(v > 0) || !std::isfinite(v))
+    throw bad();
+  return v * unit;
+}
+
+/// The memory limit: `flag_value` (--max-memory) when given, else the environment variable
+/// COEVO_MAX_MEMORY, else the physical memory (0 = unknown: no limit).
+inline double memory_limit(const std::string& flag_value) {
+  if (!flag_value.empty()) return parse_bytes(flag_value, "--max-memory");
+  if (const char* env = std::getenv("COEVO_MAX_MEMORY"); env && *env) return parse_bytes(env, "COEVO_MAX_MEMORY");
+  return physical_memory_bytes();
+}
+
+/// Throws invalid_input when `bytes` (an estimate of what `request` allocates) exceeds `limit`.
+inline void check_memory(double bytes, double limit, const std::string& request) {
+  if (limit <= 0 || bytes <= limit) return;
+  std::ostringstream os;
+  os.precision(3);
+  os << request << ": needs about " << bytes / (1024.0 * 1024.0 * 1024.0) << " GiB, above the memory limit of "
+     << limit / (1024.0 * 1024.0 * 1024.0) << " GiB (set by --max-memory, COEVO_MAX_MEMORY or the machine's memory)";
+  throw coevo::invalid_input(os.str());
+}
+
+}  // namespace coevo::cli
