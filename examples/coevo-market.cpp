@@ -283,7 +283,9 @@ int main(int argc, char** argv) {
   app.add_option("--instance", o.instance, "read the instance from DIR (or a .json file); see docs/instance-format.md");
   app.add_option("--graph", o.graph, "generate firms and influencers on this follower edge list (i j per line)");
   app.add_option("--seed", o.seed, "generator seed, an integer >= 0")
-      ->check(CLI::NonNegativeNumber)  // CLI11 would wrap -1 to 2^64 - 1
+      ->check([](const std::string& v) {  // CLI11 would wrap -1 to 2^64 - 1
+        return v.find('-') == std::string::npos ? std::string() : "expected an integer >= 0, found " + v;
+      })
       ->capture_default_str();
   app.add_option("--firms", o.firms, "N, number of firms")->capture_default_str();
   app.add_option("--influencers", o.influencers, "m, number of influencers")->capture_default_str();

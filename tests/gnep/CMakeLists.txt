@@ -19,7 +19,7 @@ if(COEVO_BUILD_EXAMPLES)
   # issue 17 item 9: pfb on a constant F needs an explicit step (--step); the solution of F = 1 on
   # [0, 1] is x = 0 (analytic: F > 0 everywhere pushes x to its lower bound)
   coevo_gne_cli_test(coevo_gne_cli_pfb_constant_F_step 0 converged "\"x\":\\[0(\\.0)?\\]"
-                     "${CMAKE_CURRENT_SOURCE_DIR}/constant_F.json" --json --solver pfb --step 0.5)
+                     "${CMAKE_CURRENT_SOURCE_DIR}/constant_F.json" --json --solver pfb --step 0.5 --dual-step 1)
   coevo_gne_cli_test(coevo_gne_cli_step_must_be_positive 10 bad_input "--step: expected a finite number > 0"
                      "${CMAKE_CURRENT_SOURCE_DIR}/constant_F.json" --json --step 0)
 endif()

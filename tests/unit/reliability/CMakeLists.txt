@@ -69,8 +69,11 @@ if(COEVO_BUILD_EXAMPLES)
   # item 8: sizes above the memory limit are refused before anything is allocated
   coevo_cli_json_test(cli_market_huge_followers 1 bad_input "memory limit" ${_market} --json --quiet
                       --followers 2000000000 --edges 2000000000)
-  coevo_cli_json_test(cli_market_huge_firms 1 bad_input "memory limit" ${_market} --json --quiet --firms 1e9)
-  coevo_cli_json_test(cli_market_huge_influencers 1 bad_input "memory limit" ${_market} --json --quiet --influencers 1e8)
+  coevo_cli_json_test(cli_market_huge_firms 1 bad_input "memory limit" ${_market} --json --quiet --firms 1000000000)
+  coevo_cli_json_test(cli_market_huge_influencers 1 bad_input "memory limit" ${_market} --json --quiet
+                      --influencers 100000000)
+  # (this CLI11 does not convert "1e9" to an integer: a bad-input object naming the flag)
+  coevo_cli_json_test(cli_market_float_firms 1 bad_input "--firms" ${_market} --json --quiet --firms 1e9)
   coevo_cli_json_test(cli_market_max_memory_flag 1 bad_input "memory limit of" ${_market} --json --quiet
                       --max-memory 64K --methods none --no-simulate)
   coevo_cli_json_test(cli_market_max_memory_env 1 bad_input "memory limit of" ${CMAKE_COMMAND} -E env
