@@ -69,6 +69,11 @@ inline constexpr ExitCode market_exit_codes[] = {
     {4, "io_error", "--out or --save-instance cannot be written"},
 };
 
+inline constexpr ExitCode info_exit_codes[] = {
+    {0, "ok", "the version and backends were printed"},
+    {10, "bad_input", "bad command line"},
+};
+
 /// The --help footer of a tool: one line "  <code> <status> <meaning>" per exit code.
 inline std::string exit_code_footer(std::span<const ExitCode> table) {
   std::ostringstream os;

@@ -53,6 +53,7 @@ if(COEVO_BUILD_EXAMPLES)
   coevo_cli_json_test(cli_sdp_parse_error_json 10 bad_input "--bogus" ${_sdp} --json --bogus x)
   coevo_cli_json_test(cli_gne_parse_error_json 10 bad_input "--bogus" ${_gne} --json --bogus x)
   coevo_cli_json_test(cli_market_parse_error_json 1 bad_input "--bogus" ${_market} --json --bogus)
+  coevo_cli_json_test(cli_info_parse_error_json 10 bad_input "--bogus" $<TARGET_FILE:coevo-info> --json --bogus)
   # item 1: invalid UTF-8 in an SDPA token, a gnep-anchor/1 id and expression, an instance field
   # and key, and binary files: the bad-input object, offending bytes quoted as \xNN
   coevo_cli_json_test(cli_sdp_invalid_utf8_json 10 bad_input "\\\\x[0-9a-f][0-9a-f]" ${_sdp} --json "${_corpus}/sdpa/bad_utf8_token.dat-s")
@@ -102,7 +103,8 @@ if(COEVO_BUILD_EXAMPLES)
                       --time-limit 0 "${_corpus}/sdpa/tiny.dat-s")
   # item 11: the docs' exit-code tables are the ones --help prints (examples/cli_common.hpp)
   set(_help "${CMAKE_CURRENT_SOURCE_DIR}/check_help_table.cmake")
-  foreach(pair "sdp;coevo-sdp;tools.md" "gne;coevo-gne;gne.md" "market;coevo-market;coevolution.md")
+  foreach(pair "sdp;coevo-sdp;tools.md" "gne;coevo-gne;gne.md" "market;coevo-market;coevolution.md"
+         "info;coevo-info;tools.md")
     list(GET pair 0 short)
     list(GET pair 1 tool)
     list(GET pair 2 doc)
