@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -113,6 +115,15 @@ Vec read_vec(const json& j, const std::string& file, const std::string& key, Ind
     else perr(file, key + "[" + std::to_string(k) + "] must be a number or null");
   }
   return v;
+}
+
+// An integer of the file (an index or a size): a JSON integer within Index. A float (1e300 would
+// be converted with undefined behaviour) or an unsigned value above the Index range is an error.
+Index read_index(const json& j, const std::string& file, const std::string& key) {
+  if (!j.is_number_integer() || (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(
+                                                                                   std::numeric_limits<Index>::max())))
+    perr(file, key + " must be an integer, got " + (j.is_number() ? j.dump() : std::string(j.type_name())));
+  return j.get<Index>();
 }
 
 Mat read_mat(const json& j, const std::string& file, const std::string& key, Index cols) {
@@ -258,9 +269,8 @@ FileProblem parse_gnep(const std::string& text, const std::string& file) {
     FileGame::Impl& g = *prob.game->m;
     g.file = file;
     const json& nj = need("n");
-    if (!nj.is_number_integer() || nj.get<Index>() < 1)
-      perr(file, "n must be an integer >= 1, got " + (nj.is_number() ? nj.dump() : std::string(nj.type_name())));
-    g.n = nj.get<Index>();
+    g.n = read_index(nj, file, "n");
+    if (g.n < 1) perr(file, "n must be an integer >= 1, got " + std::to_string(g.n));
     // n is bounded by the data present: F holds one expression per variable, checked before
     // anything of size n is allocated (n = 1e9 with a short F used to allocate 8 GB first)
     const auto& Fj = need("F");
@@ -271,7 +281,10 @@ FileProblem parse_gnep(const std::string& text, const std::string& file) {
     // players: contiguous blocks covering 0..n-1 in order
     Index next = 0;
     for (const auto& pl : need("players")) {
-      const auto vars = pl.at("vars").get<std::vector<Index>>();
+      const json& vj = pl.at("vars");
+      if (!vj.is_array()) perr(file, "players[].vars must be an array of variable indices");
+      std::vector<Index> vars;
+      for (const auto& v : vj) vars.push_back(read_index(v, file, "players[].vars[]"));
       if (vars.empty()) perr(file, "a player owns no variables");
       for (std::size_t k = 0; k < vars.size(); ++k)
         if (vars[k] != next + static_cast<Index>(k))
@@ -333,7 +346,7 @@ FileProblem parse_gnep(const std::string& text, const std::string& file) {
     if (j.contains("local_nonlinear"))
       for (std::size_t k = 0; k < j.at("local_nonlinear").size(); ++k) {
         const auto& e = j.at("local_nonlinear")[k];
-        const Index pl = e.at("player").get<Index>();
+        const Index pl = read_index(e.at("player"), file, "local_nonlinear[" + std::to_string(k) + "].player");
         if (pl < 0 || pl >= N) perr(file, "local_nonlinear[" + std::to_string(k) + "].player out of range");
         const std::string expr = e.at("g").get<std::string>();
         auto parser = std::shared_ptr<mu::Parser>(g.make(expr, "local_nonlinear[" + std::to_string(k) + "].g"));
@@ -397,7 +410,9 @@ FileProblem parse_gnep(const std::string& text, const std::string& file) {
     if (j.contains("local_linear"))
       for (std::size_t k = 0; k < j.at("local_linear").size(); ++k)
         add_rows(j.at("local_linear")[k], "local_linear[" + std::to_string(k) + "]", tc, d, g.S.names,
-                 "local_linear (player " + std::to_string(j.at("local_linear")[k].at("player").get<Index>()) + ")");
+                 "local_linear (player " +
+                     std::to_string(read_index(j.at("local_linear")[k].at("player"), file,
+                                               "local_linear[" + std::to_string(k) + "].player")) + ")");
     if (j.contains("shared_linear_eq")) add_rows(j.at("shared_linear_eq"), "shared_linear_eq", te, de, g.S.names_eq, "shared_linear_eq");
     g.S.C = SpMat(static_cast<Index>(d.size()), g.n);
     g.S.C.setFromTriplets(tc.begin(), tc.end());

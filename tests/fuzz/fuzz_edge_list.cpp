@@ -2,6 +2,8 @@
 // Expected outcomes: a list of edges, or coevo::parse_error / coevo::invalid_input. Anything else
 // (another exception, a crash, an ASan/UBSan report, a hang) is a finding, and so is an accepted
 // edge that breaks the documented contract (ids in [0, max_dimension), weight finite and > 0).
+// The message of a refused list goes through coevo-market's --json and text output in the loop
+// (tool_output.hpp): it quotes the list's bytes.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -12,6 +14,7 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/instance_io.hpp"
+#include "tool_output.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   namespace dyn = coevo::dynamics;
@@ -23,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         std::fputs("fuzz_edge_list: accepted an edge outside the documented contract\n", stderr);
         std::abort();
       }
-  } catch (const coevo::invalid_input&) {  // parse_error derives from invalid_input
+  } catch (const coevo::invalid_input& e) {  // parse_error derives from invalid_input
+    coevo::fuzz::check_tool_output({{"status", "bad_input"}, {"message", e.what()}});
   }
   return 0;
 }

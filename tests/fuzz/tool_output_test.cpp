@@ -125,11 +125,22 @@ TEST(GnepReaderLimits, NIsBoundedByTheExpressionsBeforeAllocating) {
     (void)coevo::gne::parse_gnep(head + "\"n\": 1e9}", "big.json");
     ADD_FAILURE() << "accepted n = 1e9 (a float)";
   } catch (const coevo::parse_error& e) {
-    EXPECT_NE(std::string(e.what()).find("n must be an integer >= 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("n must be an integer, got 1000000000.0"), std::string::npos) << e.what();
   }
   EXPECT_THROW((void)coevo::gne::parse_gnep(head + "\"n\": 1.5}", "x.json"), coevo::parse_error);
   EXPECT_THROW((void)coevo::gne::parse_gnep(head + "\"n\": 0}", "x.json"), coevo::parse_error);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0);
+  // indices that are floats (1e300 was converted with undefined behaviour) or beyond int64
+  for (const std::string v : {"1e300", "0.5", "18446744073709551615", "\"0\""}) {
+    const std::string t = "{\"schema\": \"gnep-anchor/1\", \"class\": \"vi\", \"n\": 1, \"F\": [\"x[0]\"], "
+                          "\"players\": [{\"vars\": [" + v + "]}]}";
+    try {
+      (void)coevo::gne::parse_gnep(t, "idx.json");
+      ADD_FAILURE() << "accepted the variable index " << v;
+    } catch (const coevo::parse_error& e) {
+      EXPECT_NE(std::string(e.what()).find("players[].vars[] must be an integer"), std::string::npos) << e.what();
+    }
+  }
   // at the bound: n = 1 with one expression is accepted
   const auto p = coevo::gne::parse_gnep(head + "\"n\": 1}", "ok.json");
   EXPECT_EQ(p.game->dimension(), 1);
