@@ -27,6 +27,7 @@
 
 #include "cli_output.hpp"
 #include "coevo/core/errors.hpp"
+#include "coevo/core/status.hpp"
 
 namespace coevo::cli {
 
@@ -73,6 +74,33 @@ inline constexpr ExitCode info_exit_codes[] = {
     {0, "ok", "the version and backends were printed"},
     {10, "bad_input", "bad command line"},
 };
+
+/// coevo-sdp's status word of a solver status (a row of sdp_exit_codes). "Solved to reduced
+/// accuracy" has its own word, distinct from a numerical failure and from the iteration limit.
+constexpr std::string_view sdp_status(coevo::Status s) noexcept {
+  switch (s) {
+    case coevo::Status::Solved: return "optimal";
+    case coevo::Status::AlmostSolved: return "reduced_accuracy";
+    case coevo::Status::PrimalInfeasible: return "primal_infeasible";
+    case coevo::Status::DualInfeasible: return "dual_infeasible";
+    case coevo::Status::MaxIterations: return "max_iterations";
+    case coevo::Status::TimeLimit: return "time_limit";
+    default: return "numerical_error";  // numerical trouble, stalled
+  }
+}
+
+/// coevo-gne's status word of a solver status (a row of gne_exit_codes).
+constexpr std::string_view gne_status(coevo::Status s) noexcept {
+  switch (s) {
+    case coevo::Status::Solved: return "converged";
+    case coevo::Status::AlmostSolved: return "reduced_accuracy";
+    case coevo::Status::PrimalInfeasible: return "infeasible";
+    case coevo::Status::MaxIterations:
+    case coevo::Status::TimeLimit:
+    case coevo::Status::Stalled: return "max_iterations";
+    default: return "error";
+  }
+}
 
 /// The --help footer of a tool: one line "  <code> <status> <meaning>" per exit code.
 inline std::string exit_code_footer(std::span<const ExitCode> table) {

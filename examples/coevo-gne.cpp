@@ -23,18 +23,7 @@ namespace {
 namespace cli = coevo::cli;
 constexpr std::string_view kTool = "coevo-gne";
 
-/// The --json status word of a solver status (the rows of cli::gne_exit_codes).
-std::string status_word(coevo::Status s) {
-  switch (s) {
-    case coevo::Status::Solved: return "converged";
-    case coevo::Status::AlmostSolved: return "reduced_accuracy";
-    case coevo::Status::PrimalInfeasible: return "infeasible";
-    case coevo::Status::MaxIterations:
-    case coevo::Status::TimeLimit:
-    case coevo::Status::Stalled: return "max_iterations";
-    default: return "error";
-  }
-}
+std::string status_word(coevo::Status s) { return std::string(cli::gne_status(s)); }
 
 std::vector<double> to_std(const coevo::Vec& v) { return {v.data(), v.data() + v.size()}; }
 

@@ -20,18 +20,7 @@ namespace {
 namespace cli = coevo::cli;
 constexpr std::string_view kTool = "coevo-sdp";
 
-/// The --json status word of a solver status (the rows of cli::sdp_exit_codes).
-std::string_view status_word(coevo::Status s) {
-  switch (s) {
-    case coevo::Status::Solved: return "optimal";
-    case coevo::Status::AlmostSolved: return "reduced_accuracy";
-    case coevo::Status::PrimalInfeasible: return "primal_infeasible";
-    case coevo::Status::DualInfeasible: return "dual_infeasible";
-    case coevo::Status::MaxIterations: return "max_iterations";
-    case coevo::Status::TimeLimit: return "time_limit";
-    default: return "numerical_error";  // numerical trouble, stalled
-  }
-}
+std::string_view status_word(coevo::Status s) { return cli::sdp_status(s); }
 
 }  // namespace
 

@@ -20,9 +20,10 @@ if(COEVO_BUILD_FUZZERS)
   if(COEVO_HAS_CHOLMOD)
     target_link_libraries(coevo_fuzz_readers PRIVATE SuiteSparse::CHOLMOD)
   endif()
-  # The gnep-anchor/1 reader builds a FileGame: it needs the GNE sets and games (src/gne/) and the
-  # Ipopt adapter they call, with muparser.
-  file(GLOB _coevo_fuzz_gne CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/gne/*.cpp")
+  # The gnep-anchor/1 reader builds a FileGame: it needs the GNE sets (and the Ipopt projection
+  # onto a ConvexSet they call), constants_of_jacobian (quadratic_game.cpp), with muparser.
+  set(_coevo_fuzz_gne file_game.cpp sets.cpp quadratic_game.cpp ipopt_projection.cpp)
+  list(TRANSFORM _coevo_fuzz_gne PREPEND "${PROJECT_SOURCE_DIR}/src/gne/")
   add_library(coevo_fuzz_gne STATIC ${_coevo_fuzz_gne} "${PROJECT_SOURCE_DIR}/src/nlp/ipopt.cpp")
   target_link_libraries(coevo_fuzz_gne PUBLIC coevo_fuzz_readers
                         PRIVATE nlohmann_json::nlohmann_json muparser::muparser)

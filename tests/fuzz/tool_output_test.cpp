@@ -7,8 +7,10 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <span>
 #include <string>
 
+#include "cli_common.hpp"
 #include "cli_output.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/gne/file_game.hpp"
@@ -93,6 +95,36 @@ TEST(ToolOutput, DumpIsValidJsonForAnyBytesInKeysAndValues) {
   EXPECT_EQ(back.at("message").get<std::string>(), "x.json: unknown class 'caf\\xe9'");
   EXPECT_EQ(back.at("nested").at("id\\xff").at(0).get<std::string>(), "\\xc3(");
   EXPECT_EQ(back.at("nested").at("id\\xff").at(1).get<double>(), 1.5);
+}
+
+TEST(ToolStatus, EveryStatusHasARowAndReducedAccuracyItsOwnCode) {
+  using coevo::Status;
+  const Status all[] = {Status::Unsolved,       Status::Solved,      Status::AlmostSolved,
+                        Status::PrimalInfeasible, Status::DualInfeasible, Status::MaxIterations,
+                        Status::TimeLimit,      Status::Stalled,     Status::NumericalError};
+  for (const Status s : all) {
+    EXPECT_NO_THROW((void)cli::exit_code_of(cli::sdp_exit_codes, cli::sdp_status(s))) << coevo::to_string(s);
+    EXPECT_NO_THROW((void)cli::exit_code_of(cli::gne_exit_codes, cli::gne_status(s))) << coevo::to_string(s);
+  }
+  const auto sdp = [](Status s) { return cli::exit_code_of(cli::sdp_exit_codes, cli::sdp_status(s)); };
+  const auto gne = [](Status s) { return cli::exit_code_of(cli::gne_exit_codes, cli::gne_status(s)); };
+  EXPECT_EQ(cli::sdp_status(Status::AlmostSolved), "reduced_accuracy");
+  EXPECT_EQ(cli::gne_status(Status::AlmostSolved), "reduced_accuracy");
+  for (const Status other : {Status::Solved, Status::NumericalError, Status::MaxIterations, Status::Stalled}) {
+    EXPECT_NE(sdp(Status::AlmostSolved), sdp(other)) << coevo::to_string(other);
+    EXPECT_NE(gne(Status::AlmostSolved), gne(other)) << coevo::to_string(other);
+  }
+  // codes are unique per status word within each table, and 0 only for the solved status
+  using Table = std::span<const cli::ExitCode>;
+  for (const Table table : {Table(cli::sdp_exit_codes), Table(cli::gne_exit_codes), Table(cli::market_exit_codes),
+                            Table(cli::info_exit_codes)})
+    for (const auto& a : table)
+      for (const auto& b : table)
+        if (&a != &b) {
+          EXPECT_NE(a.status, b.status);
+        }
+  EXPECT_EQ(sdp(Status::Solved), 0);
+  EXPECT_EQ(gne(Status::Solved), 0);
 }
 
 TEST(GnepReaderLimits, InvalidUtf8IsAParseErrorWhoseMessageDumps) {
