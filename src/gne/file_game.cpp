@@ -4,7 +4,10 @@
 
 #include <muParser.h>
 
+#include <algorithm>
 #include <cctype>
+#include <cstdint>
+#include <limits>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -40,6 +43,22 @@ std::string rename_variables(const std::string& expr) {
   }
   return out;
 }
+
+// The indices k of the names "xv_k" (whole words) in a renamed expression, without repeats.
+std::vector<Index> variables_named(const std::string& e) {
+  std::vector<Index> out;
+  const auto word = [&](std::size_t i) { return std::isalnum(static_cast<unsigned char>(e[i])) || e[i] == '_'; };
+  for (std::size_t i = e.find("xv_"); i != std::string::npos; i = e.find("xv_", i + 1)) {
+    if (i > 0 && word(i - 1)) continue;
+    std::size_t j = i + 3;
+    while (j < e.size() && std::isdigit(static_cast<unsigned char>(e[j]))) ++j;
+    if (j == i + 3 || j - (i + 3) > 18 || (j < e.size() && word(j))) continue;
+    out.push_back(std::stoll(e.substr(i + 3, j - i - 3)));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
 }  // namespace
 
 struct FileGame::Impl {
@@ -60,10 +79,14 @@ struct FileGame::Impl {
   std::unique_ptr<mu::Parser> make(const std::string& expr, const std::string& where) {
     auto p = std::make_unique<mu::Parser>();
     try {
-      for (Index k = 0; k < n; ++k) p->DefineVar("xv_" + std::to_string(k), &xv[static_cast<std::size_t>(k)]);
+      const std::string e = rename_variables(expr);
+      // only the variables the expression names: defining all n in each of the n expressions of
+      // F cost n^2 (a file with 10^5 variables took minutes before any check); an index >= n stays
+      // undefined and muparser names it
+      for (const Index k : variables_named(e))
+        if (k < n) p->DefineVar("xv_" + std::to_string(k), &xv[static_cast<std::size_t>(k)]);
       for (const auto& [name, v] : params) p->DefineConst(name, v);
       for (std::size_t k = 0; k < def_names.size(); ++k) p->DefineVar(def_names[k], &defv[k]);
-      const std::string e = rename_variables(expr);
       p->SetExpr(e);
       p->Eval();  // forces parsing now: unknown names and syntax errors surface here
     } catch (const mu::Parser::exception_type& ex) {
@@ -94,8 +117,23 @@ Vec read_vec(const json& j, const std::string& file, const std::string& key, Ind
   return v;
 }
 
+// An integer of the file (an index or a size): a JSON integer within Index. A float (1e300 would
+// be converted with undefined behaviour) or an unsigned value above the Index range is an error.
+Index read_index(const json& j, const std::string& file, const std::string& key) {
+  if (!j.is_number_integer() || (j.is_number_unsigned() && j.get<std::uint64_t>() > static_cast<std::uint64_t>(
+                                                                                   std::numeric_limits<Index>::max())))
+    perr(file, key + " must be an integer, got " + (j.is_number() ? j.dump() : std::string(j.type_name())));
+  return j.get<Index>();
+}
+
 Mat read_mat(const json& j, const std::string& file, const std::string& key, Index cols) {
   if (!j.is_array()) perr(file, key + " must be an array of rows");
+  // every row's length is checked before the rows x cols matrix is allocated: a few bytes of
+  // "[]" rows must not allocate rows * n doubles
+  for (std::size_t r = 0; r < j.size(); ++r)
+    if (!j[r].is_array() || static_cast<Index>(j[r].size()) != cols)
+      perr(file, key + "[" + std::to_string(r) + "] must be an array of " + std::to_string(cols) + " entries, got " +
+                     (j[r].is_array() ? std::to_string(j[r].size()) + " entries" : std::string(j[r].type_name())));
   Mat M(static_cast<Index>(j.size()), cols);
   for (std::size_t r = 0; r < j.size(); ++r)
     M.row(static_cast<Index>(r)) = read_vec(j[r], file, key + "[" + std::to_string(r) + "]", cols, 0.0).transpose();
@@ -191,14 +229,24 @@ MonotonicityConstants FileGame::constants() const {
 
 FileProblem read_gnep_file(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw parse_error(file + ": expected a file, found a directory");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw parse_error(file + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw parse_error(file + ": cannot read the file");
+  return parse_gnep(text.str(), file);
+}
+
+FileProblem parse_gnep(const std::string& text, const std::string& file) {
   json j;
   try {
-    in >> j;
+    j = json::parse(text);
   } catch (const json::exception& e) {
     throw parse_error(file + ": not valid JSON: " + e.what());
   }
+  const std::filesystem::path path(file);
   FileProblem prob;
   prob.path = file;
   auto need = [&](const char* key) -> const json& {
@@ -220,13 +268,23 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
     prob.game = std::make_unique<FileGame>();
     FileGame::Impl& g = *prob.game->m;
     g.file = file;
-    g.n = need("n").get<Index>();
-    if (g.n < 1) perr(file, "n must be >= 1");
+    const json& nj = need("n");
+    g.n = read_index(nj, file, "n");
+    if (g.n < 1) perr(file, "n must be an integer >= 1, got " + std::to_string(g.n));
+    // n is bounded by the data present: F holds one expression per variable, checked before
+    // anything of size n is allocated (n = 1e9 with a short F used to allocate 8 GB first)
+    const auto& Fj = need("F");
+    if (!Fj.is_array() || static_cast<Index>(Fj.size()) != g.n)
+      perr(file, "F must be an array of n = " + std::to_string(g.n) + " expressions, got " +
+                     (Fj.is_array() ? std::to_string(Fj.size()) + " entries" : std::string(Fj.type_name())));
     g.xv.assign(static_cast<std::size_t>(g.n), 0.0);
     // players: contiguous blocks covering 0..n-1 in order
     Index next = 0;
     for (const auto& pl : need("players")) {
-      const auto vars = pl.at("vars").get<std::vector<Index>>();
+      const json& vj = pl.at("vars");
+      if (!vj.is_array()) perr(file, "players[].vars must be an array of variable indices");
+      std::vector<Index> vars;
+      for (const auto& v : vj) vars.push_back(read_index(v, file, "players[].vars[]"));
       if (vars.empty()) perr(file, "a player owns no variables");
       for (std::size_t k = 0; k < vars.size(); ++k)
         if (vars[k] != next + static_cast<Index>(k))
@@ -259,8 +317,6 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
         g.defs.push_back(std::move(p));
       }
     }
-    const auto& Fj = need("F");
-    if (static_cast<Index>(Fj.size()) != g.n) perr(file, "F must have n = " + std::to_string(g.n) + " entries, got " + std::to_string(Fj.size()));
     for (std::size_t k = 0; k < Fj.size(); ++k) g.F.push_back(g.make(Fj[k].get<std::string>(), "F[" + std::to_string(k) + "]"));
     if (j.contains("cost")) {
       const auto& c = j.at("cost");
@@ -290,7 +346,7 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
     if (j.contains("local_nonlinear"))
       for (std::size_t k = 0; k < j.at("local_nonlinear").size(); ++k) {
         const auto& e = j.at("local_nonlinear")[k];
-        const Index pl = e.at("player").get<Index>();
+        const Index pl = read_index(e.at("player"), file, "local_nonlinear[" + std::to_string(k) + "].player");
         if (pl < 0 || pl >= N) perr(file, "local_nonlinear[" + std::to_string(k) + "].player out of range");
         const std::string expr = e.at("g").get<std::string>();
         auto parser = std::shared_ptr<mu::Parser>(g.make(expr, "local_nonlinear[" + std::to_string(k) + "].g"));
@@ -354,7 +410,9 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
     if (j.contains("local_linear"))
       for (std::size_t k = 0; k < j.at("local_linear").size(); ++k)
         add_rows(j.at("local_linear")[k], "local_linear[" + std::to_string(k) + "]", tc, d, g.S.names,
-                 "local_linear (player " + std::to_string(j.at("local_linear")[k].at("player").get<Index>()) + ")");
+                 "local_linear (player " +
+                     std::to_string(read_index(j.at("local_linear")[k].at("player"), file,
+                                               "local_linear[" + std::to_string(k) + "].player")) + ")");
     if (j.contains("shared_linear_eq")) add_rows(j.at("shared_linear_eq"), "shared_linear_eq", te, de, g.S.names_eq, "shared_linear_eq");
     g.S.C = SpMat(static_cast<Index>(d.size()), g.n);
     g.S.C.setFromTriplets(tc.begin(), tc.end());
