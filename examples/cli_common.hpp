@@ -28,6 +28,7 @@
 #include "cli_output.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/core/status.hpp"
+#include "coevo/sdp/solver.hpp"
 
 namespace coevo::cli {
 
@@ -77,17 +78,8 @@ inline constexpr ExitCode info_exit_codes[] = {
 
 /// coevo-sdp's status word of a solver status (a row of sdp_exit_codes). "Solved to reduced
 /// accuracy" has its own word, distinct from a numerical failure and from the iteration limit.
-constexpr std::string_view sdp_status(coevo::Status s) noexcept {
-  switch (s) {
-    case coevo::Status::Solved: return "optimal";
-    case coevo::Status::AlmostSolved: return "reduced_accuracy";
-    case coevo::Status::PrimalInfeasible: return "primal_infeasible";
-    case coevo::Status::DualInfeasible: return "dual_infeasible";
-    case coevo::Status::MaxIterations: return "max_iterations";
-    case coevo::Status::TimeLimit: return "time_limit";
-    default: return "numerical_error";  // numerical trouble, stalled
-  }
-}
+/// One source: the library's sdp::status_code.
+inline std::string_view sdp_status(coevo::Status s) noexcept { return coevo::sdp::status_code(s); }
 
 /// coevo-gne's status word of a solver status (a row of gne_exit_codes).
 constexpr std::string_view gne_status(coevo::Status s) noexcept {

@@ -984,6 +984,7 @@ void Solver::setup(const Problem& problem) {
 const char* status_code(Status s) noexcept {
   switch (s) {
     case Status::Solved: return "optimal";
+    case Status::AlmostSolved: return "reduced_accuracy";
     case Status::PrimalInfeasible: return "primal_infeasible";
     case Status::DualInfeasible: return "dual_infeasible";
     case Status::MaxIterations: return "max_iterations";

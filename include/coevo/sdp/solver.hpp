@@ -48,10 +48,10 @@ class Solver {
 /// One-shot helper: Solver(settings).setup(problem); solve().
 Result solve(const Problem& problem, const Settings& settings = {});
 
-/// The status strings of the CLI and JSON output (issue 3): "optimal" (Solved),
-/// "primal_infeasible", "dual_infeasible", "max_iterations", "time_limit", and
-/// "numerical_error" for NumericalError, Stalled, AlmostSolved (met only the reduced
-/// tolerances: not optimal at the requested ones) and Unsolved.
+/// The status strings of the CLI and JSON output (issues 3, 17): "optimal" (Solved),
+/// "reduced_accuracy" (AlmostSolved: met only the reduced tolerances, not optimal at the
+/// requested ones), "primal_infeasible", "dual_infeasible", "max_iterations", "time_limit",
+/// and "numerical_error" for NumericalError, Stalled and Unsolved.
 const char* status_code(Status s) noexcept;
 
 }  // namespace coevo::sdp
