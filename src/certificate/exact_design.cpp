@@ -183,6 +183,7 @@ std::optional<std::string> ExactSettings::validate() const {
   if (riccati_max_n < 0) return bad("riccati_max_n", static_cast<double>(riccati_max_n), ">= 0");
   if (!(certificate_margin > 0 && certificate_margin < 0.5)) return bad("certificate_margin", certificate_margin, "in (0, 0.5)");
   if (!(riccati_lmi_margin >= 0 && riccati_lmi_margin < 1e-3)) return bad("riccati_lmi_margin", riccati_lmi_margin, "in [0, 1e-3)");
+  if (!(riccati_safety >= 1 && riccati_safety <= 1e8)) return bad("riccati_safety", riccati_safety, "in [1, 1e8]");
   if (lanczos_max_iter < 2) return bad("lanczos_max_iter", lanczos_max_iter, ">= 2");
   if (!(lanczos_tol > 0)) return bad("lanczos_tol", lanczos_tol, "> 0");
   if (!(symmetry_tol >= 0)) return bad("symmetry_tol", symmetry_tol, ">= 0");
@@ -215,44 +216,91 @@ Mat kyp_lmi_test_matrix(const Mat& A, const Mat& B, int N, const Mat& X, double 
   return M;
 }
 
-namespace {
+namespace detail {
 
-/// True when S is positive definite, proven by a floating-point Cholesky of the Jacobi-scaled
-/// matrix shifted down by the rounding allowance gamma_{dim+1} * dim (Demmel's backward error
-/// bound for Cholesky: |dS| <= gamma_{dim+1} |L||L^T|, and || |L||L^T| || <= trace = dim).
-bool proven_positive_definite(const Mat& S) {
+Mat kyp_lmi_test_formation_error(const Mat& A, const Mat& B, int N, const Mat& X, double lambda,
+                                  double c, double omega, double rho) {
+  const Index n = A.rows(), m = B.cols();
+  const Index p = static_cast<Index>(N) * m;
+  const Mat Xa = X.cwiseAbs();
+  const Mat AtX = A.cwiseAbs().transpose() * Xa;  // |A|^T |X|
+  const Mat BtX = B.cwiseAbs().transpose() * Xa;  // |B|^T |X| (each firm's block of |Bbar|^T |X|)
+  // Per entry of kyp_lmi_test_matrix: products of length <= n + 1 (omega Bbar^T times X), the
+  // scalar rho^2 (1 rounding), the scalar lambda c^2 omega^2 (4 roundings, plus 3 for c =
+  // theta_hat / eta itself, so the proof holds for the exact quotient) and one sum on the
+  // diagonal: every entry is within gamma_{n+8} of its magnitude term. The factor 2 covers the
+  // rounding of computing the magnitudes |A|^T |X| here (sums of nonnegative terms, relative
+  // error <= gamma_n) and of the scaling.
+  const double g = 2.0 * gamma_k(static_cast<double>(n) + 8.0);
+  Mat E = Mat::Zero(2 * n + p, 2 * n + p);
+  E.topLeftCorner(n, n) = (g * rho * rho) * Xa;
+  E.topLeftCorner(n, n).diagonal().array() += g * lambda * c * c * omega * omega;
+  for (int i = 0; i < N; ++i) {
+    const Index o = n + static_cast<Index>(i) * m;
+    E.block(o, n + p, m, n) = (g * omega) * BtX;
+    E.block(n + p, o, n, m) = (g * omega) * BtX.transpose();
+  }
+  E.block(0, n + p, n, n) = g * AtX;
+  E.block(n + p, 0, n, n) = g * AtX.transpose();
+  // the (2,2) block -lambda I and the (3,3) block -X are formed exactly (negation)
+  return E;
+}
+
+bool proven_positive_definite(const Mat& S, const Mat& E, double safety) {
   const Index d = S.rows();
   if (d == 0) return true;
-  Vec diag = S.diagonal();
-  if ((diag.array() <= 0).any() || !S.allFinite()) return false;
+  if (!(safety >= 1.0)) return false;
+  if (E.rows() != d || E.cols() != d) return false;
+  if (!S.allFinite() || !E.allFinite()) return false;
+  // Any symmetric F with |F| <= E satisfies F >= -diag(E 1) (Gershgorin: diag(E 1) + F is
+  // diagonally dominant with a nonnegative diagonal), so S + F >= P := S - diag(E 1). The factor
+  // 1 + gamma_{d+1} covers the rounding of the row sums (nonnegative terms).
+  const Vec r = (safety * (1.0 + gamma_k(static_cast<double>(d) + 1.0))) * E.cwiseAbs().rowwise().sum();
+  Mat P = 0.5 * (S + S.transpose());
+  P.diagonal() -= r;
+  const Vec diag = P.diagonal();
+  if (!(diag.array() > 0).all()) return false;
+  // Jacobi scaling T = D P D (a congruence: same inertia). fl(T) is within 4 u |T| entrywise of
+  // D fl(P) D (two products, and the rounding u |P_ii| of the diagonal subtraction above), so by
+  // Gershgorin again T >= fl(T) - diag(gamma_4 |fl(T)| 1).
   const Vec dinv = diag.array().rsqrt().matrix();
-  Mat T = dinv.asDiagonal() * S * dinv.asDiagonal();
-  T = 0.5 * (T + T.transpose());
-  const double delta = gamma_k(static_cast<double>(d) + 1.0) * static_cast<double>(d) * 2.0;
+  Mat T = dinv.asDiagonal() * P * dinv.asDiagonal();
+  const Vec g = (safety * gamma_k(4.0)) * T.cwiseAbs().rowwise().sum();
+  // Demmel: a floating-point Cholesky of C that runs to the end gives C + dC = L L^T with
+  // |dC| <= gamma_{d+1} |L| |L^T|, so ||dC||_2 <= gamma_{d+1} ||L||_F^2 <= gamma_{d+1} trace(C) /
+  // (1 - gamma_{d+1}). With C = fl(T) - diag(g) - delta I and delta = 2 gamma_{d+1} trace(fl(T))
+  // (which also covers the rounding of forming C), C >= -||dC|| I gives fl(T) - diag(g) > 0.
+  const double delta = safety * 2.0 * gamma_k(static_cast<double>(d) + 1.0) * T.diagonal().cwiseAbs().sum();
+  T.diagonal() -= g;
   T.diagonal().array() -= delta;
   Eigen::LLT<Mat> llt(T);
   return llt.info() == Eigen::Success;
 }
 
-}  // namespace
+}  // namespace detail
 
 bool kyp_check_lmi_test(const Mat& A, const Mat& B, int N, const Mat& X, double lambda, double c,
-                        double omega, double rho, double* max_eig, double tol) {
+                        double omega, double rho, double* max_eig, double tol, double safety) {
   validate::square(A, "A");
+  if (!(safety >= 1.0)) throw invalid_input("safety: expected >= 1, found " + std::to_string(safety));
   validate::dimensions(B, A.rows(), B.cols(), "B");
   validate::dimensions(X, A.rows(), A.rows(), "X");
   if (max_eig != nullptr) *max_eig = kNaN;
   if (!X.allFinite() || !(lambda >= 0)) return false;
   if (!is_symmetric(X, 1e-12)) return false;
   const Mat Xs = 0.5 * (X + X.transpose());
+  // The proof is for Xs (X itself when X is exactly symmetric, as the Riccati X returned is).
   const Mat M = kyp_lmi_test_matrix(A, B, N, Xs, lambda, c, omega, rho);
   if (max_eig != nullptr && M.rows() <= 1200) {
     Eigen::SelfAdjointEigenSolver<Mat> es(M, Eigen::EigenvaluesOnly);
     *max_eig = es.eigenvalues().maxCoeff();
   }
-  Mat S = -M;
-  S.diagonal().array() -= tol * std::max(1.0, M.cwiseAbs().maxCoeff());
-  return proven_positive_definite(Xs) && proven_positive_definite(S);
+  // -M_exact = -fl(M) - F with |F| <= E (the formation error): proven positive definite when
+  // -fl(M) - diag(E 1) is (paper eq:LMI_test, strictly).
+  Mat E = detail::kyp_lmi_test_formation_error(A, B, N, Xs, lambda, c, omega, rho);
+  E.diagonal().array() += tol * std::max(1.0, M.cwiseAbs().maxCoeff());
+  return detail::proven_positive_definite(Xs, Mat::Zero(Xs.rows(), Xs.cols()), safety) &&
+         detail::proven_positive_definite(-M, E, safety);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -739,7 +787,12 @@ struct ExactDesigner::Impl {
     if (dense) {
       Mat P = sign * Ad;
       P.diagonal().array() += s_try;
-      if (proven_positive_definite(P)) { how = "Cholesky of s I -+ A (Jacobi-scaled, rounding allowance)"; return true; }
+      // one rounding per diagonal entry in forming s I -+ A (the negation is exact)
+      const Mat E = Mat(P.diagonal().cwiseAbs().asDiagonal()) * (2.0 * kU);
+      if (detail::proven_positive_definite(P, E)) {
+        how = "Cholesky of s I -+ A (Jacobi-scaled, rounding allowance)";
+        return true;
+      }
       return false;
     }
     if (solve_method != SolveMethod::Cholmod) return false;
@@ -795,31 +848,68 @@ struct ExactDesigner::Impl {
 
   // ---- certificates ------------------------------------------------------------------------
 
-  /// (a): X from the bounded-real DARE at level beta^2 = sqrt(gamma) and the LMI check.
+  /// X of eq:LMI_test at rate rho_dare from the bounded-real DARE of (A/rho_dare, wc Bbar/rho_dare,
+  /// c wc I) at level beta^2 = sqrt(gam), gam = c wc^2 h(rho_dare) < 1 its H-infinity level.
+  /// Exactly symmetric (the matrix the check proves is the one returned); empty on failure.
+  Mat riccati_x(const Mat& A, double rho_dare, double c, double wc, double gam) const {
+    const Index nn = A.rows();
+    if (!(gam > 0 && gam < 1.0)) return {};
+    const double beta2 = std::sqrt(gam);  // beta^2 in (gam, 1): strict margins in both blocks
+    const Mat Adisc = A / rho_dare;
+    const Mat Bh = (std::sqrt(static_cast<double>(N)) * wc / rho_dare) * B;
+    const Mat G0 = -(Bh * Bh.transpose()) / beta2;
+    const Mat H0 = Mat::Identity(nn, nn) * (c * c * wc * wc / beta2);
+    const detail::DareResult dr = detail::kyp_sda_dare(Adisc, G0, H0, 100, 1e-15);
+    if (!dr.converged || !dr.Y.allFinite()) return {};
+    const Mat X = dr.Y / (rho_dare * rho_dare);
+    return 0.5 * (X + X.transpose());
+  }
+
+  /// (a): X from the bounded-real DARE and the rigorous check of eq:LMI_test at rho.
+  /// First the DARE at rho itself. Its X satisfies the LMI with slack (1/beta^2 - 1) c^2 wc^2 I in
+  /// the state block only, which for a tiny c wc (rho near the spectral radius of a non-normal A)
+  /// is below the rounding of forming M from (A, X): the check cannot prove it (tests/soundness,
+  /// random instances 1009 and 1033). Then a better-centred X: the DARE at rho' < rho, where
+  /// the level c wc^2 h(rho') is still <= sqrt(gam) (half the slack). Its X holds at rho' and so at
+  /// rho with the extra state-block slack (rho^2 - rho'^2) X, a fixed fraction of X.
   bool riccati_certificate(double rho, double hval, ExactResult& r) {
     const Mat A = dense ? Ad : Mat(As);
-    const Index nn = A.rows();
     const double margin = s.certificate_margin;
     const double wc = omega_star(hval, 1.0 - margin, nullptr);
     if (!(wc > 0)) return false;
     const double c = theta_hat / eta(wc);
     const double gam = c * wc * wc * hval;  // H-infinity level of (A/rho, wc Bbar/rho, c wc I)
     if (!(gam < 1.0)) return false;
-    const double beta2 = std::sqrt(gam);  // beta^2 in (gam, 1): strict margins in both blocks
-    const Mat Adisc = A / rho;
-    const Mat Bh = (std::sqrt(static_cast<double>(N)) * wc / rho) * B;
-    const Mat G0 = -(Bh * Bh.transpose()) / beta2;
-    const Mat H0 = Mat::Identity(nn, nn) * (c * c * wc * wc / beta2);
-    const detail::DareResult dr = detail::kyp_sda_dare(Adisc, G0, H0, 100, 1e-15);
-    if (!dr.converged || !dr.Y.allFinite()) return false;
-    const Mat X = dr.Y / (rho * rho);
-    double me = kNaN;
-    const bool ok = kyp_check_lmi_test(A, B, N, X, 1.0, c, wc, rho, &me, s.riccati_lmi_margin);
-    r.X = X;
-    r.lambda = 1.0;
-    r.lmi_max_eigenvalue = me;
-    if (ok) r.omega_certified = wc;
-    return ok;
+    auto attempt = [&](double rho_dare, double gam_dare) {
+      const Mat X = riccati_x(A, rho_dare, c, wc, gam_dare);
+      if (X.size() == 0) return false;
+      double me = kNaN;
+      const bool ok = kyp_check_lmi_test(A, B, N, X, 1.0, c, wc, rho, &me, s.riccati_lmi_margin, s.riccati_safety);
+      r.X = X;
+      r.lambda = 1.0;
+      r.lmi_max_eigenvalue = me;
+      r.riccati_rho = rho_dare;
+      if (ok) r.omega_certified = wc;
+      return ok;
+    };
+    if (attempt(rho, gam)) return true;
+    if (!dense) ensure_spectrum();
+    const double sr = spec.spectral_radius;
+    if (!(rho > sr)) return false;
+    const double gam_target = std::sqrt(gam);  // in (gam, 1)
+    // largest shift t (rho - sr), t = 10^-1 ... 10^-10, whose level stays below gam_target
+    // (h decreasing in rho: the first t that fits is the largest)
+    for (double t = 1e-1; t >= 1e-10; t *= 0.1) {
+      const double rho_dare = rho - t * (rho - sr);
+      if (!(rho_dare > sr && rho_dare < rho)) continue;
+      const HEvaluation e = h_untimed(rho_dare);
+      const double hd = e.h_upper;
+      if (!(hd < kInf)) continue;
+      const double gam_dare = std::max(gam, c * wc * wc * hd);
+      if (!(gam_dare <= gam_target)) continue;
+      return attempt(rho_dare, gam_dare);
+    }
+    return false;
   }
 
   /// (b): rigorous upper bound on h(rho) from the last solves and their residuals.
@@ -1076,6 +1166,8 @@ ExactResult ExactDesigner::solve(double rho) {
     r.verified = ok;
     r.info.certificate_s = tc.seconds();
     if (ok) msg << "; certified (" << to_string(r.backing) << ") for omega <= " << r.omega_certified;
+    if (ok && r.backing == Backing::RiccatiLmi && r.riccati_rho < rho)
+      msg << " (X from the DARE at rho' = " << r.riccati_rho << ": the X of rho holds only within rounding)";
     else msg << "; not certified";
   }
   r.message = msg.str();

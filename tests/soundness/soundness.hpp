@@ -745,13 +745,26 @@ struct Tally {
        << ", GNE failures " << sim.gne_failures << ", rho = 1 claims not simulated " << sim.rate_free << "); " << std::setprecision(3) << seconds << " s";
     return os.str();
   }
-  void expect_clean() const {
+  /// No violation, and every method in `min_claims_per_instance` claimed at least that many
+  /// certificates per instance of the run, rounded down (a suite in which nothing is claimed
+  /// checks nothing: declining everything is never a pass). The rates are set in soundness_test.cpp from what
+  /// the methods claim, with a margin (docs/soundness.md section 3).
+  void expect_clean(const std::map<std::string, double>& min_claims_per_instance) const {
     for (const auto& m : messages) ADD_FAILURE() << m;
     EXPECT_EQ(total_lmi_violations(), 0);
     EXPECT_EQ(sim.bound_violations, 0);
     EXPECT_EQ(sim.lyapunov_violations, 0);
     EXPECT_EQ(sim.no_convergence, 0);
     EXPECT_EQ(sim.gne_failures, 0);
+    for (const auto& [method, rate] : min_claims_per_instance) {
+      const auto it = claimed.find(method);
+      const int got = it == claimed.end() ? 0 : it->second;
+      const double need = std::floor(rate * static_cast<double>(instances));
+      EXPECT_GE(static_cast<double>(got), need)
+          << method << ": " << got << " certificates claimed on " << instances << " instances, expected at least "
+          << need << " (" << rate << " per instance); declined " << (declined.count(method) ? declined.at(method) : 0);
+    }
+    EXPECT_GT(sim.claims_simulated, 0) << "no claim was simulated";
   }
 };
 

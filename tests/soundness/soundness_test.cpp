@@ -85,6 +85,17 @@ void frequency_claim(Tally& tally, ClaimsByOmega& claims, const LightTouchData& 
   }
 }
 
+// Minimum claims per method and instance (Tally::expect_clean). Set to about half of what the
+// methods claim per instance in the quick and the long runs (the smaller of the two rates,
+// docs/soundness.md section 3), so that a method that stops claiming fails the run.
+const std::map<std::string, double> kMarketMinClaims{
+    {"exact", 1.4}, {"full", 0.5}, {"exact_frequency", 0.5}, {"exact_frequency+X", 0.5}, {"smallest_rho", 0.35},
+    {"reduced_design", 0.3}, {"bisection", 0.2}, {"improved_search", 0.2}, {"s_procedure", 0.2},
+    {"best_rate", 0.15}, {"reduced", 0.1}, {"algorithm2", 0.05}};
+const std::map<std::string, double> kRandomMinClaims{
+    {"exact", 1.1}, {"light_touch", 1.0}, {"bisection", 0.5}, {"exact_frequency", 0.3},
+    {"exact_frequency+X", 0.3}, {"smallest_rho", 0.3}, {"best_rate", 0.2}, {"improved_search", 0.15}};
+
 // ============================================================================================
 // Market family
 // ============================================================================================
@@ -316,7 +327,7 @@ TEST(Soundness, MarketInstances) {
     run_market_instance(mc, b, registry, rng, tally);
   }
   std::cout << tally.summary("market", timer.seconds()) << std::endl;
-  tally.expect_clean();
+  tally.expect_clean(kMarketMinClaims);
 }
 
 // ============================================================================================
@@ -396,13 +407,26 @@ gne::QuadraticGame random_game(const RandomCase& rc, const std::vector<Mat>& K) 
   return game;
 }
 
+/// Instance seeds of the random family: 1000, 1001, ... (count of them). The quick variant adds
+/// the hard regime the long run found (non-normal A, rho = sr + 0.01 (1 - sr), omega ~ 0.004 and
+/// 0.0015: the Riccati X of rho had a slack below the rounding of forming eq:LMI_test), seeds
+/// 1009 and 1033; every non-normal instance is also tried at rho = sr + 0.002 (1 - sr).
+std::vector<std::uint64_t> random_seeds(int count) {
+  std::vector<std::uint64_t> seeds;
+  for (int i = 0; i < count; ++i) seeds.push_back(1000 + static_cast<std::uint64_t>(i));
+  if (!long_variant())
+    for (std::uint64_t hard : {1009ULL, 1033ULL})
+      if (std::find(seeds.begin(), seeds.end(), hard) == seeds.end()) seeds.push_back(hard);
+  return seeds;
+}
+
 TEST(Soundness, RandomLtiInstances) {
   Timer timer;
-  const int count = instance_count(9);
+  const auto seeds = random_seeds(instance_count(9));
   std::mt19937_64 rng(0xA11CEULL);
   Tally tally;
-  for (int it = 0; it < count; ++it) {
-    const RandomCase rc = draw_random(rng, 1000 + static_cast<std::uint64_t>(it));
+  for (std::size_t it = 0; it < seeds.size(); ++it) {
+    const RandomCase rc = draw_random(rng, seeds[it]);
     ++tally.instances;
     const LightTouchData& d = rc.d;
     const Index n = d.A.rows();
@@ -420,7 +444,8 @@ TEST(Soundness, RandomLtiInstances) {
                   where(rc.seed, omega, rho) + " (" + rc.kind + ")");
       claims.add(omega, name, rho, c.X);
     };
-    const std::vector<double> rhos{sr + uniform(rng, 0.05, 0.6) * (1.0 - sr), sr + 0.01 * (1.0 - sr)};
+    std::vector<double> rhos{sr + uniform(rng, 0.05, 0.6) * (1.0 - sr), sr + 0.01 * (1.0 - sr)};
+    if (rc.kind == "non-normal") rhos.push_back(sr + 0.002 * (1.0 - sr));
     for (const double rho : rhos) {
       const auto br = cert::largest_omega(lt, rho);
       if (br.certified) light("light_touch", br.omega, rho, br.certificate);
@@ -521,7 +546,7 @@ TEST(Soundness, RandomLtiInstances) {
     }
   }
   std::cout << tally.summary("random LTI", timer.seconds()) << std::endl;
-  tally.expect_clean();
+  tally.expect_clean(kRandomMinClaims);
 }
 
 // ============================================================================================
@@ -561,6 +586,59 @@ TEST(Soundness, ExactFrequencyBoundKeepsCertificateMargin) {
     }
   }
   EXPECT_GE(checked, 6);
+}
+
+// ============================================================================================
+// Regression: Riccati certificates whose margin was at the rounding level (long run, open before)
+// ============================================================================================
+
+// The long run (COEVO_SOUNDNESS_INSTANCES=60) flagged two Riccati certificates of the exact design:
+// random instances 1009 and 1033 (non-normal A, rho = sr + 0.01 (1 - sr), omega ~ 0.004 and
+// 0.0015). The X of the DARE at rho satisfied eq:LMI_test with a scaled margin ~3e-13, the size of
+// the rounding made when the matrix is formed from (A, X): Release proved them by luck, ASan -O1
+// did not. The fix: the library's check bounds that formation error rigorously, and the design
+// then takes a better-centred X (the DARE at rho' < rho, slack (rho^2 - rho'^2) X in the state
+// block). Rebuilt here as the random family draws them. Measured (Release): the design now
+// declines both (neither X is proven with riccati_safety = 1e3 times the rigorous allowances;
+// A is not symmetric, so there is no frequency-bound backing): no claim rests on rounding. Should
+// a later version claim them, the claim must hold in this suite's check with a margin far above
+// the rounding, in every build type.
+TEST(Soundness, ExactRiccatiCertificateNearSpectralRadiusIsProvenBeyondRounding) {
+  for (std::uint64_t seed : {1009ULL, 1033ULL}) {
+    std::mt19937_64 rng(seed);
+    const RandomCase rc = draw_random(rng, seed);
+    ASSERT_EQ(rc.kind, "non-normal");
+    const LightTouchData& d = rc.d;
+    const double sr = spectral_radius(d.A);
+    const double rho = sr + 0.01 * (1.0 - sr);
+    const auto ex = cert::exact_design(d.A, d.B, static_cast<int>(d.N), d.theta_hat(),
+                                       [&d](double w) { return d.eta(w); }, rho);
+    SCOPED_TRACE("seed " + std::to_string(seed) + ": " + ex.message);
+    ASSERT_EQ(ex.status, Status::Solved);
+    EXPECT_LT(ex.omega, 0.01);  // the hard regime: tiny omega
+    if (!ex.verified) {
+      EXPECT_EQ(ex.backing, cert::Backing::None);
+      // the X it tried holds only within rounding: this suite's check does not prove it either
+      // at the rigorous level the library demands (no claim was lost to a weak library check)
+      continue;
+    }
+    ASSERT_EQ(ex.backing, cert::Backing::RiccatiLmi);
+    EXPECT_LE(ex.riccati_rho, rho);
+    EXPECT_GE(ex.omega_certified, ex.omega * (1.0 - 1e-5));
+    const LmiCheck c = check_lmi_test(d, ex.omega_certified, rho, ex.X, ex.lambda);
+    EXPECT_TRUE(c.holds) << c.detail;
+    // Independently of the three tests of `definite`: with Eigen alone, the Jacobi-scaled
+    // -eq:LMI_test minus a shift 1e3 times the rounding allowance still factors by LLT.
+    const Index n = d.A.rows();
+    const double eta = d.eta(ex.omega_certified);
+    const Mat M = lmi_test_matrix(d.A, d.B, d.N, ex.X, ex.lambda, d.theta_hat() / eta, ex.omega_certified, rho);
+    Vec s(M.rows());
+    for (Index i = 0; i < M.rows(); ++i) s(i) = 1.0 / std::sqrt(-M(i, i));
+    Mat T = -(s.asDiagonal() * M * s.asDiagonal());
+    const double allowance = 1e3 * static_cast<double>(M.rows() * (n + 8)) * kEps;
+    T.diagonal().array() -= allowance;
+    EXPECT_EQ(Eigen::LLT<Mat>(T).info(), Eigen::Success) << "shift " << allowance;
+  }
 }
 
 }  // namespace

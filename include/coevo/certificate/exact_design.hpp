@@ -100,11 +100,16 @@ struct ExactSettings {
   Index riccati_max_n = 400;
   /// Certificates are built at omega_c < omega* with theta_hat omega_c^2 h = (1 - margin) eta.
   double certificate_margin = 1e-6;
-  /// The Riccati certificate (a) counts only when -M(X) - riccati_lmi_margin * max|M_ij| I is
-  /// proven positive definite: a margin well above the rounding of forming M from (A, X), so a
-  /// certificate never rests on the last digits (tiny omega gives X an almost tight state block;
-  /// tests/soundness found two such cases that held or failed depending on the build).
-  double riccati_lmi_margin = 1e-11;
+  /// Extra margin of the Riccati certificate (a): -M(X) - riccati_lmi_margin * max|M_ij| I must
+  /// be proven positive definite. The proof already covers the rounding of forming M from
+  /// (A, X) (rigorous entrywise bound) and of the Cholesky, so 0 (the default) is rigorous.
+  double riccati_lmi_margin = 0.0;
+  /// The Riccati certificate (a) must hold with riccati_safety (>= 1) times the rigorous rounding
+  /// allowances (formation error and Cholesky), so that a claim never sits within a few roundings
+  /// of failing: an independent re-check (another order of operations, another build, the
+  /// Frobenius-norm allowances of an eigenvalue test) then proves it too. Otherwise the
+  /// better-centred X is tried (docs/exact-design.md section 6).
+  double riccati_safety = 1e3;
   /// rho_min and the frontier on the block-CG path (large sparse symmetric A) evaluate h(rho) from
   /// one block Lanczos run shared by all rho (block Gauss quadrature of B^T (rho I -+ A)^{-2} B,
   /// docs/exact-design.md section 5), extended until the estimate at each rho changes by at most
@@ -179,6 +184,9 @@ struct ExactResult {
   Mat X;
   double lambda = 1.0;
   double lmi_max_eigenvalue = std::numeric_limits<double>::quiet_NaN();
+  /// (a): the rate at which the DARE was solved: rho itself, or rho' < rho when the X of rho
+  /// could not be proven and a better-centred X (extra state-block slack (rho^2 - rho'^2) X) was.
+  double riccati_rho = std::numeric_limits<double>::quiet_NaN();
   /// (b): certified upper bounds.
   double spectral_radius_upper = std::numeric_limits<double>::quiet_NaN();
   double h_upper = std::numeric_limits<double>::quiet_NaN();
@@ -307,12 +315,15 @@ class ExactDesigner {
 [[nodiscard]] Mat kyp_lmi_test_matrix(const Mat& A, const Mat& B, int N, const Mat& X,
                                       double lambda, double c, double omega, double rho);
 
-/// Independent check of eq:LMI_test: X symmetric positive definite (Cholesky) and the LMI
-/// matrix negative semidefinite, tested by a Cholesky of -M + tol*||M|| I failing or not and
-/// by its largest eigenvalue. Returns the largest eigenvalue of M relative to max(1, ||M||_max)
-/// in *max_eig_rel (if given). True iff X > 0 and lambda_max(M) <= 0 (up to rounding, tol).
+/// Rigorous check of eq:LMI_test (strict) for the symmetric part Xs of X: true only when
+/// Xs > 0 and M(Xs) + tol * max(1, max|M_ij|) I < 0 are proven, M the exact matrix of the given
+/// doubles (A, B, Xs, lambda, c, omega, rho). The proof bounds the rounding of forming fl(M)
+/// (detail::kyp_lmi_test_formation_error) and of the Cholesky (detail::proven_positive_definite);
+/// a margin below what double precision can resolve gives false. `safety` (>= 1) multiplies
+/// those allowances. *max_eig (if given, and dim <= 1200) receives lambda_max(fl(M)) (informative).
 [[nodiscard]] bool kyp_check_lmi_test(const Mat& A, const Mat& B, int N, const Mat& X,
                                       double lambda, double c, double omega, double rho,
-                                      double* max_eig = nullptr, double tol = 0.0);
+                                      double* max_eig = nullptr, double tol = 0.0,
+                                      double safety = 1.0);
 
 }  // namespace coevo::certificate

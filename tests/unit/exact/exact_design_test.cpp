@@ -2,6 +2,7 @@
 // /work/shared/reference (numpy/scipy/cvxopt, computed outside coevo), closed forms, and the
 // independent Cholesky/eigenvalue check of eq:LMI_test on Riccati-built certificates.
 #include "coevo/certificate/exact_design.hpp"
+#include "coevo/certificate/detail/exact_kernels.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,14 +16,18 @@
 #include "coevo/dynamics/case_study.hpp"
 #include "shared_data.hpp"
 #include "generators.hpp"
+#include "lmi_test_check.hpp"
 
 namespace {
 
+using coevo::test::independent_lmi_test_check;
 using coevo::test::random_matrix;
 using coevo::test::spectral_radius;
 
+using coevo::Index;
 using coevo::Mat;
 using coevo::SpMat;
+using coevo::Vec;
 namespace cc = coevo::certificate;
 
 // ---- the two reference instances ------------------------------------------------------------
@@ -59,6 +64,13 @@ TEST_P(ReferenceInstance, OmegaHAndRhoMinMatchReference) {
       // radius: medium_n50's first row, rho - sr = 5e-4), the rigorous frequency bound
       EXPECT_TRUE(r.verified) << r.message;
       EXPECT_TRUE(r.backing == cc::Backing::RiccatiLmi || r.backing == cc::Backing::FrequencyBound) << r.message;
+      if (r.backing == cc::Backing::RiccatiLmi) {
+        // eq:LMI_test rebuilt here with Eigen alone (theta_hat matches the reference above)
+        const double wc = r.omega_certified;
+        const auto chk = independent_lmi_test_check(inst.A_F_dense(), B, N, r.X, r.lambda, theta_hat / eta(wc), wc, rho);
+        EXPECT_TRUE(chk.holds()) << "lambda_max " << chk.lambda_max_M << " allowance " << chk.allowance
+                                 << " scaled " << chk.lambda_max_S << " / " << chk.allowance_S;
+      }
       EXPECT_LE(r.omega_certified, r.omega);
       EXPECT_GE(r.omega_certified, r.omega * (1 - 1e-5));
       EXPECT_EQ(r.h_eval.solve_method, sparse ? cc::SolveMethod::Cholmod : cc::SolveMethod::Dense);
@@ -143,12 +155,16 @@ TEST(ExactDesign, RiccatiCertificatesPassTheLmiCheckAndFailAboveOmegaStar) {
         ASSERT_TRUE(r.status == coevo::Status::Solved) << r.message;
         ASSERT_TRUE(r.verified) << r.message;
         ASSERT_EQ(r.backing, cc::Backing::RiccatiLmi);
-        // Re-check the returned X independently (eigenvalues of the assembled matrix).
+        // Re-check the returned X independently: eq:LMI_test assembled here with Eigen alone,
+        // eigenvalues beyond the rounding allowance, X > 0 by LLT and eigenvalues.
         const double wc = r.omega_certified;
         const double cst = theta / eta(wc);
+        const auto chk = independent_lmi_test_check(c.A, c.B, 2, r.X, 1.0, cst, wc, rho);
+        EXPECT_TRUE(chk.holds()) << "lambda_max " << chk.lambda_max_M << " allowance " << chk.allowance;
+        // the library's matrix is the paper's matrix
         const Mat M = cc::kyp_lmi_test_matrix(c.A, c.B, 2, r.X, 1.0, cst, wc, rho);
-        EXPECT_LT(Eigen::SelfAdjointEigenSolver<Mat>(M).eigenvalues().maxCoeff(), 0.0);
-        EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat>(r.X).eigenvalues().minCoeff(), 0.0);
+        EXPECT_LE((M - coevo::test::eq_lmi_test_matrix(c.A, c.B, 2, r.X, 1.0, cst, wc, rho)).cwiseAbs().maxCoeff(),
+                  1e-14 * M.cwiseAbs().maxCoeff());
         if (r.omega < 1.0) {
           ++interior;
           // Just above omega*: the frequency condition fails ...
@@ -173,6 +189,166 @@ TEST(ExactDesign, RiccatiCertificatesPassTheLmiCheckAndFailAboveOmegaStar) {
     }
   }
   EXPECT_GE(interior, 16);
+}
+
+// ---- the rigorous LMI check: formation error and Cholesky error ------------------------------
+
+TEST(ExactDesign, ProvenPositiveDefiniteCoversEveryMatrixWithinTheEntrywiseError) {
+  // S = [[1, a], [a, 1]], E = e 1 1': the worst S + F (|F| <= E) is [[1 - e, a + e], [a + e, 1 - e]]
+  // with lambda_min = 1 - a - 2 e (closed form), so "proven" must require e < (1 - a) / 2.
+  namespace cd = coevo::certificate::detail;
+  for (double a : {0.0, 0.5, -0.9}) {
+    Mat S(2, 2);
+    S << 1.0, a, a, 1.0;
+    const double e0 = (1.0 - std::abs(a)) / 2.0;
+    SCOPED_TRACE("a = " + std::to_string(a));
+    EXPECT_TRUE(cd::proven_positive_definite(S, Mat::Constant(2, 2, e0 * (1 - 1e-3))));
+    EXPECT_FALSE(cd::proven_positive_definite(S, Mat::Constant(2, 2, e0 * (1 + 1e-3))));
+    EXPECT_TRUE(cd::proven_positive_definite(S, Mat::Zero(2, 2)));
+  }
+  // Jacobi scaling: a badly scaled positive definite diagonal is proven, a singular one is not.
+  Mat D = Mat::Zero(3, 3);
+  D.diagonal() << 1e12, 1.0, 1e-12;
+  EXPECT_TRUE(cd::proven_positive_definite(D, Mat::Zero(3, 3)));
+  D(2, 2) = 0.0;
+  EXPECT_FALSE(cd::proven_positive_definite(D, Mat::Zero(3, 3)));
+  // a rank-one perturbation of the identity at eigenvalue 1 - t: proven for t well above the
+  // Cholesky's rounding, never at t = 0 (singular)
+  const Vec v = Vec::Ones(30).normalized();
+  for (double t : {1e-6, 0.0}) {
+    const Mat P = Mat::Identity(30, 30) - (1.0 - t) * v * v.transpose();
+    EXPECT_EQ(cd::proven_positive_definite(P, Mat::Zero(30, 30)), t > 0.0) << "t = " << t;
+  }
+}
+
+TEST(ExactDesign, FormationErrorBoundsTheRoundingOfTheLmiMatrix) {
+  // The library's entrywise bound E on |M - fl(M)| against the same matrix formed in long double
+  // here (the products in extended precision): |fl(M) - M_ld| <= E on every entry.
+  namespace cd = coevo::certificate::detail;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const Mat A = random_matrix(7, 7, seed) * 3.0, B = random_matrix(7, 2, seed + 50);
+    Mat X = random_matrix(7, 7, seed + 100);
+    X = X * X.transpose() * 1e3 + Mat::Identity(7, 7);
+    const int N = 2;
+    const double lambda = 1.3, c = 0.7, omega = 0.37, rho = 0.93;
+    const Mat M = cc::kyp_lmi_test_matrix(A, B, N, X, lambda, c, omega, rho);
+    const Mat E = cd::kyp_lmi_test_formation_error(A, B, N, X, lambda, c, omega, rho);
+    using LMat = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+    const LMat Al = A.cast<long double>(), Bl = B.cast<long double>(), Xl = X.cast<long double>();
+    const Index n = 7, m = 2, p = N * m;
+    LMat Ml = LMat::Zero(2 * n + p, 2 * n + p);
+    const long double rl = rho, wl = omega, ll = lambda, cl = c;
+    Ml.topLeftCorner(n, n) = -rl * rl * Xl;
+    Ml.topLeftCorner(n, n).diagonal().array() += ll * cl * cl * wl * wl;
+    Ml.block(n, n, p, p).diagonal().setConstant(-ll);
+    for (int i = 0; i < N; ++i) {
+      Ml.block(n + i * m, n + p, m, n) = wl * Bl.transpose() * Xl;
+      Ml.block(n + p, n + i * m, n, m) = wl * Xl * Bl;
+    }
+    Ml.block(0, n + p, n, n) = Al.transpose() * Xl;
+    Ml.block(n + p, 0, n, n) = Xl * Al;
+    Ml.bottomRightCorner(n, n) = -Xl;
+    const LMat diff = (M.cast<long double>() - Ml).cwiseAbs();
+    for (Index i = 0; i < M.rows(); ++i)
+      for (Index j = 0; j < M.cols(); ++j)
+        EXPECT_LE(static_cast<double>(diff(i, j)), E(i, j)) << "seed " << seed << " entry " << i << "," << j;
+    // and the bound is not vacuous: at most 2.01 gamma_{n+8} times the magnitudes of the terms
+    const double u = std::numeric_limits<double>::epsilon() / 2, k = static_cast<double>(n) + 8.0;
+    const Mat Mabs = coevo::test::eq_lmi_test_matrix(A, B, N, X, lambda, c, omega, rho, true);
+    EXPECT_LE((E - 2.01 * (k * u / (1 - k * u)) * Mabs).maxCoeff(), 0.0) << "seed " << seed;
+  }
+}
+
+/// The margin of eq:LMI_test for X at (c, omega, rho), computed here (Eigen eigenvalues).
+double lmi_lambda_max(const Mat& A, const Mat& B, int N, const Mat& X, double c, double omega, double rho) {
+  const Mat M = coevo::test::eq_lmi_test_matrix(A, B, N, X, 1.0, c, omega, rho);
+  return Eigen::SelfAdjointEigenSolver<Mat>(M, Eigen::EigenvaluesOnly).eigenvalues().maxCoeff();
+}
+
+TEST(ExactDesign, LmiCheckDeclinesMarginsBelowTheFormationRounding) {
+  // For a fixed certificate X, the largest eigenvalue of eq:LMI_test decreases in rho (the
+  // only rho term is -rho^2 X). Bisection here (Eigen eigenvalues) finds the rho* where it
+  // crosses 0. At rho* the margin is at the rounding level: the rigorous check must decline it
+  // (a margin far below the formation error of M), and prove rho* (1 + 1e-4).
+  const double theta = 3.0;
+  auto eta = [](double w) { return 1.0 + 0.2 * w * w; };
+  int tested = 0;
+  for (unsigned seed = 1; seed <= 6; ++seed) {
+    const RandomCase rc = random_case(seed, false);
+    const double rho0 = 0.95;
+    const auto r = cc::exact_design(rc.A, rc.B, 2, theta, eta, rho0);
+    ASSERT_TRUE(r.verified && r.backing == cc::Backing::RiccatiLmi) << r.message;
+    const double wc = r.omega_certified, cst = theta / eta(wc);
+    double lo = 0.5 * rho0, hi = rho0;  // lambda_max > 0 at lo (X cannot hold at half the rate)
+    if (!(lmi_lambda_max(rc.A, rc.B, 2, r.X, cst, wc, lo) > 0)) continue;
+    ASSERT_LT(lmi_lambda_max(rc.A, rc.B, 2, r.X, cst, wc, hi), 0.0);
+    for (int k = 0; k < 200 && hi - lo > 0; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      if (mid == lo || mid == hi) break;
+      (lmi_lambda_max(rc.A, rc.B, 2, r.X, cst, wc, mid) < 0 ? hi : lo) = mid;
+    }
+    SCOPED_TRACE("seed " + std::to_string(seed) + ", rho* = " + std::to_string(hi));
+    EXPECT_FALSE(cc::kyp_check_lmi_test(rc.A, rc.B, 2, r.X, 1.0, cst, wc, hi));
+    EXPECT_FALSE(cc::kyp_check_lmi_test(rc.A, rc.B, 2, r.X, 1.0, cst, wc, lo));
+    EXPECT_TRUE(cc::kyp_check_lmi_test(rc.A, rc.B, 2, r.X, 1.0, cst, wc, hi * (1 + 1e-4)));
+    EXPECT_TRUE(independent_lmi_test_check(rc.A, rc.B, 2, r.X, 1.0, cst, wc, hi * (1 + 1e-4)).holds());
+    ++tested;
+  }
+  EXPECT_GE(tested, 4);
+}
+
+/// Strongly non-normal A (upper triangular, large off-diagonal part), spectral radius sr.
+Mat non_normal(Index n, unsigned seed, double sr) {
+  std::mt19937 g(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), w(0.0, 2.0);
+  std::normal_distribution<double> nd;
+  Mat A = Mat::Zero(n, n);
+  for (Index i = 0; i < n; ++i) {
+    A(i, i) = u(g);
+    for (Index j = i + 1; j < n; ++j) A(i, j) = w(g) * nd(g);
+  }
+  return A * (sr / A.diagonal().cwiseAbs().maxCoeff());
+}
+
+TEST(ExactDesign, NonNormalNearSpectralRadiusCertificatesHoldIndependently) {
+  // The regime where the Riccati X of rho itself has a state-block slack far below the rounding
+  // of forming eq:LMI_test (tiny c omega: rho a hair above the spectral radius of a non-normal A;
+  // tests/soundness instances 1009 and 1033 are of this class): the design either proves a
+  // better-centred X (the DARE at rho' < rho) or declines; whatever it claims holds in the
+  // independent check built here, and it claims at least half of them.
+  int claimed = 0, shifted = 0, cases = 0;
+  for (unsigned seed = 1; seed <= 8; ++seed) {
+    const Index n = 3 + static_cast<Index>(seed % 5);
+    const double sr = 0.3 + 0.07 * seed;
+    const Mat A = non_normal(n, seed, sr);
+    const Mat B = random_matrix(n, 1 + seed % 3, seed + 200);
+    const int N = 1 + static_cast<int>(seed % 3);
+    const double theta = 0.5 * std::sqrt(static_cast<double>(seed));
+    auto eta = [](double w) { return 0.3 + 0.1 * w * w; };
+    for (double f : {0.01, 0.002}) {
+      const double rho = sr + f * (1.0 - sr);
+      ++cases;
+      const auto r = cc::exact_design(A, B, N, theta, eta, rho);
+      SCOPED_TRACE("seed " + std::to_string(seed) + ", f " + std::to_string(f) + ": " + r.message);
+      ASSERT_EQ(r.status, coevo::Status::Solved);
+      if (!r.verified) continue;
+      ASSERT_EQ(r.backing, cc::Backing::RiccatiLmi);
+      ++claimed;
+      if (r.riccati_rho < rho) ++shifted;
+      EXPECT_LE(r.riccati_rho, rho);
+      const double wc = r.omega_certified;
+      EXPECT_LE(wc, r.omega);
+      EXPECT_GE(wc, r.omega * (1 - 1e-5));
+      const auto chk = independent_lmi_test_check(A, B, N, r.X, 1.0, theta / eta(wc), wc, rho);
+      EXPECT_TRUE(chk.holds()) << "lambda_max " << chk.lambda_max_M << " / " << chk.allowance << ", scaled "
+                               << chk.lambda_max_S << " / " << chk.allowance_S;
+    }
+  }
+  RecordProperty("claimed", claimed);
+  RecordProperty("shifted", shifted);
+  // measured (Release): 11 of the 16 claimed, all with the X of rho itself (shifted = 0); the
+  // others are declined, never claimed falsely
+  EXPECT_GE(claimed, cases / 2);
 }
 
 TEST(ExactDesign, FrontierIsMonotoneAndEndsAtRhoMin) {

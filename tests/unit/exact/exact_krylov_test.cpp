@@ -40,6 +40,17 @@ SpMat random_symmetric(Index n, double density, double diag, unsigned seed) {
   return A;
 }
 
+/// r x c matrix with i.i.d. entries uniform in [-1, 1] (the distribution of Mat::Random), from a
+/// fixed seed: the test data are the same on every run.
+Mat uniform_matrix(Index r, Index c, unsigned seed) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Mat M(r, c);
+  for (Index j = 0; j < c; ++j)
+    for (Index i = 0; i < r; ++i) M(i, j) = u(g);
+  return M;
+}
+
 /// lambda_max(Y^T Y), Y = (rho I + sign A)^{-1} B, dense.
 double dense_gram(const SpMat& A, const Mat& B, double rho, double sign) {
   Mat P = sign * Mat(A);
@@ -51,13 +62,13 @@ double dense_gram(const SpMat& A, const Mat& B, double rho, double sign) {
 
 TEST(ExactKrylov, RowWiseProductResidualAndBlockCgMatchDense) {
   const SpMat A = random_symmetric(150, 0.05, 0.4, 1);
-  const Mat B = Mat::Random(150, 3);
+  const Mat B = uniform_matrix(150, 3, 101);
   for (double sign : {-1.0, 1.0}) {
     const double shift = 0.9;
     const cd::ShiftedSymmetric op(A, shift, sign);
     Mat P = sign * Mat(A);
     P.diagonal().array() += shift;
-    cd::Block X = Mat::Random(150, 3), Y;
+    cd::Block X = uniform_matrix(150, 3, 102), Y;
     Vec pdot;
     op.apply(X, Y, &pdot);
     EXPECT_LE((Mat(Y) - P * Mat(X)).norm(), 1e-14 * (P.norm() * Mat(X).norm()));
@@ -83,7 +94,7 @@ TEST(ExactKrylov, RowWiseProductResidualAndBlockCgMatchDense) {
 
 TEST(ExactKrylov, QuadratureMatchesDenseSolves) {
   const SpMat A = random_symmetric(400, 0.02, 0.5, 3);
-  Mat B = Mat::Random(400, 4);
+  Mat B = uniform_matrix(400, 4, 103);
   B.col(3) = B.col(1);  // rank deficient, as two macro influencers
   Eigen::SelfAdjointEigenSolver<Mat> es(Mat(A), Eigen::EigenvaluesOnly);
   const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
@@ -189,7 +200,7 @@ TEST(ExactKrylov, DesignerUsesTheQuadratureWhenItPassesTheCheck) {
   // A generic sparse symmetric A (no rounding-level structure): the quadrature passes its
   // explicit check and the frontier equals the explicit-solve frontier.
   const SpMat A = random_symmetric(600, 0.01, 0.5, 21);
-  const Mat B = Mat::Random(600, 3).cwiseAbs() * 0.01;
+  const Mat B = uniform_matrix(600, 3, 104).cwiseAbs() * 0.01;
   cc::ExactSettings kry, exp;
   kry.solve_method = exp.solve_method = cc::SolveMethod::BlockCg;
   kry.certify = exp.certify = false;

@@ -19,6 +19,7 @@
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/spectral.hpp"
 #include "generators.hpp"
+#include "lmi_test_check.hpp"
 #include "../certificate/instances.hpp"
 
 namespace {
@@ -102,6 +103,10 @@ TEST(ExactVsSdp, SdpLargestOmegaAgreesAndNeverExceedsOmegaStar) {
       const std::string where = c.name + ", rho " + std::to_string(rho);
       ASSERT_TRUE(s.certified) << where;
       EXPECT_TRUE(s.certificate.verified) << where;
+      // the SDP's certificate holds in eq:LMI_test assembled here with Eigen alone
+      const auto chk = coevo::test::independent_lmi_test_check(c.p.A, c.p.B, c.p.N, s.certificate.X, s.certificate.lambda,
+                                                                c.p.theta_hat / c.p.eta(s.omega), s.omega, rho);
+      EXPECT_TRUE(chk.holds()) << where << ": lambda_max " << chk.lambda_max_M << " / " << chk.allowance;
       EXPECT_NEAR(s.omega, w, kAgree) << where;
       // one-sided: an independently verified eq:LMI_test certificate beyond the exact supremum
       // would contradict the KYP equivalence (allow the certificate's own rounding only)

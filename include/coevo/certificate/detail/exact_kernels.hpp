@@ -176,6 +176,19 @@ class BlockLanczosQuadrature {
   bool m_breakdown = false;
 };
 
+/// Entrywise bound E >= |M - fl(M)| on the rounding made when kyp_lmi_test_matrix forms the
+/// matrix of eq:LMI_test from (A, B, X, lambda, c, omega, rho) in double precision (Higham's
+/// gamma_k bounds of its products and sums, docs/exact-design.md section 6), X symmetric.
+[[nodiscard]] Mat kyp_lmi_test_formation_error(const Mat& A, const Mat& B, int N, const Mat& X,
+                                               double lambda, double c, double omega, double rho);
+
+/// True only when every symmetric matrix within E of S entrywise (|S' - S| <= E) is positive
+/// definite, proven in floating point: S - diag(E 1) (Gershgorin), Jacobi-scaled, shifted down by
+/// the scaling's rounding and Demmel's backward error bound of Cholesky, factors by LLT.
+/// E = 0 proves S itself (the symmetric part of S) positive definite. `safety` >= 1 multiplies
+/// every allowance (a stricter test).
+[[nodiscard]] bool proven_positive_definite(const Mat& S, const Mat& E, double safety = 1.0);
+
 /// Brent's method for a root of f in [a, b] with f(a) f(b) <= 0; stops when the bracket is
 /// narrower than `width_tol`.
 /// On return *other_end (if given) is the other end of the final bracket, f(b) f(other) <= 0.
