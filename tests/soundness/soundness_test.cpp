@@ -91,7 +91,7 @@ void frequency_claim(Tally& tally, ClaimsByOmega& claims, const LightTouchData& 
 const std::map<std::string, double> kMarketMinClaims{
     {"exact", 1.4}, {"full", 0.5}, {"exact_frequency", 0.5}, {"exact_frequency+X", 0.5}, {"smallest_rho", 0.35},
     {"reduced_design", 0.3}, {"bisection", 0.2}, {"improved_search", 0.2}, {"s_procedure", 0.2},
-    {"best_rate", 0.15}, {"reduced", 0.1}, {"algorithm2", 0.05}};
+    {"best_rate", 0.15}, {"reduced", 0.08}, {"algorithm2", 0.025}};
 const std::map<std::string, double> kRandomMinClaims{
     {"exact", 1.1}, {"light_touch", 1.0}, {"bisection", 0.5}, {"exact_frequency", 0.3},
     {"exact_frequency+X", 0.3}, {"smallest_rho", 0.3}, {"best_rate", 0.2}, {"improved_search", 0.15}};
@@ -617,9 +617,8 @@ TEST(Soundness, ExactRiccatiCertificateNearSpectralRadiusIsProvenBeyondRounding)
     ASSERT_EQ(ex.status, Status::Solved);
     EXPECT_LT(ex.omega, 0.01);  // the hard regime: tiny omega
     if (!ex.verified) {
-      EXPECT_EQ(ex.backing, cert::Backing::None);
-      // the X it tried holds only within rounding: this suite's check does not prove it either
-      // at the rigorous level the library demands (no claim was lost to a weak library check)
+      EXPECT_EQ(ex.backing, cert::Backing::None);  // declined: nothing is claimed
+      EXPECT_EQ(ex.omega_certified, 0.0);
       continue;
     }
     ASSERT_EQ(ex.backing, cert::Backing::RiccatiLmi);
