@@ -90,8 +90,17 @@ class CoEvolution {
       : m_game(game), m_solver(solver), m_settings(std::move(settings)) {}
 
   /// Runs Algorithm alg:two_layer from x0 (y warm start: y0 if given). Throws invalid_input on
-  /// bad sizes or settings; a GNE failure ends the run with that status.
-  const Result& run(const Vec& x0, const Vec& y0 = {});
+  /// bad sizes or settings; a GNE failure ends the run with that status. The result lives in the
+  /// loop object (result()).
+  const Result& run(const Vec& x0, const Vec& y0 = {}) &;
+
+  /// The same on a temporary loop, `CoEvolution(game, solver).run(x0)`: the result is moved out,
+  /// so `const auto& r = CoEvolution(...).run(x0);` binds to a value that lives as long as r
+  /// instead of to a member of the destroyed loop.
+  Result run(const Vec& x0, const Vec& y0 = {}) && {
+    this->run(x0, y0);
+    return std::move(m_result);
+  }
 
   [[nodiscard]] const Result& result() const { return m_result; }
   Settings& settings() { return m_settings; }

@@ -77,6 +77,35 @@ TEST(CoEvolution, ScalarGameMatchesClosedForm) {
   }
 }
 
+// run() on a temporary loop returns the result by value: a reference bound to it outlives the
+// loop (under ASan a dangling member reference would be reported here). Checked against the
+// closed form of the scalar game above, written again here.
+TEST(CoEvolution, RunOnATemporaryLoopReturnsAResultThatOutlivesIt) {
+  const double a = 0.7, b = 1.0, k = 1.0, q = 1.0, r = 1.0, xbar = 2.0;
+  Mat A(1, 1), B(1, 1);
+  A << a;
+  B << b;
+  gne::QuadraticGame game(SpMat(A.sparseView()), SpMat(B.sparseView()));
+  gne::QuadraticAgent agent;
+  agent.K = k * Mat::Identity(1, 1);
+  agent.Q = gne::Weight::scalar(q);
+  agent.xbar = Vec::Constant(1, xbar);
+  agent.R = r * Mat::Identity(1, 1);
+  agent.local = gne::Box(Vec::Constant(1, -1e6), Vec::Constant(1, 1e6));
+  game.add_agent(agent);
+  gne::Settings gs;
+  gs.eps_abs = 1e-13;
+  gne::SolodovTseng<gne::QuadraticGame> solver(gs);
+  co::Settings cs;
+  cs.tol = 1e-12;
+  const auto& res = co::CoEvolution(game, solver, cs).run(Vec::Constant(1, 5.0));
+  ASSERT_TRUE(res.converged) << res.message;
+  const double s = q * b * b * k * k / (q * b * b * k * k + r);
+  EXPECT_NEAR(res.x_final(0), s * xbar / (1 - a * (1 - s)), 1e-10);
+  ASSERT_FALSE(res.trajectory.empty());
+  EXPECT_NEAR(res.trajectory.front().x(0), 5.0, 1e-15);
+}
+
 // Several agents with local boxes that bind, no shared rows: every step of the loop and its final
 // equilibrium check recomputed here from the game's matrices with Eigen alone (not the loop's
 // self-reported residuals):

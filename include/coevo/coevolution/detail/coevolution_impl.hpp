@@ -39,7 +39,7 @@ inline bool any_active(const gne::SharedConstraints& S, const std::vector<Index>
 }  // namespace detail
 
 template <gne::Game Game, typename Solver>
-const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) {
+const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
   if (auto err = m_settings.validate()) throw invalid_input("coevolution::Settings: " + *err);
   const Index n = m_game.state_dimension();
   if (x0.size() != n || !x0.allFinite()) {
