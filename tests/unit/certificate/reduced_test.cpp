@@ -7,7 +7,11 @@
 //    issue 17 item 6, where the probe at omega = tol failed on multipliers of size 1e6-1e13);
 //  - at a tiny omega the certificate verifies with every entry of order one, re-checked here in
 //    the scaled coordinates with Eigen;
-//  - a design at a given rho reports the certified omega however small (issue 17 item 7).
+//  - a design at a given rho reports the certified omega however small (issue 17 item 7);
+//  - every reduced certificate (chi, lambda) also satisfies eq:LMI_test with X = chi I, rebuilt
+//    here with Eigen alone (tests/support/lmi_test_check.hpp): th:decomposition bounds the true
+//    (tau L_F, Bbar_F) by the S-procedure, so its certificate is one of eq:LMI_test at the same
+//    (omega, rho), with theta_hat and eta from the closed form's own dense computation.
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
@@ -17,6 +21,7 @@
 #include "coevo/certificate/network.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "instances.hpp"
+#include "lmi_test_check.hpp"
 #include "reduced_closed_form.hpp"
 
 namespace {
@@ -162,6 +167,37 @@ TEST(ReducedClosedForm, DesignAtAGivenRhoReportsASmallCertifiedOmega) {
   EXPECT_FALSE(none.found);
   EXPECT_FALSE(none.verified);
   EXPECT_EQ(none.omega, 0.0);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ReducedClosedForm, CertificatesSatisfyEqLmiTestRebuiltWithEigen) {
+  const auto insts = reduced_instances(3);
+  ASSERT_EQ(insts.size(), 3u);
+  int checked = 0;
+  for (const auto& inst : insts) {
+    const coevo::test::ReducedClosedForm cf(inst);
+    const auto net = cert::NetworkProblem::from(inst);
+    const auto d = cert::network_deltas(net);
+    const Mat A = inst.A_F_dense(), B = inst.B_F_dense();
+    for (double w : {2e-3, 0.05, 0.3, 0.9}) {
+      const double rho = cf.boundary_rho(1.05 * w);  // omega_reduced(rho) = 1.05 w
+      if (!(rho <= 1.0)) continue;
+      const auto red = cert::reduced_largest_omega(net, d, rho, cert::ReducedVariant::Derived, {}, 1e-6);
+      ASSERT_TRUE(red.certified) << "seed " << inst.seed << " rho " << rho;
+      const auto& c = red.certificate;
+      const double c_eta = cf.theta_hat / cf.eta(c.omega);
+      const Mat X = c.chi * Mat::Identity(A.rows(), A.rows());
+      const auto ck = coevo::test::independent_lmi_test_check(A, B, inst.N, X, c.lambda, c_eta, c.omega, c.rho);
+      EXPECT_TRUE(ck.holds()) << "seed " << inst.seed << " rho " << rho << " omega " << c.omega
+                              << ": lambda_max " << ck.lambda_max_M << " (allowance " << ck.allowance
+                              << "), scaled " << ck.lambda_max_S << " (allowance " << ck.allowance_S << ")";
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 9);
 }
 
 }  // namespace
