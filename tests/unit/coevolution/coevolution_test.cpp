@@ -38,8 +38,9 @@ TEST(ObservedRate, ExactOnGeometricSequences) {
 // One firm, one follower, one influencer, no constraints that bind:
 //   J = 1/2 q (a x + b k y - xbar)^2 + 1/2 r y^2  =>  y*(x) = -k b q (a x - xbar) / (q b^2 k^2 + r),
 //   x+ = a (1 - s) x + s xbar, s = q b^2 k^2 / (q b^2 k^2 + r): rate |a (1 - s)|, x* = s xbar / (1 - a (1 - s)).
-TEST(CoEvolution, ScalarGameMatchesClosedForm) {
-  const double a = 0.8, b = 0.5, k = 0.9, q = 2.0, r = 0.3, xbar = 4.0;
+/// One agent on a scalar system x+ = a x + b k y, cost q/2 (a x + b k y - xbar)^2 + r/2 y^2, an
+/// inactive box: the GNE and the loop have closed forms.
+gne::QuadraticGame scalar_game(double a, double b, double k, double q, double r, double xbar) {
   Mat A(1, 1), B(1, 1);
   A << a;
   B << b;
@@ -51,9 +52,19 @@ TEST(CoEvolution, ScalarGameMatchesClosedForm) {
   agent.R = r * Mat::Identity(1, 1);
   agent.local = gne::Box(Vec::Constant(1, -1e6), Vec::Constant(1, 1e6));
   game.add_agent(agent);
+  return game;
+}
+
+gne::Settings tight_gne_settings() {
   gne::Settings gs;
   gs.eps_abs = 1e-13;
-  gne::SolodovTseng<gne::QuadraticGame> solver(gs);
+  return gs;
+}
+
+TEST(CoEvolution, ScalarGameMatchesClosedForm) {
+  const double a = 0.8, b = 0.5, k = 0.9, q = 2.0, r = 0.3, xbar = 4.0;
+  const auto game = scalar_game(a, b, k, q, r, xbar);
+  gne::SolodovTseng<gne::QuadraticGame> solver(tight_gne_settings());
   co::Settings cs;
   cs.tol = 1e-12;
   co::CoEvolution loop(game, solver, cs);
@@ -82,20 +93,8 @@ TEST(CoEvolution, ScalarGameMatchesClosedForm) {
 // closed form of the scalar game above, written again here.
 TEST(CoEvolution, RunOnATemporaryLoopReturnsAResultThatOutlivesIt) {
   const double a = 0.7, b = 1.0, k = 1.0, q = 1.0, r = 1.0, xbar = 2.0;
-  Mat A(1, 1), B(1, 1);
-  A << a;
-  B << b;
-  gne::QuadraticGame game(SpMat(A.sparseView()), SpMat(B.sparseView()));
-  gne::QuadraticAgent agent;
-  agent.K = k * Mat::Identity(1, 1);
-  agent.Q = gne::Weight::scalar(q);
-  agent.xbar = Vec::Constant(1, xbar);
-  agent.R = r * Mat::Identity(1, 1);
-  agent.local = gne::Box(Vec::Constant(1, -1e6), Vec::Constant(1, 1e6));
-  game.add_agent(agent);
-  gne::Settings gs;
-  gs.eps_abs = 1e-13;
-  gne::SolodovTseng<gne::QuadraticGame> solver(gs);
+  const auto game = scalar_game(a, b, k, q, r, xbar);
+  gne::SolodovTseng<gne::QuadraticGame> solver(tight_gne_settings());
   co::Settings cs;
   cs.tol = 1e-12;
   const auto& res = co::CoEvolution(game, solver, cs).run(Vec::Constant(1, 5.0));
