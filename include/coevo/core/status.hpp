@@ -16,6 +16,7 @@ enum class Status {
   TimeLimit,         ///< time limit reached before the tests were met
   Stalled,           ///< no progress for several iterations
   NumericalError,    ///< a factorization or step failed after every remedy
+  Interrupted,       ///< Settings::callback returned false (core/log.hpp)
 };
 
 constexpr std::string_view to_string(Status s) noexcept {
@@ -29,6 +30,7 @@ constexpr std::string_view to_string(Status s) noexcept {
     case Status::TimeLimit: return "time limit reached";
     case Status::Stalled: return "stalled";
     case Status::NumericalError: return "numerical error";
+    case Status::Interrupted: return "stopped by the callback";
   }
   return "unknown";
 }
