@@ -9,7 +9,7 @@
 //
 // Certificate modules register their methods in register_builtin_certificate_methods()
 // (src/coevolution/certificate_methods.cpp), one line each:
-//   registry.add({"full", "full LMI eq:LMI_test by SDP", &coevo::lmi::market_largest_omega, {}});
+//   registry.add({"full", "eq:LMI_test by the in-house SDP solver", &full_largest_omega, {}});
 #pragma once
 #include <functional>
 #include <limits>

@@ -2,7 +2,7 @@
 // (network, firms, influencers, constraints), its reader for the shared reference JSON shape,
 // and the game constants (theta_hat, eta, ell) the certificates need at a gain omega.
 //
-// Conventions (the same as /work/shared/reference/README.md):
+// Conventions (the same as the reference instances' README; docs/instance-format.md):
 //   y = col(y_1, ..., y_N) firm-major, y_i in R^m; u = omega * sum_i y_i (K_i = omega I_m);
 //   A_F = diag(alpha) - tau L_F (n_F x n_F, symmetric), B_F = tau W_FI (n_F x m);
 //   J_i(y, x) = 1/2 ||A_F x + B_F u - xbar_i||^2_{Q_i} + 1/2 ||y_i||^2_{R_i},
@@ -61,7 +61,7 @@ struct MarketInstance {
   void validate() const;
 };
 
-/// Reads an instance in the JSON shape of /work/shared/reference/*.instance.json (keys N, m, nF,
+/// Reads an instance in the JSON shape of the reference instances (docs/instance-format.md) (keys N, m, nF,
 /// E, seed, alpha, tau, tau_rule, edges, infl_type, W_FI, A, B, r, q, p, upsilon, varrho, budget,
 /// iota, xbar, xmax; matrices are row-major lists of rows). Throws coevo::parse_error naming the
 /// file, the field and the problem ("small.json: field 'A': row 3 has 19 entries, expected 20").

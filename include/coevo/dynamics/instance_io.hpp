@@ -1,7 +1,7 @@
 // Instance files (docs/instance-format.md): a whole case-study instance as one JSON file of
 // scalars and per-firm data whose matrix and graph fields are either inline (row-major lists of
 // rows, lists of [i, j] pairs) or names of Matrix Market (.mtx) / edge-list files beside it.
-// The shared reference files (/work/shared/reference/*.instance.json) are the all-inline case.
+// The reference instances of the test data (reference/*.instance.json) are the all-inline case.
 #pragma once
 #include <iosfwd>
 #include <string>

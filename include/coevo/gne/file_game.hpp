@@ -1,5 +1,5 @@
-// Games from files in the `gnep-anchor/1` JSON format (../shared/gnep/README.md is the
-// specification). Expressions (params, defs, cost, F, g) are evaluated with muparser (a PRIVATE
+// Games from files in the `gnep-anchor/1` JSON format (docs/gne.md describes it; the
+// shared gnep/ test set outside the repository is its specification). Expressions (params, defs, cost, F, g) are evaluated with muparser (a PRIVATE
 // dependency of libcoevo): `x[k]` is renamed to a muparser variable, nothing else is rewritten.
 //
 //   auto prob = coevo::gne::read_gnep_file("harker1991.json");   // throws parse_error

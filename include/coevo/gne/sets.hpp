@@ -7,7 +7,7 @@
 //   BudgetSet  {y >= 0, 1'y <= b}         max(y, 0) if feasible, else the simplex projection
 //   Ball       {||y - c|| <= r}           radial scaling
 //   Halfspace  {a'y <= b}                 y - max(0, a'y - b) a / ||a||^2
-//   ConvexSet  {lo <= y <= hi, g_k(y) <= 0} projection as an NLP solved by Ipopt (src/gne/convex_set.cpp)
+//   ConvexSet  {lo <= y <= hi, g_k(y) <= 0} projection as an NLP solved by Ipopt (src/gne/ipopt_projection.cpp)
 //
 // Every polyhedral set also gives its rows G y <= h (and equalities) so that a polyhedron
 // {C y <= d} intersected with Y can be projected by the in-house QP (gne/polyhedral_projection.hpp).
@@ -107,7 +107,7 @@ struct ConvexSet {
   std::vector<ConvexFunction> inequalities;
   double tol = 1e-12;  ///< Ipopt tolerance of the projection NLP
   [[nodiscard]] Index dimension() const { return box.dimension(); }
-  void project(const ConstRef& z, VecRef out) const;  // src/gne/convex_set.cpp
+  void project(const ConstRef& z, VecRef out) const;  // src/gne/ipopt_projection.cpp
   [[nodiscard]] bool contains(const ConstRef& y, double tol) const;
 };
 

@@ -166,7 +166,7 @@ struct SdpOutcome {
   double time_s = 0.0;
 };
 
-/// Anything that solves an SDPA-form problem: our interior-point solver (lmi/solve.hpp) or an
+/// Anything that solves an SDPA-form problem: our interior-point solver (sdp_backend, sdp/solver.hpp) or an
 /// external program on the exported file (csdp_backend).
 using SdpBackend = std::function<SdpOutcome(const sdp::Problem&)>;
 
