@@ -35,9 +35,10 @@
 #include <utility>
 #include <vector>
 
+#include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
-#include "coevo/sdp/detail/quad_precision.hpp"
+#include "coevo/sdp/detail/dense_ipm.hpp"
 
 namespace coevo::sdp {
 namespace {
@@ -989,6 +990,7 @@ const char* status_code(Status s) noexcept {
     case Status::DualInfeasible: return "dual_infeasible";
     case Status::MaxIterations: return "max_iterations";
     case Status::TimeLimit: return "time_limit";
+    case Status::Interrupted: return "interrupted";
     default: return "numerical_error";
   }
 }
@@ -1048,7 +1050,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
 
   auto print_header = [&] {
     if (!st.verbose) return;
-    *st.log << "coevo-sdp: m = " << w.m << ", blocks = " << w.spec.size() << ", n = " << w.ntot
+    coevo::log_stream(st.log) << "coevo-sdp: m = " << w.m << ", blocks = " << w.spec.size() << ", n = " << w.ntot
             << " (HKM, Mehrotra predictor-corrector)\n"
             << " it     primal-obj       dual-obj   rel-gap   p-infeas  d-infeas        mu   "
                "alpha-p  alpha-d   sigma\n";
@@ -1198,9 +1200,15 @@ void Solver::Impl::run(const Settings& st, Result& res) {
                     "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e %8.2e %8.2e %7.2e\n", ii.iteration, pobj, dobj,
                     ii.rel_gap, ii.primal_infeasibility, ii.dual_infeasibility, mu, step_p, step_d,
                     sigma);
-      *st.log << line;
+      coevo::log_stream(st.log) << line;
     }
-    if (st.callback) st.callback(ii);
+    if (st.callback && !st.callback(ii)) {
+      // Checkpoint: the caller stopped the solve (core/log.hpp); the current iterate is returned.
+      stop = Status::Interrupted;
+      why = "stopped by the callback at iteration " + std::to_string(ii.iteration);
+      measure_growth();
+      break;
+    }
 
     const double merit = std::max({ii.primal_infeasibility / st.eps_feas,
                                    ii.dual_infeasibility / st.eps_feas, ii.rel_gap / st.eps_gap});
@@ -1328,7 +1336,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
       w.extended = true;
       w.extended_since = it;
       if (st.verbose)
-        *st.log << "    (iteration " << it << ": ||<F_i,dY> - rd|| = " << fmt("%.2e", w.last_refine_error)
+        coevo::log_stream(st.log) << "    (iteration " << it << ": ||<F_i,dY> - rd|| = " << fmt("%.2e", w.last_refine_error)
                 << " after refinement; Schur complement in extended precision from now on)\n";
       w.schur_extended();
       if (!w.factor_schur_extended()) {
@@ -1343,7 +1351,7 @@ void Solver::Impl::run(const Settings& st, Result& res) {
         // to double for the rest of the solve (the double M of this iteration is still factored).
         w.extended = false;
         w.extended_failed = true;
-        if (st.verbose) *st.log << "    (extended precision did not reduce it: back to double)\n";
+        if (st.verbose) coevo::log_stream(st.log) << "    (extended precision did not reduce it: back to double)\n";
         w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
       }
     }
@@ -1596,11 +1604,20 @@ const Result& Solver::solve() {
     m_impl->first_iteration = total_iterations();
     m_impl->run(st2, r2);
     latest = r2.status;
+    const bool interrupted = r2.status == Status::Interrupted;
     runs.push_back({"restart from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
                         " x larger initial X / Y",
                     outcome(r2), r2.info.iterations});
     if (std::isnan(merit_best)) merit_best = checked_merit(m_impl->original, m_result);
     const double merit2 = checked_merit(m_impl->original, r2);
+    if (interrupted) {
+      // Checkpoint: the callback stopped the restart; its iterate is the one being worked on.
+      r2.message += " (in restart " + std::to_string(k + 1) + "; the earlier run stopped: " + m_result.message + ")";
+      m_result = std::move(r2);
+      returned = runs.size() - 1;
+      m_result.info.solve_time_s = timer.seconds();
+      break;
+    }
     if (is_answer(r2.status) || merit2 < merit_best) {
       r2.message += " (restarted, restart " + std::to_string(k + 1) + ", after runs that outgrew their start and stopped: " +
                     m_result.message + "; checked worst relative error " + fmt("%.2g", merit_best) + " there, " +
@@ -1633,7 +1650,7 @@ const Result& Solver::solve() {
       Settings st2 = st;
       st2.time_limit_s = st.time_limit_s - timer.seconds();
       if (st.verbose)
-        *st.log << "    (double precision stopped: " << m_result.message << "; re-solving in "
+        coevo::log_stream(st.log) << "    (double precision stopped: " << m_result.message << "; re-solving in "
                 << detail::quad_mantissa_bits() << "-bit precision from X0 = " << fmt("%.3g", sx) << " I, Y0 = "
                 << fmt("%.3g", sy) << " I)\n";
       detail::QuadOutcome q =
@@ -1651,10 +1668,12 @@ const Result& Solver::solve() {
         m_result = std::move(q.result);
         return m_result;
       }
-      runs.push_back({quad_name, "no rounded iterate passed the check", q.iterations});
+      runs.push_back({quad_name, q.interrupted ? "stopped by the callback" : "no rounded iterate passed the check",
+                      q.iterations});
       m_result.info.iterations = total_iterations();
       m_result.info.solve_time_s = timer.seconds();
       m_result.message += " (" + quad_name + " did not pass: " + q.why + ")";
+      if (q.interrupted) m_result.status = Status::Interrupted;  // checkpoint: the caller stopped it
     }
   }
   // The counts and the list of runs go into every answer returned from here on.
@@ -1687,6 +1706,12 @@ const Result& Solver::solve() {
   scaled.first_iteration = total_iterations();
   scaled.run(st2, r2);
   runs.push_back({"diagonally rescaled run", outcome(r2), r2.info.iterations});
+  if (r2.status == Status::Interrupted) {
+    // Checkpoint: the callback stopped the rescaled run; the unscaled pair is returned.
+    m_result.status = Status::Interrupted;
+    m_result.message += " (the diagonally rescaled run was stopped by the callback)";
+    return finish();
+  }
   auto note = [&](Result& r, const std::string& what) {
     returned = runs.size() - 1;
     r.info.setup_time_s = m_result.info.setup_time_s;

@@ -1,7 +1,7 @@
 // Settings of the interior-point SDP solver (docs/sdp.md has the table).
 #pragma once
 #include <functional>
-#include <iostream>
+#include <iosfwd>
 #include <limits>
 #include <optional>
 #include <string>
@@ -63,10 +63,13 @@ struct Settings {
   int max_iter = 100;
   double time_limit_s = std::numeric_limits<double>::infinity();
   bool verbose = false;
-  /// Where the iteration log goes when verbose (never stderr by default).
-  std::ostream* log = &std::cout;
-  /// Called after every iteration's residuals are computed (also when not verbose).
-  std::function<void(const IterationInfo&)> callback;
+  /// Where the iteration log goes when verbose; null means standard output (coevo::log_stream,
+  /// core/log.hpp). Never stderr.
+  std::ostream* log = nullptr;
+  /// Called after every iteration's residuals are computed (also when not verbose), in every run
+  /// of solve() (double run, restarts, quad re-solve, rescaled run). Returning false stops the
+  /// solve with Status::Interrupted and the current iterate (core/log.hpp conventions).
+  std::function<bool(const IterationInfo&)> callback;
 
   /// Empty when valid; otherwise names the first bad field and its value.
   [[nodiscard]] std::optional<std::string> validate() const {
@@ -79,7 +82,6 @@ struct Settings {
       return "step_to_boundary must lie in (0, 1), got " + std::to_string(step_to_boundary);
     if (max_iter < 1) return "max_iter must be >= 1, got " + std::to_string(max_iter);
     if (!(time_limit_s > 0)) return "time_limit_s must be > 0, got " + std::to_string(time_limit_s);
-    if (verbose && log == nullptr) return "log must not be null when verbose";
     return std::nullopt;
   }
 };

@@ -5,13 +5,15 @@
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <algorithm>
+#include <cfloat>
+#include <cmath>
 #include <iostream>
 #include <limits>
 #include <random>
 #include <sstream>
 
 #include "coevo/sdp/certificate.hpp"
-#include "coevo/sdp/detail/quad_precision.hpp"
+#include "coevo/sdp/detail/dense_ipm.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "tolerances.hpp"
 
@@ -247,6 +249,7 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
         ++calls;
         EXPECT_GE(ii.iteration, last) << what << ": the numbering goes on over the runs";
         last = ii.iteration;
+        return true;
       };
       const auto r = coevo::sdp::solve(kp.p, no_quad);
       EXPECT_EQ(r.info.iterations, last) << what << ": " << r.message;
@@ -269,7 +272,10 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
       // With the quad re-solve on, its iterations are counted too.
       Settings all;
       int last_all = -1;
-      all.callback = [&](const coevo::sdp::IterationInfo& ii) { last_all = std::max(last_all, ii.iteration); };
+      all.callback = [&](const coevo::sdp::IterationInfo& ii) {
+        last_all = std::max(last_all, ii.iteration);
+        return true;
+      };
       const auto ra = coevo::sdp::solve(kp.p, all);
       EXPECT_EQ(ra.info.iterations, last_all) << what << ": " << ra.message;
       EXPECT_GE(ra.info.iterations, r.info.iterations) << what;
@@ -573,6 +579,7 @@ TEST(SdpSolver, LogCallbackAndLimits) {
   s.callback = [&](const coevo::sdp::IterationInfo& ii) {
     EXPECT_EQ(ii.iteration, calls);
     ++calls;
+    return true;
   };
   const auto kp = random_known_pair(7, 10, {4, 3}, 2, 0.5);
   const auto r = coevo::sdp::solve(kp.p, s);
@@ -591,6 +598,37 @@ TEST(SdpSolver, LogCallbackAndLimits) {
   fast.time_limit_s = 1e-12;
   const auto r3 = coevo::sdp::solve(kp.p, fast);
   EXPECT_EQ(r3.status, Status::TimeLimit) << r3.message;
+}
+
+// Issue 16 item 5: a callback returning false stops the solve at that iterate with
+// Status::Interrupted ("interrupted"), in the double run and in the quad re-solve alike, and
+// nothing runs after it (no restart, no re-solve: the callback is not called again).
+TEST(SdpSolver, CallbackReturningFalseInterrupts) {
+  const auto kp = random_known_pair(7, 10, {4, 3}, 2, 0.5);
+  for (int stop_at : {0, 3}) {
+    Settings s;
+    int calls = 0, last = -1;
+    s.callback = [&](const coevo::sdp::IterationInfo& ii) {
+      ++calls;
+      last = ii.iteration;
+      return ii.iteration < stop_at;
+    };
+    const auto r = coevo::sdp::solve(kp.p, s);
+    EXPECT_EQ(r.status, Status::Interrupted) << r.message;
+    EXPECT_STREQ(coevo::sdp::status_code(r.status), "interrupted");
+    EXPECT_EQ(calls, stop_at + 1);
+    EXPECT_EQ(last, stop_at);
+    EXPECT_EQ(r.info.iterations, stop_at) << r.message;
+    EXPECT_NE(r.message.find("callback"), std::string::npos) << r.message;
+  }
+  // The quad re-solve alone: interrupted at its third iterate, never accepted.
+  Settings q;
+  int qcalls = 0;
+  q.callback = [&](const coevo::sdp::IterationInfo&) { return ++qcalls < 3; };
+  const auto out = coevo::sdp::detail::solve_in_quad_precision(kp.p, 10.0, 10.0, q);
+  EXPECT_TRUE(out.interrupted) << out.why;
+  EXPECT_FALSE(out.accepted) << out.why;
+  EXPECT_EQ(qcalls, 3) << out.why;
 }
 
 }  // namespace
@@ -785,7 +823,10 @@ TEST(SdpQuadPrecision, RejectsBadStartsAndKeepsTheIterationBudget) {
   Settings five;
   five.max_iter = 5;
   int calls = 0;
-  five.callback = [&](const coevo::sdp::IterationInfo&) { ++calls; };
+  five.callback = [&](const coevo::sdp::IterationInfo&) {
+    ++calls;
+    return true;
+  };
   const auto q = coevo::sdp::detail::solve_in_quad_precision(kp.p, 1e12, 1e12, five);
   EXPECT_FALSE(q.accepted) << q.why;
   EXPECT_LE(q.iterations, 5) << q.why;
@@ -814,6 +855,62 @@ TEST(SdpQuadPrecision, FinishesPlantedPairsThatStallInDouble) {
     const auto r0 = coevo::sdp::solve(kp.p, off);
     EXPECT_EQ(r0.message.find("re-solve"), std::string::npos) << what;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 16 item 1: the dense interior-point method is one template on its scalar; the same code
+// in double, long double and binary128 ends each planted problem optimal, with a rounded pair
+// that passes the independent check and the planted objective value.
+TEST(SdpDenseIpm, OneTemplateInDoubleLongDoubleAndBinary128) {
+  using coevo::sdp::detail::binary128;
+  using coevo::sdp::detail::solve_dense_ipm;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
+    const double ref = kp.p.c.dot(kp.x);
+    const auto d = solve_dense_ipm<double>(kp.p, 10.0, 10.0, Settings{});
+    const auto l = solve_dense_ipm<long double>(kp.p, 10.0, 10.0, Settings{});
+    const auto q = solve_dense_ipm<binary128>(kp.p, 10.0, 10.0, Settings{});
+    const std::string what = "seed " + std::to_string(seed);
+    ASSERT_TRUE(d.accepted) << what << " (double): " << d.why;
+    ASSERT_TRUE(l.accepted) << what << " (long double): " << l.why;
+    ASSERT_TRUE(q.accepted) << what << " (binary128): " << q.why;
+    expect_checked_optimal(kp.p, d.result, ref, 1e-7, what + " (double)");
+    expect_checked_optimal(kp.p, l.result, ref, 1e-7, what + " (long double)");
+    expect_checked_optimal(kp.p, q.result, ref, 1e-7, what + " (binary128)");
+  }
+}
+
+// The square roots of scalar_traits.hpp: for each type the root r of a is within two units in the
+// last place (r (1 -+ 2 ulp) squared brackets a, checked by squaring in the type itself, not by the
+// Newton iteration that computed it), and the special values follow the documented rule.
+template <class S>
+void expect_sqrt_correct(int digits) {
+  using T = coevo::sdp::detail::ScalarTraits<S>;
+  EXPECT_EQ(T::digits, digits);
+  S ulp = 1;
+  for (int b = 1; b < digits; ++b) ulp /= 2;  // 2^(1 - digits): one unit in the last place of 1
+  for (double v : {2.0, 3.0, 0.5, 1e-300, 7.25e10, 1e300, 123456789.0}) {
+    const S a = S(v) / S(3);  // not a double: exercises the bits beyond double's
+    const S r = T::sqrt(a);
+    const S lo = r * (1 - 2 * ulp), hi = r * (1 + 2 * ulp);
+    EXPECT_TRUE(lo * lo < a && a < hi * hi) << T::name << " sqrt of " << v << "/3";
+    EXPECT_NEAR(static_cast<double>(r) / std::sqrt(v / 3.0), 1.0, 1e-15) << T::name;
+  }
+  EXPECT_TRUE(T::sqrt(S(0)) == 0);
+  EXPECT_TRUE(T::sqrt(S(-1)) == 0);
+  const S inf = S(std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(T::sqrt(inf) == inf);
+  EXPECT_TRUE(T::abs(S(-2)) == S(2));
+}
+
+TEST(SdpScalarTraits, SquareRootsAreCorrectToTheLastBits) {
+  expect_sqrt_correct<double>(53);
+  expect_sqrt_correct<long double>(LDBL_MANT_DIG);
+  if (!coevo::sdp::detail::kHasBinary128) GTEST_SKIP() << "no binary128 type on this compiler";
+  expect_sqrt_correct<coevo::sdp::detail::binary128>(113);
 }
 
 }  // namespace
