@@ -1,0 +1,261 @@
+// The double-precision interior-point SDP method behind sdp::Solver (solver.hpp, docs/sdp.md):
+// its data, workspace and steps. The steps are defined in the detail/ipm_*.hpp headers, one per
+// step, included (with this one) only by src/sdp/solver.cpp.
+//
+// Variables (SDPA form): x in R^m, the slack X = sum_i x_i F_i - F_0 - Rp ⪰ 0 (Rp is the primal
+// residual of an infeasible iterate), Y ⪰ 0 with rd_i = c_i - <F_i, Y>.
+//
+// Newton system of the central path X Y = mu I, HKM direction (Helmberg-Rendl-Vanderbei-
+// Wolkowicz, Kojima-Shindoh-Hara, Monteiro; the direction CSDP uses):
+//   dX = sum_j dx_j F_j + Rp
+//   dY = sym( sigma mu X^{-1} - Y - (Y dX + Corr) X^{-1} )        Corr = dY_a dX_a (Mehrotra)
+//   M dx = ( <F_i, sigma mu X^{-1} - Y - (Y Rp + Corr) X^{-1}> )_i - rd,
+//   M_ij = <F_i, Y F_j X^{-1}>                                     (symmetric positive definite)
+// so that <F_i, dY> = rd_i and dX keeps the residual shrinking: Rp <- (1 - alpha_p) Rp.
+//
+// Schur matrix per dense block, for constraint j against every constraint i with nnz_i <= nnz_j
+// (constraints sorted by nnz, as in Fujisawa-Kojima-Nakata 1997):
+//   F1: G = Y F_j X^{-1} dense (through the k_j rows/columns F_j touches), M_ij = <F_i, G>;
+//   F2: T = F_j X^{-1} on those k_j rows only, each needed G(r,s) = Y(r,:) T(:,s) on demand;
+//   F3: from the nonzeros only, with v' = v (off-diagonal) or v/2 (diagonal) entries:
+//       M_ij = sum_{(r,s,w) in F_i} sum_{(p,q,v) in F_j} w' v' [Y_rp Xi_qs + Y_rq Xi_ps + Y_sp Xi_qr + Y_sq Xi_pr].
+// The kernel with the smallest flop estimate is chosen per (block, j) at setup.
+#include "coevo/sdp/solver.hpp"
+#pragma once
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <string>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+#include "coevo/core/errors.hpp"
+#include "coevo/core/log.hpp"
+#include "coevo/core/timer.hpp"
+#include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/problem.hpp"
+#include "coevo/sdp/result.hpp"
+#include "coevo/sdp/settings.hpp"
+
+namespace coevo::sdp::detail {
+
+enum class Kernel { F1, F2, F3, LowRank, Factored };
+
+struct Term {  // one constraint matrix restricted to one dense block
+  Index con = 0;  // matrix index: 0 = F_0, i >= 1 = F_i
+  std::vector<int> r, s;
+  std::vector<double> v;   // entry value
+  std::vector<double> vh;  // v/2 on the diagonal, v off it
+  std::vector<int> idx;    // distinct row/column indices touched, ascending
+  Mat fsub;                // the matrix restricted to idx x idx
+  Mat U;                   // eigenvectors of fsub with nonzero eigenvalue (idx.size() x rank)
+  Vec lam;                 // those eigenvalues: F = sum_t lam_t u_t u_t' (u_t = U(:,t) on idx)
+  Index col0 = 0;          // first column of this term's vectors in DenseBlock::W / Z
+  bool lowrank_ok = false; // factors exist for this term and every term after it
+  std::vector<FactorTerm> ft;  // Problem::factors of this block: F = sum w (v_a v_b' + v_b v_a') / 2
+  Kernel kernel = Kernel::F3;
+  Kernel classic = Kernel::F3;  // the best of F1/F2/F3 (fallback when the fast kernels' M fails)
+  double cost = 0.0;       // flop estimate of `kernel` for this term's Schur pairs
+  [[nodiscard]] Index rank() const { return lam.size(); }
+  [[nodiscard]] Index nnz() const { return static_cast<Index>(v.size()); }
+};
+
+struct DenseBlock {
+  Index n = 0;
+  std::vector<Term> terms;  // F_1..F_m present here, sorted by nnz descending
+  Term f0;
+  Mat W, Z;  // LowRank kernel workspace: columns Y u_t and X^{-1} u_t of the terms using it
+  bool factored = false;  // Problem::factors describe every F_i here (checked at setup)
+  SpMat V;                // their pool of vectors (n x r)
+  Mat WV, GY, GX;         // Y V (or X^{-1} V), V'YV, V'X^{-1}V
+};
+
+struct LpBlock {
+  Index n = 0;
+  std::vector<std::vector<std::pair<int, double>>> at;  // per position: (i - 1, (F_i)_kk)
+  Vec f0;
+};
+
+inline double sq(double a) { return a * a; }
+
+// F1 for one constraint j = terms[a]: M_ij += <F_i, G> (G = Y F_j X^{-1}) for every term i >= a,
+// accumulated in the scalar type of Mout.
+template <class MatG, class MatT>
+void add_f1_column(const std::vector<Term>& terms, std::size_t a, const MatG& G, MatT& Mout) {
+  using S = typename MatT::Scalar;
+  const Index cj = terms[a].con - 1;
+  for (std::size_t b = a; b < terms.size(); ++b) {
+    const Term& ti = terms[b];
+    S acc = 0;
+    for (std::size_t e = 0; e < ti.v.size(); ++e)
+      acc += static_cast<S>(ti.vh[e]) * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
+    const Index ci = ti.con - 1;
+    Mout(std::max(ci, cj), std::min(ci, cj)) += acc;
+  }
+}
+
+// Cholesky of Ms (lower triangle); on failure shift the diagonal by delta (1 + max_i |M_ii|),
+// delta = first, first * 100, ... <= last (each try counted in `shifts`).
+template <class MatT>
+bool factor_shifted(const MatT& Ms, Eigen::LLT<MatT>& llt, typename MatT::Scalar first,
+                    typename MatT::Scalar last, int& shifts) {
+  using S = typename MatT::Scalar;
+  llt.compute(Ms);
+  if (llt.info() == Eigen::Success) return true;
+  const S dmax = Ms.diagonal().cwiseAbs().maxCoeff();
+  for (S delta = first; delta <= last; delta *= 100) {
+    MatT Mr = Ms;
+    Mr.diagonal().array() += delta * (1 + dmax);
+    ++shifts;
+    llt.compute(Mr);
+    if (llt.info() == Eigen::Success) return true;
+  }
+  return false;
+}
+
+// LP block: M_ij += sum_k (F_i)_kk (F_j)_kk Y_k / X_k over the positions k the two share (lower
+// triangle), in the scalar type of Mout (double, or long double for the extended Schur matrix).
+template <class MatT>
+void add_lp_schur(const LpBlock& L, const Mat& Yb, const Mat& Xi, MatT& Mout) {
+  using S = typename MatT::Scalar;
+  for (std::size_t q = 0; q < L.at.size(); ++q) {
+    const S d = static_cast<S>(Yb(static_cast<Index>(q), 0)) * static_cast<S>(Xi(static_cast<Index>(q), 0));
+    const auto& list = L.at[q];
+    for (std::size_t a = 0; a < list.size(); ++a)
+      for (std::size_t b = 0; b <= a; ++b) {
+        const int i = std::max(list[a].first, list[b].first);
+        const int j = std::min(list[a].first, list[b].first);
+        Mout(i, j) += static_cast<S>(list[a].second) * list[b].second * d;
+      }
+  }
+}
+
+inline std::string fmt(const char* f, double a) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, a);
+  return buf;
+}
+
+struct Ipm {
+  // ---- data (setup) ----
+  Index m = 0;
+  Index ntot = 0;
+  std::vector<BlockSpec> spec;
+  std::vector<int> where;  // block k -> index into dense or lp
+  std::vector<DenseBlock> dense;
+  std::vector<LpBlock> lp;
+  Vec c;
+  double norm_c = 0.0, norm_F0 = 0.0, max_norm_F = 0.0;
+
+  // ---- iterates and workspace (sized at setup) ----
+  Vec x, dx, dxa, rd, rhs, Aty, err;
+  double refine_tol = 0.0;  // absolute size of <F_i,dY> - rd worth a refinement step
+  double last_refine_error = 0.0;  // ||<F_i,dY> - rd|| after the last direction's refinement
+  BlockMatrix X, Y, Xinv, Rp, dX, dY, dXa, dYa, tmp, tmp2;
+  std::vector<Eigen::LLT<Mat>> lltX, lltY;
+  Mat M;
+  Eigen::LLT<Mat> lltM;
+  // Extended precision (long double) Schur matrix, switched on for the rest of the solve once the
+  // double one is too inaccurate to keep <F_i, dY> = rd_i (see schur_extended()).
+  using MatE = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  using VecE = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  bool extended = false;
+  bool extended_failed = false;  // tried once and it did not reduce the error: not again
+  int extended_since = -1;  // iteration at which `extended` was switched on
+  MatE ME;
+  Eigen::LLT<MatE> lltME;
+  Vec solve_schur(const Vec& r) const {
+    if (!extended) return lltM.solve(r);
+    return lltME.solve(r.cast<long double>()).cast<double>();
+  }
+  Eigen::SelfAdjointEigenSolver<Mat> eig;
+  int regularisations = 0;
+
+  void build(const Problem& p);
+  void attach_factors(const Problem& p);
+  void apply_A(const Vec& y, BlockMatrix& out) const;          // out = sum y_i F_i
+  void adjoint(const BlockMatrix& G, Vec& out) const;          // out_i = <F_i, sym(G)>
+  double f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
+  void schur();
+  void schur_extended();
+  bool factor_schur_extended();
+  SchurKernel forced = SchurKernel::Auto;
+  bool classic_only = false;  // set when M from the LowRank/Factored kernels failed to factor
+  Kernel kernel_of(const Term& t) const {
+    if (classic_only && forced == SchurKernel::Auto) return t.classic;
+    switch (forced) {
+      case SchurKernel::Dense: return Kernel::F1;
+      case SchurKernel::Mixed: return Kernel::F2;
+      case SchurKernel::Sparse: return Kernel::F3;
+      case SchurKernel::LowRank: return t.lowrank_ok ? Kernel::LowRank : Kernel::F3;
+      case SchurKernel::Factored: return t.kernel == Kernel::Factored || !t.ft.empty() ? Kernel::Factored : Kernel::F3;
+      default: return t.kernel;  // the cheapest by the setup estimate (t.classic: of F1/F2/F3)
+    }
+  }
+  bool factor_schur();
+  [[nodiscard]] bool fast_kernels_in_use() const {
+    for (const auto& D : dense)
+      for (const auto& t : D.terms)
+        if (kernel_of(t) == Kernel::LowRank || kernel_of(t) == Kernel::Factored) return true;
+    return false;
+  }
+  void direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo, BlockMatrix& dYo);
+  double max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
+                  const BlockMatrix& dV);
+  bool factor_iterates();
+  void build_gram();
+  bool project_dual();
+  double polish_primal_certificate(BlockMatrix& Yc);
+  // Flops of one extended Schur matrix (F1 for every constraint: k_j^2 n + 2 k_j n^2 per block);
+  // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
+  // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
+  // Raised from 3e7 to 1.5e8 (issue 17 item 4): control-type LMIs with blocks of 40 (control4's
+  // size, 4e7) and 50 (control5, 1.2e8) end AlmostSolved in double, as control3 did, and some of
+  // them end optimal with 1-4 extended iterations (docs/sdp.md). Above kExtendedCheapFlops (the old cap) the
+  // extended matrix is kept for at most kExtendedCostlyIterations iterations (see run()).
+  static constexpr double kExtendedFlops = 1.5e8;
+  static constexpr double kExtendedCheapFlops = 3e7;
+  static constexpr int kExtendedCostlyIterations = 4;
+  // Away from the endgame (the direction failing at a large gap, see run()) the extended matrix is
+  // taken only when it is cheap: its build plus its long double Cholesky (m^3 / 3) <= 3e6 flops,
+  // ~0.03 s per iteration (hinf2: 2e4; the m = 275 S-procedure LMIs of the certificate tests,
+  // 9e6, are left in double: there it tripled the solve time for no change in the answer).
+  static constexpr double kExtendedEarlyFlops = 3e6;
+  [[nodiscard]] double extended_build_flops() const {
+    double f = 0.0;
+    for (const auto& D : dense)
+      for (const auto& t : D.terms) {
+        const auto k = static_cast<double>(t.idx.size());
+        const auto nn = static_cast<double>(D.n);
+        f += k * k * nn + 2.0 * k * nn * nn;
+      }
+    return f;
+  }
+  [[nodiscard]] double extended_flops() const {
+    const auto mm = static_cast<double>(m);
+    return extended_build_flops() + mm * mm * mm / 3.0;
+  }
+  [[nodiscard]] bool extended_affordable() const { return extended_build_flops() <= kExtendedFlops; }
+  void run(const Settings& st, Result& res);  // the method from the default start
+  void initial_point(double& alpha, double& beta);  // sets x, X, Y; returns CSDP's alpha, beta
+  // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
+  // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate
+  // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.
+  double start_X = 1.0, start_Y = 1.0;
+  double growth_X = 0.0, growth_Y = 0.0;
+  // Number given to the first iterate of run() in the log and the callback: a later run of the
+  // same solve() continues the numbering of the earlier ones.
+  int first_iteration = 0;
+  Problem original;                           // kept for the rescaling fallback
+  Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
+  bool gram_built = false, gram_ok = false;
+};
+
+}  // namespace coevo::sdp::detail

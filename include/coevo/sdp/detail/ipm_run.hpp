@@ -1,0 +1,417 @@
+// The interior-point loop (detail/ipm.hpp): start, residuals, termination checks, predictor,
+// centring, corrector, step; named checkpoints where it retries or stops.
+#pragma once
+#include "coevo/sdp/detail/ipm.hpp"
+
+namespace coevo::sdp::detail {
+
+inline void Ipm::run(const Settings& st, Result& res) {
+  Ipm& w = *this;
+  Timer timer;
+  const double setup_time = res.info.setup_time_s;
+  res = Result{};
+  res.info.setup_time_s = setup_time;
+  w.regularisations = 0;
+  w.classic_only = false;
+  w.extended = false;
+  w.extended_failed = false;
+  w.extended_since = -1;
+  w.refine_tol = 0.1 * st.eps_feas * (1.0 + w.norm_c);
+  w.forced = st.schur_kernel;
+
+  // Start: x = 0, Y = 10 alpha start_Y I, X = 10 beta start_X I (detail/ipm_start.hpp).
+  const double n = static_cast<double>(std::max<Index>(w.ntot, 1));
+  double alpha = 0.0, beta = 0.0;
+  w.initial_point(alpha, beta);
+
+  // best iterate (by the largest of the three relative errors)
+  double best_merit = std::numeric_limits<double>::infinity();
+  Vec best_x;
+  BlockMatrix best_X, best_Y;
+  Info best_info;
+
+  auto print_header = [&] {
+    if (!st.verbose) return;
+    coevo::log_stream(st.log) << "coevo-sdp: m = " << w.m << ", blocks = " << w.spec.size() << ", n = " << w.ntot
+            << " (HKM, Mehrotra predictor-corrector)\n"
+            << " it     primal-obj       dual-obj   rel-gap   p-infeas  d-infeas        mu   "
+               "alpha-p  alpha-d   sigma\n";
+  };
+  print_header();
+
+  double step_p = 0.0, step_d = 0.0, sigma = 0.0;
+  double cert_best = std::numeric_limits<double>::infinity();  // best scaled Farkas residual so far
+  double polish_below = 1e-3;  // polish the Farkas certificate once raw is below this
+  int small_steps = 0;
+  int last_progress = 0;
+  double mu0 = 1.0, pinf0 = 1.0, dinf0 = 1.0;
+  constexpr double kLagSigma = 0.3;
+  constexpr int kStallIterations = 10;
+  Status stop = Status::Unsolved;
+  std::string why;
+
+  // lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) of the current iterate, over all
+  // blocks; growth_X / growth_Y keep the largest value seen at the points where it is measured.
+  w.growth_X = 0.0;
+  w.growth_Y = 0.0;
+  auto measure_growth = [&] {
+    const double x0 = 10.0 * beta * w.start_X, y0 = 10.0 * alpha * w.start_Y;
+    for (std::size_t k = 0; k < w.spec.size(); ++k) {
+      double lx = 0.0, ly = 0.0;
+      if (w.spec[k].kind == BlockKind::Diagonal) {
+        lx = w.X.blocks[k].maxCoeff();
+        ly = w.Y.blocks[k].maxCoeff();
+      } else if (w.X.blocks[k].size() > 0) {
+        w.eig.compute(w.X.blocks[k], Eigen::EigenvaluesOnly);
+        lx = w.eig.eigenvalues().maxCoeff();
+        w.eig.compute(w.Y.blocks[k], Eigen::EigenvaluesOnly);
+        ly = w.eig.eigenvalues().maxCoeff();
+      }
+      w.growth_X = std::max(w.growth_X, lx / x0);
+      w.growth_Y = std::max(w.growth_Y, ly / y0);
+    }
+  };
+
+  auto finish_with_best = [&](Status fallback, const std::string& reason) {
+    measure_growth();  // the last iterate (the best one is measured at the end of run())
+    // Restore the best iterate; classify it against the tolerances and reduced tolerances.
+    if (best_x.size() == w.m && !best_X.blocks.empty()) {
+      const int performed = res.info.iterations;  // the iterations made, not the best one's number
+      w.x = best_x;
+      w.X = best_X;
+      w.Y = best_Y;
+      res.info = best_info;
+      res.info.iterations = performed;
+    }
+    const double f = st.reduced_factor;
+    const bool ok = res.info.primal_infeasibility <= st.eps_feas &&
+                    res.info.dual_infeasibility <= st.eps_feas && res.info.rel_gap <= st.eps_gap;
+    const bool almost = res.info.primal_infeasibility <= f * st.eps_feas &&
+                        res.info.dual_infeasibility <= f * st.eps_feas &&
+                        res.info.rel_gap <= f * st.eps_gap;
+    if (ok) {
+      stop = Status::Solved;
+      why = "optimal (best iterate; " + reason + ")";
+    } else if (almost) {
+      stop = Status::AlmostSolved;
+      // Which tolerance was met at full and which only at reduced accuracy.
+      auto met = [&](const char* name, double value, double tol) {
+        return std::string(name) + " " + fmt("%.2g", value) +
+               (value <= tol ? " <= " + fmt("%g", tol) : " <= " + fmt("%g", f * tol) + " only");
+      };
+      why = "solved to reduced accuracy (tolerances x" + fmt("%g", f) + "): " +
+            met("primal infeasibility", res.info.primal_infeasibility, st.eps_feas) + ", " +
+            met("dual infeasibility", res.info.dual_infeasibility, st.eps_feas) + ", " +
+            met("relative gap", res.info.rel_gap, st.eps_gap) + "; stopped: " + reason;
+    } else {
+      stop = fallback;
+      why = reason;
+    }
+  };
+
+  int it = 0;
+  if (!w.factor_iterates()) {
+    finish_with_best(Status::NumericalError, "the initial point is not positive definite");
+    it = -1;  // skip the loop
+  }
+  for (; it >= 0; ++it) {
+    // residuals
+    w.apply_A(w.x, w.Rp);
+    double xy = 0.0;
+    for (std::size_t k = 0; k < w.spec.size(); ++k) {
+      w.Rp.blocks[k] -= w.X.blocks[k];
+      xy += w.X.blocks[k].cwiseProduct(w.Y.blocks[k]).sum();
+    }
+    // Rp = A(x) - X - F_0: subtract F_0 entry-wise
+    for (std::size_t k = 0; k < w.spec.size(); ++k) {
+      Mat& B = w.Rp.blocks[k];
+      if (w.spec[k].kind == BlockKind::Dense) {
+        const Term& t = w.dense[static_cast<std::size_t>(w.where[k])].f0;
+        for (std::size_t e = 0; e < t.v.size(); ++e) {
+          B(t.r[e], t.s[e]) -= t.v[e];
+          if (t.r[e] != t.s[e]) B(t.s[e], t.r[e]) -= t.v[e];
+        }
+      } else {
+        B.col(0) -= w.lp[static_cast<std::size_t>(w.where[k])].f0;
+      }
+    }
+    double rp2 = 0.0;
+    for (const auto& B : w.Rp.blocks) rp2 += B.squaredNorm();
+    w.adjoint(w.Y, w.Aty);
+    w.rd = w.c - w.Aty;
+    {
+      const double dinf = w.rd.norm() / (1.0 + w.norm_c);
+      if (st.dual_projection && dinf > 0.1 * st.eps_feas && dinf < 1e-4 && w.project_dual()) {
+        w.adjoint(w.Y, w.Aty);
+        w.rd = w.c - w.Aty;
+        xy = 0.0;
+        for (std::size_t k = 0; k < w.spec.size(); ++k)
+          xy += w.X.blocks[k].cwiseProduct(w.Y.blocks[k]).sum();
+      }
+    }
+    const double pobj = w.c.dot(w.x);
+    const double dobj = w.f0_dot(w.Y);
+    const double mu = xy / n;
+    IterationInfo ii;
+    ii.iteration = w.first_iteration + it;
+    if (it == 0) {
+      mu0 = mu;
+      pinf0 = std::max(std::sqrt(rp2) / (1.0 + w.norm_F0), 1e-300);
+      dinf0 = std::max(w.rd.norm() / (1.0 + w.norm_c), 1e-300);
+    }
+    ii.primal_objective = pobj;
+    ii.dual_objective = dobj;
+    ii.rel_gap = std::abs(pobj - dobj) / (1.0 + std::abs(pobj) + std::abs(dobj));
+    ii.primal_infeasibility = std::sqrt(rp2) / (1.0 + w.norm_F0);
+    ii.dual_infeasibility = w.rd.norm() / (1.0 + w.norm_c);
+    ii.mu = mu;
+    ii.step_primal = step_p;
+    ii.step_dual = step_d;
+    ii.sigma = sigma;
+    ii.time_s = timer.seconds();
+    res.info.iterations = it;
+    res.info.primal_objective = pobj;
+    res.info.dual_objective = dobj;
+    res.info.rel_gap = ii.rel_gap;
+    res.info.primal_infeasibility = ii.primal_infeasibility;
+    res.info.dual_infeasibility = ii.dual_infeasibility;
+    res.info.mu = mu;
+    if (st.verbose) {
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e %8.2e %8.2e %7.2e\n", ii.iteration, pobj, dobj,
+                    ii.rel_gap, ii.primal_infeasibility, ii.dual_infeasibility, mu, step_p, step_d,
+                    sigma);
+      coevo::log_stream(st.log) << line;
+    }
+    if (st.callback && !st.callback(ii)) {
+      // Checkpoint: the caller stopped the solve (core/log.hpp); the current iterate is returned.
+      stop = Status::Interrupted;
+      why = "stopped by the callback at iteration " + std::to_string(ii.iteration);
+      measure_growth();
+      break;
+    }
+
+    const double merit = std::max({ii.primal_infeasibility / st.eps_feas,
+                                   ii.dual_infeasibility / st.eps_feas, ii.rel_gap / st.eps_gap});
+    if (merit < 0.9 * best_merit) last_progress = it;
+    if (merit < best_merit) {
+      best_merit = merit;
+      best_x = w.x;
+      best_X = w.X;
+      best_Y = w.Y;
+      best_info = res.info;
+    }
+    if (merit <= 1.0) {
+      stop = Status::Solved;
+      why = "optimal: relative gap and infeasibilities below tolerance";
+      break;
+    }
+    // Farkas certificates of the diverging iterates.
+    // (P) infeasible: Y ⪰ 0 with <F_0, Y> > 0 and ||(<F_i, Y>)|| / <F_0, Y> small.
+    // The normalised certificate (Y/<F_0,Y>, r = A(Y)/<F_0,Y>) proves only that every feasible x
+    // has x^T r >= 1, i.e. ||x|| >= 1/||r||: no feasible x within that radius. It is claimed only
+    // when that radius exceeds the scale of the iterates by 1/eps_infeas (||r|| (1 + ||x||) <=
+    // eps_infeas); a residual small only relative to the data (e.g. 6e-7 with ||x|| ~ 1e6 on a
+    // feasible bounded-real SDP with P scaled by 1000) is no proof.
+    // The raw Y/<F_0,Y> is polished (polish_primal_certificate) once it is within 1e-3 of that.
+    if (dobj > 0.0) {
+      const double scale = 1.0 + w.x.norm();
+      const double raw = w.Aty.norm() / dobj * scale;
+      if (raw < cert_best) {
+        // a certificate in the making (already within 1e-2) is progress
+        if (raw < 0.9 * cert_best && raw <= 1e-2) last_progress = it;
+        cert_best = raw;
+      }
+      if (raw <= polish_below) {
+        // (a failed polish, e.g. on a feasible problem whose Y grows, is retried only after raw
+        // has dropped tenfold: each pass costs one Schur matrix)
+        polish_below = 0.1 * raw;
+        BlockMatrix Yc = w.Y;
+        for (auto& B : Yc.blocks) B /= dobj;
+        const double pr = raw <= st.eps_infeas ? raw / scale : w.polish_primal_certificate(Yc);
+        if (pr * scale <= st.eps_infeas) {
+          stop = Status::PrimalInfeasible;
+          why = "primal infeasible: Farkas certificate Y with <F_0,Y> = 1, ||(<F_i,Y>)|| = " +
+                fmt("%.2e", pr) + " (no feasible x with ||x|| < " + fmt("%.1e", 1.0 / pr) + ")";
+          res.certificate_Y = std::move(Yc);
+          break;
+        }
+      }
+    }
+    // (D) infeasible: sum x_i F_i = X + F_0 + Rp ⪰ F_0 + Rp with c^T x -> -inf.
+    if (pobj < 0.0 && (w.norm_F0 + std::sqrt(rp2)) / (-pobj) <= st.eps_infeas) {
+      stop = Status::DualInfeasible;
+      why = "dual infeasible: certificate x with c^T x = -1, lambda_min(sum x_i F_i) >= " +
+            fmt("%.2e", -(w.norm_F0 + std::sqrt(rp2)) / (-pobj));
+      res.certificate_x = w.x / (-pobj);
+      break;
+    }
+    if (it - last_progress >= kStallIterations) {
+      finish_with_best(Status::Stalled, "no 10% progress of the worst relative error in " +
+                                            std::to_string(kStallIterations) + " iterations");
+      break;
+    }
+    if (it >= st.max_iter) {
+      finish_with_best(Status::MaxIterations, "iteration limit " + std::to_string(st.max_iter) + " reached");
+      break;
+    }
+    if (timer.seconds() > st.time_limit_s) {
+      finish_with_best(Status::TimeLimit, "time limit " + fmt("%g", st.time_limit_s) + " s reached");
+      break;
+    }
+
+    // Beyond kExtendedCheapFlops one extended iteration costs ~0.4-1.2 s (control-type LMIs with
+    // blocks of 40-50): there the extended matrix gets kExtendedCostlyIterations iterations to
+    // finish, then the solve returns to double for good.
+    if (w.extended && w.extended_build_flops() > Ipm::kExtendedCheapFlops &&
+        it - w.extended_since >= Ipm::kExtendedCostlyIterations) {
+      // (the double direction had already stopped reducing the dual residual when the extended
+      // matrix was switched on, so the run ends here with its best iterate)
+      finish_with_best(Status::Stalled, "the extended-precision Schur complement did not finish within " +
+                                            std::to_string(Ipm::kExtendedCostlyIterations) +
+                                            " iterations (each costs ~1 s here) and double precision had stopped");
+      break;
+    }
+    // Schur complement and its factorisation.
+    bool factored = false;
+    if (w.extended) {
+      w.schur_extended();
+      factored = w.factor_schur_extended();
+    } else {
+      w.schur();
+      factored = w.factor_schur();
+      if (!factored && !w.classic_only && w.fast_kernels_in_use()) {
+        // Checkpoint: the products of V'YV and V'X^{-1}V (or of the eigen-factors) round
+        // differently from the entry-wise kernels; on an ill-conditioned M retry with those, and
+        // keep them for the rest of the solve.
+        w.classic_only = true;
+        w.schur();
+        factored = w.factor_schur();
+      }
+      if (!factored && w.extended_affordable()) {
+        // Last remedy: the extended-precision Schur matrix (kept for the rest of the solve).
+        w.extended = true;
+        w.extended_since = it;
+        w.schur_extended();
+        factored = w.factor_schur_extended();
+      }
+    }
+    if (!factored) {
+      finish_with_best(Status::NumericalError,
+                       "Schur complement not positive definite after 5 diagonal shifts");
+      break;
+    }
+    // Predictor (affine scaling, sigma = 0).
+    w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+    if (!w.extended && !w.extended_failed && w.extended_affordable() && w.last_refine_error > w.refine_tol &&
+        (ii.rel_gap <= st.reduced_factor * st.eps_gap ||
+         (ii.dual_infeasibility > st.eps_feas && w.last_refine_error > 0.1 * w.rd.norm() &&
+          w.extended_flops() <= Ipm::kExtendedEarlyFlops))) {
+      // The double Schur solve no longer meets <F_i, dY> = rd_i to the tolerance even after
+      // refinement against the true residual: switch to the extended-precision Schur matrix for
+      // the rest of the solve and redo this predictor with it. Either in the endgame (gap within
+      // reduced_factor x eps_gap) or, at any gap, once the error is a tenth of a dual residual
+      // that still exceeds its tolerance: the direction then no longer reduces the dual residual
+      // and the steps collapse (hinf2 from iteration 16: error 1e-3 against ||rd|| = 5e-6,
+      // rcond(M) 2e-18, step lengths 4e-3).
+      w.extended = true;
+      w.extended_since = it;
+      if (st.verbose)
+        coevo::log_stream(st.log) << "    (iteration " << it << ": ||<F_i,dY> - rd|| = " << fmt("%.2e", w.last_refine_error)
+                << " after refinement; Schur complement in extended precision from now on)\n";
+      w.schur_extended();
+      if (!w.factor_schur_extended()) {
+        finish_with_best(Status::NumericalError,
+                         "extended-precision Schur complement not positive definite after 6 shifts");
+        break;
+      }
+      const double e_double = w.last_refine_error;
+      w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+      if (!(w.last_refine_error < 0.1 * e_double)) {
+        // Extended precision did not help (M is singular beyond it, e.g. ill-posed gpp100): back
+        // to double for the rest of the solve (the double M of this iteration is still factored).
+        w.extended = false;
+        w.extended_failed = true;
+        if (st.verbose) coevo::log_stream(st.log) << "    (extended precision did not reduce it: back to double)\n";
+        w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
+      }
+    }
+    const double ap_a = std::min(1.0, w.max_step(w.lltX, w.X, w.dXa));
+    const double ad_a = std::min(1.0, w.max_step(w.lltY, w.Y, w.dYa));
+    double xy_a = 0.0;
+    for (std::size_t k = 0; k < w.spec.size(); ++k)
+      xy_a += (w.X.blocks[k] + ap_a * w.dXa.blocks[k]).cwiseProduct(w.Y.blocks[k] + ad_a * w.dYa.blocks[k]).sum();
+    const double mu_a = std::max(0.0, xy_a / n);
+    sigma = std::clamp(std::pow(mu_a / mu, 3.0), 0.0, 1.0);
+    // Balance: once the gap is ahead of the infeasibilities, do not shrink mu further (the Schur
+    // matrix's conditioning grows like 1/mu and would stall the residuals); keep mu and let the
+    // Newton step reduce the residuals by (1 - alpha).
+    {
+      const double feas = std::max(ii.primal_infeasibility, ii.dual_infeasibility) / st.eps_feas;
+      const double gap = ii.rel_gap / st.eps_gap;
+      if (feas > 1.0 && gap < 1.0) sigma = 1.0;
+      // Infeasible-IPM neighbourhood (Kojima-Megiddo-Mizuno): keep the residuals shrinking at
+      // least as fast as mu, ||r|| / ||r_0|| <= mu / mu_0; when they lag, centre more.
+      const double lag = std::max(ii.primal_infeasibility / pinf0, ii.dual_infeasibility / dinf0) /
+                         (mu / mu0);
+      if (lag > 1.0 && feas > 1.0) sigma = std::max(sigma, std::min(1.0, kLagSigma * lag));
+    }
+    // Corrector.
+    w.direction(sigma * mu, true, w.dx, w.dX, w.dY);
+    const double ap_max = w.max_step(w.lltX, w.X, w.dX);
+    const double ad_max = w.max_step(w.lltY, w.Y, w.dY);
+    // Fraction to the boundary: step_to_boundary, raised towards 1 when the predictor could go
+    // far (tau = s + 0.9 (1 - s) min(alpha_p_aff, alpha_d_aff), after SDPT3's rule).
+    const double tau = st.step_to_boundary + 0.9 * (1.0 - st.step_to_boundary) * std::min(ap_a, ad_a);
+    step_p = std::min(1.0, tau * ap_max);
+    step_d = std::min(1.0, tau * ad_max);
+    if (!std::isfinite(step_p + step_d) || (step_p < 1e-8 && step_d < 1e-8)) {
+      if (++small_steps >= 3) {
+        finish_with_best(Status::Stalled, "step lengths below 1e-8: no progress");
+        break;
+      }
+    } else {
+      small_steps = 0;
+    }
+    // Take the step; if rounding makes the new X or Y fail its Cholesky factorisation, shorten
+    // the step (x0.7, at most 10 times) before giving up.
+    w.tmp = w.X;
+    w.tmp2 = w.Y;
+    bool accepted = false;
+    for (int tries = 0; tries < 10; ++tries) {
+      for (std::size_t k = 0; k < w.spec.size(); ++k) {
+        w.X.blocks[k] = w.tmp.blocks[k] + step_p * w.dX.blocks[k];
+        w.Y.blocks[k] = w.tmp2.blocks[k] + step_d * w.dY.blocks[k];
+      }
+      if (w.factor_iterates()) {
+        accepted = true;
+        break;
+      }
+      step_p *= 0.7;
+      step_d *= 0.7;
+    }
+    if (!accepted) {
+      w.X = w.tmp;
+      w.Y = w.tmp2;
+      finish_with_best(Status::NumericalError,
+                       "the step keeps X and Y positive definite only at length < 0.03 of the "
+                       "fraction-to-boundary step");
+      break;
+    }
+    w.x += step_p * w.dx;
+  }
+
+  res.status = stop;
+  res.message = why;
+  res.x = w.x;
+  res.X = w.X;
+  res.Y = w.Y;
+  res.info.schur_regularisations = w.regularisations;
+  res.info.solve_time_s = timer.seconds();
+  // How far the iterates outgrew the initial point (for the restart in Solver::solve()): the
+  // returned iterate, and the last one when the best was restored (finish_with_best).
+  measure_growth();
+}
+
+}  // namespace coevo::sdp::detail
