@@ -42,3 +42,5 @@
 #include "coevo/certificate/lmi_certificate.hpp"
 #include "coevo/certificate/network.hpp"
 #include "coevo/certificate/stability.hpp"
+
+#include "coevo/problem/all.hpp"

@@ -1,0 +1,8 @@
+// The general co-evolution problem module (namespace coevo::problem): the model, the market as a
+// producer, the exact constants, the light-touch adapter and the coevo-problem/1 file format.
+#pragma once
+#include "coevo/problem/constants.hpp"
+#include "coevo/problem/io.hpp"
+#include "coevo/problem/light_touch.hpp"
+#include "coevo/problem/market.hpp"
+#include "coevo/problem/problem.hpp"
