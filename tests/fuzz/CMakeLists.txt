@@ -4,7 +4,7 @@
 # including CI's gcc + ASan/UBSan pass, replays the seed corpus and every crash ever found.
 # With -DCOEVO_BUILD_FUZZERS=ON (clang; the top-level CMakeLists.txt instruments everything):
 # the libFuzzer executables fuzz_<target>, run by scripts/fuzz.sh.
-set(_coevo_fuzz_targets sdpa instance edge_list gnep)
+set(_coevo_fuzz_targets sdpa instance edge_list gnep problem)
 if(COEVO_BUILD_FUZZERS)
   # The fuzzers link only the readers and what they call (src/sdp/sdpa_io.cpp, src/dynamics/,
   # the CHOLMOD adapter), instrumented: the whole library under ASan + coverage builds for over
@@ -45,6 +45,9 @@ foreach(t IN LISTS _coevo_fuzz_targets)
     add_executable(fuzz_${t} fuzz_${t}.cpp)
     target_include_directories(fuzz_${t} PRIVATE "${PROJECT_SOURCE_DIR}/examples")
     if(t STREQUAL "gnep")
+      target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_gne nlohmann_json::nlohmann_json)
+    elseif(t STREQUAL "problem")  # the coevo-problem/1 reader: src/problem/ on the GNE sets and QuadraticGame
+      target_sources(fuzz_${t} PRIVATE "${PROJECT_SOURCE_DIR}/src/problem/problem.cpp" "${PROJECT_SOURCE_DIR}/src/problem/io.cpp")
       target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_gne nlohmann_json::nlohmann_json)
     else()
       target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_readers nlohmann_json::nlohmann_json)

@@ -14,6 +14,7 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/instance_io.hpp"
 #include "coevo/gne/file_game.hpp"
+#include "coevo/problem/io.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
 
 namespace {
@@ -194,6 +195,7 @@ TEST(SeedCorpus, GoodFilesParseAndBadFilesAreClearErrors) {
       if (target == "sdpa") (void)coevo::sdp::parse_sdpa(is, f.path().string());
       else if (target == "edge_list") (void)dyn::parse_edge_list(is, f.path().string());
       else if (target == "gnep") (void)coevo::gne::parse_gnep(text, f.path().string());
+      else if (target == "problem") (void)coevo::problem::parse_problem(text, f.path().string());
       else if (f.path().extension() == ".mtx") (void)dyn::parse_matrix_market(is, f.path().string());
       else (void)dyn::parse_instance(text, f.path().string());
     } catch (const coevo::invalid_input& e) {
