@@ -61,8 +61,8 @@ void check_omega(double omega, const char* what) {
 }  // namespace
 
 Constants::Constants(const Problem& pb) {
-  const auto props = pb.validate();
-  const Index n = props.n, p = props.p, N = props.N;
+  pb.check();
+  const Index n = pb.n(), p = pb.p(), N = pb.N();
   if (any_dense(pb) && n > kDenseMaxN)
     validate::fail("problem::Constants: Q_i", "scalar or diagonal weights when n > " + std::to_string(kDenseMaxN),
                    "a dense weight at n = " + std::to_string(n));

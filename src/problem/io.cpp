@@ -268,7 +268,7 @@ Problem parse_document(const Fields& f, const Context& cx) {
                                        b.has("upper") ? bounds(b, "upper", n, inf) : Vec::Constant(n, inf)};
   }
   try {
-    (void)pb.validate();
+    pb.check();
   } catch (const parse_error&) {
     throw;
   } catch (const invalid_input& e) {
@@ -324,7 +324,7 @@ json set_of(const gne::Set& s) {
 }
 
 json document(const Problem& pb, const std::optional<std::pair<std::string, std::string>>& mtx) {
-  (void)pb.validate();
+  pb.check();
   json j;
   j["schema"] = kSchema;
   if (!pb.name.empty()) j["name"] = pb.name;

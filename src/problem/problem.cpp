@@ -130,8 +130,7 @@ std::string agent_label(const Problem& problem, Index i) {
   return "agents[" + std::to_string(i) + "]" + (a.name.empty() ? std::string() : " (" + a.name + ")");
 }
 
-Properties Problem::validate() const {
-  Properties pr;
+void Problem::check() const {
   const Index n = A.rows();
   if (n < 1 || A.cols() != n) fail("A", "a square matrix with n >= 1", dims(A.rows(), A.cols()));
   check_finite(A, "A");
@@ -197,11 +196,16 @@ Properties Problem::validate() const {
     check_size(x0, n, "x0");
     check_finite(x0, "x0");
   }
+}
 
+Properties Problem::validate() const {
+  check();
+  Properties pr;
+  const Index n = A.rows(), m = B.cols();
   pr.n = n;
   pr.m = m;
   pr.N = N();
-  pr.p = p;
+  pr.p = p();
   pr.symmetric_A = dynamics::is_symmetric(A);
   pr.spectral_radius = pr.symmetric_A ? dynamics::spectral_radius_symmetric(A) : dynamics::spectral_radius(A);
   pr.schur = pr.spectral_radius < 1.0;
@@ -220,7 +224,7 @@ Properties Problem::validate() const {
 
 gne::QuadraticGame make_game(const Problem& problem, double omega) {
   if (!std::isfinite(omega) || omega < 0) validate::fail("make_game: omega", "a finite value >= 0", num(omega));
-  (void)problem.validate();
+  problem.check();
   gne::QuadraticGame game(problem.A, problem.B);  // eq:linear_dynamics
   const Index p = problem.p();
   std::vector<Triplet> poly;

@@ -29,7 +29,7 @@ struct ReadOptions {
 };
 
 /// Reads a coevo-problem/1 file; Matrix Market files are resolved beside it. The problem is
-/// validated (Problem::validate; its invalid_input becomes a parse_error naming the file).
+/// checked (Problem::check; its invalid_input becomes a parse_error naming the file).
 [[nodiscard]] Problem read_problem(const std::string& path, const ReadOptions& options = {});
 /// The same over JSON text; `source` names it in messages. File-valued matrices are resolved
 /// relative to `base_dir`; with `base_dir` empty they are refused (untrusted text never makes the

@@ -121,6 +121,9 @@ struct Problem {
   /// not an error (the game and the loop are defined for any A): it is reported in the returned
   /// Properties (schur = false, design_ready = false, message).
   Properties validate() const;
+  /// The checks of validate() alone, without the properties (no spectral radius of A: at large n
+  /// that is a Lanczos / Arnoldi run). What make_game and Constants call.
+  void check() const;
 };
 
 /// The quadratic game at gain omega: K_i = omega Kbar_i (eq:controller), Q_i, xbar_i, R_i, r_i,

@@ -60,6 +60,16 @@ TEST_P(MarketAsProblem, ExactDesignEqualsTheMarketPath) {
     ++rows;
   }
   EXPECT_GE(rows, 2);
+  // the full design (eq:LMI_test solved and checked, the exact level as the guide) at the first
+  // row on the small instance (the medium one's LMI solves take minutes: not in the default suite)
+  if (GetParam() == "small_n20") {
+    const double rho = ref["rows"][0]["rho"].get<double>();
+    const auto fm = cert::largest_omega(market, rho), fg = cert::largest_omega(general, rho);
+    ASSERT_TRUE(fm.certified);
+    ASSERT_TRUE(fg.certified);
+    EXPECT_TRUE(fg.certificate.verified);
+    EXPECT_NEAR(fg.omega, fm.omega, 1e-10) << "rho " << rho;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shared, MarketAsProblem, ::testing::Values("small_n20", "medium_n50"));
