@@ -102,16 +102,24 @@ Constants::Constants(const Problem& pb) {
             (a.Q.s * b.Q.s) * (a.Kbar.transpose() * G2 * b.Kbar);
       }
   } else {
-    std::vector<Mat> YK;  // Y_i Kbar_i, n x p_i (dense; the mixed-weight path is for moderate n)
+    // Y_i = A' Q_i B (n x m): sparse for scalar / diagonal Q_i, so that no n x p dense matrix is
+    // formed; dense (small n only) when some Q_i is dense
     const SpMat At = pb.A.transpose();
+    const bool dense = any_dense(pb);
+    std::vector<SpMat> Ys;
+    std::vector<Mat> Yd;
     for (const auto& a : pb.agents) {
-      if (a.Q.kind == gne::Weight::Kind::Dense) YK.push_back(Mat(At) * (weighted_dense(a.Q, pb.B) * a.Kbar));
-      else YK.push_back(SpMat(At * weighted_sparse(a.Q, pb.B)) * a.Kbar);
+      if (dense) Yd.push_back(Mat(At) * weighted_dense(a.Q, pb.B));
+      else Ys.push_back(SpMat(At * weighted_sparse(a.Q, pb.B)));
     }
     for (Index i = 0; i < N; ++i)
-      for (Index j = 0; j < N; ++j)
-        TT.block(off[static_cast<std::size_t>(i)], off[static_cast<std::size_t>(j)], YK[static_cast<std::size_t>(i)].cols(),
-                 YK[static_cast<std::size_t>(j)].cols()) = YK[static_cast<std::size_t>(i)].transpose() * YK[static_cast<std::size_t>(j)];
+      for (Index j = 0; j < N; ++j) {
+        const auto si = static_cast<std::size_t>(i), sj = static_cast<std::size_t>(j);
+        const Mat YtY = dense ? Mat(Yd[si].transpose() * Yd[sj]) : Mat(SpMat(Ys[si].transpose() * Ys[sj]));
+        const auto& a = pb.agents[si];
+        const auto& b = pb.agents[sj];
+        TT.block(off[si], off[sj], a.p(), b.p()) = a.Kbar.transpose() * YtY * b.Kbar;
+      }
   }
   m_theta_hat = std::sqrt(std::max(0.0, lambda_max_sym(TT)));
 
