@@ -78,9 +78,10 @@ int main(int argc, char** argv) {
   const auto backend = coevo::lmi::sdp_backend(fs);
   cert::Settings design_settings;
   design_settings.backend = design_csdp ? coevo::lmi::csdp_backend() : backend;
-  design_settings.on_solve = [](const cert::Certificate& c) {  // progress on stderr
+  design_settings.callback = [](const cert::Certificate& c) {  // progress on stderr
     std::cerr << "  eq:LMI_test at omega " << c.omega << ", rho " << c.rho << ": "
               << (c.verified ? "verified" : "not verified") << " (" << c.time_s << " s)\n";
+    return true;
   };
   // export: the exact problems the certificate solves, through a capturing backend
   for (auto form : {cert::Formulation::AsPrinted, cert::Formulation::Compressed}) {

@@ -478,13 +478,12 @@ int main(int argc, char** argv) {
     bool simulated = false;
     if (!o.no_simulate) {
       log("simulating the co-evolution with omega = " + std::to_string(omega) + " (" + omega_from + ")");
-      const auto game = co::make_market_game(inst, omega);
       gne::Settings gs;
       gs.eps_abs = 1e-11;
       co::Settings cs;
-      cs.tol = o.tol;
-      cs.max_steps = o.max_steps;
-      cs.progress = [&](const co::StepRecord& r) {
+      cs.eps = o.tol;
+      cs.max_iter = o.max_steps;
+      cs.callback = [&](const co::StepRecord& r) {
         if (!o.quiet) {
           std::ostringstream os;
           os << "step " << std::setw(4) << r.k << "  ||x_{k+1} - x_k|| = " << std::scientific << std::setprecision(3)
@@ -495,12 +494,11 @@ int main(int argc, char** argv) {
         return true;
       };
       const Vec x0 = Vec::Zero(inst.n_F);
+      // the loop owns its game and solver: built in place, nothing copied (the game holds A_F)
       if (o.gne_method == "eg") {
-        gne::Extragradient<gne::QuadraticGame> solver(gs);
-        sim = co::CoEvolution(game, solver, cs).run(x0);
+        sim = co::CoEvolution(co::make_market_game(inst, omega), gne::Extragradient<gne::QuadraticGame>(gs), cs).run(x0);
       } else if (o.gne_method == "st") {
-        gne::SolodovTseng<gne::QuadraticGame> solver(gs);
-        sim = co::CoEvolution(game, solver, cs).run(x0);
+        sim = co::CoEvolution(co::make_market_game(inst, omega), gne::SolodovTseng<gne::QuadraticGame>(gs), cs).run(x0);
       } else {
         throw coevo::invalid_input("--gne must be 'st' or 'eg', got '" + o.gne_method + "'");
       }

@@ -173,13 +173,15 @@ struct Tracker {
   std::optional<Certificate> best;  // the last verified one
   int solves = 0;
   std::map<std::pair<double, double>, bool> seen;
+  bool stopped = false;  // Settings::callback returned false: solve nothing more
   bool operator()(double omega, double rho) {
     const auto key = std::make_pair(omega, rho);
     if (const auto it = seen.find(key); it != seen.end()) return it->second;
+    if (stopped) return false;
     ++solves;
     auto c = certify_light_touch(p, omega, rho, s);
     seen.emplace(key, c.verified);
-    if (s.on_solve) s.on_solve(c);
+    if (s.callback && !s.callback(c)) stopped = true;
     if (!c.verified) return false;
     best = std::move(c);
     return true;
@@ -346,7 +348,7 @@ OmegaResult largest_omega_impl(const LightTouchProblem& p, double rho, const Set
     r.time_s = timer.seconds();
     return r;
   }
-  Tracker t{p, settings, std::nullopt, 0, {}};
+  Tracker t{p, settings, std::nullopt, 0, {}, false};
   bool done = false;
   bool guided = false;  // a guide ran, including its own bisection fallback
   if (search == Search::Exact && guide != nullptr) {
@@ -398,7 +400,7 @@ OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Setting
   OmegaResult r;
   r.omega = omega;
   r.rho = 1.0;
-  Tracker t{p, settings, std::nullopt, 0, {}};
+  Tracker t{p, settings, std::nullopt, 0, {}, false};
   const double sr = detail::spectral_radius_dense(p.A);
   bool done = false;
   // candidates just above a guide's rho_min; a failure raises the bisection's lower end
@@ -565,7 +567,7 @@ ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, doubl
   Timer timer;
   const auto rhos = algorithm2_rho_grid(epsilon, varsigma);
   const auto omegas = algorithm2_omega_grid(epsilon, varsigma);
-  Tracker t{p, settings, std::nullopt, 0, {}};
+  Tracker t{p, settings, std::nullopt, 0, {}, false};
   std::optional<ExactGuide> guide;
   if (search == Search::Exact) guide.emplace(p);
   ImprovedResult r;

@@ -8,8 +8,9 @@ namespace coevo::coevolution {
 
 std::optional<std::string> Settings::validate() const {
   std::ostringstream os;
-  if (!(tol > 0) || !std::isfinite(tol)) os << "tol must be finite and > 0, got " << tol;
-  else if (max_steps < 1) os << "max_steps must be >= 1, got " << max_steps;
+  if (!(eps > 0) || !std::isfinite(eps)) os << "eps must be finite and > 0, got " << eps;
+  else if (max_iter < 1) os << "max_iter must be >= 1, got " << max_iter;
+  else if (!(time_limit_s > 0)) os << "time_limit_s must be > 0, got " << time_limit_s;
   else if (!(active_tol >= 0) || !std::isfinite(active_tol)) os << "active_tol must be finite and >= 0, got " << active_tol;
   else return std::nullopt;
   return os.str();

@@ -110,8 +110,8 @@ int main() {
 
   std::cout << "co-evolution\n";
   co::Settings cs;
-  cs.tol = 1e-10;
-  cs.max_steps = 2000;
+  cs.eps = 1e-10;
+  cs.max_iter = 2000;
   gne::SolodovTseng<gne::QuadraticGame> loop_solver(gs);
   co::CoEvolution loop(game, loop_solver, cs);  // run() returns a reference into the loop object
   const auto& r = loop.run(0.5 * inst.xmax);  // inside the state bounds

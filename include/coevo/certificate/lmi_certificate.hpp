@@ -42,9 +42,12 @@ struct Settings {
   double verify_rel_tol = 1e-9;
   /// The SDP solver. Empty: lmi::default_backend() (our interior-point solver).
   lmi::SdpBackend backend;
-  /// Called with every certificate a search (largest_omega, smallest_rho, frontier,
-  /// improved_search) computes, verified or not: progress output for long designs.
-  std::function<void(const Certificate&)> on_solve;
+  /// Called once per LMI solve with every certificate a search (largest_omega, smallest_rho,
+  /// frontier, improved_search) computes, verified or not: progress output for long designs
+  /// (core/log.hpp). Returning false stops the search: no further LMI is solved and the search
+  /// returns the best certificate verified so far (a returned certificate is verified whatever
+  /// stopped the search).
+  std::function<bool(const Certificate&)> callback;
 
   /// The first bad field, or nothing.
   [[nodiscard]] std::optional<std::string> validate() const;

@@ -1,6 +1,6 @@
 // The co-evolution loop of Algorithm alg:two_layer (paper eq:closed_loop_dynamics):
 //   y_k = GNE(x_k)   (warm-started at y_{k-1}),   x_{k+1} = A x_k + B K y_k,
-// stopped when ||x_{k+1} - x_k|| <= tol or after max_steps. At the end it checks Definition
+// stopped when ||x_{k+1} - x_k|| <= eps or after max_iter steps. At the end it checks Definition
 // def:e_GNEP at x* = (I - A)^{-1} B K y_K (CHOLMOD / sparse LU): (i) B u* = (I - A) x* with
 // u* = K y*(x*), and (ii) y*(x*) is a GNE at x* (natural residual and best-response decrease).
 // It reports the observed contraction rate (least-squares fit of log ||x_k - x_K||) and whether a
@@ -8,21 +8,34 @@
 // rem:state_constraints) was active along the run: then Lemma lemma:properties(ii) and every
 // certificate resting on it do not cover the run.
 //
-//   auto game = coevo::coevolution::make_market_game(inst, omega);
-//   coevo::gne::SolodovTseng<coevo::gne::QuadraticGame> gne_solver;
-//   coevo::coevolution::CoEvolution loop(game, gne_solver);
+// What it needs: a game satisfying coevolution::DynamicGame (coevolution/dynamic_game.hpp) and a
+// solver satisfying gne::SolverFor<Solver, Game> (gne/solver_concept.hpp); anything else fails at
+// the declaration with the concept that is not met.
+//
+// Ownership: the loop holds its game and its solver BY VALUE. Passing an lvalue copies it (the
+// caller's object is left alone; a QuadraticGame copy costs one copy of its sparse data, once per
+// loop), passing an rvalue moves it, so `CoEvolution loop(make_market_game(inst, w), Solver{})`
+// is safe: nothing the loop refers to can be destroyed before it. game() and solver() give access
+// to the loop's own copies (e.g. to change a gain between runs).
+//
+//   coevo::coevolution::CoEvolution loop(coevo::coevolution::make_market_game(inst, omega),
+//                                        coevo::gne::SolodovTseng<coevo::gne::QuadraticGame>{});
 //   const auto& r = loop.run(x0);
 #pragma once
 #include <functional>
 #include <limits>
 #include <optional>
+#include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "coevo/coevolution/dynamic_game.hpp"
 #include "coevo/core/status.hpp"
 #include "coevo/core/types.hpp"
 #include "coevo/gne/game.hpp"
 #include "coevo/gne/result.hpp"
+#include "coevo/gne/solver_concept.hpp"
 
 namespace coevo::coevolution {
 
@@ -37,15 +50,22 @@ struct StepRecord {
   bool state_constraint_active = false;  ///< a row with E != 0 had slack <= active_tol at y_k
 };
 
+/// House names (core/log.hpp): eps, max_iter, time_limit_s, verbose, log, callback.
 struct Settings {
-  double tol = 1e-9;          ///< stop when ||x_{k+1} - x_k|| <= tol
-  int max_steps = 1000;
+  double eps = 1e-9;   ///< stop when ||x_{k+1} - x_k|| <= eps (Status::Solved)
+  int max_iter = 1000; ///< co-evolution steps (x-updates), then Status::MaxIterations
+  /// Wall-clock limit of the whole run, GNE solves included, checked after every step
+  /// (Status::TimeLimit); the end check of def:e_GNEP is skipped then.
+  double time_limit_s = std::numeric_limits<double>::infinity();
   /// A state-dependent row counts as active when its slack <= active_tol * (1 + |d + E x|).
   double active_tol = 1e-7;
   bool record_trajectory = true;  ///< keep x_k, y_k of every step (else only scalars)
   bool check_equilibrium = true;  ///< Definition def:e_GNEP check at the end
-  /// Called after every step (progress on stderr in the CLI); return false to stop.
-  std::function<bool(const StepRecord&)> progress;
+  bool verbose = false;           ///< one line per step to *log
+  std::ostream* log = nullptr;    ///< standard output when null (coevo::log_stream)
+  /// Called once per step with its record (progress on stderr in the CLI); returning false stops
+  /// the run with Status::Interrupted.
+  std::function<bool(const StepRecord&)> callback;
   /// Empty when valid; otherwise names the first bad field.
   [[nodiscard]] std::optional<std::string> validate() const;
 };
@@ -81,13 +101,13 @@ struct Result {
 /// e_k >= floor, e_k = ||x_k - x_ref||. Returns NaN with fewer than 2 points.
 double observed_rate(const std::vector<double>& errors, double floor, double* max_ratio = nullptr);
 
-/// The loop. Game: gne::Game with next_state(y, x) and input(y) (gne::QuadraticGame).
-/// Solver: solve(game, x, y0) -> const gne::Result& (gne::SolodovTseng, gne::Extragradient, ...).
-template <gne::Game Game, typename Solver>
+/// The loop (see the file comment for what Game and Solver must provide and for ownership).
+template <DynamicGame Game, gne::SolverFor<Game> Solver>
 class CoEvolution {
  public:
-  CoEvolution(const Game& game, Solver& solver, Settings settings = {})
-      : m_game(game), m_solver(solver), m_settings(std::move(settings)) {}
+  /// Copies or moves `game` and `solver` into the loop.
+  CoEvolution(Game game, Solver solver, Settings settings = {})
+      : m_game(std::move(game)), m_solver(std::move(solver)), m_settings(std::move(settings)) {}
 
   /// Runs Algorithm alg:two_layer from x0 (y warm start: y0 if given). Throws invalid_input on
   /// bad sizes or settings; a GNE failure ends the run with that status. The result lives in the
@@ -102,12 +122,17 @@ class CoEvolution {
     return std::move(m_result);
   }
 
-  [[nodiscard]] const Result& result() const { return m_result; }
-  Settings& settings() { return m_settings; }
+  [[nodiscard]] const Result& result() const noexcept { return m_result; }
+  Settings& settings() noexcept { return m_settings; }
+  /// The loop's own game and solver.
+  [[nodiscard]] Game& game() noexcept { return m_game; }
+  [[nodiscard]] const Game& game() const noexcept { return m_game; }
+  [[nodiscard]] Solver& solver() noexcept { return m_solver; }
+  [[nodiscard]] const Solver& solver() const noexcept { return m_solver; }
 
  private:
-  const Game& m_game;
-  Solver& m_solver;
+  Game m_game;
+  Solver m_solver;
   Settings m_settings;
   Result m_result;
 };

@@ -36,7 +36,6 @@ class ProjectionSolver {
   /// Solves from y0 (projected onto K(x) first).
   const Result& solve(const G& game, const Vec& x, const Vec& y0) { return solve_impl(game, x, &y0); }
 
-  void set_callback(Callback cb) { m_callback = std::move(cb); }
   Settings& settings() noexcept { return m_settings; }
   [[nodiscard]] const Result& result() const noexcept { return m_result; }
 
@@ -44,7 +43,6 @@ class ProjectionSolver {
   const Result& solve_impl(const G& game, const Vec& x, const Vec* y0);
 
   Settings m_settings;
-  Callback m_callback;
   Result m_result;
   FeasibleSetProjector m_proj;
   Vec m_F, m_Fz, m_z, m_w, m_d;

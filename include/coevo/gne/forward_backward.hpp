@@ -34,7 +34,6 @@ class ForwardBackward {
     return solve_impl(game, x, &y0, &lambda0);
   }
 
-  void set_callback(Callback cb) { m_callback = std::move(cb); }
   Settings& settings() noexcept { return m_settings; }
   [[nodiscard]] const Result& result() const noexcept { return m_result; }
 
@@ -42,7 +41,6 @@ class ForwardBackward {
   const Result& solve_impl(const G& game, const Vec& x, const Vec* y0, const Vec* lambda0);
 
   Settings m_settings;
-  Callback m_callback;
   Result m_result;
   FeasibleSetProjector m_proj;
 };

@@ -82,19 +82,36 @@ struct MonotonicityConstants {
   bool exact = false;  ///< true when global and exact (affine F), false for local estimates
 };
 
-/// The contract every game satisfies (see the file comment). Blocks are contiguous: agent i owns
-/// y.segment(block_offset(i), block_size(i)).
+/// The contract every game satisfies (see the file comment), in three parts so that a type that
+/// misses one is told which:
+///   AgentBlocks       N agents, agent i owns y.segment(block_offset(i), block_size(i)) (contiguous),
+///                     p = dimension() = sum_i p_i, n = state_dimension() (0: no state)
+///   FeasibleSetData   the local set Y (gne/sets.hpp) and the shared constraints Omega(x)
+///   PseudoGradient    out = F(y, x), the stacked partial gradients (paper eq:vGNE)
+/// This is exactly what the GNE solvers (gne/extragradient.hpp, gne/forward_backward.hpp), the
+/// residuals (gne/residuals.hpp) and the feasibility checks call.
 template <typename G>
-concept Game = requires(const G& g, const Vec& y, const Vec& x, Vec& out, Index i) {
+concept AgentBlocks = requires(const G& g, Index i) {
   { g.num_agents() } -> std::convertible_to<Index>;
   { g.block_offset(i) } -> std::convertible_to<Index>;
   { g.block_size(i) } -> std::convertible_to<Index>;
   { g.dimension() } -> std::convertible_to<Index>;        // p = sum_i p_i
   { g.state_dimension() } -> std::convertible_to<Index>;  // n (0 for a game without state)
-  { g.local_set() } -> std::convertible_to<const ProductSet&>;
-  { g.shared_constraints() } -> std::convertible_to<const SharedConstraints&>;
+};
+
+template <typename G>
+concept FeasibleSetData = requires(const G& g) {
+  { g.local_set() } -> std::convertible_to<const ProductSet&>;                  // Y = Y_1 x ... x Y_N
+  { g.shared_constraints() } -> std::convertible_to<const SharedConstraints&>;  // Omega(x)
+};
+
+template <typename G>
+concept PseudoGradient = requires(const G& g, const Vec& y, const Vec& x, Vec& out) {
   g.pseudo_gradient(y, x, out);  // out = F(y, x), paper eq:vGNE
 };
+
+template <typename G>
+concept Game = AgentBlocks<G> && FeasibleSetData<G> && PseudoGradient<G>;
 
 /// A game that can also evaluate each agent's cost J_i(y, x).
 template <typename G>

@@ -31,8 +31,8 @@ struct Result {
   std::vector<std::string> infeasible_constraints;
 };
 
-/// What an iteration callback sees; return false from the callback to stop (Status::Stalled is
-/// not used: the result says "stopped by the callback").
+/// What Settings::callback sees once per iteration; return false from it to stop the solve with
+/// Status::Interrupted.
 struct IterationInfo {
   int iteration = 0;
   double natural_residual = 0.0;  ///< at the current iterate (NaN on iterations without a check)

@@ -2,10 +2,13 @@
 // Table with defaults: docs/gne.md.
 #pragma once
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <ostream>
 #include <string>
+
+#include "coevo/gne/result.hpp"
 
 namespace coevo::gne {
 
@@ -43,9 +46,10 @@ struct Settings {
   /// Tolerance of the inner projections (QP / Ipopt).
   double projection_tol = 1e-15;
   bool verbose = false;
-  std::ostream* log = nullptr;  ///< where verbose output goes (std::cout when null)
-
-  bool operator==(const Settings&) const = default;
+  std::ostream* log = nullptr;  ///< where verbose output goes (standard output when null: coevo::log_stream)
+  /// Called once per iteration (core/log.hpp); returning false stops the solve with
+  /// Status::Interrupted (the result still carries the residuals at the last iterate).
+  Callback callback;
 
   /// Empty when valid; otherwise names the first bad field and its value.
   [[nodiscard]] std::optional<std::string> validate() const {

@@ -34,8 +34,8 @@ co::Result simulate(const dyn::MarketInstance& inst, double omega) {
   gs.eps_abs = 1e-11;
   gne::SolodovTseng<gne::QuadraticGame> solver(gs);
   co::Settings cs;
-  cs.tol = 1e-10;
-  cs.max_steps = 2000;
+  cs.eps = 1e-10;
+  cs.max_iter = 2000;
   return co::CoEvolution(game, solver, cs).run(Vec::Zero(inst.n_F));
 }
 

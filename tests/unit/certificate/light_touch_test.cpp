@@ -59,9 +59,10 @@ TEST(LightTouch, ExactGuidedImprovedSearchOnAFineGrid) {
   const auto bis = cert::improved_search(p, 0.01, 0.01, {}, 1e-6, cert::Search::Bisection);
   int reported = 0, reported_verified = 0;  // progress callback: one call per LMI solve
   cert::Settings s;
-  s.on_solve = [&](const cert::Certificate& c) {
+  s.callback = [&](const cert::Certificate& c) {
     ++reported;
     reported_verified += c.verified ? 1 : 0;
+    return true;
   };
   const auto ex = cert::improved_search(p, 0.01, 0.01, s, 1e-6, cert::Search::Exact);
   EXPECT_EQ(reported, ex.lmi_solves);
@@ -73,6 +74,25 @@ TEST(LightTouch, ExactGuidedImprovedSearchOnAFineGrid) {
   EXPECT_TRUE(ex.certificate.verified);
   EXPECT_GE(bis.lmi_solves, 14);
   EXPECT_LE(ex.lmi_solves, 10) << "the guided grid fell back to the binary search?";
+}
+
+TEST(LightTouch, CallbackReturningFalseStopsTheSearch) {
+  // plain bisection needs about 20 LMI solves at tol 1e-6; stopping after the third leaves the
+  // search with at most the certificates verified so far, each still verified
+  // (at a rho between the spectral radius and rho_min(1), where omega = 1 is not certified)
+  const auto inst = coevo::test::tiny_market(1, 8, 2, 2);
+  const auto p = cert::LightTouchProblem::from(inst);
+  const double sr = coevo::dynamics::spectral_radius(inst.A_F);
+  const double rho = sr + 0.5 * (cert::smallest_rho(p, 1.0, {}, 1e-5).rho - sr);
+  cert::Settings s;
+  int calls = 0;
+  s.callback = [&](const cert::Certificate&) { return ++calls < 3; };
+  const auto r = cert::largest_omega(p, rho, s, 1e-6, cert::Search::Bisection);
+  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(r.lmi_solves, 3);
+  EXPECT_TRUE(!r.certified || r.certificate.verified);
+  const auto full = cert::largest_omega(p, rho, {}, 1e-6, cert::Search::Bisection);
+  EXPECT_GT(full.lmi_solves, 10);
 }
 
 TEST(LightTouch, ExactGuidedSearchAgreesWithBisection) {

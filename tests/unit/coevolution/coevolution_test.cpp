@@ -5,12 +5,17 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <chrono>
 #include <cmath>
+#include <sstream>
+#include <thread>
 #include <vector>
 
 #include "coevo/coevolution/market_game.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/gne/extragradient.hpp"
+#include "coevo/gne/file_game.hpp"
+#include "coevo/gne/forward_backward.hpp"
 #include "coevo/gne/quadratic_game.hpp"
 #include "generators.hpp"
 
@@ -66,7 +71,7 @@ TEST(CoEvolution, ScalarGameMatchesClosedForm) {
   const auto game = scalar_game(a, b, k, q, r, xbar);
   gne::SolodovTseng<gne::QuadraticGame> solver(tight_gne_settings());
   co::Settings cs;
-  cs.tol = 1e-12;
+  cs.eps = 1e-12;
   co::CoEvolution loop(game, solver, cs);
   const auto& res = loop.run(Vec::Constant(1, -3.0));
   ASSERT_TRUE(res.converged) << res.message;
@@ -96,13 +101,97 @@ TEST(CoEvolution, RunOnATemporaryLoopReturnsAResultThatOutlivesIt) {
   const auto game = scalar_game(a, b, k, q, r, xbar);
   gne::SolodovTseng<gne::QuadraticGame> solver(tight_gne_settings());
   co::Settings cs;
-  cs.tol = 1e-12;
+  cs.eps = 1e-12;
   const auto& res = co::CoEvolution(game, solver, cs).run(Vec::Constant(1, 5.0));
   ASSERT_TRUE(res.converged) << res.message;
   const double s = q * b * b * k * k / (q * b * b * k * k + r);
   EXPECT_NEAR(res.x_final(0), s * xbar / (1 - a * (1 - s)), 1e-10);
   ASSERT_FALSE(res.trajectory.empty());
   EXPECT_NEAR(res.trajectory.front().x(0), 5.0, 1e-15);
+}
+
+// What the concepts accept and refuse (the refusal with its message: the compile-fail ctest
+// CoEvolution.CompileFail.GameWithoutDynamics).
+static_assert(gne::Game<gne::QuadraticGame> && gne::Game<gne::AffineGame> && gne::Game<gne::FileGame>);
+static_assert(co::DynamicGame<gne::QuadraticGame>);
+static_assert(!co::DynamicGame<gne::AffineGame>, "AffineGame has no next_state / input / A / B");
+static_assert(!gne::Game<int> && !co::DynamicGame<int>);
+static_assert(gne::SolverFor<gne::SolodovTseng<gne::QuadraticGame>, gne::QuadraticGame>);
+static_assert(gne::SolverFor<gne::Extragradient<gne::AffineGame>, gne::AffineGame>);
+static_assert(gne::SolverFor<gne::ForwardBackward<gne::QuadraticGame>, gne::QuadraticGame>);
+static_assert(!gne::SolverFor<gne::SolodovTseng<gne::AffineGame>, gne::QuadraticGame>, "a solver for another game");
+
+// The loop owns what it runs: built from temporaries (nothing outlives the statement but the
+// loop), and a copy: changing the caller's game afterwards does not change the loop's. Checked
+// against the closed form of the scalar game.
+TEST(CoEvolution, OwnsItsGameAndSolver) {
+  const double a = 0.8, b = 0.5, k = 0.9, q = 2.0, r = 0.3, xbar = 4.0;
+  const double s = q * b * b * k * k / (q * b * b * k * k + r);
+  const double xstar = s * xbar / (1 - a * (1 - s));
+  co::Settings cs;
+  cs.eps = 1e-12;
+  co::CoEvolution from_temporaries(scalar_game(a, b, k, q, r, xbar),
+                                   gne::SolodovTseng<gne::QuadraticGame>(tight_gne_settings()), cs);
+  const auto& r1 = from_temporaries.run(Vec::Constant(1, -3.0));
+  ASSERT_TRUE(r1.converged) << r1.message;
+  EXPECT_NEAR(r1.x_final(0), xstar, 1e-10);
+
+  auto game = scalar_game(a, b, k, q, r, xbar);
+  gne::SolodovTseng<gne::QuadraticGame> solver(tight_gne_settings());
+  co::CoEvolution loop(game, solver, cs);
+  game.set_target(0, Vec::Constant(1, -100.0));  // the caller's copy only
+  const auto& r2 = loop.run(Vec::Constant(1, -3.0));
+  ASSERT_TRUE(r2.converged) << r2.message;
+  EXPECT_NEAR(r2.x_final(0), xstar, 1e-10);
+  EXPECT_EQ(loop.game().agent(0).xbar(0), xbar);
+  EXPECT_TRUE(coevo::is_usable(loop.solver().result().status));
+  EXPECT_EQ(solver.result().status, coevo::Status::Unsolved);  // the caller's solver was not used
+  // the loop's own game can be changed between runs: new target, new closed form
+  loop.game().set_target(0, Vec::Constant(1, 1.0));
+  const auto& r3 = loop.run(Vec::Constant(1, 0.0));
+  ASSERT_TRUE(r3.converged) << r3.message;
+  EXPECT_NEAR(r3.x_final(0), s * 1.0 / (1 - a * (1 - s)), 1e-10);
+}
+
+// Settings::callback sees every step and stops the run with Status::Interrupted; verbose output
+// goes to Settings::log; time_limit_s stops with Status::TimeLimit.
+TEST(CoEvolution, CallbackLogAndTimeLimitFollowTheHouseConventions) {
+  const auto game = scalar_game(0.8, 0.5, 0.9, 2.0, 0.3, 4.0);
+  gne::SolodovTseng<gne::QuadraticGame> solver(tight_gne_settings());
+  co::Settings cs;
+  cs.eps = 1e-12;
+  std::vector<int> seen;
+  cs.callback = [&](const co::StepRecord& rec) {
+    seen.push_back(rec.k);
+    return rec.k < 2;
+  };
+  std::ostringstream log;
+  cs.verbose = true;
+  cs.log = &log;
+  co::CoEvolution loop(game, solver, cs);
+  const auto& r = loop.run(Vec::Constant(1, -3.0));
+  EXPECT_EQ(r.status, coevo::Status::Interrupted);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(seen, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_NE(r.message.find("callback"), std::string::npos);
+  EXPECT_NE(log.str().find("step 2 "), std::string::npos) << log.str();
+  EXPECT_EQ(log.str().find("step 3 "), std::string::npos) << log.str();
+
+  // 20 ms per step (a slow callback) against a 50 ms limit: the run stops after about three
+  // steps, long before the ~35 steps it needs to converge (rate 0.34 from 3 to 1e-12)
+  co::Settings timed;
+  timed.eps = 1e-12;
+  timed.time_limit_s = 0.05;
+  timed.callback = [](const co::StepRecord&) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return true;
+  };
+  const auto& t = co::CoEvolution(game, solver, timed).run(Vec::Constant(1, -3.0));
+  EXPECT_EQ(t.status, coevo::Status::TimeLimit) << t.message;
+  EXPECT_FALSE(t.converged);
+  EXPECT_GE(t.time_s, 0.05);
+  EXPECT_LE(t.steps, 10);
 }
 
 // Several agents with local boxes that bind, no shared rows: every step of the loop and its final
@@ -151,7 +240,7 @@ TEST(CoEvolution, EveryStepRecheckedFromTheGameMatrices) {
   gs.eps_abs = 1e-11;
   gne::SolodovTseng<gne::QuadraticGame> solver(gs);
   co::Settings cs;
-  cs.tol = 1e-10;
+  cs.eps = 1e-10;
   co::CoEvolution loop(game, solver, cs);
   const Vec x0 = Vec::LinSpaced(n, -2.0, 2.0);
   const auto& res = loop.run(x0);
@@ -220,7 +309,7 @@ TEST(CoEvolution, RejectsBadInput) {
   game.add_agent(agent);
   gne::SolodovTseng<gne::QuadraticGame> solver;
   co::Settings cs;
-  cs.tol = -1;
+  cs.eps = -1;
   co::CoEvolution bad(game, solver, cs);
   EXPECT_THROW(bad.run(Vec::Zero(2)), coevo::invalid_input);
   co::CoEvolution loop(game, solver);

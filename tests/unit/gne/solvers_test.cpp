@@ -272,14 +272,38 @@ TEST(GneSolvers, BadInputThrows) {
 
 TEST(GneSolvers, CallbackSeesIterationsAndCanStop) {
   const auto [game, x] = make_random_game(3, false);
-  SolodovTseng<AffineGame> st(tight());
+  Settings s = tight();
   int calls = 0;
-  st.set_callback([&](const IterationInfo& info) {
+  s.callback = [&](const IterationInfo& info) {
     ++calls;
     EXPECT_NE(info.y, nullptr);
     return info.iteration < 2;
-  });
+  };
+  SolodovTseng<AffineGame> st(s);
   const Result& r = st.solve(game, x);
   EXPECT_EQ(calls, 3);
+  EXPECT_EQ(r.status, coevo::Status::Interrupted);
   EXPECT_NE(r.message.find("callback"), std::string::npos);
+  EXPECT_EQ(r.info.iterations, 2);
+  // the residual at the returned point is still reported, and recomputes independently
+  EXPECT_NEAR(r.info.natural_residual, natural_residual(game, r.y, x), 1e-12);
+}
+
+TEST(GneSolvers, ForwardBackwardCallbackStopsWithInterrupted) {
+  const auto [game, x] = make_random_game(3, true);
+  Settings s = tight();
+  int calls = 0;
+  s.callback = [&](const IterationInfo& info) {
+    ++calls;
+    EXPECT_NE(info.multipliers, nullptr);
+    return info.iteration < 4;
+  };
+  ForwardBackward<AffineGame> fb(s);
+  const Result& r = fb.solve(game, x);
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(r.status, coevo::Status::Interrupted);
+  EXPECT_FALSE(coevo::is_usable(r.status));
+  // without the callback the same solve runs to convergence
+  ForwardBackward<AffineGame> plain(tight());
+  EXPECT_TRUE(coevo::is_usable(plain.solve(game, x).status));
 }

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/dynamics/lti.hpp"
 #include "coevo/gne/best_response.hpp"
@@ -38,7 +39,7 @@ inline bool any_active(const gne::SharedConstraints& S, const std::vector<Index>
 
 }  // namespace detail
 
-template <gne::Game Game, typename Solver>
+template <DynamicGame Game, gne::SolverFor<Game> Solver>
 const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
   if (auto err = m_settings.validate()) throw invalid_input("coevolution::Settings: " + *err);
   const Index n = m_game.state_dimension();
@@ -92,23 +93,38 @@ const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
       rec.x = x;
       rec.y = y;
     }
-    const bool done = rec.step_norm <= m_settings.tol;
-    const bool more = !m_settings.progress || m_settings.progress(rec);
+    const bool done = rec.step_norm <= m_settings.eps;
+    if (m_settings.verbose)
+      log_stream(m_settings.log) << "step " << k << "  ||x_{k+1} - x_k|| " << rec.step_norm << "  GNE "
+                                 << coevo::to_string(rec.gne_status) << " in " << rec.gne_iterations
+                                 << " iterations, residual " << rec.gne_residual
+                                 << (rec.state_constraint_active ? "  (state-dependent row active)" : "") << '\n';
+    const bool more = !m_settings.callback || m_settings.callback(rec);
     R.trajectory.push_back(std::move(rec));
     if (done) {
       R.converged = true;
       R.status = Status::Solved;
       R.steps = k;
       std::ostringstream os;
-      os << "converged: ||x_{k+1} - x_k|| <= " << m_settings.tol << " at step " << k;
+      os << "converged: ||x_{k+1} - x_k|| <= " << m_settings.eps << " at step " << k;
       R.message = os.str();
       break;
     }
-    if (k + 1 >= m_settings.max_steps || !more) {
-      R.status = more ? Status::MaxIterations : Status::Stalled;
+    const bool out_of_time = timer.seconds() > m_settings.time_limit_s;
+    if (k + 1 >= m_settings.max_iter || !more || out_of_time) {
       R.steps = k + 1;
-      R.message = more ? "max_steps = " + std::to_string(m_settings.max_steps) + " reached"
-                       : "stopped by the progress callback";
+      if (!more) {
+        R.status = Status::Interrupted;
+        R.message = "stopped by the callback after step " + std::to_string(k);
+      } else if (out_of_time) {
+        R.status = Status::TimeLimit;
+        std::ostringstream os;
+        os << "time_limit_s = " << m_settings.time_limit_s << " reached after " << k + 1 << " steps";
+        R.message = os.str();
+      } else {
+        R.status = Status::MaxIterations;
+        R.message = "max_iter = " + std::to_string(m_settings.max_iter) + " steps reached";
+      }
       x = x_next;
       xs.push_back(x);
       break;
@@ -122,8 +138,8 @@ const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
   std::vector<double> e;
   for (const Vec& xk : xs) e.push_back((xk - R.x_final).norm());
   if (!e.empty()) e.pop_back();  // e_K = 0
-  // x_K is within ~tol / (1 - rate) of x*: keep the points four orders above that.
-  const double floor = std::max(1e4 * m_settings.tol, 1e-12 * (e.empty() ? 0.0 : e.front()));
+  // x_K is within ~eps / (1 - rate) of x*: keep the points four orders above that.
+  const double floor = std::max(1e4 * m_settings.eps, 1e-12 * (e.empty() ? 0.0 : e.front()));
   R.observed_rate = observed_rate(e, floor, &R.max_step_ratio);
 
   // Definition def:e_GNEP at x* = (I - A)^{-1} B K y_K.

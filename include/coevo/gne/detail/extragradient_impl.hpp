@@ -102,9 +102,10 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
       }
     }
     if (r.status == Status::PrimalInfeasible || r.status == Status::NumericalError) break;
-    if (m_callback) {
+    if (s.callback) {
       IterationInfo info{it, bound, tau, &y, nullptr};
-      if (!m_callback(info)) {
+      if (!s.callback(info)) {
+        r.status = Status::Interrupted;
         why = "stopped by the callback";
         break;
       }

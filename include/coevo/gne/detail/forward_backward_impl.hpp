@@ -162,9 +162,10 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
       ++it;
       break;
     }
-    if (m_callback) {
+    if (s.callback) {
       IterationInfo info{it, kkt, alpha, &y, &lam};
-      if (!m_callback(info)) {
+      if (!s.callback(info)) {
+        r.status = Status::Interrupted;
         why = "stopped by the callback";
         ++it;
         break;

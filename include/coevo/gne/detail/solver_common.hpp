@@ -1,11 +1,12 @@
 // Pieces shared by the GNE solvers: input checks, the starting point, the result epilogue.
 #pragma once
 #include <cmath>
-#include <iostream>
+#include <ostream>
 #include <optional>
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/gne/feasible_projection.hpp"
 #include "coevo/gne/game.hpp"
@@ -46,7 +47,7 @@ inline void check_settings(const Settings& s) {
   if (auto msg = s.validate()) throw invalid_input(*msg);
 }
 
-inline std::ostream& log_stream(const Settings& s) { return s.log ? *s.log : std::cout; }
+inline std::ostream& log_stream(const Settings& s) { return coevo::log_stream(s.log); }
 
 /// The tolerance of the stopping test at the point y.
 inline double tolerance(const Settings& s, const Vec& y) { return s.eps_abs + s.eps_rel * y.norm(); }
@@ -144,6 +145,7 @@ class Watchdog {
 ///   residual <= reduced_factor tol            AlmostSolved (whatever stopped the run)
 ///   residual larger                           MaxIterations (or the run's TimeLimit), or
 ///                                             NumericalError when the solver's test had passed
+///   Settings::callback returned false    Interrupted (residuals reported, status kept)
 ///   residual not computable (the projection onto K(x) failed at the returned point)
 ///                                             PrimalInfeasible when the projector named
 ///                                             inconsistent rows, else NumericalError
@@ -155,6 +157,18 @@ void finish(const G& game, const Vec& x, FeasibleSetProjector& proj, const Setti
   const double nat = r.info.natural_residual;
   const double tol = tolerance(s, r.y);
   std::ostringstream os;
+  if (r.status == Status::Interrupted) {  // Settings::callback returned false: report, keep the status
+    if (!std::isnan(nat) && r.multipliers.size() == 0) {
+      r.multipliers = proj.lambda();
+      r.multipliers_eq = proj.mu();
+    }
+    if (!std::isnan(nat)) r.info.kkt_residual = kkt_residual(game, r.y, r.multipliers, r.multipliers_eq, x);
+    os << why << " at iteration " << r.info.iterations << "; natural residual " << nat << " (tolerance " << tol << ")"
+       << note;
+    r.message = os.str();
+    r.info.time_s = timer.seconds();
+    return;
+  }
   if (std::isnan(nat)) {
     if (proj.route() != FeasibleSetProjector::Route::Ipopt && !proj.conflicting().empty()) {
       report_infeasible(r, proj);
