@@ -9,6 +9,7 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "coevo/linalg/symmetric_eigen.hpp"
 
 namespace coevo::certificate::detail {
 
@@ -17,8 +18,8 @@ lmi::SdpBackend backend_of(const Settings& s);
 /// Adds the normalization of docs/certificates.md and the margin objective.
 void normalize(lmi::Model& m, const lmi::Variable& X, const lmi::Variable& lambda,
                bool lambda_unbounded, const Settings& s);
-double lambda_min_sym(const Mat& M);
-double lambda_max_sym(const Mat& M);
+using linalg::lambda_min_sym;  // of the symmetric part
+using linalg::lambda_max_sym;
 double condition_number_spd(const Mat& X);
 double spectral_radius_dense(const Mat& A);
 void fill_from_solution(Certificate& c, const lmi::Solution& s);

@@ -47,16 +47,6 @@ void normalize(lmi::Model& m, const lmi::Variable& X, const lmi::Variable& lambd
   m.maximize_margin();
 }
 
-double lambda_min_sym(const Mat& M) {
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues()(0);
-}
-
-double lambda_max_sym(const Mat& M) {
-  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly);
-  return es.eigenvalues()(M.rows() - 1);
-}
-
 double condition_number_spd(const Mat& X) {
   Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (X + X.transpose()), Eigen::EigenvaluesOnly);
   const double lo = es.eigenvalues()(0), hi = es.eigenvalues()(X.rows() - 1);

@@ -10,18 +10,14 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/core/validate.hpp"
+#include "coevo/linalg/symmetric_eigen.hpp"
 
 namespace coevo::gne {
 
 namespace {
 [[noreturn]] void fail(const std::string& s) { throw invalid_input(s); }
 
-// lambda_max of a symmetric PSD matrix.
-double lambda_max_sym(const Mat& S) {
-  if (S.rows() == 0) return 0.0;
-  Eigen::SelfAdjointEigenSolver<Mat> es(S, Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
+using linalg::lambda_max_sym;  // of a symmetric PSD matrix
 }  // namespace
 
 void SharedConstraints::validate(Index p, Index n) const {

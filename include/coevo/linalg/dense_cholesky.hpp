@@ -23,4 +23,7 @@ class DenseCholesky {
 
 static_assert(SpdFactorization<DenseCholesky>);
 
+/// The blocked solve of Eigen's LLT for all the right-hand sides at once.
+inline void solve_block(const DenseCholesky& f, const Mat& B, Mat& Y) { Y = f.llt().solve(B); }
+
 }  // namespace coevo::linalg

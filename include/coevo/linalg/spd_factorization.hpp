@@ -19,4 +19,26 @@ concept SpdFactorization = requires(F f, const typename F::Matrix& A, const Vec&
   f.solve(b, x);
 };
 
+/// Y = A^{-1} B for a block of right-hand sides with the last successful factorize(), column by
+/// column through F::solve. A backend with a blocked solve overloads it (DenseCholesky).
+template <SpdFactorization F>
+void solve_block(const F& f, const Mat& B, Mat& Y) {
+  Y.resize(B.rows(), B.cols());
+  Vec y;
+  for (Index j = 0; j < B.cols(); ++j) {
+    const Vec b = B.col(j);
+    f.solve(b, y);
+    Y.col(j) = y;
+  }
+}
+
+/// Factorizes A and solves A Y = B; false (Y untouched) when A is not positive definite (or the
+/// backend ran out of memory).
+template <SpdFactorization F>
+[[nodiscard]] bool factorize_and_solve(F& f, const typename F::Matrix& A, const Mat& B, Mat& Y) {
+  if (f.factorize(A) != FactorStatus::Ok) return false;
+  solve_block(f, B, Y);
+  return true;
+}
+
 }  // namespace coevo::linalg

@@ -90,32 +90,4 @@ TEST(ExactKernels, SweepBracketHoldsForSymmetricA) {
   EXPECT_NEAR(sw.lower, exact, 1e-12 * exact);
 }
 
-TEST(ExactKernels, DoublingSolvesTheDare) {
-  const int n = 8;
-  const Mat A = random_stable(n, 3, 0.9);
-  const Mat B = 0.05 * random_matrix(n, 2, 4);
-  const Mat G = -B * B.transpose();
-  const Mat H = 0.01 * Mat::Identity(n, n);
-  const auto dr = cd::kyp_sda_dare(A, G, H, 100, 1e-15);
-  ASSERT_TRUE(dr.converged);
-  // Independent residual check of Y = A^T Y A + H + A^T Y B (I - B^T Y B)^{-1} B^T Y A.
-  const Mat& Y = dr.Y;
-  const Mat W = Mat::Identity(2, 2) - B.transpose() * Y * B;
-  const Mat R = A.transpose() * Y * A + H + A.transpose() * Y * B * W.inverse() * B.transpose() * Y * A - Y;
-  EXPECT_LE(R.norm(), 1e-12 * Y.norm());
-  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat>(W).eigenvalues().minCoeff(), 0.0);
-  // Stabilizing: closed loop A + B (I - B^T Y B)^{-1} B^T Y A is Schur.
-  const Mat Acl = A + B * W.inverse() * B.transpose() * Y * A;
-  EXPECT_LT(spectral_radius(Acl), 1.0);
-}
-
-TEST(ExactKernels, BrentFindsRoot) {
-  int its = 0;
-  double other = 0;
-  const double r = cd::kyp_brent([](double x) { return x * x * x - 2.0; }, 0.0, 2.0, -2.0, 6.0,
-                                 1e-15, 200, &its, &other);
-  EXPECT_NEAR(r, std::cbrt(2.0), 1e-14);
-  EXPECT_LT(its, 60);
-}
-
 }  // namespace

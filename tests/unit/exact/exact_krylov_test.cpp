@@ -9,9 +9,10 @@
 #include <cmath>
 #include <random>
 
-#include "coevo/certificate/detail/exact_kernels.hpp"
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/dynamics/market_generator.hpp"
+#include "coevo/linalg/block_cg.hpp"
+#include "coevo/linalg/lanczos.hpp"
 
 namespace {
 
@@ -20,7 +21,7 @@ using coevo::Mat;
 using coevo::SpMat;
 using coevo::Vec;
 namespace cc = coevo::certificate;
-namespace cd = coevo::certificate::detail;
+namespace la = coevo::linalg;
 
 SpMat random_symmetric(Index n, double density, double diag, unsigned seed) {
   std::mt19937_64 g(seed);
@@ -65,21 +66,21 @@ TEST(ExactKrylov, RowWiseProductResidualAndBlockCgMatchDense) {
   const Mat B = uniform_matrix(150, 3, 101);
   for (double sign : {-1.0, 1.0}) {
     const double shift = 0.9;
-    const cd::ShiftedSymmetric op(A, shift, sign);
+    const la::ShiftedSymmetric op(A, shift, sign);
     Mat P = sign * Mat(A);
     P.diagonal().array() += shift;
-    cd::Block X = uniform_matrix(150, 3, 102), Y;
+    la::Block X = uniform_matrix(150, 3, 102), Y;
     Vec pdot;
     op.apply(X, Y, &pdot);
     EXPECT_LE((Mat(Y) - P * Mat(X)).norm(), 1e-14 * (P.norm() * Mat(X).norm()));
     EXPECT_NEAR(pdot(1), Mat(X).col(1).dot(P * Mat(X).col(1)), 1e-13);
-    cd::Block R;
-    const cd::Block Bb = B;
+    la::Block R;
+    const la::Block Bb = B;
     const double absn = op.residual(Bb, X, R);
     EXPECT_LE((Mat(R) - (B - P * Mat(X))).norm(), 1e-14 * absn);
     EXPECT_NEAR(absn, (B.cwiseAbs() + P.cwiseAbs() * Mat(X).cwiseAbs()).norm(), 1e-12 * absn);
-    cd::Block Ycg = cd::Block::Zero(150, 3);
-    const auto cg = cd::kyp_block_cg_rows(op, Bb, Ycg, 1e-13, 1000);
+    la::Block Ycg = la::Block::Zero(150, 3);
+    const auto cg = la::block_cg_rows(op, Bb, Ycg, 1e-13, 1000);
     EXPECT_TRUE(cg.converged);
     EXPECT_FALSE(cg.indefinite);
     const Mat Yd = P.llt().solve(B);
@@ -87,9 +88,9 @@ TEST(ExactKrylov, RowWiseProductResidualAndBlockCgMatchDense) {
   }
   // Indefinite: shift below lambda_max(A) is reported.
   Eigen::SelfAdjointEigenSolver<Mat> es(Mat(A), Eigen::EigenvaluesOnly);
-  const cd::ShiftedSymmetric bad(A, es.eigenvalues().maxCoeff() - 1e-3, -1.0);
-  cd::Block Y0 = cd::Block::Zero(150, 3);
-  EXPECT_TRUE(cd::kyp_block_cg_rows(bad, cd::Block(B), Y0, 1e-13, 2000).indefinite);
+  const la::ShiftedSymmetric bad(A, es.eigenvalues().maxCoeff() - 1e-3, -1.0);
+  la::Block Y0 = la::Block::Zero(150, 3);
+  EXPECT_TRUE(la::block_cg_rows(bad, la::Block(B), Y0, 1e-13, 2000).indefinite);
 }
 
 TEST(ExactKrylov, QuadratureMatchesDenseSolves) {
@@ -98,7 +99,7 @@ TEST(ExactKrylov, QuadratureMatchesDenseSolves) {
   B.col(3) = B.col(1);  // rank deficient, as two macro influencers
   Eigen::SelfAdjointEigenSolver<Mat> es(Mat(A), Eigen::EigenvaluesOnly);
   const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
-  cd::BlockLanczosQuadrature q(A, cd::Block(B));
+  la::BlockLanczosQuadrature q(A, la::Block(B));
   q.extend(60);
   for (double gap : {1e-1, 1e-3, 1e-6}) {
     const double rho = lmax + gap * (lmax - lmin);
@@ -128,7 +129,7 @@ TEST(ExactKrylov, QuadratureOnCaseStudyNetworkWithDeflation) {
   const Mat B = inst.B_F_dense();
   Eigen::SelfAdjointEigenSolver<Mat> es(inst.A_F_dense(), Eigen::EigenvaluesOnly);
   const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
-  cd::BlockLanczosQuadrature q(inst.A_F, cd::Block(B));
+  la::BlockLanczosQuadrature q(inst.A_F, la::Block(B));
   q.extend(120);
   for (double gap : {1e-2, 1e-4, 1e-6}) {
     const double rho = lmax + gap * (lmax - lmin);

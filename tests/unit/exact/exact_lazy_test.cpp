@@ -9,12 +9,12 @@
 #include <cmath>
 #include <random>
 
-#include "coevo/certificate/detail/exact_kernels.hpp"
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "coevo/linalg/sparse_symmetric.hpp"
 
 namespace {
 
@@ -23,7 +23,6 @@ using coevo::Mat;
 using coevo::SpMat;
 using coevo::Vec;
 namespace cc = coevo::certificate;
-namespace cd = coevo::certificate::detail;
 
 coevo::dynamics::MarketInstance market(Index nF, Index m, unsigned seed) {
   coevo::dynamics::MarketSettings s;
@@ -64,29 +63,29 @@ TEST(ExactLazy, OnePassSymmetryProofAgreesWithTheTranspose) {
     A.makeCompressed();
     // setFromTriplets sums duplicates in an order that may differ between (i, j) and (j, i): the
     // reference decides.
-    EXPECT_EQ(cd::exactly_symmetric(A), symmetric_by_transpose(A)) << trial;
+    EXPECT_EQ(coevo::linalg::exactly_symmetric(A), symmetric_by_transpose(A)) << trial;
     SpMat P = A;  // one value perturbed by one ulp
     if (P.nonZeros() > 0) {
       const Index k = trial % P.nonZeros();
       P.valuePtr()[k] = std::nextafter(P.valuePtr()[k], 2.0);
-      EXPECT_EQ(cd::exactly_symmetric(P), symmetric_by_transpose(P)) << trial;
+      EXPECT_EQ(coevo::linalg::exactly_symmetric(P), symmetric_by_transpose(P)) << trial;
     }
     SpMat Z = A;  // an explicit zero on one side only: the pattern differs
     Z.coeffRef(0, 59) += 0.0;
     Z.makeCompressed();
-    EXPECT_EQ(cd::exactly_symmetric(Z), symmetric_by_transpose(Z)) << trial;
+    EXPECT_EQ(coevo::linalg::exactly_symmetric(Z), symmetric_by_transpose(Z)) << trial;
   }
   // An exactly symmetric matrix is proven; a missing partner or a non-square matrix is not.
   const auto inst = market(500, 4, 2);
   EXPECT_TRUE(symmetric_by_transpose(inst.A_F));
-  EXPECT_TRUE(cd::exactly_symmetric(inst.A_F));
+  EXPECT_TRUE(coevo::linalg::exactly_symmetric(inst.A_F));
   SpMat L = SpMat(inst.A_F.triangularView<Eigen::Lower>());
   L.makeCompressed();
-  EXPECT_FALSE(cd::exactly_symmetric(L));
-  EXPECT_FALSE(cd::exactly_symmetric(SpMat(inst.B_F)));
+  EXPECT_FALSE(coevo::linalg::exactly_symmetric(L));
+  EXPECT_FALSE(coevo::linalg::exactly_symmetric(SpMat(inst.B_F)));
   SpMat U = inst.A_F;
   U.uncompress();  // not proven on uncompressed storage (the designer compresses first)
-  EXPECT_FALSE(cd::exactly_symmetric(U));
+  EXPECT_FALSE(coevo::linalg::exactly_symmetric(U));
 }
 
 double dense_sr(const SpMat& A) {
