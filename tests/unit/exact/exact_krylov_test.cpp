@@ -1,7 +1,6 @@
-// The large-n kernels of issue 7 against dense references computed here: the row-wise product
-// and residual of P = shift I + sign A, the fused block CG, the block Lanczos quadrature of
-// B^T (rho I -+ A)^{-2} B (also with a rank-deficient B and a deflating Krylov block, as on the
-// case-study networks), the z = -1 shortcut for A >= 0 (positive semidefinite), and rho_min / the
+// The large-n path of issue 7 against dense references computed here: the block Lanczos
+// quadrature of B^T (rho I -+ A)^{-2} B on a case-study network (rank-deficient B, a deflating
+// Krylov block; the kernels alone: tests/unit/linalg/krylov_test.cpp), the z = -1 shortcut for A >= 0 (positive semidefinite), and rho_min / the
 // frontier by the quadrature against the same designer with explicit solves.
 #include <gtest/gtest.h>
 
@@ -13,6 +12,7 @@
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/linalg/block_cg.hpp"
 #include "coevo/linalg/lanczos.hpp"
+#include "../linalg/sparse_fixtures.hpp"
 
 namespace {
 
@@ -22,95 +22,9 @@ using coevo::SpMat;
 using coevo::Vec;
 namespace cc = coevo::certificate;
 namespace la = coevo::linalg;
-
-SpMat random_symmetric(Index n, double density, double diag, unsigned seed) {
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::vector<coevo::Triplet> t;
-  for (Index i = 0; i < n; ++i)
-    for (Index j = i + 1; j < n; ++j)
-      if (u(g) < density) {
-        const double v = 0.02 * (u(g) - 0.3);
-        t.emplace_back(static_cast<int>(i), static_cast<int>(j), v);
-        t.emplace_back(static_cast<int>(j), static_cast<int>(i), v);
-      }
-  for (Index i = 0; i < n; ++i) t.emplace_back(static_cast<int>(i), static_cast<int>(i), diag + 0.01 * u(g));
-  SpMat A(n, n);
-  A.setFromTriplets(t.begin(), t.end());
-  A.makeCompressed();
-  return A;
-}
-
-/// r x c matrix with i.i.d. entries uniform in [-1, 1] (the distribution of Mat::Random), from a
-/// fixed seed: the test data are the same on every run.
-Mat uniform_matrix(Index r, Index c, unsigned seed) {
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  Mat M(r, c);
-  for (Index j = 0; j < c; ++j)
-    for (Index i = 0; i < r; ++i) M(i, j) = u(g);
-  return M;
-}
-
-/// lambda_max(Y^T Y), Y = (rho I + sign A)^{-1} B, dense.
-double dense_gram(const SpMat& A, const Mat& B, double rho, double sign) {
-  Mat P = sign * Mat(A);
-  P.diagonal().array() += rho;
-  const Mat Y = P.llt().solve(B);
-  Eigen::SelfAdjointEigenSolver<Mat> es(Y.transpose() * Y, Eigen::EigenvaluesOnly);
-  return es.eigenvalues().maxCoeff();
-}
-
-TEST(ExactKrylov, RowWiseProductResidualAndBlockCgMatchDense) {
-  const SpMat A = random_symmetric(150, 0.05, 0.4, 1);
-  const Mat B = uniform_matrix(150, 3, 101);
-  for (double sign : {-1.0, 1.0}) {
-    const double shift = 0.9;
-    const la::ShiftedSymmetric op(A, shift, sign);
-    Mat P = sign * Mat(A);
-    P.diagonal().array() += shift;
-    la::Block X = uniform_matrix(150, 3, 102), Y;
-    Vec pdot;
-    op.apply(X, Y, &pdot);
-    EXPECT_LE((Mat(Y) - P * Mat(X)).norm(), 1e-14 * (P.norm() * Mat(X).norm()));
-    EXPECT_NEAR(pdot(1), Mat(X).col(1).dot(P * Mat(X).col(1)), 1e-13);
-    la::Block R;
-    const la::Block Bb = B;
-    const double absn = op.residual(Bb, X, R);
-    EXPECT_LE((Mat(R) - (B - P * Mat(X))).norm(), 1e-14 * absn);
-    EXPECT_NEAR(absn, (B.cwiseAbs() + P.cwiseAbs() * Mat(X).cwiseAbs()).norm(), 1e-12 * absn);
-    la::Block Ycg = la::Block::Zero(150, 3);
-    const auto cg = la::block_cg_rows(op, Bb, Ycg, 1e-13, 1000);
-    EXPECT_TRUE(cg.converged);
-    EXPECT_FALSE(cg.indefinite);
-    const Mat Yd = P.llt().solve(B);
-    EXPECT_LE((Mat(Ycg) - Yd).norm(), 1e-11 * Yd.norm());
-  }
-  // Indefinite: shift below lambda_max(A) is reported.
-  Eigen::SelfAdjointEigenSolver<Mat> es(Mat(A), Eigen::EigenvaluesOnly);
-  const la::ShiftedSymmetric bad(A, es.eigenvalues().maxCoeff() - 1e-3, -1.0);
-  la::Block Y0 = la::Block::Zero(150, 3);
-  EXPECT_TRUE(la::block_cg_rows(bad, la::Block(B), Y0, 1e-13, 2000).indefinite);
-}
-
-TEST(ExactKrylov, QuadratureMatchesDenseSolves) {
-  const SpMat A = random_symmetric(400, 0.02, 0.5, 3);
-  Mat B = uniform_matrix(400, 4, 103);
-  B.col(3) = B.col(1);  // rank deficient, as two macro influencers
-  Eigen::SelfAdjointEigenSolver<Mat> es(Mat(A), Eigen::EigenvaluesOnly);
-  const double lmax = es.eigenvalues().maxCoeff(), lmin = es.eigenvalues().minCoeff();
-  la::BlockLanczosQuadrature q(A, la::Block(B));
-  q.extend(60);
-  for (double gap : {1e-1, 1e-3, 1e-6}) {
-    const double rho = lmax + gap * (lmax - lmin);
-    for (double sign : {-1.0, 1.0}) {
-      const double ref = dense_gram(A, B, rho, sign);
-      EXPECT_NEAR(q.gram_lambda_max(rho, sign, q.steps()), ref, 1e-9 * ref) << "gap " << gap << " sign " << sign;
-    }
-  }
-  // Below the top of the spectrum the estimate says: not positive definite.
-  EXPECT_EQ(q.gram_lambda_max(lmax - 1e-3 * (lmax - lmin), -1.0, q.steps()), std::numeric_limits<double>::infinity());
-}
+using coevo::test::dense_gram;
+using coevo::test::random_sparse_symmetric;
+using coevo::test::uniform_matrix;
 
 coevo::dynamics::MarketInstance market(Index nF, Index m, unsigned seed) {
   coevo::dynamics::MarketSettings s;
@@ -200,7 +114,7 @@ namespace {
 TEST(ExactKrylov, DesignerUsesTheQuadratureWhenItPassesTheCheck) {
   // A generic sparse symmetric A (no rounding-level structure): the quadrature passes its
   // explicit check and the frontier equals the explicit-solve frontier.
-  const SpMat A = random_symmetric(600, 0.01, 0.5, 21);
+  const SpMat A = random_sparse_symmetric(600, 0.01, 0.5, 21);
   const Mat B = uniform_matrix(600, 3, 104).cwiseAbs() * 0.01;
   cc::ExactSettings kry, exp;
   kry.solve_method = exp.solve_method = cc::SolveMethod::BlockCg;
