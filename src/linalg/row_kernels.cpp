@@ -76,33 +76,32 @@ template <int R>
   }
 }
 
+/// Each kernel K<R> twice: avx2() compiled for AVX2 + FMA, base() for the baseline ISA (the
+/// always-inline kernel is inlined into both).
 template <int R>
-[[gnu::target("avx2,fma")]] void rows_prev_ak_avx2(double* w, const double* prev, const double* q, const double* bt,
-                                                   double* ak, Index len) {
-  kernel_prev_ak<R>(w, prev, q, bt, ak, len);
-}
+struct PrevAk {
+  [[gnu::target("avx2,fma")]] static void avx2(double* w, const double* p, const double* q, const double* bt,
+                                               double* ak, Index len) { kernel_prev_ak<R>(w, p, q, bt, ak, len); }
+  static void base(double* w, const double* p, const double* q, const double* bt, double* ak, Index len) {
+    kernel_prev_ak<R>(w, p, q, bt, ak, len);
+  }
+};
 template <int R>
-void rows_prev_ak_base(double* w, const double* prev, const double* q, const double* bt, double* ak, Index len) {
-  kernel_prev_ak<R>(w, prev, q, bt, ak, len);
-}
+struct Project {
+  [[gnu::target("avx2,fma")]] static void avx2(double* w, const double* q, const double* a, double* c, double* g,
+                                               Index len) { kernel_project<R>(w, q, a, c, g, len); }
+  static void base(double* w, const double* q, const double* a, double* c, double* g, Index len) {
+    kernel_project<R>(w, q, a, c, g, len);
+  }
+};
 template <int R>
-[[gnu::target("avx2,fma")]] void rows_project_avx2(double* w, const double* q, const double* a, double* cacc,
-                                                   double* gacc, Index len) {
-  kernel_project<R>(w, q, a, cacc, gacc, len);
-}
-template <int R>
-void rows_project_base(double* w, const double* q, const double* a, double* cacc, double* gacc, Index len) {
-  kernel_project<R>(w, q, a, cacc, gacc, len);
-}
-template <int R>
-[[gnu::target("avx2,fma")]] void rows_update_avx2(double* x, const double* q, const double* cm, const double* tm,
-                                                  double* gacc, Index len) {
-  kernel_update<R>(x, q, cm, tm, gacc, len);
-}
-template <int R>
-void rows_update_base(double* x, const double* q, const double* cm, const double* tm, double* gacc, Index len) {
-  kernel_update<R>(x, q, cm, tm, gacc, len);
-}
+struct Update {
+  [[gnu::target("avx2,fma")]] static void avx2(double* x, const double* q, const double* cm, const double* tm,
+                                               double* g, Index len) { kernel_update<R>(x, q, cm, tm, g, len); }
+  static void base(double* x, const double* q, const double* cm, const double* tm, double* g, Index len) {
+    kernel_update<R>(x, q, cm, tm, g, len);
+  }
+};
 
 /// Calls f(std::integral_constant<int, R>) for the block widths with compiled row kernels.
 template <typename F>
@@ -135,31 +134,29 @@ bool cpu_has_avx2_fma() {
   return yes;
 }
 
-void rows_prev_ak(Index r, double* w, const double* prev, const double* q, const double* bt, double* ak, Index len) {
+namespace {
+/// K<r>::avx2 or K<r>::base by the CPU, for a width r with compiled kernels (else nothing).
+template <template <int> class K, typename... Args>
+void dispatch(Index r, Args... args) {
   const bool avx = cpu_has_avx2_fma();
   (void)with_width(r, [&](auto rc) {
     constexpr int R = decltype(rc)::value;
-    if (avx) rows_prev_ak_avx2<R>(w, prev, q, bt, ak, len);
-    else rows_prev_ak_base<R>(w, prev, q, bt, ak, len);
+    if (avx) K<R>::avx2(args...);
+    else K<R>::base(args...);
   });
+}
+}  // namespace
+
+void rows_prev_ak(Index r, double* w, const double* prev, const double* q, const double* bt, double* ak, Index len) {
+  dispatch<PrevAk>(r, w, prev, q, bt, ak, len);
 }
 
 void rows_project(Index r, double* w, const double* q, const double* a, double* cacc, double* gacc, Index len) {
-  const bool avx = cpu_has_avx2_fma();
-  (void)with_width(r, [&](auto rc) {
-    constexpr int R = decltype(rc)::value;
-    if (avx) rows_project_avx2<R>(w, q, a, cacc, gacc, len);
-    else rows_project_base<R>(w, q, a, cacc, gacc, len);
-  });
+  dispatch<Project>(r, w, q, a, cacc, gacc, len);
 }
 
 void rows_update(Index r, double* x, const double* q, const double* cm, const double* tm, double* gacc, Index len) {
-  const bool avx = cpu_has_avx2_fma();
-  (void)with_width(r, [&](auto rc) {
-    constexpr int R = decltype(rc)::value;
-    if (avx) rows_update_avx2<R>(x, q, cm, tm, gacc, len);
-    else rows_update_base<R>(x, q, cm, tm, gacc, len);
-  });
+  dispatch<Update>(r, x, q, cm, tm, gacc, len);
 }
 
 }  // namespace coevo::linalg::detail
