@@ -116,18 +116,7 @@ void ExactDesigner::setup(const Mat& A, const Mat& B, int N, double theta_hat, E
   d.dense = true;
   d.Ad = A;
   d.As = SpMat();
-  d.B = B;
-  d.N = N;
-  d.theta_hat = theta_hat;
-  d.eta = std::move(eta);
-  d.spec = SpectralInfo{};
-  d.pole_angles.clear();
-  d.chol.reset();
-  d.predicted_fill = 0.0;
-  d.reset_solves();
-  d.gersh_lo = -kInf;
-  d.gersh_hi = kInf;
-  d.plus_dominated = false;
+  d.reset_problem(B, N, theta_hat, std::move(eta));
   d.finish_setup(true);
 }
 
@@ -136,18 +125,7 @@ void ExactDesigner::setup(const SpMat& A, const Mat& B, int N, double theta_hat,
   validate::finite(A, "A");
   validate_common(A.rows(), B, N, theta_hat, eta);
   auto& d = *m_impl;
-  d.B = B;
-  d.N = N;
-  d.theta_hat = theta_hat;
-  d.eta = std::move(eta);
-  d.spec = SpectralInfo{};
-  d.pole_angles.clear();
-  d.chol.reset();
-  d.predicted_fill = 0.0;
-  d.reset_solves();
-  d.gersh_lo = -kInf;
-  d.gersh_hi = kInf;
-  d.plus_dominated = false;
+  d.reset_problem(B, N, theta_hat, std::move(eta));
   d.B_rows.resize(0, 0);
   d.B_unique.resize(0, 0);
   d.unique_cols.clear();

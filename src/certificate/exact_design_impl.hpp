@@ -206,6 +206,22 @@ struct ExactDesigner::Impl {
   double explicit_rho = kNaN, explicit_h = kNaN;
   bool as_exactly_symmetric = false;  // setup proved As == As^T (linalg::exactly_symmetric)
 
+  /// The part of setup() common to dense and sparse A: the problem data and every cache reset.
+  void reset_problem(const Mat& B_in, int N_in, double theta_hat_in, EtaFunction eta_in) {
+    B = B_in;
+    N = N_in;
+    theta_hat = theta_hat_in;
+    eta = std::move(eta_in);
+    spec = SpectralInfo{};
+    pole_angles.clear();
+    chol.reset();
+    predicted_fill = 0.0;
+    reset_solves();
+    gersh_lo = -kInf;
+    gersh_hi = kInf;
+    plus_dominated = false;
+  }
+
   void reset_solves() {
     last_rho = kNaN;
     explicit_rho = explicit_h = kNaN;
