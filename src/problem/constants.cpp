@@ -84,9 +84,25 @@ Constants::Constants(const Problem& pb) {
       const auto& b = pb.agents[static_cast<std::size_t>(j)];
       m_M.block(off[static_cast<std::size_t>(i)], off[static_cast<std::size_t>(j)], a.p(), b.p()) = left * b.Kbar;
     }
-    const auto& c = std::get<QuadraticCost>(a.cost);
-    if (c.R.size() > 0) m_D.block(off[static_cast<std::size_t>(i)], off[static_cast<std::size_t>(i)], a.p(), a.p()) = c.R;
+    const Index oi = off[static_cast<std::size_t>(i)];
+    if (const auto* e = std::get_if<ExpressionCost>(&a.cost)) {
+      // <grad f_i(y) - grad f_i(z), y - z> >= mu_i ||y_i - z_i||^2 (supplied): mu_i I in D bounds eta
+      // from below; ||grad f_i(y) - grad f_i(z)|| <= L_i ||y_i - z_i|| adds max_i L_i to ell
+      m_D.block(oi, oi, a.p(), a.p()) = e->mu * Mat::Identity(a.p(), a.p());
+      m_L_expr = std::max(m_L_expr, e->L);
+      m_exact = false;
+    } else {
+      const auto& c = std::get<QuadraticCost>(a.cost);
+      if (c.R.size() > 0) m_D.block(oi, oi, a.p(), a.p()) = c.R;
+    }
   }
+  m_D_track = m_D;
+  if (!m_exact)
+    for (Index i = 0; i < N; ++i)
+      if (std::holds_alternative<ExpressionCost>(pb.agents[static_cast<std::size_t>(i)].cost)) {
+        const Index oi = off[static_cast<std::size_t>(i)], pi = pb.agents[static_cast<std::size_t>(i)].p();
+        m_D_track.block(oi, oi, pi, pi).setZero();
+      }
 
   // theta_hat = ||T||, T = col(Kbar_i' B' Q_i A): ||T||^2 = lambda_max(T T'), (T T')_ij =
   // Kbar_i' Y_i' Y_j Kbar_j with Y_i = A' Q_i B (n x m)
@@ -160,9 +176,9 @@ double Constants::eta(double omega) const {
 
 double Constants::ell(double omega) const {
   check_omega(omega, "ell");
-  const Mat J = omega * omega * m_M + m_D;
+  const Mat J = omega * omega * m_M + m_D_track;
   Eigen::JacobiSVD<Mat> svd(J);
-  return svd.singularValues()(0);
+  return svd.singularValues()(0) + m_L_expr;  // triangle inequality over F_track + col(grad f_i)
 }
 
 double Constants::theta(double omega) const {
@@ -179,7 +195,7 @@ gne::MonotonicityConstants Constants::at(double omega) const {
   c.eta = eta(omega);
   c.ell = ell(omega);
   c.theta = theta(omega);
-  c.exact = true;
+  c.exact = m_exact;
   return c;
 }
 

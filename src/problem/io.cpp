@@ -175,8 +175,26 @@ gne::Set local_set(const Fields& f, Index p) {
   f.fail("type", "expected one of orthant, box, budget, simplex, ball, halfspace, got '" + type + "'");
 }
 
+// "cost": {"f": EXPR, "gradient": [EXPR x p], "mu": number, "L": number} (an ExpressionCost)
+ExpressionCost expression_cost(const Fields& f, Index p) {
+  refuse_unknown(f, {"f", "gradient", "mu", "L"});
+  ExpressionCost c;
+  c.f = f.string("f");
+  const json& g = f.get("gradient");
+  if (!g.is_array()) f.fail("gradient", "expected a list of " + std::to_string(p) + " expressions, got " + std::string(g.type_name()));
+  if (static_cast<Index>(g.size()) != p)
+    f.fail("gradient", "expected " + std::to_string(p) + " expressions (one per variable), got " + std::to_string(g.size()));
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    if (!g[k].is_string()) f.fail("gradient", "entry " + std::to_string(k) + ": expected an expression (a string), got " + std::string(g[k].type_name()));
+    c.gradient.push_back(g[k].get<std::string>());
+  }
+  c.mu = f.number("mu");
+  c.L = f.number("L");
+  return c;
+}
+
 Agent agent(const Fields& f, Index n, Index m, const Context& cx) {
-  refuse_unknown(f, {"name", "p", "Kbar", "Q", "xbar", "R", "r", "local", "polyhedron"});
+  refuse_unknown(f, {"name", "p", "Kbar", "Q", "xbar", "R", "r", "cost", "local", "polyhedron"});
   Agent a;
   if (f.has("name")) a.name = f.string("name");
   const Index p = dimension(f, "p", cx);
@@ -203,14 +221,19 @@ Agent agent(const Fields& f, Index n, Index m, const Context& cx) {
     }
   }
   a.xbar = vector(f, "xbar", n, true);
-  QuadraticCost c;
-  if (f.has("R")) {
-    const json& R = f.get("R");
-    if (R.is_number()) c.R = Fields::entry(f, "R", R, "the value") * Mat::Identity(p, p);
-    else c.R = dense_matrix(f, "R", p, p, cx);
+  if (f.has("cost")) {
+    if (f.has("R") || f.has("r")) f.fail("cost", "an expression cost excludes the fields 'R' and 'r' (f_i is one or the other)");
+    a.cost = expression_cost(sub_object(f, "cost", f.get("cost"), "field 'cost'"), p);
+  } else {
+    QuadraticCost c;
+    if (f.has("R")) {
+      const json& R = f.get("R");
+      if (R.is_number()) c.R = Fields::entry(f, "R", R, "the value") * Mat::Identity(p, p);
+      else c.R = dense_matrix(f, "R", p, p, cx);
+    }
+    if (f.has("r")) c.r = vector(f, "r", p, true);
+    a.cost = std::move(c);
   }
-  if (f.has("r")) c.r = vector(f, "r", p, true);
-  a.cost = std::move(c);
   a.local = f.has("local") ? local_set(sub_object(f, "local", f.get("local"), "field 'local'"), p) : gne::Set{gne::Orthant{p}};
   if (f.has("polyhedron")) {
     const Fields pf = sub_object(f, "polyhedron", f.get("polyhedron"), "field 'polyhedron'");
@@ -346,9 +369,13 @@ json document(const Problem& pb, const std::optional<std::pair<std::string, std:
       case gne::Weight::Kind::Dense: o["Q"] = json{{"dense", rows_of(a.Q.dense)}}; break;
     }
     o["xbar"] = vec_of(a.xbar);
-    const auto& c = std::get<QuadraticCost>(a.cost);
-    if (c.R.size() > 0) o["R"] = rows_of(c.R);
-    if (c.r.size() > 0) o["r"] = vec_of(c.r);
+    if (const auto* e = std::get_if<ExpressionCost>(&a.cost)) {
+      o["cost"] = json{{"f", e->f}, {"gradient", e->gradient}, {"mu", e->mu}, {"L", e->L}};
+    } else {
+      const auto& c = std::get<QuadraticCost>(a.cost);
+      if (c.R.size() > 0) o["R"] = rows_of(c.R);
+      if (c.r.size() > 0) o["r"] = vec_of(c.r);
+    }
     // the default Orthant{} (n = 0) is the orthant of dimension p_i
     if (const auto* orth = std::get_if<gne::Orthant>(&a.local); orth != nullptr && orth->n == 0) o["local"] = json{{"type", "orthant"}};
     else o["local"] = set_of(a.local);

@@ -2,12 +2,14 @@
 #include "coevo/problem/problem.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "expression.hpp"
 
 namespace coevo::problem {
 namespace {
@@ -93,11 +95,6 @@ void check_set(const gne::Set& s, Index p, const std::string& field) {
   }
 }
 
-gne::Set resolved_set(const gne::Set& s, Index p) {
-  if (const auto* o = std::get_if<gne::Orthant>(&s); o != nullptr && o->n == 0) return gne::Orthant{p};
-  return s;
-}
-
 }  // namespace
 
 Index Problem::p() const {
@@ -125,6 +122,10 @@ Mat Problem::Kbar() const {
 
 Vec Problem::initial_state() const { return x0.size() == 0 ? Vec(Vec::Zero(n())) : x0; }
 
+bool Problem::has_expression_costs() const {
+  return std::any_of(agents.begin(), agents.end(), [](const Agent& a) { return std::holds_alternative<ExpressionCost>(a.cost); });
+}
+
 std::string agent_label(const Problem& problem, Index i) {
   const auto& a = problem.agents[static_cast<std::size_t>(i)];
   return "agents[" + std::to_string(i) + "]" + (a.name.empty() ? std::string() : " (" + a.name + ")");
@@ -148,17 +149,21 @@ void Problem::check() const {
     check_weight(a.Q, n, ag + ".Q");
     check_size(a.xbar, n, ag + ".xbar");
     check_finite(a.xbar, ag + ".xbar");
-    const auto& c = std::get<QuadraticCost>(a.cost);
-    if (c.R.size() > 0) {
-      check_dims(c.R.rows(), c.R.cols(), pi, pi, ag + ".R");
-      check_finite(c.R, ag + ".R");
-      check_symmetric_psd(c.R, ag + ".R");
-    }
-    if (c.r.size() > 0) {
-      check_size(c.r, pi, ag + ".r");
-      check_finite(c.r, ag + ".r");
-    }
     check_set(a.local, pi, ag + ".local");
+    if (const auto* e = std::get_if<ExpressionCost>(&a.cost)) {
+      detail::check_expression_cost(*e, a.local, pi, "Problem: " + ag + ".cost");
+    } else {
+      const auto& c = std::get<QuadraticCost>(a.cost);
+      if (c.R.size() > 0) {
+        check_dims(c.R.rows(), c.R.cols(), pi, pi, ag + ".R");
+        check_finite(c.R, ag + ".R");
+        check_symmetric_psd(c.R, ag + ".R");
+      }
+      if (c.r.size() > 0) {
+        check_size(c.r, pi, ag + ".r");
+        check_finite(c.r, ag + ".r");
+      }
+    }
     if (a.polyhedron) {
       const auto& P = *a.polyhedron;
       check_dims(P.G.rows(), P.G.cols(), P.h.size(), pi, ag + ".polyhedron.G");
@@ -225,6 +230,16 @@ Properties Problem::validate() const {
 gne::QuadraticGame make_game(const Problem& problem, double omega) {
   if (!std::isfinite(omega) || omega < 0) validate::fail("make_game: omega", "a finite value >= 0", num(omega));
   problem.check();
+  for (Index i = 0; i < problem.N(); ++i)
+    if (std::holds_alternative<ExpressionCost>(problem.agents[static_cast<std::size_t>(i)].cost))
+      validate::fail("make_game: " + agent_label(problem, i) + ".cost", "a quadratic f_i (R, r)",
+                     "an expression cost: use problem::make_expression_game (problem/expression_game.hpp)");
+  return detail::tracking_game(problem, omega);
+}
+
+namespace detail {
+
+gne::QuadraticGame tracking_game(const Problem& problem, double omega) {
   gne::QuadraticGame game(problem.A, problem.B);  // eq:linear_dynamics
   const Index p = problem.p();
   std::vector<Triplet> poly;
@@ -232,13 +247,14 @@ gne::QuadraticGame make_game(const Problem& problem, double omega) {
   std::vector<std::string> poly_names;
   for (Index i = 0; i < problem.N(); ++i) {
     const auto& a = problem.agents[static_cast<std::size_t>(i)];
-    const auto& c = std::get<QuadraticCost>(a.cost);
     gne::QuadraticAgent qa;
     qa.K = omega * a.Kbar;  // eq:controller with the light-touch family K_i = omega Kbar_i
     qa.Q = a.Q;
     qa.xbar = a.xbar;
-    qa.R = c.R;
-    qa.r = c.r;
+    if (const auto* c = std::get_if<QuadraticCost>(&a.cost)) {  // an ExpressionCost's f_i is added by ExpressionGame
+      qa.R = c->R;
+      qa.r = c->r;
+    }
     qa.local = resolved_set(a.local, a.p());
     qa.name = a.name.empty() ? "agent " + std::to_string(i) : a.name;
     if (a.polyhedron) {
@@ -267,4 +283,5 @@ gne::QuadraticGame make_game(const Problem& problem, double omega) {
   return game;
 }
 
+}  // namespace detail
 }  // namespace coevo::problem

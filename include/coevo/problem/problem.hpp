@@ -42,10 +42,28 @@ struct QuadraticCost {
   Vec r;
 };
 
-/// The agent-local part f_i of the cost. A variant so that expression-defined costs (muparser, as
-/// in the gnep-anchor/1 reader, with user-supplied monotonicity bounds) can be added as a second
-/// alternative without changing the code that handles the quadratic one.
-using LocalCost = std::variant<QuadraticCost>;
+/// f_i(y_i) given by expressions (muparser, as in the gnep-anchor/1 reader) in the agent's own
+/// variables y[0], ..., y[p_i - 1], with its gradient (p_i expressions, df_i/dy_i[k]) and two
+/// user-supplied bounds on Y_i (the agent's local set):
+///   mu: f_i is mu-strongly convex on Y_i, <g(y) - g(z), y - z> >= mu ||y - z||^2, g = grad f_i,
+///   L:  grad f_i is L-Lipschitz on Y_i,  ||g(y) - g(z)|| <= L ||y - z||.
+/// Per agent because F = tracking part + col(grad f_i) is block separable in the f part: the
+/// constants of Standing Assumption standing:strong_monotonicity follow as
+///   eta(omega) >= lambda_min(sym(omega^2 M + blkdiag(R_i or mu_i I))),
+///   ell(omega) <= ||omega^2 M + blkdiag(R_i or 0)|| + max_i L_i        (problem/constants.hpp).
+/// The bounds are NOT verified by the type system: problem/bounds.hpp checks them by sampling and
+/// along trajectories, and reports a violation. The gradient is checked against central
+/// differences of f at a few points of Y_i by Problem::check (an inconsistent gradient is an
+/// error naming the agent and the component).
+struct ExpressionCost {
+  std::string f;                      ///< f_i(y_i)
+  std::vector<std::string> gradient;  ///< p_i expressions, gradient[k] = df_i / dy_i[k]
+  double mu = 0.0;                    ///< supplied strong-convexity modulus (>= 0)
+  double L = 0.0;                     ///< supplied Lipschitz constant of grad f_i (>= mu)
+};
+
+/// The agent-local part f_i of the cost.
+using LocalCost = std::variant<QuadraticCost, ExpressionCost>;
 
 /// A polyhedron {G y_i <= h} in the agent's own coordinates (in addition to its local set).
 struct LocalRows {
@@ -114,6 +132,8 @@ struct Problem {
   [[nodiscard]] Mat Kbar() const;
   /// The initial state (x0, or zero when x0 is empty).
   [[nodiscard]] Vec initial_state() const;
+  /// True when some agent's f_i is an ExpressionCost (then make_expression_game, not make_game).
+  [[nodiscard]] bool has_expression_costs() const;
 
   /// Throws coevo::invalid_input naming the field and the agent ("Problem: agents[2] (firm 2).Q:
   /// expected a symmetric matrix, found ...") for bad sizes, NaN/Inf, non-symmetric or indefinite
@@ -128,7 +148,8 @@ struct Problem {
 
 /// The quadratic game at gain omega: K_i = omega Kbar_i (eq:controller), Q_i, xbar_i, R_i, r_i,
 /// Y_i, the agents' polyhedra and the shared rows, and the next-state bounds. Validates first;
-/// throws coevo::invalid_input when omega is not finite or negative.
+/// throws coevo::invalid_input when omega is not finite or negative, or when some agent has an
+/// ExpressionCost (use make_expression_game, problem/expression_game.hpp).
 [[nodiscard]] gne::QuadraticGame make_game(const Problem& problem, double omega);
 
 /// The name of agent i for messages: its name, or "agent i".
