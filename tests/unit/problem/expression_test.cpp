@@ -152,6 +152,17 @@ TEST(ExpressionCost, ConstantsAreBoundsOfTheExactOnes) {
   EXPECT_DOUBLE_EQ(ce.supplied_lipschitz(), e0.L);
 }
 
+TEST(ExpressionGame, OnAQuadraticProblemItHasTheQuadraticGamesConstants) {
+  const auto pb = coevo::test::random_problem(3, 2, {2, 1}, 24, /*symmetric=*/false);
+  const auto eg = pr::make_expression_game(pb, 0.8);
+  const auto qg = pr::make_game(pb, 0.8);
+  const auto ce = eg.constants(), cq = qg.constants();  // cq: gne::QuadraticGame's own formulas
+  EXPECT_TRUE(ce.exact);
+  EXPECT_NEAR(ce.eta, cq.eta, 1e-10 * (1 + std::abs(cq.eta)));
+  EXPECT_NEAR(ce.ell, cq.ell, 1e-10 * (1 + cq.ell));
+  EXPECT_NEAR(ce.theta, cq.theta, 1e-10 * (1 + cq.theta));
+}
+
 TEST(BoundCheck, ExactConstantsOfAQuadraticProblemPass) {
   const auto pb = coevo::test::random_problem(4, 2, {2, 3}, 23, /*symmetric=*/false);
   const auto bc = pr::check_bounds(pb, 0.6, 500, 7);
