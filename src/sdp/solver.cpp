@@ -16,18 +16,10 @@
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/dense_ipm.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
-#include "coevo/sdp/detail/ipm_checks.hpp"
-#include "coevo/sdp/detail/ipm_direction.hpp"
-#include "coevo/sdp/detail/ipm_operators.hpp"
-#include "coevo/sdp/detail/ipm_run.hpp"
-#include "coevo/sdp/detail/ipm_schur.hpp"
-#include "coevo/sdp/detail/ipm_setup.hpp"
-#include "coevo/sdp/detail/ipm_start.hpp"
-#include "coevo/sdp/detail/ipm_step.hpp"
 
 namespace coevo::sdp {
 
-struct Solver::Impl : detail::Ipm {};
+struct Solver::Impl : detail::Ipm<double> {};
 
 using detail::fmt;
 

@@ -1,6 +1,10 @@
-// The double-precision interior-point SDP method behind sdp::Solver (solver.hpp, docs/sdp.md):
-// its data, workspace and steps. The steps are defined in the detail/ipm_*.hpp headers, one per
-// step, included (with this one) only by src/sdp/solver.cpp.
+// The interior-point SDP method behind sdp::Solver (solver.hpp, docs/sdp.md), Ipm<Scalar>: its
+// data, workspace and steps, one class template on the scalar of the iterates (issue 16 item 1).
+// The steps are defined in the detail/ipm_*.hpp headers, one per step, included (with this one)
+// only by src/sdp/ipm.cpp, which holds the explicit instantiation Ipm<double>; every other TU sees
+// the `extern template` at the end of this header and does not compile the method.
+// The problem data (Term, DenseBlock, LpBlock) stays in double, the exact input; only Ipm<double>
+// is instantiated (the binary128 re-solve is still detail/dense_ipm.hpp, see docs/sdp.md).
 //
 // Variables (SDPA form): x in R^m, the slack X = sum_i x_i F_i - F_0 - Rp ⪰ 0 (Rp is the primal
 // residual of an infeasible iterate), Y ⪰ 0 with rd_i = c_i - <F_i, Y>.
@@ -33,6 +37,7 @@
 #include <numeric>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -143,7 +148,23 @@ inline std::string fmt(const char* f, double a) {
   return buf;
 }
 
+// The scalar-typed block-diagonal matrix of Ipm<S>: sdp::BlockMatrix for double (the type the
+// Problem and Result use), the same layout in S otherwise.
+template <class S>
+struct BlocksOf {
+  std::vector<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>> blocks;
+};
+template <class S>
+using IpmBlockMatrix = std::conditional_t<std::is_same_v<S, double>, BlockMatrix, BlocksOf<S>>;
+
+template <class Scalar>
 struct Ipm {
+  // ---- types: the iterates in Scalar, the extended Schur matrix in Extended ----
+  using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using BlockMatrix = IpmBlockMatrix<Scalar>;
+  using Extended = long double;
+
   // ---- data (setup) ----
   Index m = 0;
   Index ntot = 0;
@@ -152,20 +173,20 @@ struct Ipm {
   std::vector<DenseBlock> dense;
   std::vector<LpBlock> lp;
   Vec c;
-  double norm_c = 0.0, norm_F0 = 0.0, max_norm_F = 0.0;
+  Scalar norm_c = 0.0, norm_F0 = 0.0, max_norm_F = 0.0;
 
   // ---- iterates and workspace (sized at setup) ----
   Vec x, dx, dxa, rd, rhs, Aty, err;
-  double refine_tol = 0.0;  // absolute size of <F_i,dY> - rd worth a refinement step
-  double last_refine_error = 0.0;  // ||<F_i,dY> - rd|| after the last direction's refinement
+  Scalar refine_tol = 0.0;  // absolute size of <F_i,dY> - rd worth a refinement step
+  Scalar last_refine_error = 0.0;  // ||<F_i,dY> - rd|| after the last direction's refinement
   BlockMatrix X, Y, Xinv, Rp, dX, dY, dXa, dYa, tmp, tmp2;
   std::vector<Eigen::LLT<Mat>> lltX, lltY;
   Mat M;
   Eigen::LLT<Mat> lltM;
   // Extended precision (long double) Schur matrix, switched on for the rest of the solve once the
   // double one is too inaccurate to keep <F_i, dY> = rd_i (see schur_extended()).
-  using MatE = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
-  using VecE = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  using MatE = Eigen::Matrix<Extended, Eigen::Dynamic, Eigen::Dynamic>;
+  using VecE = Eigen::Matrix<Extended, Eigen::Dynamic, 1>;
   bool extended = false;
   bool extended_failed = false;  // tried once and it did not reduce the error: not again
   int extended_since = -1;  // iteration at which `extended` was switched on
@@ -173,7 +194,7 @@ struct Ipm {
   Eigen::LLT<MatE> lltME;
   Vec solve_schur(const Vec& r) const {
     if (!extended) return lltM.solve(r);
-    return lltME.solve(r.cast<long double>()).cast<double>();
+    return lltME.solve(r.template cast<Extended>()).template cast<Scalar>();
   }
   Eigen::SelfAdjointEigenSolver<Mat> eig;
   int regularisations = 0;
@@ -182,7 +203,7 @@ struct Ipm {
   void attach_factors(const Problem& p);
   void apply_A(const Vec& y, BlockMatrix& out) const;          // out = sum y_i F_i
   void adjoint(const BlockMatrix& G, Vec& out) const;          // out_i = <F_i, sym(G)>
-  double f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
+  Scalar f0_dot(const BlockMatrix& G) const;                   // <F_0, G>
   void schur();
   void schur_extended();
   bool factor_schur_extended();
@@ -206,13 +227,13 @@ struct Ipm {
         if (kernel_of(t) == Kernel::LowRank || kernel_of(t) == Kernel::Factored) return true;
     return false;
   }
-  void direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo, BlockMatrix& dYo);
-  double max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
+  void direction(Scalar sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo, BlockMatrix& dYo);
+  Scalar max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
                   const BlockMatrix& dV);
   bool factor_iterates();
   void build_gram();
   bool project_dual();
-  double polish_primal_certificate(BlockMatrix& Yc);
+  Scalar polish_primal_certificate(BlockMatrix& Yc);
   // Flops of one extended Schur matrix (F1 for every constraint: k_j^2 n + 2 k_j n^2 per block);
   // generic long double code runs at ~0.1 GFlop/s, so it is used only up to kExtendedFlops
   // (control3: 1e7, i.e. ~0.1 s; arch0: 6e7 and the m = 1276 bounded-real LMIs: ~6e8 are excluded).
@@ -244,12 +265,12 @@ struct Ipm {
   }
   [[nodiscard]] bool extended_affordable() const { return extended_build_flops() <= kExtendedFlops; }
   void run(const Settings& st, Result& res);  // the method from the default start
-  void initial_point(double& alpha, double& beta);  // sets x, X, Y; returns CSDP's alpha, beta
+  void initial_point(Scalar& alpha, Scalar& beta);  // sets x, X, Y; returns CSDP's alpha, beta
   // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
   // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate
   // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.
-  double start_X = 1.0, start_Y = 1.0;
-  double growth_X = 0.0, growth_Y = 0.0;
+  Scalar start_X = 1.0, start_Y = 1.0;
+  Scalar growth_X = 0.0, growth_Y = 0.0;
   // Number given to the first iterate of run() in the log and the callback: a later run of the
   // same solve() continues the numbering of the earlier ones.
   int first_iteration = 0;
@@ -257,5 +278,8 @@ struct Ipm {
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
 };
+
+// Compiled once, in src/sdp/ipm.cpp.
+extern template struct Ipm<double>;
 
 }  // namespace coevo::sdp::detail

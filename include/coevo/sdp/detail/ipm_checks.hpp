@@ -5,7 +5,8 @@
 
 namespace coevo::sdp::detail {
 
-inline void Ipm::build_gram() {
+template <class Scalar>
+void Ipm<Scalar>::build_gram() {
   gram_built = true;
   if (m == 0) return;
   BlockMatrix saveY = Y, saveXi = Xinv;
@@ -34,10 +35,11 @@ inline void Ipm::build_gram() {
 // S = sum z_j F_j, <F_i, Yc F_j Yc> z = -r (the correction stays in range(Yc), so Yc stays
 // positive definite for small z; checked by Cholesky). <F_0, Yc> changes by <F_0, Yc S Yc> and is
 // renormalised. Returns ||r|| of the result (the input's if no step was accepted).
-inline double Ipm::polish_primal_certificate(BlockMatrix& Yc) {
+template <class Scalar>
+Scalar Ipm<Scalar>::polish_primal_certificate(BlockMatrix& Yc) {
   Vec r(m), r2(m);
   adjoint(Yc, r);
-  double best = r.norm();
+  Scalar best = r.norm();
   if (m == 0) return best;
   BlockMatrix saveY = Y, saveXi = Xinv;
   Y = Yc;
@@ -64,7 +66,7 @@ inline double Ipm::polish_primal_certificate(BlockMatrix& Yc) {
       }
     }
     if (!pd) break;
-    const double f0 = f0_dot(cand);
+    const Scalar f0 = f0_dot(cand);
     if (!(f0 > 0.0)) break;
     for (auto& B : cand.blocks) B /= f0;
     adjoint(cand, r2);
@@ -80,7 +82,8 @@ inline double Ipm::polish_primal_certificate(BlockMatrix& Yc) {
   return best;
 }
 
-inline bool Ipm::project_dual() {
+template <class Scalar>
+bool Ipm<Scalar>::project_dual() {
   // Weighted projection: Y <- Y + Y S Y with S = sum_j z_j F_j and M'_ij = <F_i, Y F_j Y>,
   // M' z = rd. The correction lies in the range of Y, so Y + Y S Y = Y^{1/2}(I + Y^{1/2} S Y^{1/2})Y^{1/2}
   // stays positive definite for small z (checked by Cholesky; rejected otherwise).
@@ -94,7 +97,7 @@ inline bool Ipm::project_dual() {
   Vec z = lltG.solve(rd);
   for (int ref = 0; ref < 2; ++ref) {
     Vec r = rd;
-    r.noalias() -= M.selfadjointView<Eigen::Lower>() * z;
+    r.noalias() -= M.template selfadjointView<Eigen::Lower>() * z;
     z += lltG.solve(r);
   }
   apply_A(z, tmp);

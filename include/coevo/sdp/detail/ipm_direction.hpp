@@ -5,7 +5,8 @@
 
 namespace coevo::sdp::detail {
 
-inline void Ipm::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo,
+template <class Scalar>
+void Ipm<Scalar>::direction(Scalar sigma_mu, bool corrector, Vec& dxo, BlockMatrix& dXo,
                              BlockMatrix& dYo) {
   // G = sigma mu X^{-1} - Y - (Y Rp + Corr) X^{-1}
   for (std::size_t k = 0; k < spec.size(); ++k) {
@@ -31,13 +32,13 @@ inline void Ipm::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatri
   // matrix is ill-conditioned near the optimum and <F_i, dY> = rd_i relies on this solve.
   for (int ref = 0; ref < 2 && m > 0; ++ref) {
     if (extended) {
-      const VecE de = dxo.cast<long double>();
-      VecE r = rhs.cast<long double>();
-      r.noalias() -= ME.selfadjointView<Eigen::Lower>() * de;
-      dxo = (de + lltME.solve(r)).cast<double>();
+      const VecE de = dxo.template cast<Extended>();
+      VecE r = rhs.template cast<Extended>();
+      r.noalias() -= ME.template selfadjointView<Eigen::Lower>() * de;
+      dxo = (de + lltME.solve(r)).template cast<Scalar>();
     } else {
       Vec r = rhs;
-      r.noalias() -= M.selfadjointView<Eigen::Lower>() * dxo;
+      r.noalias() -= M.template selfadjointView<Eigen::Lower>() * dxo;
       dxo += lltM.solve(r);
     }
   }
@@ -93,11 +94,11 @@ inline void Ipm::direction(double sigma_mu, bool corrector, Vec& dxo, BlockMatri
     }
     adjoint(tmp2, corr);  // e after the correction: e - A(C), A linear
     const Vec e_new = err - corr;
-    const double e_norm = e_new.norm();
+    const Scalar e_norm = e_new.norm();
     // Keep it only if it reduces ||e|| and does not reshape the direction: a correction larger than
     // dY/10 comes from the near-null space of M (ill-posed gpp100) and costs the step length.
     // (A correction below 1e-6 ||Y|| is kept regardless: in the endgame dY itself is that small.)
-    double c2 = 0.0, d2 = 0.0, y2 = 0.0;
+    Scalar c2 = 0.0, d2 = 0.0, y2 = 0.0;
     for (std::size_t k = 0; k < spec.size(); ++k) {
       c2 += tmp2.blocks[k].squaredNorm();
       d2 += dYo.blocks[k].squaredNorm();

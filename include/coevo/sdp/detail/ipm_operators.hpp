@@ -8,13 +8,14 @@ namespace coevo::sdp::detail {
 // ----------------------------------------------------------------------------------------------
 // operators
 
-inline void Ipm::apply_A(const Vec& y, BlockMatrix& out) const {
+template <class Scalar>
+void Ipm<Scalar>::apply_A(const Vec& y, BlockMatrix& out) const {
   for (std::size_t k = 0; k < spec.size(); ++k) {
     Mat& B = out.blocks[k];
     B.setZero();
     if (spec[k].kind == BlockKind::Dense) {
       for (const Term& t : dense[static_cast<std::size_t>(where[k])].terms) {
-        const double w = y(t.con - 1);
+        const Scalar w = y(t.con - 1);
         if (w == 0.0) continue;
         for (std::size_t e = 0; e < t.v.size(); ++e) {
           B(t.r[e], t.s[e]) += w * t.v[e];
@@ -29,13 +30,14 @@ inline void Ipm::apply_A(const Vec& y, BlockMatrix& out) const {
   }
 }
 
-inline void Ipm::adjoint(const BlockMatrix& G, Vec& out) const {
+template <class Scalar>
+void Ipm<Scalar>::adjoint(const BlockMatrix& G, Vec& out) const {
   out.setZero();
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const Mat& B = G.blocks[k];
     if (spec[k].kind == BlockKind::Dense) {
       for (const Term& t : dense[static_cast<std::size_t>(where[k])].terms) {
-        double s = 0.0;
+        Scalar s = 0.0;
         for (std::size_t e = 0; e < t.v.size(); ++e) s += t.vh[e] * (B(t.r[e], t.s[e]) + B(t.s[e], t.r[e]));
         out(t.con - 1) += s;
       }
@@ -47,8 +49,9 @@ inline void Ipm::adjoint(const BlockMatrix& G, Vec& out) const {
   }
 }
 
-inline double Ipm::f0_dot(const BlockMatrix& G) const {
-  double s = 0.0;
+template <class Scalar>
+Scalar Ipm<Scalar>::f0_dot(const BlockMatrix& G) const {
+  Scalar s = 0.0;
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const Mat& B = G.blocks[k];
     if (spec[k].kind == BlockKind::Dense) {

@@ -5,7 +5,8 @@
 
 namespace coevo::sdp::detail {
 
-inline void Ipm::run(const Settings& st, Result& res) {
+template <class Scalar>
+void Ipm<Scalar>::run(const Settings& st, Result& res) {
   Ipm& w = *this;
   Timer timer;
   const double setup_time = res.info.setup_time_s;
@@ -20,8 +21,8 @@ inline void Ipm::run(const Settings& st, Result& res) {
   w.forced = st.schur_kernel;
 
   // Start: x = 0, Y = 10 alpha start_Y I, X = 10 beta start_X I (detail/ipm_start.hpp).
-  const double n = static_cast<double>(std::max<Index>(w.ntot, 1));
-  double alpha = 0.0, beta = 0.0;
+  const Scalar n = static_cast<Scalar>(std::max<Index>(w.ntot, 1));
+  Scalar alpha = 0.0, beta = 0.0;
   w.initial_point(alpha, beta);
 
   // best iterate (by the largest of the three relative errors)

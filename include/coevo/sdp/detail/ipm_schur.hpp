@@ -6,7 +6,8 @@
 
 namespace coevo::sdp::detail {
 
-inline void Ipm::schur() {
+template <class Scalar>
+void Ipm<Scalar>::schur() {
   M.setZero();
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const Mat& Yb = Y.blocks[k];
@@ -145,7 +146,8 @@ inline void Ipm::schur() {
 
 // Dense Cholesky of M. Remedy on loss of definiteness (rounding near the optimum, or linearly
 // dependent F_i): shift the diagonal by delta * (1 + max_i M_ii), delta = 1e-14, 1e-12, ..., 1e-6.
-inline bool Ipm::factor_schur() { return m == 0 || factor_shifted(M, lltM, 1e-14, 1e-6, regularisations); }
+template <class Scalar>
+bool Ipm<Scalar>::factor_schur() { return m == 0 || factor_shifted(M, lltM, 1e-14, 1e-6, regularisations); }
 
 // M_ij = <F_i, Y F_j X^{-1}> in long double (64-bit mantissa: ~3 more digits than double), with
 // the F1 formula for every pair. Near the optimum of a degenerate problem (control2/3) the double
@@ -153,7 +155,8 @@ inline bool Ipm::factor_schur() { return m == 0 || factor_shifted(M, lltM, 1e-14
 // <F_i, dY> - rd as large as rd itself and iterative refinement against the true residual cannot
 // converge with a double factor. The extended matrix and factor are exact to ~1e-19 max M_ii for
 // the same Y and X^{-1} that form dY, so the refinement in direction() converges again.
-inline void Ipm::schur_extended() {
+template <class Scalar>
+void Ipm<Scalar>::schur_extended() {
   ME.setZero(m, m);
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const Mat& Yb = Y.blocks[k];
@@ -164,8 +167,8 @@ inline void Ipm::schur_extended() {
     }
     const DenseBlock& D = dense[static_cast<std::size_t>(where[k])];
     const Index n = D.n;
-    const MatE Ye = Yb.cast<long double>();
-    const MatE Xe = Xi.cast<long double>();
+    const MatE Ye = Yb.template cast<Extended>();
+    const MatE Xe = Xi.template cast<Extended>();
     MatE Yg, Tm, G;
     for (std::size_t a = 0; a < D.terms.size(); ++a) {
       const Term& tj = D.terms[a];
@@ -176,7 +179,7 @@ inline void Ipm::schur_extended() {
         Yg.row(t) = Ye.row(tj.idx[static_cast<std::size_t>(t)]);
         Xg.row(t) = Xe.row(tj.idx[static_cast<std::size_t>(t)]);
       }
-      Tm.noalias() = tj.fsub.cast<long double>() * Xg;
+      Tm.noalias() = tj.fsub.template cast<Extended>() * Xg;
       G.noalias() = Yg.transpose() * Tm;  // Y F_j X^{-1}
       add_f1_column(D.terms, a, G, ME);
     }
@@ -184,7 +187,8 @@ inline void Ipm::schur_extended() {
 }
 
 // The same remedy in long double, from delta = 1e-18 (6 shifts up to 1e-8).
-inline bool Ipm::factor_schur_extended() {
+template <class Scalar>
+bool Ipm<Scalar>::factor_schur_extended() {
   return m == 0 || factor_shifted(ME, lltME, 1e-18L, 1e-8L, regularisations);
 }
 

@@ -1,4 +1,4 @@
-// Setup of the double-precision IPM (detail/ipm.hpp): the per-block sparse structure of the F_i
+// Setup of the IPM (detail/ipm.hpp), from the double Problem: the per-block sparse structure of the F_i
 // (duplicates merged, zeros dropped), Problem::factors checked, and the Schur kernel chosen per
 // (block, constraint) by flop estimate.
 #pragma once
@@ -9,7 +9,8 @@ namespace coevo::sdp::detail {
 // ----------------------------------------------------------------------------------------------
 // setup
 
-inline void Ipm::build(const Problem& p) {
+template <class Scalar>
+void Ipm<Scalar>::build(const Problem& p) {
   m = p.num_variables();
   spec = p.blocks;
   ntot = p.total_dimension();
@@ -168,7 +169,8 @@ inline void Ipm::build(const Problem& p) {
 
 // Problem::factors: check that every described block's F_i are reproduced by their terms (else
 // invalid_input: a wrong description would silently give a wrong Schur matrix), then keep them.
-inline void Ipm::attach_factors(const Problem& p) {
+template <class Scalar>
+void Ipm<Scalar>::attach_factors(const Problem& p) {
   for (std::size_t f = 0; f < p.factors.size(); ++f) {
     const BlockFactors& bf = p.factors[f];
     DenseBlock& D = dense[static_cast<std::size_t>(where[static_cast<std::size_t>(bf.block)])];

@@ -7,9 +7,10 @@
 
 namespace coevo::sdp::detail {
 
-inline void Ipm::initial_point(double& alpha, double& beta) {
+template <class Scalar>
+void Ipm<Scalar>::initial_point(Scalar& alpha, Scalar& beta) {
   Ipm& w = *this;
-  const double n = static_cast<double>(std::max<Index>(w.ntot, 1));
+  const Scalar n = static_cast<Scalar>(std::max<Index>(w.ntot, 1));
   alpha = 0.0;
   {
     // ||F_i||_F per constraint

@@ -4,9 +4,10 @@
 
 namespace coevo::sdp::detail {
 
-inline double Ipm::max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
+template <class Scalar>
+Scalar Ipm<Scalar>::max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
                               const BlockMatrix& dV) {
-  double alpha = std::numeric_limits<double>::infinity();
+  Scalar alpha = std::numeric_limits<Scalar>::infinity();
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const Mat& d = dV.blocks[k];
     if (spec[k].kind == BlockKind::Diagonal) {
@@ -20,13 +21,14 @@ inline double Ipm::max_step(const std::vector<Eigen::LLT<Mat>>& llt, const Block
     W.transposeInPlace();
     llt[k].matrixL().solveInPlace(W);
     eig.compute(W, Eigen::EigenvaluesOnly);
-    const double lmin = eig.eigenvalues()(0);
+    const Scalar lmin = eig.eigenvalues()(0);
     if (lmin < 0.0) alpha = std::min(alpha, -1.0 / lmin);
   }
   return alpha;
 }
 
-inline bool Ipm::factor_iterates() {
+template <class Scalar>
+bool Ipm<Scalar>::factor_iterates() {
   for (std::size_t k = 0; k < spec.size(); ++k) {
     if (spec[k].kind == BlockKind::Diagonal) {
       if ((X.blocks[k].array() <= 0.0).any() || (Y.blocks[k].array() <= 0.0).any()) return false;
