@@ -53,11 +53,16 @@ namespace coevo::sdp::detail {
 
 enum class Kernel { F1, F2, F3, LowRank, Factored };
 
+// The problem data below is held in the scalar S of the Ipm<S> that uses it (converted once from
+// the double Problem at setup), so that every kernel runs in one type.
+template <class S>
 struct Term {  // one constraint matrix restricted to one dense block
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
   Index con = 0;  // matrix index: 0 = F_0, i >= 1 = F_i
   std::vector<int> r, s;
-  std::vector<double> v;   // entry value
-  std::vector<double> vh;  // v/2 on the diagonal, v off it
+  std::vector<S> v;   // entry value
+  std::vector<S> vh;  // v/2 on the diagonal, v off it
   std::vector<int> idx;    // distinct row/column indices touched, ascending
   Mat fsub;                // the matrix restricted to idx x idx
   Mat U;                   // eigenvectors of fsub with nonzero eigenvalue (idx.size() x rank)
@@ -72,32 +77,37 @@ struct Term {  // one constraint matrix restricted to one dense block
   [[nodiscard]] Index nnz() const { return static_cast<Index>(v.size()); }
 };
 
+template <class S>
 struct DenseBlock {
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  using SpMat = Eigen::SparseMatrix<S, Eigen::ColMajor, int>;
   Index n = 0;
-  std::vector<Term> terms;  // F_1..F_m present here, sorted by nnz descending
-  Term f0;
+  std::vector<Term<S>> terms;  // F_1..F_m present here, sorted by nnz descending
+  Term<S> f0;
   Mat W, Z;  // LowRank kernel workspace: columns Y u_t and X^{-1} u_t of the terms using it
   bool factored = false;  // Problem::factors describe every F_i here (checked at setup)
   SpMat V;                // their pool of vectors (n x r)
   Mat WV, GY, GX;         // Y V (or X^{-1} V), V'YV, V'X^{-1}V
 };
 
+template <class S>
 struct LpBlock {
   Index n = 0;
-  std::vector<std::vector<std::pair<int, double>>> at;  // per position: (i - 1, (F_i)_kk)
-  Vec f0;
+  std::vector<std::vector<std::pair<int, S>>> at;  // per position: (i - 1, (F_i)_kk)
+  Eigen::Matrix<S, Eigen::Dynamic, 1> f0;
 };
 
-inline double sq(double a) { return a * a; }
+template <class S>
+S sq(S a) { return a * a; }
 
 // F1 for one constraint j = terms[a]: M_ij += <F_i, G> (G = Y F_j X^{-1}) for every term i >= a,
 // accumulated in the scalar type of Mout.
-template <class MatG, class MatT>
-void add_f1_column(const std::vector<Term>& terms, std::size_t a, const MatG& G, MatT& Mout) {
+template <class T, class MatG, class MatT>
+void add_f1_column(const std::vector<Term<T>>& terms, std::size_t a, const MatG& G, MatT& Mout) {
   using S = typename MatT::Scalar;
   const Index cj = terms[a].con - 1;
   for (std::size_t b = a; b < terms.size(); ++b) {
-    const Term& ti = terms[b];
+    const Term<T>& ti = terms[b];
     S acc = 0;
     for (std::size_t e = 0; e < ti.v.size(); ++e)
       acc += static_cast<S>(ti.vh[e]) * (G(ti.r[e], ti.s[e]) + G(ti.s[e], ti.r[e]));
@@ -127,8 +137,9 @@ bool factor_shifted(const MatT& Ms, Eigen::LLT<MatT>& llt, typename MatT::Scalar
 
 // LP block: M_ij += sum_k (F_i)_kk (F_j)_kk Y_k / X_k over the positions k the two share (lower
 // triangle), in the scalar type of Mout (double, or long double for the extended Schur matrix).
-template <class MatT>
-void add_lp_schur(const LpBlock& L, const Mat& Yb, const Mat& Xi, MatT& Mout) {
+template <class T, class MatT>
+void add_lp_schur(const LpBlock<T>& L, const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& Yb,
+                  const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& Xi, MatT& Mout) {
   using S = typename MatT::Scalar;
   for (std::size_t q = 0; q < L.at.size(); ++q) {
     const S d = static_cast<S>(Yb(static_cast<Index>(q), 0)) * static_cast<S>(Xi(static_cast<Index>(q), 0));
@@ -153,9 +164,26 @@ inline std::string fmt(const char* f, double a) {
 template <class S>
 struct BlocksOf {
   std::vector<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>> blocks;
+  static BlocksOf zeros(const std::vector<BlockSpec>& spec) {
+    BlocksOf M;
+    for (const auto& b : spec) M.blocks.emplace_back(b.size, b.kind == BlockKind::Dense ? b.size : 1);
+    for (auto& B : M.blocks) B.setZero();
+    return M;
+  }
 };
 template <class S>
 using IpmBlockMatrix = std::conditional_t<std::is_same_v<S, double>, BlockMatrix, BlocksOf<S>>;
+
+// out = B in double: a copy (or move) for double, a rounding of every entry otherwise.
+template <class B>
+void to_double_blocks(B&& in, BlockMatrix& out) {
+  if constexpr (std::is_same_v<std::decay_t<B>, BlockMatrix>) {
+    out = std::forward<B>(in);
+  } else {
+    out.blocks.clear();
+    for (const auto& b : in.blocks) out.blocks.push_back(b.template cast<double>());
+  }
+}
 
 template <class Scalar>
 struct Ipm {
@@ -163,6 +191,9 @@ struct Ipm {
   using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using Vec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using BlockMatrix = IpmBlockMatrix<Scalar>;
+  using Term = detail::Term<Scalar>;
+  using DenseBlock = detail::DenseBlock<Scalar>;
+  using LpBlock = detail::LpBlock<Scalar>;
   using Extended = long double;
 
   // ---- data (setup) ----

@@ -56,9 +56,9 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
   w.growth_X = 0.0;
   w.growth_Y = 0.0;
   auto measure_growth = [&] {
-    const double x0 = 10.0 * beta * w.start_X, y0 = 10.0 * alpha * w.start_Y;
+    const Scalar x0 = 10.0 * beta * w.start_X, y0 = 10.0 * alpha * w.start_Y;
     for (std::size_t k = 0; k < w.spec.size(); ++k) {
-      double lx = 0.0, ly = 0.0;
+      Scalar lx = 0.0, ly = 0.0;
       if (w.spec[k].kind == BlockKind::Diagonal) {
         lx = w.X.blocks[k].maxCoeff();
         ly = w.Y.blocks[k].maxCoeff();
@@ -157,8 +157,8 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     ii.iteration = w.first_iteration + it;
     if (it == 0) {
       mu0 = mu;
-      pinf0 = std::max(std::sqrt(rp2) / (1.0 + w.norm_F0), 1e-300);
-      dinf0 = std::max(w.rd.norm() / (1.0 + w.norm_c), 1e-300);
+      pinf0 = std::max(static_cast<double>(std::sqrt(rp2) / (1.0 + w.norm_F0)), 1e-300);
+      dinf0 = std::max(static_cast<double>(w.rd.norm() / (1.0 + w.norm_c)), 1e-300);
     }
     ii.primal_objective = pobj;
     ii.dual_objective = dobj;
@@ -235,7 +235,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
           stop = Status::PrimalInfeasible;
           why = "primal infeasible: Farkas certificate Y with <F_0,Y> = 1, ||(<F_i,Y>)|| = " +
                 fmt("%.2e", pr) + " (no feasible x with ||x|| < " + fmt("%.1e", 1.0 / pr) + ")";
-          res.certificate_Y = std::move(Yc);
+          to_double_blocks(std::move(Yc), res.certificate_Y);
           break;
         }
       }
@@ -245,7 +245,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       stop = Status::DualInfeasible;
       why = "dual infeasible: certificate x with c^T x = -1, lambda_min(sum x_i F_i) >= " +
             fmt("%.2e", -(w.norm_F0 + std::sqrt(rp2)) / (-pobj));
-      res.certificate_x = w.x / (-pobj);
+      res.certificate_x = (w.x / static_cast<Scalar>(-pobj)).template cast<double>();
       break;
     }
     if (it - last_progress >= kStallIterations) {
@@ -338,12 +338,12 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
         w.direction(0.0, false, w.dxa, w.dXa, w.dYa);
       }
     }
-    const double ap_a = std::min(1.0, w.max_step(w.lltX, w.X, w.dXa));
-    const double ad_a = std::min(1.0, w.max_step(w.lltY, w.Y, w.dYa));
+    const double ap_a = std::min(1.0, static_cast<double>(w.max_step(w.lltX, w.X, w.dXa)));
+    const double ad_a = std::min(1.0, static_cast<double>(w.max_step(w.lltY, w.Y, w.dYa)));
     double xy_a = 0.0;
     for (std::size_t k = 0; k < w.spec.size(); ++k)
-      xy_a += (w.X.blocks[k] + ap_a * w.dXa.blocks[k]).cwiseProduct(w.Y.blocks[k] + ad_a * w.dYa.blocks[k]).sum();
-    const double mu_a = std::max(0.0, xy_a / n);
+      xy_a += (w.X.blocks[k] + static_cast<Scalar>(ap_a) * w.dXa.blocks[k]).cwiseProduct(w.Y.blocks[k] + static_cast<Scalar>(ad_a) * w.dYa.blocks[k]).sum();
+    const double mu_a = std::max(0.0, static_cast<double>(xy_a / n));
     sigma = std::clamp(std::pow(mu_a / mu, 3.0), 0.0, 1.0);
     // Balance: once the gap is ahead of the infeasibilities, do not shrink mu further (the Schur
     // matrix's conditioning grows like 1/mu and would stall the residuals); keep mu and let the
@@ -405,9 +405,9 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
 
   res.status = stop;
   res.message = why;
-  res.x = w.x;
-  res.X = w.X;
-  res.Y = w.Y;
+  res.x = w.x.template cast<double>();
+  to_double_blocks(w.X, res.X);
+  to_double_blocks(w.Y, res.Y);
   res.info.schur_regularisations = w.regularisations;
   res.info.solve_time_s = timer.seconds();
   // How far the iterates outgrew the initial point (for the restart in Solver::solve()): the

@@ -36,17 +36,17 @@ void Ipm<Scalar>::schur() {
       if (kern == Kernel::Factored) {
         // <sym(g,h), Y sym(p,q) X^{-1}> = (GY_hp GX_qg + GY_hq GX_pg + GY_gp GX_qh + GY_gq GX_ph) / 4
         const Index r = D.GY.rows();
-        const double* gy = D.GY.data();
-        const double* gx = D.GX.data();
+        const Scalar* gy = D.GY.data();
+        const Scalar* gx = D.GX.data();
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
-          double acc = 0.0;
+          Scalar acc = 0.0;
           for (const FactorTerm& s : tj.ft) {
-            const double* yp = gy + s.a * r;  // column p of GY (= row p)
-            const double* yq = gy + s.b * r;
-            const double* xp = gx + s.a * r;
-            const double* xq = gx + s.b * r;
-            double part = 0.0;
+            const Scalar* yp = gy + s.a * r;  // column p of GY (= row p)
+            const Scalar* yq = gy + s.b * r;
+            const Scalar* xp = gx + s.a * r;
+            const Scalar* xq = gx + s.b * r;
+            Scalar part = 0.0;
             for (const FactorTerm& t : ti.ft)
               part += t.weight * (yp[t.b] * xq[t.a] + yq[t.b] * xp[t.a] + yp[t.a] * xq[t.b] + yq[t.a] * xp[t.b]);
             acc += s.weight * part;
@@ -65,28 +65,28 @@ void Ipm<Scalar>::schur() {
           w.setZero();
           z.setZero();
           for (Index e = 0; e < kj; ++e) {
-            const double u = tj.U(e, s);
+            const Scalar u = tj.U(e, s);
             w += u * Yb.col(tj.idx[static_cast<std::size_t>(e)]);
             z += u * Xi.col(tj.idx[static_cast<std::size_t>(e)]);
           }
         }
-        double gy[128], gz[128];  // k_i <= 96 for every factored term
+        Scalar gy[128], gz[128];  // k_i <= 96 for every factored term
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
           const auto ki = static_cast<Index>(ti.idx.size());
           const int* ix = ti.idx.data();
-          double acc = 0.0;
+          Scalar acc = 0.0;
           for (Index s = 0; s < tj.rank(); ++s) {
-            const double* w = D.W.col(tj.col0 + s).data();
-            const double* z = D.Z.col(tj.col0 + s).data();
+            const Scalar* w = D.W.col(tj.col0 + s).data();
+            const Scalar* z = D.Z.col(tj.col0 + s).data();
             for (Index e = 0; e < ki; ++e) {
               gy[e] = w[ix[e]];
               gz[e] = z[ix[e]];
             }
-            double row = 0.0;
+            Scalar row = 0.0;
             for (Index t = 0; t < ti.rank(); ++t) {
-              const double* u = ti.U.col(t).data();
-              double py = 0.0, pz = 0.0;
+              const Scalar* u = ti.U.col(t).data();
+              Scalar py = 0.0, pz = 0.0;
               for (Index e = 0; e < ki; ++e) {
                 py += u[e] * gy[e];
                 pz += u[e] * gz[e];
@@ -103,10 +103,10 @@ void Ipm<Scalar>::schur() {
       if (kern == Kernel::F3) {
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
-          double s = 0.0;
+          Scalar s = 0.0;
           for (std::size_t e = 0; e < ti.v.size(); ++e) {
             const int r = ti.r[e], q2 = ti.s[e];
-            double se = 0.0;
+            Scalar se = 0.0;
             for (std::size_t f = 0; f < tj.v.size(); ++f) {
               const int p = tj.r[f], q = tj.s[f];
               se += tj.vh[f] * (Yb(r, p) * Xi(q, q2) + Yb(r, q) * Xi(p, q2) + Yb(q2, p) * Xi(q, r) +
@@ -133,7 +133,7 @@ void Ipm<Scalar>::schur() {
       } else {
         for (std::size_t b = a; b < D.terms.size(); ++b) {
           const Term& ti = D.terms[b];
-          double s = 0.0;
+          Scalar s = 0.0;
           for (std::size_t e = 0; e < ti.v.size(); ++e)
             s += ti.vh[e] * (Yg.col(ti.r[e]).dot(Tm.col(ti.s[e])) + Yg.col(ti.s[e]).dot(Tm.col(ti.r[e])));
           const Index ci = ti.con - 1;

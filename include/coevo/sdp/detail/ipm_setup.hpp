@@ -14,7 +14,7 @@ void Ipm<Scalar>::build(const Problem& p) {
   m = p.num_variables();
   spec = p.blocks;
   ntot = p.total_dimension();
-  c = p.c;
+  c = p.c.template cast<Scalar>();
   norm_c = c.norm();
   where.assign(spec.size(), -1);
   dense.clear();
@@ -79,9 +79,9 @@ void Ipm<Scalar>::build(const Problem& p) {
         D.terms.push_back(std::move(t));
     }
   }
-  norm_F0 = std::sqrt(fnorm2[0]);
+  norm_F0 = std::sqrt(static_cast<Scalar>(fnorm2[0]));
   max_norm_F = 0.0;
-  for (Index i = 1; i <= m; ++i) max_norm_F = std::max(max_norm_F, std::sqrt(fnorm2[static_cast<std::size_t>(i)]));
+  for (Index i = 1; i <= m; ++i) max_norm_F = std::max(max_norm_F, std::sqrt(static_cast<Scalar>(fnorm2[static_cast<std::size_t>(i)])));
 
   attach_factors(p);
 
@@ -195,8 +195,8 @@ void Ipm<Scalar>::attach_factors(const Problem& p) {
       if (slot >= 0) {
         const Term& t = D.terms[static_cast<std::size_t>(slot)];
         for (std::size_t e = 0; e < t.v.size(); ++e) {
-          big = std::max(big, std::abs(t.v[e]));
-          ex[{t.r[e], t.s[e]}] -= t.v[e];
+          big = std::max(big, std::abs(static_cast<double>(t.v[e])));
+          ex[{t.r[e], t.s[e]}] -= static_cast<double>(t.v[e]);
         }
       }
       for (const auto& [rc, d] : ex)
@@ -208,7 +208,10 @@ void Ipm<Scalar>::attach_factors(const Problem& p) {
       if (slot >= 0) D.terms[static_cast<std::size_t>(slot)].ft = list;
     }
     D.factored = true;
-    D.V = std::move(V);
+    if constexpr (std::is_same_v<Scalar, double>)
+      D.V = std::move(V);
+    else
+      D.V = V.template cast<Scalar>();
   }
 }
 
