@@ -1,5 +1,6 @@
-// The explicit instantiation of the interior-point method Ipm<double> (detail/ipm.hpp): the only
-// TU that compiles its steps (detail/ipm_*.hpp); the header declares it extern for every other.
+// The explicit instantiations of the interior-point method (detail/ipm.hpp): Ipm<double>, the one
+// Solver runs, and Ipm<long double> (tested on its own, tests/unit/sdp/solver_test.cpp). The only TU
+// that compiles the steps (detail/ipm_*.hpp); the header declares both extern for every other.
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/detail/ipm_checks.hpp"
 #include "coevo/sdp/detail/ipm_direction.hpp"
@@ -13,5 +14,6 @@
 namespace coevo::sdp::detail {
 
 template struct Ipm<double>;
+template struct Ipm<long double>;
 
 }  // namespace coevo::sdp::detail

@@ -11,9 +11,11 @@
 #include <limits>
 #include <random>
 #include <sstream>
+#include <type_traits>
 
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/dense_ipm.hpp"
+#include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "tolerances.hpp"
 
@@ -157,6 +159,45 @@ TEST(SdpSolver, RandomKnownOptimalPairs) {
     const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
     expect_solves_known_pair(kp, Settings{}, "seed " + std::to_string(seed));
   }
+}
+
+// The same interior-point method instantiated for long double (detail::Ipm<long double>, issue 16
+// item 1), one run from CSDP's start without Solver's restart or re-solve: it must reach the known
+// optimal pair to the same tolerances as the double Solver, with data, iterates, Schur matrix and
+// factorisations all in long double.
+TEST(SdpIpmTemplate, LongDoubleInstantiationReachesKnownOptimalPairs) {
+  using LongIpm = coevo::sdp::detail::Ipm<long double>;
+  static_assert(std::is_same_v<LongIpm::Mat::Scalar, long double>);
+  static_assert(std::is_same_v<LongIpm::Term::Mat::Scalar, long double>);
+  for (unsigned seed = 1; seed <= 4; ++seed) {
+    const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
+    const std::string what = "seed " + std::to_string(seed);
+    LongIpm w;
+    w.build(kp.p);
+    w.original = kp.p;
+    coevo::sdp::Result r;
+    w.run(Settings{}, r);
+    ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+    const double ref = kp.p.c.dot(kp.x);
+    EXPECT_LE(std::abs(r.info.primal_objective - ref), 1e-7 * std::max(1.0, std::abs(ref))) << what;
+    EXPECT_LE(std::abs(r.info.dual_objective - ref), 1e-7 * std::max(1.0, std::abs(ref))) << what;
+    EXPECT_LE((r.x - kp.x).norm(), 1e-5 * (1.0 + kp.x.norm())) << what;
+    const auto c = coevo::sdp::check_solution(kp.p, r.x, r.Y, &r.X);  // from the double data
+    EXPECT_GE(c.min_lambda_Y, 0.0) << what;
+    EXPECT_LE(c.primal_cone_violation, 1e-8) << what;
+    EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
+    EXPECT_LE(c.rel_gap, 1e-7) << what;
+  }
+  // and the closed form: x* = 1, Y* = [1 -1; -1 1] / 2
+  LongIpm w;
+  const Problem p = closed_form_2x2();
+  w.build(p);
+  w.original = p;
+  coevo::sdp::Result r;
+  w.run(Settings{}, r);
+  ASSERT_EQ(r.status, Status::Solved) << r.message;
+  EXPECT_NEAR(r.x(0), 1.0, 1e-7);
+  EXPECT_NEAR(r.Y.blocks[0](0, 1), -0.5, 1e-7);
 }
 
 // A known pair whose solution is `scale` times larger than the data suggest: x* and X* of

@@ -3,8 +3,9 @@
 // The steps are defined in the detail/ipm_*.hpp headers, one per step, included (with this one)
 // only by src/sdp/ipm.cpp, which holds the explicit instantiation Ipm<double>; every other TU sees
 // the `extern template` at the end of this header and does not compile the method.
-// The problem data (Term, DenseBlock, LpBlock) stays in double, the exact input; only Ipm<double>
-// is instantiated (the binary128 re-solve is still detail/dense_ipm.hpp, see docs/sdp.md).
+// The problem data (Term, DenseBlock, LpBlock) is converted to Scalar at setup; the loop's control
+// quantities (mu, steps, residual norms reported in Info) are in double. Instantiated for double
+// (Solver) and long double; the binary128 re-solve is still detail/dense_ipm.hpp (docs/sdp.md).
 //
 // Variables (SDPA form): x in R^m, the slack X = sum_i x_i F_i - F_0 - Rp ⪰ 0 (Rp is the primal
 // residual of an infeasible iterate), Y ⪰ 0 with rd_i = c_i - <F_i, Y>.
@@ -312,5 +313,6 @@ struct Ipm {
 
 // Compiled once, in src/sdp/ipm.cpp.
 extern template struct Ipm<double>;
+extern template struct Ipm<long double>;
 
 }  // namespace coevo::sdp::detail
