@@ -1,4 +1,4 @@
-// Setup of the double-precision IPM (detail/ipm.hpp): the per-block sparse structure of the F_i
+// Setup of the IPM (detail/ipm.hpp), from the double Problem: the per-block sparse structure of the F_i
 // (duplicates merged, zeros dropped), Problem::factors checked, and the Schur kernel chosen per
 // (block, constraint) by flop estimate.
 #pragma once
@@ -9,11 +9,12 @@ namespace coevo::sdp::detail {
 // ----------------------------------------------------------------------------------------------
 // setup
 
-inline void Ipm::build(const Problem& p) {
+template <class Scalar>
+void Ipm<Scalar>::build(const Problem& p) {
   m = p.num_variables();
   spec = p.blocks;
   ntot = p.total_dimension();
-  c = p.c;
+  c = p.c.template cast<Scalar>();
   norm_c = c.norm();
   where.assign(spec.size(), -1);
   dense.clear();
@@ -78,9 +79,9 @@ inline void Ipm::build(const Problem& p) {
         D.terms.push_back(std::move(t));
     }
   }
-  norm_F0 = std::sqrt(fnorm2[0]);
+  norm_F0 = std::sqrt(static_cast<Scalar>(fnorm2[0]));
   max_norm_F = 0.0;
-  for (Index i = 1; i <= m; ++i) max_norm_F = std::max(max_norm_F, std::sqrt(fnorm2[static_cast<std::size_t>(i)]));
+  for (Index i = 1; i <= m; ++i) max_norm_F = std::max(max_norm_F, std::sqrt(static_cast<Scalar>(fnorm2[static_cast<std::size_t>(i)])));
 
   attach_factors(p);
 
@@ -168,7 +169,8 @@ inline void Ipm::build(const Problem& p) {
 
 // Problem::factors: check that every described block's F_i are reproduced by their terms (else
 // invalid_input: a wrong description would silently give a wrong Schur matrix), then keep them.
-inline void Ipm::attach_factors(const Problem& p) {
+template <class Scalar>
+void Ipm<Scalar>::attach_factors(const Problem& p) {
   for (std::size_t f = 0; f < p.factors.size(); ++f) {
     const BlockFactors& bf = p.factors[f];
     DenseBlock& D = dense[static_cast<std::size_t>(where[static_cast<std::size_t>(bf.block)])];
@@ -193,8 +195,8 @@ inline void Ipm::attach_factors(const Problem& p) {
       if (slot >= 0) {
         const Term& t = D.terms[static_cast<std::size_t>(slot)];
         for (std::size_t e = 0; e < t.v.size(); ++e) {
-          big = std::max(big, std::abs(t.v[e]));
-          ex[{t.r[e], t.s[e]}] -= t.v[e];
+          big = std::max(big, std::abs(static_cast<double>(t.v[e])));
+          ex[{t.r[e], t.s[e]}] -= static_cast<double>(t.v[e]);
         }
       }
       for (const auto& [rc, d] : ex)
@@ -206,7 +208,10 @@ inline void Ipm::attach_factors(const Problem& p) {
       if (slot >= 0) D.terms[static_cast<std::size_t>(slot)].ft = list;
     }
     D.factored = true;
-    D.V = std::move(V);
+    if constexpr (std::is_same_v<Scalar, double>)
+      D.V = std::move(V);
+    else
+      D.V = V.template cast<Scalar>();
   }
 }
 
