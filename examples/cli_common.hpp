@@ -71,6 +71,15 @@ inline constexpr ExitCode market_exit_codes[] = {
     {4, "io_error", "--out or --save-instance cannot be written"},
 };
 
+inline constexpr ExitCode design_exit_codes[] = {
+    {0, "ok", "done: the simulation converged within its certified rate, or none was run (--no-simulate)"},
+    {1, "bad_input", "bad command line, malformed or undesignable problem file, or a request above --max-memory"},
+    {2, "not_converged", "the co-evolution did not converge within --max-steps"},
+    {3, "internal_error", "an unexpected exception (a bug: please report it)"},
+    {4, "io_error", "--out cannot be written"},
+    {5, "rate_violation", "the observed rate of the simulation exceeds the certified rho (a bug: please report it)"},
+};
+
 inline constexpr ExitCode info_exit_codes[] = {
     {0, "ok", "the version and backends were printed"},
     {10, "bad_input", "bad command line"},
