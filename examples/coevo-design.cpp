@@ -71,8 +71,43 @@ struct MethodDesign {
   bool found = false;
   bool verified = false;
   json extra = json::object();
+  coevo::Mat X;  ///< the Lyapunov matrix of eq:LMI_test at (omega, rho), when the method returns one
   double time_s = 0.0;
 };
+
+/// The rate of a run in the certificate's own norm ||e||_X = sqrt(e' X e), e_k = x_k - x*: the
+/// largest ratio ||e_{k+1}||_X / ||e_k||_X over the steps with ||e_{k+1}|| >= floor. eq:LMI_test
+/// at (omega, rho) says exactly that this ratio is < rho at every step (Theorem th:stability), so
+/// it must never exceed rho. (A least-squares fit of log ||e_k|| in the Euclidean norm may exceed
+/// rho during a transient: that bound carries the factor sqrt(cond X).)
+struct LyapunovRate {
+  double max_ratio = std::numeric_limits<double>::quiet_NaN();
+  int worst_step = -1;
+  int steps = 0;
+  double tail_ratio = std::numeric_limits<double>::quiet_NaN();  ///< Euclidean e_{k+1}/e_k, last step above floor
+};
+
+LyapunovRate lyapunov_rate(const co::Result& sim, const coevo::Mat& X, double floor_abs) {
+  LyapunovRate r;
+  if (sim.trajectory.size() < 2) return r;
+  const Vec xref = sim.equilibrium.done ? sim.equilibrium.x_star : sim.x_final;
+  const coevo::Mat Xs = 0.5 * (X + X.transpose());
+  const double e0 = (sim.trajectory.front().x - xref).norm();
+  const double floor = std::max(floor_abs, 1e-12 * e0);
+  for (std::size_t k = 0; k + 1 < sim.trajectory.size(); ++k) {
+    const Vec a = sim.trajectory[k].x - xref, b = sim.trajectory[k + 1].x - xref;
+    if (b.norm() < floor || a.size() == 0) break;
+    r.tail_ratio = b.norm() / a.norm();
+    if (X.size() == 0) continue;
+    const double ratio = std::sqrt(b.dot(Xs * b) / a.dot(Xs * a));
+    ++r.steps;
+    if (!(ratio <= r.max_ratio)) {
+      r.max_ratio = ratio;
+      r.worst_step = static_cast<int>(k);
+    }
+  }
+  return r;
+}
 
 struct FrontierRow {
   std::string method;
@@ -107,11 +142,13 @@ json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 /// The exact (KYP) design: omega*(rho) from the frequency condition on the rho grid, the first
 /// grid rho with omega* >= kOmegaMin, and there the certificate of ExactDesigner::solve.
-MethodDesign design_exact(cert::ExactDesigner& d, const std::vector<double>& grid, std::optional<double> rho,
+MethodDesign design_exact(cert::ExactDesigner& d, const std::vector<double>& grid, double given,
                           std::vector<FrontierRow>* frontier) {
-  MethodDesign m{.method = "exact"};
+  MethodDesign m;
+  m.method = "exact";
   coevo::Timer t;
-  double r = rho.value_or(std::numeric_limits<double>::quiet_NaN());
+  const bool rho = given > 0;  // a given rho (else: the grid design)
+  double r = rho ? given : std::numeric_limits<double>::quiet_NaN();
   if (!rho || frontier) {
     const auto f = d.frontier(grid);
     for (const auto& p : f.points) {
@@ -132,6 +169,7 @@ MethodDesign design_exact(cert::ExactDesigner& d, const std::vector<double>& gri
   m.found = res.verified && res.omega_certified > 0;
   m.message = res.message;
   if (!m.found) m.status = "no_design";
+  if (res.backing == cert::Backing::RiccatiLmi) m.X = res.X;
   m.extra = {{"omega_star", res.omega}, {"h", num(res.h)}, {"backing", cert::to_string(res.backing)},
              {"h_method", cert::to_string(res.h_eval.method)}};
   m.time_s = t.seconds();
@@ -142,10 +180,12 @@ MethodDesign design_exact(cert::ExactDesigner& d, const std::vector<double>& gri
 /// bisection on eq:LMI_test (Search::Bisection: no KYP guide, so that it is independent of the
 /// exact method). The rho is the first grid rho where the guided search certifies omega >= 0.01.
 MethodDesign design_full(const cert::LightTouchProblem& lt, const std::vector<double>& grid,
-                         std::optional<double> rho, std::vector<FrontierRow>* frontier) {
-  MethodDesign m{.method = "full"};
+                         double given, std::vector<FrontierRow>* frontier) {
+  MethodDesign m;
+  m.method = "full";
   coevo::Timer t;
-  double r = rho.value_or(std::numeric_limits<double>::quiet_NaN());
+  const bool rho = given > 0;  // a given rho (else: the grid design)
+  double r = rho ? given : std::numeric_limits<double>::quiet_NaN();
   int solves = 0;
   if (frontier) {
     for (const auto& p : cert::frontier(lt, grid, {}, 1e-6, cert::Search::Exact)) {
@@ -178,6 +218,7 @@ MethodDesign design_full(const cert::LightTouchProblem& lt, const std::vector<do
   m.verified = w.certified && w.certificate.verified;
   m.message = w.certified ? w.certificate.message : "eq:LMI_test not verified at any omega > 0";
   if (!m.found) m.status = "no_design";
+  if (m.verified) m.X = w.certificate.X;
   m.extra = {{"lmi_solves", solves}, {"margin", w.certified ? num(w.certificate.margin) : json(nullptr)}};
   m.time_s = t.seconds();
   return m;
@@ -185,15 +226,17 @@ MethodDesign design_full(const cert::LightTouchProblem& lt, const std::vector<do
 
 /// Algorithm alg:bisection (epsilon = varsigma = 0.01): its grid answer (grid_rho, grid_omega)
 /// exactly, found by improved_search in O(log) eq:LMI_test solves, and omega refined at that rho.
-MethodDesign design_alg2(const cert::LightTouchProblem& lt, std::optional<double> rho) {
-  MethodDesign m{.method = "alg2"};
+MethodDesign design_alg2(const cert::LightTouchProblem& lt, double given) {
+  MethodDesign m;
+  m.method = "alg2";
   coevo::Timer t;
-  if (rho) {
-    const auto w = cert::largest_omega(lt, *rho);
-    m.rho = *rho;
+  if (given > 0) {
+    const auto w = cert::largest_omega(lt, given);
+    m.rho = given;
     m.omega = w.omega;
     m.found = w.certified;
     m.verified = w.certified && w.certificate.verified;
+    if (m.verified) m.X = w.certificate.X;
     m.extra = {{"lmi_solves", w.lmi_solves}, {"note", "--rho given: largest omega at rho, no grid search"}};
   } else {
     const auto a = cert::improved_search(lt, kOmegaMin, kRhoStep);
@@ -349,7 +392,7 @@ int main(int argc, char** argv) {
          << (props.kbar_identity ? "= I" : props.kbar_uniform ? "uniform" : "general");
       log(os.str());
     }
-    const std::optional<double> given_rho = o.rho > 0 ? std::optional<double>(o.rho) : std::nullopt;
+    const double given_rho = o.rho > 0 ? o.rho : 0.0;  // 0: design on the rho grid
     std::vector<MethodDesign> designs;
     std::vector<FrontierRow> front;
     std::optional<cert::LightTouchProblem> lt;
@@ -386,6 +429,7 @@ int main(int argc, char** argv) {
     // ---- the (omega, rho) pair to simulate and the rho that certifies it
     double omega = o.omega, certified_rho = std::numeric_limits<double>::quiet_NaN();
     std::string omega_from = "--omega", certified_by;
+    coevo::Mat X;  // eq:LMI_test's Lyapunov matrix at (omega, certified_rho)
     if (omega < 0) {
       omega = 1.0;
       omega_from = "no design (omega = 1)";
@@ -393,6 +437,7 @@ int main(int argc, char** argv) {
         if (d.found && d.verified) {
           omega = d.omega;
           certified_rho = d.rho;
+          X = d.X;
           omega_from = certified_by = "design of '" + d.method + "'";
           break;
         }
@@ -403,7 +448,12 @@ int main(int argc, char** argv) {
       if (s.certified) {
         certified_rho = s.rho;
         certified_by = "smallest_rho at omega";
+        X = s.certificate.X;
       }
+    }
+    if (X.size() == 0 && lt && std::isfinite(certified_rho) && !o.no_simulate) {
+      const auto c = cert::certify_light_touch(*lt, omega, certified_rho);
+      if (c.verified) X = c.X;
     }
     co::Result sim;
     bool simulated = false;
@@ -427,12 +477,16 @@ int main(int argc, char** argv) {
                 .run(pb.initial_state());
       simulated = true;
     }
-    // the observed rate must never exceed the certified rho (Theorem th:stability)
+    // the observed rate must never exceed the certified rho (Theorem th:stability): measured in the
+    // certificate's norm at every step; relative slack kRateSlack for the inexact GNE solves
+    constexpr double kRateSlack = 1e-6;
     const bool covered = simulated && !sim.state_constraint_active && std::isfinite(certified_rho);
-    const bool rate_violation = covered && std::isfinite(sim.observed_rate) && sim.observed_rate > certified_rho;
+    const LyapunovRate lr = simulated ? lyapunov_rate(sim, X, 1e4 * o.tol) : LyapunovRate{};
+    const bool rate_violation = covered && std::isfinite(lr.max_ratio) && lr.max_ratio > certified_rho * (1 + kRateSlack);
     if (rate_violation)
-      std::cerr << "[coevo-design] ERROR: the observed rate " << sim.observed_rate << " EXCEEDS the certified rho "
-                << certified_rho << " (" << certified_by << "): a certificate is wrong, please report it\n";
+      std::cerr << "[coevo-design] ERROR: the observed rate " << lr.max_ratio << " (step " << lr.worst_step
+                << ", in the certificate's norm) EXCEEDS the certified rho " << certified_rho << " (" << certified_by
+                << "): a certificate is wrong, please report it\n";
 
     if (!o.out.empty()) {
       write_outputs(o.out, simulated ? &sim : nullptr, certified_rho, certified_by, front, !o.no_plots, o.quiet);
@@ -459,7 +513,10 @@ int main(int argc, char** argv) {
                          {"status", std::string(coevo::to_string(sim.status))},
                          {"message", sim.message},
                          {"steps", sim.steps},
-                         {"observed_rate", num(sim.observed_rate)},
+                         {"observed_rate", num(lr.max_ratio)},
+                         {"observed_rate_steps", lr.steps},
+                         {"observed_rate_fit", num(sim.observed_rate)},
+                         {"tail_step_ratio", num(lr.tail_ratio)},
                          {"max_step_ratio", num(sim.max_step_ratio)},
                          {"rate_within_certificate", !rate_violation},
                          {"certificate_covers_run", covered},
@@ -500,10 +557,11 @@ int main(int argc, char** argv) {
         std::cout << "\nsimulation (omega = " << omega << ", " << omega_from << ")\n"
                   << "  " << cli::escape_bytes(sim.message) << "\n"
                   << "  steps                 " << sim.steps << "\n"
-                  << "  observed rate         " << sim.observed_rate;
-        if (std::isfinite(certified_rho))
+                  << "  observed rate         " << lr.max_ratio << " (largest step ratio in the certificate's norm)";
+        if (std::isfinite(certified_rho) && std::isfinite(lr.max_ratio))
           std::cout << (rate_violation ? "  ABOVE" : "  <=") << " certified rho " << certified_rho << " ("
                     << certified_by << ")";
+        std::cout << "\n  Euclidean rate        fit " << sim.observed_rate << ", last step ratio " << lr.tail_ratio;
         std::cout << "\n  equilibrium residual  " << sim.equilibrium.residual << "  (def:e_GNEP: steady state "
                   << sim.equilibrium.steady_state_residual << ", GNE " << sim.equilibrium.gne_residual
                   << ", best response " << sim.equilibrium.best_response_decrease << ")\n"
