@@ -104,7 +104,7 @@ if(COEVO_BUILD_EXAMPLES)
   # item 11: the docs' exit-code tables are the ones --help prints (examples/cli_common.hpp)
   set(_help "${CMAKE_CURRENT_SOURCE_DIR}/check_help_table.cmake")
   foreach(pair "sdp;coevo-sdp;tools.md" "gne;coevo-gne;gne.md" "market;coevo-market;coevolution.md"
-         "info;coevo-info;tools.md")
+         "info;coevo-info;tools.md" "design;coevo-design;tools.md")
     list(GET pair 0 short)
     list(GET pair 1 tool)
     list(GET pair 2 doc)

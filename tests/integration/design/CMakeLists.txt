@@ -1,0 +1,34 @@
+# coevo-design on the worked examples (examples/problems/, docs/examples.md), and the README's
+# "Your own problem" snippet (examples/snippets/own_problem.cpp) compiled, run, and compared with
+# the README block.
+if(COEVO_BUILD_EXAMPLES)
+  file(GLOB _problems CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/examples/problems/*.json")
+  foreach(f IN LISTS _problems)
+    get_filename_component(stem "${f}" NAME_WE)
+    add_test(NAME coevo_design_cli_${stem}
+             COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:coevo-design> "-DFILE=${f}"
+                     -P "${CMAKE_CURRENT_SOURCE_DIR}/check_design.cmake")
+    set_tests_properties(coevo_design_cli_${stem} PROPERTIES LABELS integration)
+  endforeach()
+  set(_chk "${PROJECT_SOURCE_DIR}/tests/unit/reliability/check_exit.cmake")
+  add_test(NAME coevo_design_cli_not_schur
+           COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:coevo-design>|${CMAKE_CURRENT_SOURCE_DIR}/unstable.json|--json|--quiet"
+                   -DEXPECT=1 -DJSON_STATUS=bad_input "-DREGEX=Schur|spectral radius" -P "${_chk}")
+  add_test(NAME coevo_design_cli_reduced_not_applicable
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCMD=$<TARGET_FILE:coevo-design>|${PROJECT_SOURCE_DIR}/examples/problems/energy_flexibility.json|--json|--quiet|--no-simulate|--methods|reduced"
+                   -DEXPECT=0 -DJSON_STATUS=ok "-DREGEX=not applicable: the reduced design" -P "${_chk}")
+  set_tests_properties(coevo_design_cli_not_schur coevo_design_cli_reduced_not_applicable PROPERTIES LABELS integration)
+endif()
+
+add_executable(coevo_snippet_own_problem "${PROJECT_SOURCE_DIR}/examples/snippets/own_problem.cpp")
+target_link_libraries(coevo_snippet_own_problem PRIVATE coevo::coevo)
+coevo_set_warnings(coevo_snippet_own_problem)
+add_test(NAME coevo_snippet_own_problem COMMAND coevo_snippet_own_problem)
+set_tests_properties(coevo_snippet_own_problem PROPERTIES LABELS integration
+                     PASS_REGULAR_EXPRESSION "certified omega = [0-9.e-]+ at rho = [0-9.]+, observed rate [0-9.e-]+ <= rho")
+add_test(NAME coevo_snippet_own_problem_in_readme
+         COMMAND ${CMAKE_COMMAND} "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+                 "-DSNIPPET=${PROJECT_SOURCE_DIR}/examples/snippets/own_problem.cpp"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/check_snippet_in_readme.cmake")
+set_tests_properties(coevo_snippet_own_problem_in_readme PROPERTIES LABELS integration)
