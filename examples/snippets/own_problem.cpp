@@ -11,7 +11,7 @@ int main() {
     pb.agents.push_back({.name = "agent", .Kbar = coevo::Mat::Identity(1, 1),
                          .Q = coevo::gne::Weight::scalar(1.0), .xbar = coevo::Vec::Constant(2, target),
                          .cost = cp::QuadraticCost{coevo::Mat::Identity(1, 1), coevo::Vec::Zero(1)},
-                         .local = coevo::gne::BudgetSet{1, 3.0}});
+                         .local = coevo::gne::BudgetSet{1, 3.0}, .polyhedron = {}});
   const auto lt = cp::to_light_touch(pb);                      // A, Bbar, theta_hat, eta(omega)
   const auto w = coevo::certificate::largest_omega(lt, 0.8);   // eq:LMI_test at rho = 0.8
   if (!w.certified) return 1;
