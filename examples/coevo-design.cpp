@@ -277,9 +277,11 @@ void write_outputs(const fs::path& dir, const co::Result* sim, double certified_
       << "set output 'trajectory.png'\nset logscale y\nset format y '%.0e'\nset key top right\n"
       << "set title 'distance to the co-evolutionary equilibrium'\nset xlabel 'k'\nset ylabel '||x_k - x*||'\n"
       << "plot 'trajectory.csv' using 1:2 with linespoints pt 7 ps 0.5 title '||x_k - x*||'";
-    if (std::isfinite(certified_rho))
-      p << ", '' using 1:3 with lines dt 2 title '" << certified_by << ": ||x_0 - x*|| rho^k, rho = " << certified_rho
-        << "'";
+    if (std::isfinite(certified_rho)) {
+      std::string by = certified_by;  // a gnuplot string in single quotes: no quote inside
+      std::erase(by, '\'');
+      p << ", '' using 1:3 with lines dt 2 title '" << by << ": ||x_0 - x*|| rho^k, rho = " << certified_rho << "'";
+    }
     p << "\nunset logscale y\nset format y '%g'\n";
     plots += p.str();
   }
