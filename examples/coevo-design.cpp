@@ -9,6 +9,7 @@
 //   coevo-design FILE --methods exact,full --json
 //   coevo-design FILE --out run/           # CSV, plots.gp, PNG plots (trajectory, frontier)
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
