@@ -402,6 +402,12 @@ int main(int argc, char** argv) {
     if (!methods.empty()) {
       if (!props.design_ready) throw coevo::invalid_input(o.file + ": no design: " + props.message);
       lt = pr::to_light_touch(pb);  // throws invalid_input with the reason when no design covers it
+    } else if (!o.no_simulate && props.design_ready) {
+      try {  // --methods none: only to certify the simulated omega's rate, when some design covers it
+        lt = pr::to_light_touch(pb);
+      } catch (const coevo::invalid_input& e) {
+        log(std::string("no certificate for the simulation: ") + e.what());
+      }
     }
     const std::vector<double> grid = rho_grid(props.spectral_radius);
     std::vector<FrontierRow>* fr = o.out.empty() ? nullptr : &front;

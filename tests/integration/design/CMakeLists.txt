@@ -18,7 +18,18 @@ if(COEVO_BUILD_EXAMPLES)
            COMMAND ${CMAKE_COMMAND}
                    "-DCMD=$<TARGET_FILE:coevo-design>|${PROJECT_SOURCE_DIR}/examples/problems/energy_flexibility.json|--json|--quiet|--no-simulate|--methods|reduced"
                    -DEXPECT=0 -DJSON_STATUS=ok "-DREGEX=not applicable: the reduced design" -P "${_chk}")
-  set_tests_properties(coevo_design_cli_not_schur coevo_design_cli_reduced_not_applicable PROPERTIES LABELS integration)
+  add_test(NAME coevo_design_cli_unknown_method
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCMD=$<TARGET_FILE:coevo-design>|${PROJECT_SOURCE_DIR}/examples/problems/thermal_network.json|--json|--methods|exact,foo"
+                   -DEXPECT=1 -DJSON_STATUS=bad_input "-DREGEX=unknown design method 'foo'" -P "${_chk}")
+  # --omega: the certified rho is the smallest rho eq:LMI_test certifies at that omega
+  add_test(NAME coevo_design_cli_given_omega
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCMD=$<TARGET_FILE:coevo-design>|${PROJECT_SOURCE_DIR}/examples/problems/thermal_network.json|--json|--quiet|--methods|none|--omega|0.3"
+                   -DEXPECT=0 -DJSON_STATUS=ok "-DREGEX=\"certified_by\": \"smallest_rho at omega\".*\"rate_within_certificate\": true"
+                   -P "${_chk}")
+  set_tests_properties(coevo_design_cli_not_schur coevo_design_cli_reduced_not_applicable coevo_design_cli_unknown_method
+                       coevo_design_cli_given_omega PROPERTIES LABELS integration)
 endif()
 
 add_executable(coevo_snippet_own_problem "${PROJECT_SOURCE_DIR}/examples/snippets/own_problem.cpp")
