@@ -18,8 +18,8 @@
 //   pb.agents.push_back({.name = "firm 0", .Kbar = Mat::Identity(m, m),
 //                        .Q = coevo::gne::Weight::scalar(1.0), .xbar = xbar0,
 //                        .cost = coevo::problem::QuadraticCost{R0, r0},
-//                        .local = coevo::gne::BudgetSet{m, 2.0}});
-//   pb.shared.push_back({.C = C, .d = d});                // C y <= d (+ E x)
+//                        .local = coevo::gne::BudgetSet{m, 2.0}, .polyhedron = {}});
+//   pb.shared.push_back({.C = C, .d = d, .E = {}, .names = {}});   // C y <= d (+ E x)
 //   pb.x0 = Vec::Zero(n);
 //   const auto props = pb.validate();                     // throws on bad data; props.schur ...
 //   auto game = coevo::problem::make_game(pb, 0.5);       // K_i = 0.5 Kbar_i
