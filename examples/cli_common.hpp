@@ -68,7 +68,7 @@ inline constexpr ExitCode market_exit_codes[] = {
     {1, "bad_input", "bad command line, instance, graph or value, or a request above --max-memory"},
     {2, "not_converged", "the co-evolution did not converge within --max-steps"},
     {3, "internal_error", "an unexpected exception (a bug: please report it)"},
-    {4, "io_error", "--out or --save-instance cannot be written"},
+    {4, "io_error", "--out, --save-instance or --save-problem cannot be written"},
 };
 
 inline constexpr ExitCode design_exit_codes[] = {

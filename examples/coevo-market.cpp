@@ -35,6 +35,8 @@
 #include "coevo/dynamics/spectral.hpp"
 #include "coevo/gne/extragradient.hpp"
 #include "coevo/gne/quadratic_game.hpp"
+#include "coevo/problem/io.hpp"
+#include "coevo/problem/market.hpp"
 
 namespace {
 
@@ -51,7 +53,7 @@ constexpr std::string_view kTool = "coevo-market";
 
 struct Options {
   std::string max_memory;
-  std::string instance, graph, methods = "exact,reduced", out, save_instance, tau_rule = "full", gne_method = "st";
+  std::string instance, graph, methods = "exact,reduced", out, save_instance, save_problem, tau_rule = "full", gne_method = "st";
   std::uint64_t seed = 2024;
   Index firms = 10, influencers = 5, followers = 100, edges = 582;
   double alpha = 0.75, tau_factor = 1.75, tol = 1e-10, omega = -1.0, rho = -1.0;
@@ -304,6 +306,8 @@ int main(int argc, char** argv) {
   app.add_option("--tol", o.tol, "stop when ||x_{k+1} - x_k|| <= tol")->capture_default_str();
   app.add_option("--max-steps", o.max_steps, "maximum co-evolution steps")->capture_default_str();
   app.add_option("--save-instance", o.save_instance, "write the instance to DIR (instance-file format)");
+  app.add_option("--save-problem", o.save_problem,
+                 "write the market as a general problem to FILE (coevo-problem/1, docs/problem-format.md; coevo-design reads it)");
   app.add_option("--out", o.out, "write CSV data, plots.gp and PNG plots into DIR");
   app.add_flag("--no-plots", o.no_plots, "do not run gnuplot (the CSV and plots.gp are still written)");
   app.add_flag("--json", o.json_out, "print one JSON object on stdout");
@@ -409,6 +413,16 @@ int main(int argc, char** argv) {
         throw cli::io_error(std::string("--save-instance: ") + e.what());
       }
       log("instance written to " + o.save_instance);
+    }
+    if (!o.save_problem.empty()) {
+      try {
+        // the market as one producer of the general model (eq:single_prob with K_i = omega I_m)
+        coevo::problem::write_problem(coevo::problem::from_market(inst), o.save_problem,
+                                      {.external_matrices = inst.n_F > 200});
+      } catch (const std::exception& e) {  // the instance is valid: only writing can fail
+        throw cli::io_error(std::string("--save-problem: ") + e.what());
+      }
+      log("problem written to " + o.save_problem + " (coevo-problem/1; coevo-design reads it)");
     }
 
     // ---- certificates

@@ -171,3 +171,14 @@ class AffineGame {
 MonotonicityConstants constants_of_jacobian(const Mat& J);
 
 }  // namespace coevo::gne
+
+// The GNE solvers on the quadratic game are compiled once, in libcoevo
+// (src/gne/quadratic_game_solvers.cpp), so a program that uses them does not compile them again.
+#include "coevo/gne/extragradient.hpp"
+#include "coevo/gne/forward_backward.hpp"
+
+namespace coevo::gne {
+extern template class ProjectionSolver<QuadraticGame, ProjectionMethod::Extragradient>;
+extern template class ProjectionSolver<QuadraticGame, ProjectionMethod::SolodovTseng>;
+extern template class ForwardBackward<QuadraticGame>;
+}  // namespace coevo::gne

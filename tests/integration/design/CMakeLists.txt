@@ -28,6 +28,12 @@ if(COEVO_BUILD_EXAMPLES)
                    "-DCMD=$<TARGET_FILE:coevo-design>|${PROJECT_SOURCE_DIR}/examples/problems/thermal_network.json|--json|--quiet|--methods|none|--omega|0.3"
                    -DEXPECT=0 -DJSON_STATUS=ok "-DREGEX=\"certified_by\": \"smallest_rho at omega\".*\"rate_within_certificate\": true"
                    -P "${_chk}")
+  # the market as a general problem: coevo-market --save-problem, then coevo-design, same exact omega
+  add_test(NAME coevo_design_cli_market_as_problem
+           COMMAND ${CMAKE_COMMAND} -DMARKET=$<TARGET_FILE:coevo-market> -DDESIGN=$<TARGET_FILE:coevo-design>
+                   "-DDIR=${CMAKE_CURRENT_BINARY_DIR}/market_as_problem" -DRHO=0.74
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/check_market_as_problem.cmake")
+  set_tests_properties(coevo_design_cli_market_as_problem PROPERTIES LABELS integration)
   set_tests_properties(coevo_design_cli_not_schur coevo_design_cli_reduced_not_applicable coevo_design_cli_unknown_method
                        coevo_design_cli_given_omega PROPERTIES LABELS integration)
 endif()
@@ -35,9 +41,12 @@ endif()
 add_executable(coevo_snippet_own_problem "${PROJECT_SOURCE_DIR}/examples/snippets/own_problem.cpp")
 target_link_libraries(coevo_snippet_own_problem PRIVATE coevo::coevo)
 coevo_set_warnings(coevo_snippet_own_problem)
-add_test(NAME coevo_snippet_own_problem COMMAND coevo_snippet_own_problem)
-set_tests_properties(coevo_snippet_own_problem PROPERTIES LABELS integration
-                     PASS_REGULAR_EXPRESSION "certified omega = [0-9.e-]+ at rho = [0-9.]+, observed rate [0-9.e-]+ <= rho")
+# check_exit.cmake: the exit code (0: certified and converged) is checked as well as the output.
+add_test(NAME coevo_snippet_own_problem
+         COMMAND ${CMAKE_COMMAND} "-DCMD=$<TARGET_FILE:coevo_snippet_own_problem>" -DEXPECT=0
+                 "-DREGEX=certified omega = [0-9.e-]+ at rho = [0-9.]+, observed rate [0-9.e-]+ <= rho"
+                 -P "${PROJECT_SOURCE_DIR}/tests/unit/reliability/check_exit.cmake")
+set_tests_properties(coevo_snippet_own_problem PROPERTIES LABELS integration)
 add_test(NAME coevo_snippet_own_problem_in_readme
          COMMAND ${CMAKE_COMMAND} "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
                  "-DSNIPPET=${PROJECT_SOURCE_DIR}/examples/snippets/own_problem.cpp"

@@ -93,6 +93,8 @@ if(COEVO_BUILD_EXAMPLES)
                       --methods none --no-simulate --out /dev/null/out)
   coevo_cli_json_test(cli_market_unwritable_save_instance 4 io_error "--save-instance: cannot create" ${_market}
                       --json --quiet --methods none --no-simulate --save-instance /dev/null/inst)
+  coevo_cli_json_test(cli_market_unwritable_save_problem 4 io_error "--save-problem: " ${_market}
+                      --json --quiet --methods none --no-simulate --save-problem /dev/null/market.json)
   coevo_cli_json_test(cli_sdp_unwritable_solution 12 io_error "--write-solution: cannot write" ${_sdp} --json
                       --write-solution /dev/null/sol "${_corpus}/sdpa/tiny.dat-s")
   # item 10: negative seeds and time limits are refused
