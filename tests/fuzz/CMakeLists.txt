@@ -47,8 +47,10 @@ foreach(t IN LISTS _coevo_fuzz_targets)
     if(t STREQUAL "gnep")
       target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_gne nlohmann_json::nlohmann_json)
     elseif(t STREQUAL "problem")  # the coevo-problem/1 reader: src/problem/ on the GNE sets and QuadraticGame
-      target_sources(fuzz_${t} PRIVATE "${PROJECT_SOURCE_DIR}/src/problem/problem.cpp" "${PROJECT_SOURCE_DIR}/src/problem/io.cpp")
-      target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_gne nlohmann_json::nlohmann_json)
+      # (expression.cpp: the expression costs f_i, muparser)
+      target_sources(fuzz_${t} PRIVATE "${PROJECT_SOURCE_DIR}/src/problem/problem.cpp" "${PROJECT_SOURCE_DIR}/src/problem/io.cpp"
+                                       "${PROJECT_SOURCE_DIR}/src/problem/expression.cpp")
+      target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_gne nlohmann_json::nlohmann_json muparser::muparser)
     else()
       target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_readers nlohmann_json::nlohmann_json)
     endif()
