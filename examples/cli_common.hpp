@@ -173,6 +173,30 @@ inline void prepare_output_directory(const std::string& dir, const std::string& 
   fs::remove(probe, ec);
 }
 
+/// An output file opened for writing; io_error naming the path otherwise.
+inline std::ofstream open_output(const std::filesystem::path& p) {
+  std::ofstream f(p);
+  if (!f) throw io_error("cannot write '" + p.string() + "': " + std::strerror(errno));
+  return f;
+}
+
+/// Writes the gnuplot script `plots` to dir/plots.gp and, when `render` and gnuplot is installed,
+/// renders it there (the PNGs of --out); notes on stderr unless quiet.
+inline void write_plot_script(const std::filesystem::path& dir, std::string_view tool, const std::string& plots,
+                              bool render, bool quiet) {
+  open_output(dir / "plots.gp") << "# gnuplot script written by " << tool << "; re-render with: cd " << dir.string()
+                                << " && gnuplot plots.gp\n"
+                                << plots;
+  if (!render || plots.empty()) return;
+  if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+    const std::string cmd = "cd '" + dir.string() + "' && gnuplot plots.gp > gnuplot.log 2>&1";
+    if (std::system(cmd.c_str()) != 0 && !quiet)
+      std::cerr << "[" << tool << "] gnuplot failed; see " << (dir / "gnuplot.log").string() << "\n";
+  } else if (!quiet) {
+    std::cerr << "[" << tool << "] gnuplot not found: wrote the CSV data and plots.gp only\n";
+  }
+}
+
 /// Physical memory of the machine in bytes (sysconf), or 0 when unknown.
 inline double physical_memory_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);

@@ -133,11 +133,7 @@ std::vector<double> rho_grid(double spectral_radius) {
   return g;
 }
 
-std::ofstream open_output(const fs::path& p) {
-  std::ofstream f(p);
-  if (!f) throw cli::io_error("cannot write '" + p.string() + "': " + std::strerror(errno));
-  return f;
-}
+using cli::open_output;
 
 json num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -307,18 +303,7 @@ void write_outputs(const fs::path& dir, const co::Result* sim, double certified_
     p << "\n";
     plots += p.str();
   }
-  open_output(dir / "plots.gp") << "# gnuplot script written by coevo-design; re-render with: cd " << dir.string()
-                                << " && gnuplot plots.gp\n"
-                                << plots;
-  if (render && !plots.empty()) {
-    if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
-      const std::string cmd = "cd '" + dir.string() + "' && gnuplot plots.gp > gnuplot.log 2>&1";
-      if (std::system(cmd.c_str()) != 0 && !quiet)
-        std::cerr << "[coevo-design] gnuplot failed; see " << (dir / "gnuplot.log").string() << "\n";
-    } else if (!quiet) {
-      std::cerr << "[coevo-design] gnuplot not found: wrote the CSV data and plots.gp only\n";
-    }
-  }
+  cli::write_plot_script(dir, kTool, plots, render, quiet);
 }
 
 }  // namespace

@@ -159,12 +159,7 @@ dyn::MarketInstance load(const Options& o) {
   return dyn::generate_market(s);
 }
 
-/// An output file opened for writing; io_error naming the path otherwise.
-std::ofstream open_output(const fs::path& p) {
-  std::ofstream f(p);
-  if (!f) throw cli::io_error("cannot write '" + p.string() + "': " + std::strerror(errno));
-  return f;
-}
+using cli::open_output;
 
 void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, const co::Result* sim,
                          const std::vector<co::Design>& designs,
@@ -260,20 +255,7 @@ void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, c
     for (std::size_t pos; (pos = s.find("($1 eq")) != std::string::npos;) s.replace(pos, 6, "(strcol(1) eq");
     plots += s;
   }
-  {
-    std::ofstream f = open_output(dir / "plots.gp");
-    f << "# gnuplot script written by coevo-market; re-render with: cd " << dir.string() << " && gnuplot plots.gp\n"
-      << plots;
-  }
-  if (render && !plots.empty()) {
-    if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
-      const std::string cmd = "cd '" + dir.string() + "' && gnuplot plots.gp > gnuplot.log 2>&1";
-      if (std::system(cmd.c_str()) != 0 && !quiet)
-        std::cerr << "[coevo-market] gnuplot failed; see " << (dir / "gnuplot.log").string() << "\n";
-    } else if (!quiet) {
-      std::cerr << "[coevo-market] gnuplot not found: wrote the CSV data and plots.gp only\n";
-    }
-  }
+  cli::write_plot_script(dir, kTool, plots, render, quiet);
 }
 
 }  // namespace
