@@ -18,6 +18,7 @@ option(COEVO_BUILD_BENCHMARKS "Build bench/ (google-benchmark)" OFF)
 option(COEVO_INSTALL "Generate install and package files" ${PROJECT_IS_TOP_LEVEL})
 option(COEVO_WERROR "Warnings are errors in coevo's own code" ${PROJECT_IS_TOP_LEVEL})
 option(COEVO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(COEVO_WITH_PYTHON "Python bindings, import coevo (python3-dev, pybind11-dev; OFF under COEVO_SANITIZE)" ON)
 option(COEVO_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(COEVO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared test data (sdplib/, gnep/, reference/, graphs/, paper/); tests skip when absent")
@@ -100,6 +101,9 @@ if(COEVO_BUILD_EXAMPLES)
 endif()
 if(COEVO_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(COEVO_WITH_PYTHON)  # after examples/: its tests compare with the CLIs (python/CMakeLists.txt)
+  add_subdirectory(python)
 endif()
 
 # ---- install and package ---------------------------------------------------------------------
