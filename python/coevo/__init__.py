@@ -147,6 +147,6 @@ def _design_alg2(lt, rho, omega_min):
 
 def __getattr__(name):  # coevo.plot is imported on first use (matplotlib is slow to import)
     if name == "plot":
-        from . import plot
-        return plot
+        import importlib
+        return importlib.import_module(__name__ + ".plot")
     raise AttributeError("module 'coevo' has no attribute %r" % name)

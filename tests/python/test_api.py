@@ -280,7 +280,7 @@ def test_gne_callback_and_exceptions_from_it():
     g, _, _ = small_game()
     its = []
     r = g.solve(callback=lambda info: its.append(info["iteration"]))
-    assert r.status.usable and its[:3] == [1, 2, 3] or its[:3] == [0, 1, 2]
+    assert r.status.usable and its == list(range(r.iterations + 1))  # iterates 0..K, one call each
 
     class Boom(Exception):
         pass
