@@ -70,8 +70,10 @@ execute_process(
   OUTPUT_VARIABLE _py_dest OUTPUT_STRIP_TRAILING_WHITESPACE)
 set(COEVO_PYTHON_INSTALL_DIR "${_py_dest}" CACHE STRING "Where `coevo` is installed, relative to the prefix")
 if(COEVO_INSTALL)
-  install(TARGETS coevo_python LIBRARY DESTINATION "${COEVO_PYTHON_INSTALL_DIR}/coevo")
-  install(FILES ${COEVO_PY_FILES} DESTINATION "${COEVO_PYTHON_INSTALL_DIR}/coevo")
+  # component python: `cmake --install build --component python` installs the package alone (libcoevo is
+  # linked into the extension statically)
+  install(TARGETS coevo_python LIBRARY DESTINATION "${COEVO_PYTHON_INSTALL_DIR}/coevo" COMPONENT python)
+  install(FILES ${COEVO_PY_FILES} DESTINATION "${COEVO_PYTHON_INSTALL_DIR}/coevo" COMPONENT python)
 endif()
 
 # The pytest suite (label `python`). Registered from here, not from tests/ (which tests/CMakeLists.txt

@@ -8,8 +8,11 @@ set -euo pipefail
 core=(cmake g++ make pkg-config ca-certificates
       libeigen3-dev libsuitesparse-dev coinor-libipopt-dev
       libgtest-dev libgmock-dev libbenchmark-dev
-      nlohmann-json3-dev libcli11-dev libmuparser-dev libspectra-dev)
-extra=(gnuplot-nox coinor-csdp sdpa dsdp clang libclang-rt-14-dev)
+      nlohmann-json3-dev libcli11-dev libmuparser-dev libspectra-dev
+      python3-dev pybind11-dev python3-numpy python3-scipy python3-matplotlib python3-pytest)
+# jupyter-nbconvert + python3-ipykernel: the notebook test executes examples/python/coevo_demo.ipynb
+# (without them it runs the script form only)
+extra=(gnuplot-nox coinor-csdp sdpa dsdp clang libclang-rt-14-dev jupyter-nbconvert python3-ipykernel)
 
 pkgs=("${core[@]}")
 if [ "${COEVO_DEPS_MINIMAL:-0}" != "1" ]; then pkgs+=("${extra[@]}"); fi

@@ -13,7 +13,12 @@ set(_coevo_py_env
     "COEVO_SHARED_DIR=${_coevo_py_shared}"
     "COEVO_PYTHON=${Python_EXECUTABLE}"
     "MPLBACKEND=Agg"
-    "PYTHONDONTWRITEBYTECODE=1")
+    "PYTHONDONTWRITEBYTECODE=1"
+    "COEVO_BUILD_DIR=${PROJECT_BINARY_DIR}"
+    "COEVO_CMAKE=${CMAKE_COMMAND}")
+if(COEVO_INSTALL)  # test_install.py: cmake --install into a scratch prefix, import from there
+  list(APPEND _coevo_py_env "COEVO_PYTHON_INSTALL_DIR=${COEVO_PYTHON_INSTALL_DIR}")
+endif()
 if(TARGET coevo-market AND TARGET coevo-gne AND TARGET coevo-sdp AND TARGET coevo-design)
   list(APPEND _coevo_py_env "COEVO_CLI_DIR=$<TARGET_FILE_DIR:coevo-market>")
 endif()
