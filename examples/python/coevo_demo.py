@@ -23,6 +23,15 @@ out_dir = os.environ.get("COEVO_DEMO_OUT") or (sys.argv[1] if len(sys.argv) > 1 
 os.makedirs(out_dir, exist_ok=True)
 print("coevo", coevo.__version__, "- figures in", out_dir)
 
+
+def save(fig, name):
+    """Writes the figure as PNG (and shows it when run as a notebook)."""
+    path = os.path.join(out_dir, name)
+    fig.savefig(path, dpi=100)
+    if "ipykernel" in sys.modules:
+        from IPython.display import Image, display
+        display(Image(filename=path))
+
 # %% [markdown]
 # ## 1. The market of Figures 3 and 4
 # N = 10 firms, m = 5 influencers, n_F = 100 followers, 582 edges (seed 2024). Each certificate
@@ -59,9 +68,9 @@ assert sim.converged and sim.observed_rate <= designs[0].rho
 sr = designs[0].spectral_radius
 rhos = [r / 100 for r in range(int(np.ceil(sr * 100)), 100)]
 fronts = {d.method: coevo.designs.frontier(inst, d.method, rhos) for d in designs}
-coevo.plot.co_evolution(sim).savefig(os.path.join(out_dir, "co_evol.png"), dpi=100)
-coevo.plot.convergence(sim, designs).savefig(os.path.join(out_dir, "convergence.png"), dpi=100)
-coevo.plot.frontier(fronts).savefig(os.path.join(out_dir, "frontier.png"), dpi=100)
+save(coevo.plot.co_evolution(sim), "co_evol.png")
+save(coevo.plot.convergence(sim, designs), "convergence.png")
+save(coevo.plot.frontier(fronts), "frontier.png")
 
 # %% [markdown]
 # ## 2. A system of your own, from NumPy arrays
@@ -102,7 +111,7 @@ for method, rho, w, _ in own["frontier"]:
     curves.setdefault(method, ([], []))
     curves[method][0].append(rho)
     curves[method][1].append(w)
-coevo.plot.co_evolution(own_sim).savefig(os.path.join(out_dir, "own_co_evol.png"), dpi=100)
-coevo.plot.convergence(own_sim, [best]).savefig(os.path.join(out_dir, "own_convergence.png"), dpi=100)
-coevo.plot.frontier({k: tuple(v) for k, v in curves.items()}).savefig(os.path.join(out_dir, "own_frontier.png"), dpi=100)
+save(coevo.plot.co_evolution(own_sim), "own_co_evol.png")
+save(coevo.plot.convergence(own_sim, [best]), "own_convergence.png")
+save(coevo.plot.frontier({k: tuple(v) for k, v in curves.items()}), "own_frontier.png")
 print("wrote", sorted(f for f in os.listdir(out_dir) if f.endswith(".png")))

@@ -26,7 +26,8 @@ def script_code_cells():
 def test_notebook_is_the_script():
     nb = json.load(open(NOTEBOOK))
     code = ["".join(c["source"]).strip("\n") for c in nb["cells"] if c["cell_type"] == "code"]
-    assert code == script_code_cells(), "coevo_demo.ipynb and coevo_demo.py differ: regenerate the notebook"
+    assert code == script_code_cells(), ("coevo_demo.ipynb and coevo_demo.py differ: regenerate the notebook with "
+                                         "examples/python/script_to_notebook.py")
 
 
 def check_figures(out):
@@ -59,6 +60,8 @@ def test_notebook_runs_end_to_end(tmp_path):
     executed = json.load(open(tmp_path / "coevo_demo.ipynb"))
     errors = [o for c in executed["cells"] for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert not errors
+    images = [o for c in executed["cells"] for o in c.get("outputs", []) if "image/png" in o.get("data", {})]
+    assert len(images) == len(FIGURES)  # the notebook shows every figure it writes
     check_figures(tmp_path / "fig")
 
 
