@@ -2,6 +2,7 @@
 // submodule per part of the library (games.cpp, dynamics.cpp, problem.cpp, coevolution.cpp,
 // designs.cpp, sdp.cpp). The Python package coevo/__init__.py re-exports them.
 #include <filesystem>
+#include <stdexcept>
 
 #include "common.hpp"
 #include "coevo/core/version.hpp"
@@ -150,6 +151,18 @@ void bind_core(py::module_& m) {
   m.attr("has_ipopt") = coevo::config::has_ipopt;
   m.def("_to_vec", [](const py::object& o, const std::string& name, Index size) { return to_vec(o, name, size); },
         py::arg("obj"), py::arg("name") = "x", py::arg("size") = -1, "Conversion used by every argument (tests).");
+  m.def(
+      "_throw",
+      [](const std::string& kind, const std::string& what) {
+        // tests/python/test_api.py: each C++ exception type reaches Python as documented
+        if (kind == "invalid_input") throw coevo::invalid_input(what);
+        if (kind == "parse_error") throw coevo::parse_error(what);
+        if (kind == "backend_unavailable") throw coevo::backend_unavailable(what);
+        if (kind == "runtime_error") throw std::runtime_error(what);
+        if (kind == "logic_error") throw std::logic_error(what);
+        throw coevo::invalid_input("_throw: unknown kind '" + kind + "'");
+      },
+      py::arg("kind"), py::arg("what"), "Throws a C++ exception of the given kind (tests).");
   m.def("_to_spmat", [](const py::object& o, const std::string& name) { return from_spmat(to_spmat(o, name)); },
         py::arg("obj"), py::arg("name") = "A");
 }

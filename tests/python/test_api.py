@@ -177,6 +177,17 @@ def test_invalid_input_is_a_value_error_with_the_house_message():
         coevo.designs.design(coevo.dynamics.default_instance(), "nope")
 
 
+def test_every_cpp_exception_type_is_translated():
+    cases = [("invalid_input", coevo.InvalidInput, ValueError), ("parse_error", coevo.ParseError, coevo.InvalidInput),
+             ("backend_unavailable", coevo.BackendUnavailable, RuntimeError), ("runtime_error", RuntimeError, Exception),
+             ("logic_error", RuntimeError, Exception)]
+    for kind, cls, base in cases:
+        with pytest.raises(cls) as e:
+            coevo._coevo._throw(kind, "the message of " + kind)
+        assert isinstance(e.value, base) and str(e.value) == "the message of " + kind
+    assert not issubclass(coevo.BackendUnavailable, ValueError)
+
+
 def test_file_errors(tmp_path):
     with pytest.raises(FileNotFoundError, match="no such file"):
         coevo.problem.read_problem(str(tmp_path / "missing.json"))
