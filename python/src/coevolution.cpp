@@ -1,12 +1,13 @@
 // coevo._coevo.coevolution: the co-evolution loop of Algorithm alg:two_layer on a quadratic game
 // (a market game or a Problem's game), with a per-step Python callback, results as arrays.
-#include "games.hpp"
 #include "coevo/coevolution/coevolution.hpp"
+
 #include "coevo/coevolution/market_game.hpp"
 #include "coevo/gne/extragradient.hpp"
 #include "coevo/gne/forward_backward.hpp"
 #include "coevo/gne/quadratic_game.hpp"
 #include "coevo/gne/solve.hpp"
+#include "games.hpp"
 
 namespace coevo::python {
 
@@ -55,7 +56,8 @@ py::array_t<double> per_step(const co::Result& r, F&& f) {
 }  // namespace
 
 void bind_coevolution(py::module_& m) {
-  auto st = py::class_<co::Settings>(m, "Settings", "Settings of the co-evolution loop (docs/coevolution.md).");
+  auto st =
+      py::class_<co::Settings>(m, "Settings", "Settings of the co-evolution loop (docs/coevolution.md).");
   kw_init(st);
   st.def_readwrite("eps", &co::Settings::eps, "stop when ||x_{k+1} - x_k|| <= eps")
       .def_readwrite("max_iter", &co::Settings::max_iter)
@@ -65,7 +67,8 @@ void bind_coevolution(py::module_& m) {
       .def_readwrite("check_equilibrium", &co::Settings::check_equilibrium)
       .def_readwrite("verbose", &co::Settings::verbose);
 
-  py::class_<co::StepRecord>(m, "StepRecord", "One step k of the loop: x_k, y_k = GNE(x_k) and the GNE solve's outcome.")
+  py::class_<co::StepRecord>(m, "StepRecord",
+                             "One step k of the loop: x_k, y_k = GNE(x_k) and the GNE solve's outcome.")
       .def_readonly("k", &co::StepRecord::k)
       .def_readonly("x", &co::StepRecord::x)
       .def_readonly("y", &co::StepRecord::y)
@@ -75,11 +78,13 @@ void bind_coevolution(py::module_& m) {
       .def_readonly("step_norm", &co::StepRecord::step_norm)
       .def_readonly("state_constraint_active", &co::StepRecord::state_constraint_active)
       .def("__repr__", [](const co::StepRecord& r) {
-        return "<coevo.coevolution.StepRecord k=" + std::to_string(r.k) + " step_norm=" + std::to_string(r.step_norm) +
+        return "<coevo.coevolution.StepRecord k=" + std::to_string(r.k) +
+               " step_norm=" + std::to_string(r.step_norm) +
                " gne_iterations=" + std::to_string(r.gne_iterations) + ">";
       });
 
-  py::class_<co::EquilibriumCheck>(m, "EquilibriumCheck", "Definition def:e_GNEP checked at x* = (I - A)^{-1} B K y_K.")
+  py::class_<co::EquilibriumCheck>(m, "EquilibriumCheck",
+                                   "Definition def:e_GNEP checked at x* = (I - A)^{-1} B K y_K.")
       .def_readonly("done", &co::EquilibriumCheck::done)
       .def_readonly("x_star", &co::EquilibriumCheck::x_star)
       .def_readonly("y_star", &co::EquilibriumCheck::y_star)
@@ -89,9 +94,10 @@ void bind_coevolution(py::module_& m) {
       .def_readonly("residual", &co::EquilibriumCheck::residual)
       .def_readonly("steady_state_method", &co::EquilibriumCheck::steady_state_method);
 
-  py::class_<co::Result>(m, "Result",
-                         "Result of a run. x_final, y_final and the equilibrium's vectors are read-only views that\n"
-                         "keep the result alive; states, decisions and the per-step arrays are copies.")
+  py::class_<co::Result>(
+      m, "Result",
+      "Result of a run. x_final, y_final and the equilibrium's vectors are read-only views that\n"
+      "keep the result alive; states, decisions and the per-step arrays are copies.")
       .def_readonly("status", &co::Result::status)
       .def_readonly("message", &co::Result::message)
       .def_readonly("converged", &co::Result::converged)
@@ -106,16 +112,21 @@ void bind_coevolution(py::module_& m) {
       .def_readonly("equilibrium", &co::Result::equilibrium)
       .def_readonly("time_s", &co::Result::time_s)
       .def_readonly("trajectory", &co::Result::trajectory, "The step records (a list of copies).")
-      .def_property_readonly("states", [](const co::Result& r) { return stack(r, true); },
-                             "(steps + 1) x n array: row k is x_k.")
-      .def_property_readonly("decisions", [](const co::Result& r) { return stack(r, false); },
-                             "rows y_k (steps with a GNE solve).")
-      .def_property_readonly("gne_iterations",
-                             [](const co::Result& r) { return per_step(r, [](const auto& s) { return s.gne_iterations; }); })
-      .def_property_readonly("gne_residuals",
-                             [](const co::Result& r) { return per_step(r, [](const auto& s) { return s.gne_residual; }); })
-      .def_property_readonly("step_norms",
-                             [](const co::Result& r) { return per_step(r, [](const auto& s) { return s.step_norm; }); })
+      .def_property_readonly(
+          "states", [](const co::Result& r) { return stack(r, true); },
+          "(steps + 1) x n array: row k is x_k.")
+      .def_property_readonly(
+          "decisions", [](const co::Result& r) { return stack(r, false); },
+          "rows y_k (steps with a GNE solve).")
+      .def_property_readonly(
+          "gne_iterations",
+          [](const co::Result& r) { return per_step(r, [](const auto& s) { return s.gne_iterations; }); })
+      .def_property_readonly(
+          "gne_residuals",
+          [](const co::Result& r) { return per_step(r, [](const auto& s) { return s.gne_residual; }); })
+      .def_property_readonly(
+          "step_norms",
+          [](const co::Result& r) { return per_step(r, [](const auto& s) { return s.step_norm; }); })
       .def_property_readonly("active_steps", [](const co::Result& r) {
         return per_step(r, [](const auto& s) { return s.state_constraint_active ? 1.0 : 0.0; });
       });
@@ -132,23 +143,32 @@ void bind_coevolution(py::module_& m) {
       "run",
       [](const Game& game, const py::object& x0, const py::object& y0, const std::string& solver,
          const gne::Settings& gs, const co::Settings& cs, const py::object& callback) {
-        const Vec x = x0.is_none() ? Vec::Zero(game.state_dimension()) : to_vec(x0, "x0", game.state_dimension());
+        const Vec x =
+            x0.is_none() ? Vec::Zero(game.state_dimension()) : to_vec(x0, "x0", game.state_dimension());
         const Vec y = y0.is_none() ? Vec() : to_vec(y0, "y0", game.dimension());
         const auto method = gne::method_from_string(solver);
         if (!method)
-          throw invalid_input("solver: expected 'solodov-tseng', 'extragradient' or 'pfb', got '" + solver + "'");
+          throw invalid_input("solver: expected 'solodov-tseng', 'extragradient' or 'pfb', got '" + solver +
+                              "'");
         CallbackGuard guard(callback);
         co::Result r;
         switch (*method) {
-          case gne::Method::SolodovTseng: r = run_loop<gne::SolodovTseng<Game>>(game, gs, cs, x, y, guard); break;
-          case gne::Method::Extragradient: r = run_loop<gne::Extragradient<Game>>(game, gs, cs, x, y, guard); break;
-          case gne::Method::ForwardBackward: r = run_loop<gne::ForwardBackward<Game>>(game, gs, cs, x, y, guard); break;
+          case gne::Method::SolodovTseng:
+            r = run_loop<gne::SolodovTseng<Game>>(game, gs, cs, x, y, guard);
+            break;
+          case gne::Method::Extragradient:
+            r = run_loop<gne::Extragradient<Game>>(game, gs, cs, x, y, guard);
+            break;
+          case gne::Method::ForwardBackward:
+            r = run_loop<gne::ForwardBackward<Game>>(game, gs, cs, x, y, guard);
+            break;
         }
         guard.rethrow();
         return r;
       },
-      py::arg("game"), py::arg("x0") = py::none(), py::arg("y0") = py::none(), py::arg("solver") = "solodov-tseng",
-      py::arg("gne_settings") = gne::Settings{}, py::arg("settings") = co::Settings{}, py::arg("callback") = py::none(),
+      py::arg("game"), py::arg("x0") = py::none(), py::arg("y0") = py::none(),
+      py::arg("solver") = "solodov-tseng", py::arg("gne_settings") = gne::Settings{},
+      py::arg("settings") = co::Settings{}, py::arg("callback") = py::none(),
       "Algorithm alg:two_layer: y_k = GNE(x_k) (warm-started), x_{k+1} = A x_k + B K y_k, from x0 (None:\n"
       "zero) until ||x_{k+1} - x_k|| <= settings.eps, then the def:e_GNEP check. The game is copied into\n"
       "the loop. callback(step: StepRecord) once per step; returning False stops with\n"

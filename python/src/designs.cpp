@@ -6,12 +6,12 @@
 #include <chrono>
 #include <memory>
 
-#include "common.hpp"
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/dynamics/case_study.hpp"
+#include "common.hpp"
 
 namespace coevo::python {
 
@@ -23,7 +23,8 @@ namespace co = coevolution;
 /// A Python callable as a std::function that may be copied, called and destroyed with the GIL
 /// released (it takes the GIL for each call and for the final release of the callable).
 std::function<double(double)> python_function(const py::object& f, const std::string& name) {
-  if (py::isinstance<py::float_>(f) || py::isinstance<py::int_>(f)) return cert::constant_eta(f.cast<double>());
+  if (py::isinstance<py::float_>(f) || py::isinstance<py::int_>(f))
+    return cert::constant_eta(f.cast<double>());
   if (!PyCallable_Check(f.ptr())) type_error(name + ": expected a number or a callable omega -> float");
   std::shared_ptr<py::object> fn(new py::object(f), [](py::object* p) {
     py::gil_scoped_acquire gil;
@@ -56,8 +57,8 @@ const co::CertificateMethod& find_method(const co::CertificateRegistry& reg, con
   if (!m) {
     std::string avail;
     for (const auto& n : reg.names()) avail += (avail.empty() ? "" : ", ") + n;
-    throw invalid_input("method: unknown certificate method '" + name + "' (available: " +
-                        (avail.empty() ? "none in this build" : avail) + ")");
+    throw invalid_input("method: unknown certificate method '" + name +
+                        "' (available: " + (avail.empty() ? "none in this build" : avail) + ")");
   }
   return *m;
 }
@@ -133,7 +134,8 @@ py::dict spectral_dict(const cert::SpectralInfo& s) {
 
 void bind_designs(py::module_& m) {
   // ---- results
-  py::class_<co::CertifiedGain>(m, "CertifiedGain", "A method's answer at one rho: the largest certified omega.")
+  py::class_<co::CertifiedGain>(m, "CertifiedGain",
+                                "A method's answer at one rho: the largest certified omega.")
       .def_readonly("rho", &co::CertifiedGain::rho)
       .def_readonly("omega", &co::CertifiedGain::omega)
       .def_readonly("verified", &co::CertifiedGain::verified)
@@ -144,7 +146,8 @@ void bind_designs(py::module_& m) {
         return "<CertifiedGain rho=" + std::to_string(g.rho) + " omega=" + std::to_string(g.omega) +
                (g.verified ? " verified>" : " not verified>");
       });
-  py::class_<co::Design>(m, "Design", "One (omega, rho) design (Algorithm alg:bisection) with its verification.")
+  py::class_<co::Design>(m, "Design",
+                         "One (omega, rho) design (Algorithm alg:bisection) with its verification.")
       .def_readonly("method", &co::Design::method)
       .def_readonly("omega", &co::Design::omega)
       .def_readonly("rho", &co::Design::rho)
@@ -152,12 +155,13 @@ void bind_designs(py::module_& m) {
       .def_readonly("found", &co::Design::found)
       .def_readonly("status", &co::Design::status)
       .def_readonly("message", &co::Design::message)
-      .def_readonly("time_s", &co::Design::time_s, "seconds, the method's set-up included (as coevo-market reports)")
+      .def_readonly("time_s", &co::Design::time_s,
+                    "seconds, the method's set-up included (as coevo-market reports)")
       .def_readonly("evaluations", &co::Design::evaluations)
       .def_readonly("spectral_radius", &co::Design::spectral_radius)
       .def("__repr__", [](const co::Design& d) {
-        return "<Design " + d.method + ": omega=" + std::to_string(d.omega) + " rho=" + std::to_string(d.rho) +
-               (d.verified ? " verified" : " not verified") + ">";
+        return "<Design " + d.method + ": omega=" + std::to_string(d.omega) +
+               " rho=" + std::to_string(d.rho) + (d.verified ? " verified" : " not verified") + ">";
       });
 
   // ---- the registry on market instances
@@ -169,7 +173,8 @@ void bind_designs(py::module_& m) {
         return out;
       },
       "The certificate methods compiled in: a list of (name, description).");
-  py::class_<Prepared>(m, "PreparedMethod", "A certificate method set up for one market instance (paid once).")
+  py::class_<Prepared>(m, "PreparedMethod",
+                       "A certificate method set up for one market instance (paid once).")
       .def_readonly("method", &Prepared::method)
       .def_readonly("setup_s", &Prepared::setup_s)
       .def_property_readonly("spectral_radius", [](const Prepared& p) { return p.prepared.spectral_radius; })
@@ -182,8 +187,10 @@ void bind_designs(py::module_& m) {
           py::arg("rho"))
       .def(
           "design",
-          [](const Prepared& p, std::optional<double> rho, double rho_start, double rho_step, double omega_min,
-             bool at_sr) { return design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr)); },
+          [](const Prepared& p, std::optional<double> rho, double rho_start, double rho_step,
+             double omega_min, bool at_sr) {
+            return design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr));
+          },
           py::arg("rho") = py::none(), py::arg("rho_start") = 0.01, py::arg("rho_step") = 0.01,
           py::arg("omega_min") = 0.01, py::arg("start_at_spectral_radius") = true)
       .def(
@@ -197,16 +204,17 @@ void bind_designs(py::module_& m) {
         "Sets a method up for an instance (the exact method's spectral information, ...).");
   m.def(
       "design",
-      [](const dynamics::MarketInstance& inst, const std::string& method, std::optional<double> rho, double rho_start,
-         double rho_step, double omega_min, bool at_sr) {
+      [](const dynamics::MarketInstance& inst, const std::string& method, std::optional<double> rho,
+         double rho_start, double rho_step, double omega_min, bool at_sr) {
         Timer t;  // as coevo-market: the design's time includes the method's set-up
         const Prepared p = prepare(inst, method);
         co::Design d = design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr));
         d.time_s = t.seconds();
         return d;
       },
-      py::arg("instance"), py::arg("method") = "exact", py::arg("rho") = py::none(), py::arg("rho_start") = 0.01,
-      py::arg("rho_step") = 0.01, py::arg("omega_min") = 0.01, py::arg("start_at_spectral_radius") = true,
+      py::arg("instance"), py::arg("method") = "exact", py::arg("rho") = py::none(),
+      py::arg("rho_start") = 0.01, py::arg("rho_step") = 0.01, py::arg("omega_min") = 0.01,
+      py::arg("start_at_spectral_radius") = true,
       "Algorithm alg:bisection with a registry method ('exact', 'reduced', 'full'): the smallest rho on\n"
       "the grid rho_start, rho_start + rho_step, ... (from the spectral radius of A_F) certifying\n"
       "omega >= omega_min, and that omega; with rho given, the largest verified omega at rho.");
@@ -217,7 +225,8 @@ void bind_designs(py::module_& m) {
         py::gil_scoped_release release;
         return co::frontier(p.prepared, rhos);
       },
-      py::arg("instance"), py::arg("method"), py::arg("rhos"), "The (omega, rho) frontier: largest_omega at each rho.");
+      py::arg("instance"), py::arg("method"), py::arg("rhos"),
+      "The (omega, rho) frontier: largest_omega at each rho.");
   m.def(
       "_bench_exact_design",
       [](const dynamics::MarketInstance& inst, int repeats) {
@@ -239,10 +248,12 @@ void bind_designs(py::module_& m) {
       py::arg("instance"), py::arg("repeats"));
 
   // ---- the light-touch problem and the exact designer
-  py::class_<cert::LightTouchProblem>(m, "LightTouchProblem",
-                                      "The data of eq:LMI_test: x+ = A x + omega Bbar y, Bbar = [B ... B] (N copies),\n"
-                                      "theta_hat and eta(omega).")
-      .def(py::init([](const py::object& A, const py::object& B, Index N, double theta_hat, const py::object& eta) {
+  py::class_<cert::LightTouchProblem>(
+      m, "LightTouchProblem",
+      "The data of eq:LMI_test: x+ = A x + omega Bbar y, Bbar = [B ... B] (N copies),\n"
+      "theta_hat and eta(omega).")
+      .def(py::init([](const py::object& A, const py::object& B, Index N, double theta_hat,
+                       const py::object& eta) {
              cert::LightTouchProblem p;
              p.A = to_mat(A, "A");
              p.B = to_mat(B, "B", p.A.rows());
@@ -260,11 +271,13 @@ void bind_designs(py::module_& m) {
       .def_readonly("N", &cert::LightTouchProblem::N)
       .def_readonly("theta_hat", &cert::LightTouchProblem::theta_hat)
       .def_readonly("constants_source", &cert::LightTouchProblem::constants_source)
-      .def("eta", [](const cert::LightTouchProblem& p, double w) { return p.eta(w); }, py::arg("omega"))
+      .def(
+          "eta", [](const cert::LightTouchProblem& p, double w) { return p.eta(w); }, py::arg("omega"))
       .def("c", &cert::LightTouchProblem::c, py::arg("omega"))
       .def("Bbar", &cert::LightTouchProblem::Bbar);
 
-  py::class_<cert::Certificate>(m, "Certificate", "One eq:LMI_test certificate and its independent verification.")
+  py::class_<cert::Certificate>(m, "Certificate",
+                                "One eq:LMI_test certificate and its independent verification.")
       .def_readonly("label", &cert::Certificate::label)
       .def_readonly("status", &cert::Certificate::status)
       .def_readonly("message", &cert::Certificate::message)
@@ -300,18 +313,21 @@ void bind_designs(py::module_& m) {
       .def_readonly("lmi_solves", &cert::ImprovedResult::lmi_solves)
       .def_readonly("time_s", &cert::ImprovedResult::time_s);
 
-  const char* cb_doc = "callback(certificate) is called once per LMI solve; returning False stops the search "
-                       "(the best verified answer so far is returned); Ctrl-C stops it and raises KeyboardInterrupt.";
+  const char* cb_doc =
+      "callback(certificate) is called once per LMI solve; returning False stops the search "
+      "(the best verified answer so far is returned); Ctrl-C stops it and raises KeyboardInterrupt.";
   m.def(
       "certify",
       [](const cert::LightTouchProblem& p, double omega, double rho) {
         py::gil_scoped_release release;
         return cert::certify_light_touch(p, omega, rho);
       },
-      py::arg("problem"), py::arg("omega"), py::arg("rho"), "eq:LMI_test at (omega, rho) by the SDP solver, verified.");
+      py::arg("problem"), py::arg("omega"), py::arg("rho"),
+      "eq:LMI_test at (omega, rho) by the SDP solver, verified.");
   m.def(
       "largest_omega",
-      [](const cert::LightTouchProblem& p, double rho, double tol, const std::string& search, const py::object& cb) {
+      [](const cert::LightTouchProblem& p, double rho, double tol, const std::string& search,
+         const py::object& cb) {
         CallbackGuard guard(cb);
         const cert::Settings s = lmi_settings(guard);
         cert::OmegaResult r;
@@ -327,7 +343,8 @@ void bind_designs(py::module_& m) {
       (std::string("Largest omega with eq:LMI_test verified at rho (the full design). ") + cb_doc).c_str());
   m.def(
       "smallest_rho",
-      [](const cert::LightTouchProblem& p, double omega, double tol, const std::string& search, const py::object& cb) {
+      [](const cert::LightTouchProblem& p, double omega, double tol, const std::string& search,
+         const py::object& cb) {
         CallbackGuard guard(cb);
         const cert::Settings s = lmi_settings(guard);
         cert::OmegaResult r;
@@ -342,8 +359,8 @@ void bind_designs(py::module_& m) {
       py::arg("callback") = py::none(), (std::string("Smallest verified rho at omega. ") + cb_doc).c_str());
   m.def(
       "lmi_frontier",
-      [](const cert::LightTouchProblem& p, const std::vector<double>& rhos, double tol, const std::string& search,
-         const py::object& cb) {
+      [](const cert::LightTouchProblem& p, const std::vector<double>& rhos, double tol,
+         const std::string& search, const py::object& cb) {
         CallbackGuard guard(cb);
         const cert::Settings s = lmi_settings(guard);
         std::vector<cert::OmegaResult> r;
@@ -355,10 +372,12 @@ void bind_designs(py::module_& m) {
         return r;
       },
       py::arg("problem"), py::arg("rhos"), py::arg("tol") = 1e-6, py::arg("search") = "exact",
-      py::arg("callback") = py::none(), "The frontier by eq:LMI_test certificates (one largest_omega per rho).");
+      py::arg("callback") = py::none(),
+      "The frontier by eq:LMI_test certificates (one largest_omega per rho).");
   m.def(
       "algorithm2",
-      [](const cert::LightTouchProblem& p, double eps, double varsigma, int max_solves, const py::object& cb) {
+      [](const cert::LightTouchProblem& p, double eps, double varsigma, int max_solves,
+         const py::object& cb) {
         CallbackGuard guard(cb);
         const cert::Settings s = lmi_settings(guard);
         cert::Algorithm2Result r;
@@ -369,8 +388,9 @@ void bind_designs(py::module_& m) {
         guard.rethrow();
         return r;
       },
-      py::arg("problem"), py::arg("epsilon") = 0.01, py::arg("varsigma") = 0.01, py::arg("max_solves") = 1000000,
-      py::arg("callback") = py::none(), "Algorithm alg:bisection exactly as printed (one LMI per grid point).");
+      py::arg("problem"), py::arg("epsilon") = 0.01, py::arg("varsigma") = 0.01,
+      py::arg("max_solves") = 1000000, py::arg("callback") = py::none(),
+      "Algorithm alg:bisection exactly as printed (one LMI per grid point).");
   m.def(
       "improved_search",
       [](const cert::LightTouchProblem& p, double eps, double varsigma, double tol, const py::object& cb) {
@@ -385,7 +405,8 @@ void bind_designs(py::module_& m) {
         return r;
       },
       py::arg("problem"), py::arg("epsilon") = 0.01, py::arg("varsigma") = 0.01, py::arg("tol") = 1e-6,
-      py::arg("callback") = py::none(), "Algorithm 2's answer (grid_rho, grid_omega) in O(log) LMI solves, refined.");
+      py::arg("callback") = py::none(),
+      "Algorithm 2's answer (grid_rho, grid_omega) in O(log) LMI solves, refined.");
 
   auto es = py::class_<cert::ExactSettings>(m, "ExactSettings", "Settings of the exact (KYP) designer.");
   kw_init(es);
@@ -403,13 +424,15 @@ void bind_designs(py::module_& m) {
       .def_readonly("message", &cert::ExactResult::message)
       .def_readonly("rho", &cert::ExactResult::rho)
       .def_readonly("omega", &cert::ExactResult::omega, "omega*(rho), the exact frequency-domain answer")
-      .def_readonly("omega_certified", &cert::ExactResult::omega_certified, "the omega backed by the certificate")
+      .def_readonly("omega_certified", &cert::ExactResult::omega_certified,
+                    "the omega backed by the certificate")
       .def_readonly("h", &cert::ExactResult::h)
       .def_property_readonly("backing", [](const cert::ExactResult& r) { return cert::to_string(r.backing); })
       .def_readonly("verified", &cert::ExactResult::verified)
       .def_readonly("X", &cert::ExactResult::X, "eq:LMI_test's X (Riccati backing), else empty")
       .def_readonly("lmi_max_eigenvalue", &cert::ExactResult::lmi_max_eigenvalue)
-      .def_property_readonly("h_method", [](const cert::ExactResult& r) { return cert::to_string(r.h_eval.method); })
+      .def_property_readonly("h_method",
+                             [](const cert::ExactResult& r) { return cert::to_string(r.h_eval.method); })
       .def_property_readonly("timings", [](const cert::ExactResult& r) {
         py::dict d;
         d["spectral_s"] = r.info.spectral_s;
@@ -433,11 +456,13 @@ void bind_designs(py::module_& m) {
       .def_readonly("rho_min_at_omega_1", &cert::FrontierResult::rho_min_at_omega_1)
       .def_readonly("h_evaluations", &cert::FrontierResult::h_evaluations)
       .def_readonly("seconds", &cert::FrontierResult::seconds)
-      .def_property_readonly("rho", [](const cert::FrontierResult& f) {
-        Vec v(static_cast<Index>(f.points.size()));
-        for (std::size_t k = 0; k < f.points.size(); ++k) v(static_cast<Index>(k)) = f.points[k].rho;
-        return v;
-      })
+      .def_property_readonly("rho",
+                             [](const cert::FrontierResult& f) {
+                               Vec v(static_cast<Index>(f.points.size()));
+                               for (std::size_t k = 0; k < f.points.size(); ++k)
+                                 v(static_cast<Index>(k)) = f.points[k].rho;
+                               return v;
+                             })
       .def_property_readonly("omega", [](const cert::FrontierResult& f) {
         Vec v(static_cast<Index>(f.points.size()));
         for (std::size_t k = 0; k < f.points.size(); ++k) v(static_cast<Index>(k)) = f.points[k].omega;
@@ -451,8 +476,9 @@ void bind_designs(py::module_& m) {
       .def_readonly("h", &cert::RhoMinResult::h)
       .def_readonly("at_spectral_radius", &cert::RhoMinResult::at_spectral_radius);
 
-  py::class_<cert::ExactDesigner>(m, "ExactDesigner",
-                                  "The exact frequency-domain (KYP) light-touch design for one (A, B, N, theta_hat, eta).")
+  py::class_<cert::ExactDesigner>(
+      m, "ExactDesigner",
+      "The exact frequency-domain (KYP) light-touch design for one (A, B, N, theta_hat, eta).")
       .def(py::init([](const cert::LightTouchProblem& p, const cert::ExactSettings& s) {
              auto d = std::make_unique<cert::ExactDesigner>(s);
              py::gil_scoped_release release;
@@ -466,11 +492,13 @@ void bind_designs(py::module_& m) {
           "h(rho) = sup_|z|=1 ||(rho z I - A)^{-1} Bbar||.")
       .def("solve", &cert::ExactDesigner::solve, py::arg("rho"), py::call_guard<py::gil_scoped_release>(),
            "omega*(rho) with its certificate.")
-      .def("rho_min", &cert::ExactDesigner::rho_min, py::arg("omega") = 1.0, py::call_guard<py::gil_scoped_release>())
-      .def("frontier", py::overload_cast<std::vector<double>>(&cert::ExactDesigner::frontier), py::arg("rhos"),
-           py::call_guard<py::gil_scoped_release>(), "omega*(rho) at the given rho values.")
+      .def("rho_min", &cert::ExactDesigner::rho_min, py::arg("omega") = 1.0,
+           py::call_guard<py::gil_scoped_release>())
+      .def("frontier", py::overload_cast<std::vector<double>>(&cert::ExactDesigner::frontier),
+           py::arg("rhos"), py::call_guard<py::gil_scoped_release>(), "omega*(rho) at the given rho values.")
       .def("frontier", py::overload_cast<int>(&cert::ExactDesigner::frontier), py::arg("points"),
-           py::call_guard<py::gil_scoped_release>(), "`points` rho values from the spectral radius to rho_min(1).")
+           py::call_guard<py::gil_scoped_release>(),
+           "`points` rho values from the spectral radius to rho_min(1).")
       .def("spectral", [](const cert::ExactDesigner& d) { return spectral_dict(d.spectral()); })
       .def_property_readonly("theta_hat", &cert::ExactDesigner::theta_hat);
 }

@@ -2,12 +2,12 @@
 // scipy.sparse adjacency, the market generator, market instances and their game constants.
 #include <filesystem>
 
-#include "common.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/instance_io.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/dynamics/network.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "common.hpp"
 
 namespace coevo::python {
 
@@ -19,8 +19,8 @@ namespace dyn = dynamics;
 std::vector<dyn::Edge> to_edges(const py::handle& obj) {
   const Mat e = to_mat(obj, "edges");
   if (e.cols() != 2 && e.cols() != 3)
-    throw invalid_input("edges: expected an (E, 2) or (E, 3) array of (i, j[, w]), got " + std::to_string(e.cols()) +
-                        " columns");
+    throw invalid_input("edges: expected an (E, 2) or (E, 3) array of (i, j[, w]), got " +
+                        std::to_string(e.cols()) + " columns");
   std::vector<dyn::Edge> out;
   out.reserve(static_cast<std::size_t>(e.rows()));
   for (Index k = 0; k < e.rows(); ++k) {
@@ -52,9 +52,11 @@ py::array_t<Index> pairs_array(const std::vector<std::pair<Index, Index>>& e) {
 }  // namespace
 
 void bind_dynamics(py::module_& m) {
-  py::class_<dyn::Network>(m, "Network",
-                           "Follower/influencer graph on M = n_F + m nodes (followers 0..n_F-1, influencers after).")
-      .def(py::init([](Index n_F, Index mm, const py::object& edges) { return dyn::Network(n_F, mm, to_edges(edges)); }),
+  py::class_<dyn::Network>(
+      m, "Network", "Follower/influencer graph on M = n_F + m nodes (followers 0..n_F-1, influencers after).")
+      .def(py::init([](Index n_F, Index mm, const py::object& edges) {
+             return dyn::Network(n_F, mm, to_edges(edges));
+           }),
            py::arg("n_F"), py::arg("m"), py::arg("edges"),
            "edges: an (E, 2) or (E, 3) array or sequence of (i, j[, weight]) (weight 1 when absent).")
       .def_static(
@@ -62,8 +64,8 @@ void bind_dynamics(py::module_& m) {
           [](const py::object& adj, Index n_F) {
             const SpMat W = to_spmat(adj, "adjacency");
             if (W.rows() != W.cols())
-              throw invalid_input("adjacency: expected a square matrix, got (" + std::to_string(W.rows()) + ", " +
-                                  std::to_string(W.cols()) + ")");
+              throw invalid_input("adjacency: expected a square matrix, got (" + std::to_string(W.rows()) +
+                                  ", " + std::to_string(W.cols()) + ")");
             std::vector<dyn::Edge> e;
             for (Index j = 0; j < W.outerSize(); ++j)
               for (SpMat::InnerIterator it(W, j); it; ++it)
@@ -76,20 +78,22 @@ void bind_dynamics(py::module_& m) {
       .def_property_readonly("num_followers", &dyn::Network::num_followers)
       .def_property_readonly("num_influencers", &dyn::Network::num_influencers)
       .def_property_readonly("num_nodes", &dyn::Network::num_nodes)
-      .def_property_readonly("edges",
-                             [](const dyn::Network& n) {
-                               Mat e(static_cast<Index>(n.edges().size()), 3);
-                               for (std::size_t k = 0; k < n.edges().size(); ++k)
-                                 e.row(static_cast<Index>(k)) << static_cast<double>(n.edges()[k].i),
-                                     static_cast<double>(n.edges()[k].j), n.edges()[k].w;
-                               return e;
-                             },
-                             "(E, 3) array of (i, j, w).")
+      .def_property_readonly(
+          "edges",
+          [](const dyn::Network& n) {
+            Mat e(static_cast<Index>(n.edges().size()), 3);
+            for (std::size_t k = 0; k < n.edges().size(); ++k)
+              e.row(static_cast<Index>(k)) << static_cast<double>(n.edges()[k].i),
+                  static_cast<double>(n.edges()[k].j), n.edges()[k].w;
+            return e;
+          },
+          "(E, 3) array of (i, j, w).")
       .def("incidence", [](const dyn::Network& n) { return from_spmat(n.incidence()); })
       .def("edge_weights", [](const dyn::Network& n) { return from_spmat(n.edge_weights()); })
       .def("laplacian", [](const dyn::Network& n) { return from_spmat(n.laplacian()); })
       .def("follower_laplacian", [](const dyn::Network& n) { return from_spmat(n.follower_laplacian()); })
-      .def("follower_influencer_weights", [](const dyn::Network& n) { return from_spmat(n.follower_influencer_weights()); })
+      .def("follower_influencer_weights",
+           [](const dyn::Network& n) { return from_spmat(n.follower_influencer_weights()); })
       .def("connected", &dyn::Network::connected);
   m.def(
       "follower_matrix",
@@ -101,7 +105,8 @@ void bind_dynamics(py::module_& m) {
       },
       py::arg("network"), py::arg("alpha"), py::arg("tau"), "A_F = diag(alpha) - tau L_F (eq:LTI_network).");
   m.def(
-      "influencer_matrix", [](const dyn::Network& n, double tau) { return from_spmat(dyn::influencer_matrix(n, tau)); },
+      "influencer_matrix",
+      [](const dyn::Network& n, double tau) { return from_spmat(dyn::influencer_matrix(n, tau)); },
       py::arg("network"), py::arg("tau"), "B_F = -tau D_F W D_I' (eq:LTI_network).");
   m.def(
       "sampling_time",
@@ -111,10 +116,11 @@ void bind_dynamics(py::module_& m) {
       py::arg("network"), py::arg("factor") = 1.75, py::arg("rule") = "full",
       "tau = factor / lambda_max(L), L the whole graph's Laplacian ('full') or L_F ('follower').");
   m.def(
-      "spectral_radius", [](const py::object& A) { return dyn::spectral_radius(to_spmat(A, "A")); }, py::arg("A"));
+      "spectral_radius", [](const py::object& A) { return dyn::spectral_radius(to_spmat(A, "A")); },
+      py::arg("A"));
 
-  auto ms = py::class_<dyn::MarketSettings>(m, "MarketSettings",
-                                            "The influencer-market generator's parameters (paper sec:case_study).");
+  auto ms = py::class_<dyn::MarketSettings>(
+      m, "MarketSettings", "The influencer-market generator's parameters (paper sec:case_study).");
   kw_init(ms);
   ms.def_readwrite("N", &dyn::MarketSettings::N)
       .def_readwrite("m", &dyn::MarketSettings::m)
@@ -127,9 +133,10 @@ void bind_dynamics(py::module_& m) {
           [](dyn::MarketSettings& s, const std::string& r) { s.tau_rule = dyn::tau_rule_from_string(r); })
       .def_readwrite("seed", &dyn::MarketSettings::seed);
 
-  py::class_<dyn::MarketInstance>(m, "MarketInstance",
-                                  "One influencer-market instance. Vectors are read-only views (keeping the instance\n"
-                                  "alive); sparse matrices are scipy.sparse copies.")
+  py::class_<dyn::MarketInstance>(
+      m, "MarketInstance",
+      "One influencer-market instance. Vectors are read-only views (keeping the instance\n"
+      "alive); sparse matrices are scipy.sparse copies.")
       .def_readonly("N", &dyn::MarketInstance::N)
       .def_readonly("m", &dyn::MarketInstance::m)
       .def_readonly("n_F", &dyn::MarketInstance::n_F)
@@ -137,8 +144,9 @@ void bind_dynamics(py::module_& m) {
       .def_readonly("tau", &dyn::MarketInstance::tau)
       .def_readonly("tau_rule", &dyn::MarketInstance::tau_rule)
       .def_readonly("seed", &dyn::MarketInstance::seed)
-      .def_property_readonly("edges", [](const dyn::MarketInstance& i) { return pairs_array(i.edges); },
-                             "(E, 2) follower-follower edges.")
+      .def_property_readonly(
+          "edges", [](const dyn::MarketInstance& i) { return pairs_array(i.edges); },
+          "(E, 2) follower-follower edges.")
       .def_readonly("influencer_type", &dyn::MarketInstance::influencer_type)
       .def_property_readonly("W_FI", [](const dyn::MarketInstance& i) { return from_spmat(i.W_FI); })
       .def_property_readonly("A_F", [](const dyn::MarketInstance& i) { return from_spmat(i.A_F); })
@@ -188,7 +196,8 @@ void bind_dynamics(py::module_& m) {
   m.def("network_of", &dyn::network_of, py::arg("instance"));
   m.def("theta_hat", py::overload_cast<const dyn::MarketInstance&>(&dyn::theta_hat), py::arg("instance"),
         "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI).");
-  m.def("eta", &dyn::eta, py::arg("instance"), py::arg("omega"), "eta(omega), the exact strong-monotonicity constant.");
+  m.def("eta", &dyn::eta, py::arg("instance"), py::arg("omega"),
+        "eta(omega), the exact strong-monotonicity constant.");
   m.def(
       "game_constants",
       [](const dyn::MarketInstance& inst, double omega) {

@@ -11,7 +11,8 @@ namespace coevo::python {
 
 gne::Weight to_weight(const py::handle& obj, const std::string& name, Index n) {
   if (py::isinstance<gne::Weight>(obj)) return obj.cast<gne::Weight>();
-  if (py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj)) return gne::Weight::scalar(obj.cast<double>());
+  if (py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj))
+    return gne::Weight::scalar(obj.cast<double>());
   py::module_ np = py::module_::import("numpy");
   const int ndim = py::hasattr(obj, "nnz") ? 2 : np.attr("ndim")(obj).cast<int>();
   if (ndim == 0) return gne::Weight::scalar(to_vec(obj, name, 1)(0));
@@ -123,24 +124,34 @@ void bind_games(py::module_& m) {
       .def_readonly("n", &gne::Orthant::n)
       .def_property_readonly("dimension", &gne::Orthant::dimension);
   py::class_<gne::Simplex>(m, "Simplex", "{y >= 0, 1'y = b}, b > 0.")
-      .def(py::init([](Index n, double b) { return gne::Simplex{n, b}; }), py::arg("n"), py::arg("b") = 1.0)
+      .def(py::init([](Index n, double b) {
+             return gne::Simplex{n, b};
+           }),
+           py::arg("n"), py::arg("b") = 1.0)
       .def_readonly("n", &gne::Simplex::n)
       .def_readonly("b", &gne::Simplex::b)
       .def_property_readonly("dimension", &gne::Simplex::dimension);
   py::class_<gne::BudgetSet>(m, "BudgetSet", "The budget set {y >= 0, 1'y <= b}, b >= 0.")
-      .def(py::init([](Index n, double b) { return gne::BudgetSet{n, b}; }), py::arg("n"), py::arg("b") = 1.0)
+      .def(py::init([](Index n, double b) {
+             return gne::BudgetSet{n, b};
+           }),
+           py::arg("n"), py::arg("b") = 1.0)
       .def_readonly("n", &gne::BudgetSet::n)
       .def_readonly("b", &gne::BudgetSet::b)
       .def_property_readonly("dimension", &gne::BudgetSet::dimension);
   py::class_<gne::Ball>(m, "Ball", "{||y - center|| <= radius}.")
-      .def(py::init([](const py::object& c, double r) { return gne::Ball{to_vec(c, "center"), r}; }),
+      .def(py::init([](const py::object& c, double r) {
+             return gne::Ball{to_vec(c, "center"), r};
+           }),
            py::arg("center"), py::arg("radius") = 1.0)
       .def_readonly("center", &gne::Ball::center)
       .def_readonly("radius", &gne::Ball::radius)
       .def_property_readonly("dimension", &gne::Ball::dimension);
   py::class_<gne::Halfspace>(m, "Halfspace", "{a'y <= b}, a != 0.")
-      .def(py::init([](const py::object& a, double b) { return gne::Halfspace{to_vec(a, "a"), b}; }), py::arg("a"),
-           py::arg("b") = 0.0)
+      .def(py::init([](const py::object& a, double b) {
+             return gne::Halfspace{to_vec(a, "a"), b};
+           }),
+           py::arg("a"), py::arg("b") = 0.0)
       .def_readonly("a", &gne::Halfspace::a)
       .def_readonly("b", &gne::Halfspace::b)
       .def_property_readonly("dimension", &gne::Halfspace::dimension);
@@ -157,17 +168,23 @@ void bind_games(py::module_& m) {
 
   py::class_<gne::Weight>(m, "Weight", "A weight Q_i: scalar q I, diagonal diag(v) or dense symmetric Q.")
       .def_static("scalar", &gne::Weight::scalar, py::arg("q"))
-      .def_static("diagonal", [](const py::object& v) { return gne::Weight::diagonal(to_vec(v, "v")); }, py::arg("v"))
-      .def_static("full", [](const py::object& Q) { return gne::Weight::full(to_mat(Q, "Q")); }, py::arg("Q"))
-      .def_property_readonly("kind", [](const gne::Weight& w) {
-        return w.kind == gne::Weight::Kind::Scalar ? "scalar" : w.kind == gne::Weight::Kind::Diagonal ? "diagonal" : "dense";
-      })
+      .def_static(
+          "diagonal", [](const py::object& v) { return gne::Weight::diagonal(to_vec(v, "v")); }, py::arg("v"))
+      .def_static(
+          "full", [](const py::object& Q) { return gne::Weight::full(to_mat(Q, "Q")); }, py::arg("Q"))
+      .def_property_readonly("kind",
+                             [](const gne::Weight& w) {
+                               return w.kind == gne::Weight::Kind::Scalar     ? "scalar"
+                                      : w.kind == gne::Weight::Kind::Diagonal ? "diagonal"
+                                                                              : "dense";
+                             })
       .def_readonly("s", &gne::Weight::s)
       .def_readonly("diag", &gne::Weight::diag)
       .def_readonly("dense", &gne::Weight::dense);
 
   // ---- settings and result
-  auto settings = py::class_<gne::Settings>(m, "Settings", "Settings of every GNE solver (docs/gne.md has the table).");
+  auto settings =
+      py::class_<gne::Settings>(m, "Settings", "Settings of every GNE solver (docs/gne.md has the table).");
   kw_init(settings);
   settings.def_readwrite("eps_abs", &gne::Settings::eps_abs)
       .def_readwrite("eps_rel", &gne::Settings::eps_rel)
@@ -186,13 +203,16 @@ void bind_games(py::module_& m) {
       .def_readwrite("check_every", &gne::Settings::check_every)
       .def_readwrite("projection_tol", &gne::Settings::projection_tol)
       .def_readwrite("verbose", &gne::Settings::verbose)
-      .def("validate", &gne::Settings::validate, "None when valid, else the message naming the first bad field.");
+      .def("validate", &gne::Settings::validate,
+           "None when valid, else the message naming the first bad field.");
 
-  py::class_<gne::Result>(m, "Result", "Result of a GNE solve. Arrays are read-only views that keep the result alive.")
+  py::class_<gne::Result>(m, "Result",
+                          "Result of a GNE solve. Arrays are read-only views that keep the result alive.")
       .def_readonly("status", &gne::Result::status)
       .def_readonly("message", &gne::Result::message)
       .def_readonly("y", &gne::Result::y, "The collective decision (the v-GNE when status.usable).")
-      .def_readonly("multipliers", &gne::Result::multipliers, "Shared inequality multipliers (one per row of C).")
+      .def_readonly("multipliers", &gne::Result::multipliers,
+                    "Shared inequality multipliers (one per row of C).")
       .def_readonly("multipliers_eq", &gne::Result::multipliers_eq)
       .def_readonly("infeasible_constraints", &gne::Result::infeasible_constraints)
       .def_property_readonly("iterations", [](const gne::Result& r) { return r.info.iterations; })
@@ -247,27 +267,32 @@ void bind_games(py::module_& m) {
             g.add_shared_rows(c, dv, E.is_none() ? SpMat() : to_spmat(E, "E", c.rows(), g.state_dimension()),
                               std::move(names));
           },
-          py::arg("C"), py::arg("d"), py::arg("E") = py::none(), py::arg("names") = std::vector<std::string>{},
+          py::arg("C"), py::arg("d"), py::arg("E") = py::none(),
+          py::arg("names") = std::vector<std::string>{},
           "Appends shared rows C y <= d + E x (E None: no state dependence).")
       .def(
           "add_shared_equalities",
           [](gne::QuadraticGame& g, const py::object& C, const py::object& d, const py::object& E) {
             const SpMat c = to_spmat(C, "C_eq", -1, g.dimension());
             const Vec dv = to_vec(d, "d_eq", c.rows());
-            g.add_shared_equalities(c, dv, E.is_none() ? SpMat() : to_spmat(E, "E_eq", c.rows(), g.state_dimension()));
+            g.add_shared_equalities(
+                c, dv, E.is_none() ? SpMat() : to_spmat(E, "E_eq", c.rows(), g.state_dimension()));
           },
           py::arg("C_eq"), py::arg("d_eq"), py::arg("E_eq") = py::none())
       .def(
           "set_next_state_bounds",
           [](gne::QuadraticGame& g, const py::object& lo, const py::object& hi) {
-            g.set_next_state_bounds(to_vec(lo, "lower", g.state_dimension()), to_vec(hi, "upper", g.state_dimension()));
+            g.set_next_state_bounds(to_vec(lo, "lower", g.state_dimension()),
+                                    to_vec(hi, "upper", g.state_dimension()));
           },
           py::arg("lower"), py::arg("upper"), "lower <= A x + B K y <= upper (rem:state_constraints).")
       .def(
-          "set_gain", [](gne::QuadraticGame& g, Index i, const py::object& K) { g.set_gain(i, to_mat(K, "K")); },
+          "set_gain",
+          [](gne::QuadraticGame& g, Index i, const py::object& K) { g.set_gain(i, to_mat(K, "K")); },
           py::arg("i"), py::arg("K"))
       .def(
-          "set_target", [](gne::QuadraticGame& g, Index i, const py::object& x) { g.set_target(i, to_vec(x, "xbar")); },
+          "set_target",
+          [](gne::QuadraticGame& g, Index i, const py::object& x) { g.set_target(i, to_vec(x, "xbar")); },
           py::arg("i"), py::arg("xbar"))
       .def_property_readonly("num_agents", &gne::QuadraticGame::num_agents)
       .def_property_readonly("dimension", &gne::QuadraticGame::dimension, "p = sum_i p_i")
@@ -275,8 +300,10 @@ void bind_games(py::module_& m) {
       .def_property_readonly("input_dimension", &gne::QuadraticGame::input_dimension, "m")
       .def("block_offset", &gne::QuadraticGame::block_offset, py::arg("i"))
       .def("block_size", &gne::QuadraticGame::block_size, py::arg("i"))
-      .def_property_readonly("A", [](const gne::QuadraticGame& g) { return from_spmat(g.A()); }, "A (a scipy.sparse copy)")
-      .def_property_readonly("B", [](const gne::QuadraticGame& g) { return from_spmat(g.B()); }, "B (a scipy.sparse copy)")
+      .def_property_readonly(
+          "A", [](const gne::QuadraticGame& g) { return from_spmat(g.A()); }, "A (a scipy.sparse copy)")
+      .def_property_readonly(
+          "B", [](const gne::QuadraticGame& g) { return from_spmat(g.B()); }, "B (a scipy.sparse copy)")
       .def(
           "pseudo_gradient",
           [](const gne::QuadraticGame& g, const py::object& y, const py::object& x) {
@@ -291,11 +318,15 @@ void bind_games(py::module_& m) {
             return g.cost(i, to_vec(y, "y", g.dimension()), state_or_zero(x, g.state_dimension()));
           },
           py::arg("i"), py::arg("y"), py::arg("x") = py::none(), "J_i(y, x).")
-      .def("constants", [](const gne::QuadraticGame& g) { return constants_dict(g.constants()); },
-           "The exact eta (strong monotonicity), ell (Lipschitz) and theta of F.")
+      .def(
+          "constants", [](const gne::QuadraticGame& g) { return constants_dict(g.constants()); },
+          "The exact eta (strong monotonicity), ell (Lipschitz) and theta of F.")
       .def("jacobian_y", &gne::QuadraticGame::jacobian_y, "dF/dy (p x p, dense).")
       .def(
-          "input", [](const gne::QuadraticGame& g, const py::object& y) { return g.input(to_vec(y, "y", g.dimension())); },
+          "input",
+          [](const gne::QuadraticGame& g, const py::object& y) {
+            return g.input(to_vec(y, "y", g.dimension()));
+          },
           py::arg("y"), "u = K y.")
       .def(
           "next_state",
@@ -305,18 +336,21 @@ void bind_games(py::module_& m) {
           py::arg("y"), py::arg("x"), "A x + B K y.")
       .def(
           "solve",
-          [](const gne::QuadraticGame& g, const py::object& x, const std::string& method, const gne::Settings& s,
-             const py::object& y0, const py::object& cb) {
+          [](const gne::QuadraticGame& g, const py::object& x, const std::string& method,
+             const gne::Settings& s, const py::object& y0, const py::object& cb) {
             return solve_game(g, state_or_zero(x, g.state_dimension()), method, s, start_or_empty(g, y0), cb);
           },
-          py::arg("x") = py::none(), py::arg("method") = "solodov-tseng", py::arg("settings") = gne::Settings{},
-          py::arg("y0") = py::none(), py::arg("callback") = py::none(), kSolveDoc)
-      .def("best_response_check", &best_response_dict<gne::QuadraticGame>, py::arg("y"), py::arg("x") = py::none(),
-           "Each agent's best response to y_{-i}: the largest cost decrease a unilateral deviation achieves.");
+          py::arg("x") = py::none(), py::arg("method") = "solodov-tseng",
+          py::arg("settings") = gne::Settings{}, py::arg("y0") = py::none(), py::arg("callback") = py::none(),
+          kSolveDoc)
+      .def(
+          "best_response_check", &best_response_dict<gne::QuadraticGame>, py::arg("y"),
+          py::arg("x") = py::none(),
+          "Each agent's best response to y_{-i}: the largest cost decrease a unilateral deviation achieves.");
 
   // ---- games from files
-  py::class_<gne::FileGame>(m, "FileGame",
-                            "A game read from a gnep-anchor/1 file (no external state). Owned by its FileProblem.")
+  py::class_<gne::FileGame>(
+      m, "FileGame", "A game read from a gnep-anchor/1 file (no external state). Owned by its FileProblem.")
       .def_property_readonly("num_agents", &gne::FileGame::num_agents)
       .def_property_readonly("dimension", &gne::FileGame::dimension)
       .def_property_readonly("state_dimension", &gne::FileGame::state_dimension)
@@ -342,19 +376,21 @@ void bind_games(py::module_& m) {
               start = to_vec(y0, "y0", g.dimension());
             return solve_game(g, Vec(), method, s, start, cb);
           },
-          py::arg("method") = "solodov-tseng", py::arg("settings") = gne::Settings{}, py::arg("y0") = py::none(),
-          py::arg("callback") = py::none(),
+          py::arg("method") = "solodov-tseng", py::arg("settings") = gne::Settings{},
+          py::arg("y0") = py::none(), py::arg("callback") = py::none(),
           (std::string(kSolveDoc) + "\ny0 None: P_Y(1), the start coevo-gne uses.").c_str())
       .def(
           "best_response_check",
           [](const gne::FileGame& g, const py::object& y) { return best_response_dict(g, y, py::none()); },
           py::arg("y"));
 
-  py::class_<gne::FileProblem>(m, "FileProblem", "A gnep-anchor/1 problem: its game and the file's acceptance data.")
+  py::class_<gne::FileProblem>(m, "FileProblem",
+                               "A gnep-anchor/1 problem: its game and the file's acceptance data.")
       .def_readonly("id", &gne::FileProblem::id)
       .def_readonly("title", &gne::FileProblem::title)
       .def_readonly("path", &gne::FileProblem::path)
-      .def_property_readonly("problem_class", [](const gne::FileProblem& p) { return gne::to_string(p.problem_class); })
+      .def_property_readonly("problem_class",
+                             [](const gne::FileProblem& p) { return gne::to_string(p.problem_class); })
       .def_property_readonly(
           "game", [](const gne::FileProblem& p) -> const gne::FileGame& { return *p.game; },
           py::return_value_policy::reference_internal, "The game (keeps the problem alive).")
@@ -369,7 +405,8 @@ void bind_games(py::module_& m) {
         require_file(path, "read_gnep");
         return gne::read_gnep_file(path);
       },
-      py::arg("path"), "Reads a gnep-anchor/1 file (ParseError naming the file and the key; FileNotFoundError).");
+      py::arg("path"),
+      "Reads a gnep-anchor/1 file (ParseError naming the file and the key; FileNotFoundError).");
   m.def("parse_gnep", &gne::parse_gnep, py::arg("text"), py::arg("source") = "<memory>",
         "The same from the file's text; `source` names it in messages.");
 }

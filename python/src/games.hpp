@@ -1,9 +1,9 @@
 // Conversions shared by the game, problem and co-evolution bindings.
 #pragma once
-#include "common.hpp"
 #include "coevo/gne/quadratic_game.hpp"
 #include "coevo/gne/result.hpp"
 #include "coevo/gne/sets.hpp"
+#include "common.hpp"
 
 namespace coevo::python {
 

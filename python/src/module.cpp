@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "common.hpp"
-#include "coevo/core/version.hpp"
 #include "coevo/config.hpp"
+#include "coevo/core/version.hpp"
+#include "common.hpp"
 
 namespace coevo::python {
 
@@ -29,7 +29,7 @@ namespace {
 /// obj as a float64 NumPy array (a copy only when the dtype or layout requires it), refusing
 /// dtypes that are not real numbers.
 py::array_t<double, py::array::f_style | py::array::forcecast> real_array(const py::handle& obj,
-                                                                           const std::string& name) {
+                                                                          const std::string& name) {
   py::module_ np = py::module_::import("numpy");
   py::array a;
   try {
@@ -80,7 +80,8 @@ SpMat to_spmat(const py::handle& obj, const std::string& name, Index rows, Index
     py::object csc = obj.attr("tocsc")();
     const char kind = py::array(csc.attr("data")).dtype().kind();
     if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
-      type_error(name + ": expected a real sparse matrix, got dtype " + std::string(py::str(csc.attr("dtype"))));
+      type_error(name + ": expected a real sparse matrix, got dtype " +
+                 std::string(py::str(csc.attr("dtype"))));
     auto shape = csc.attr("shape").cast<std::pair<Index, Index>>();
     auto data = py::array_t<double, py::array::forcecast>::ensure(csc.attr("data"));
     auto indices = py::array_t<int, py::array::forcecast>::ensure(csc.attr("indices"));
@@ -141,16 +142,21 @@ void bind_core(py::module_& m) {
       .value("Stalled", Status::Stalled)
       .value("NumericalError", Status::NumericalError)
       .value("Interrupted", Status::Interrupted)
-      .def_property_readonly("text", [](Status s) { return std::string(to_string(s)); },
-                             "The house text of the status ('solved', 'stopped by the callback', ...).")
-      .def_property_readonly("usable", [](Status s) { return is_usable(s); },
-                             "Solved or AlmostSolved: the returned iterate may be used as an answer.");
+      .def_property_readonly(
+          "text", [](Status s) { return std::string(to_string(s)); },
+          "The house text of the status ('solved', 'stopped by the callback', ...).")
+      .def_property_readonly(
+          "usable", [](Status s) { return is_usable(s); },
+          "Solved or AlmostSolved: the returned iterate may be used as an answer.");
 
   m.attr("__version__") = coevo::library_version();
   m.attr("has_cholmod") = coevo::config::has_cholmod;
   m.attr("has_ipopt") = coevo::config::has_ipopt;
-  m.def("_to_vec", [](const py::object& o, const std::string& name, Index size) { return to_vec(o, name, size); },
-        py::arg("obj"), py::arg("name") = "x", py::arg("size") = -1, "Conversion used by every argument (tests).");
+  m.def(
+      "_to_vec",
+      [](const py::object& o, const std::string& name, Index size) { return to_vec(o, name, size); },
+      py::arg("obj"), py::arg("name") = "x", py::arg("size") = -1,
+      "Conversion used by every argument (tests).");
   m.def(
       "_throw",
       [](const std::string& kind, const std::string& what) {
@@ -163,8 +169,9 @@ void bind_core(py::module_& m) {
         throw coevo::invalid_input("_throw: unknown kind '" + kind + "'");
       },
       py::arg("kind"), py::arg("what"), "Throws a C++ exception of the given kind (tests).");
-  m.def("_to_spmat", [](const py::object& o, const std::string& name) { return from_spmat(to_spmat(o, name)); },
-        py::arg("obj"), py::arg("name") = "A");
+  m.def(
+      "_to_spmat", [](const py::object& o, const std::string& name) { return from_spmat(to_spmat(o, name)); },
+      py::arg("obj"), py::arg("name") = "A");
 }
 
 }  // namespace coevo::python

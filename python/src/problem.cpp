@@ -1,13 +1,14 @@
 // coevo._coevo.problem: the general co-evolution problem (paper sec:problem_description) from
 // NumPy / SciPy data or a coevo-problem/1 file, its validation, its game at a gain omega and its
 // light-touch design data.
+#include "coevo/problem/problem.hpp"
+
 #include <filesystem>
 
-#include "games.hpp"
 #include "coevo/problem/io.hpp"
 #include "coevo/problem/light_touch.hpp"
 #include "coevo/problem/market.hpp"
-#include "coevo/problem/problem.hpp"
+#include "games.hpp"
 
 namespace coevo::python {
 
@@ -34,12 +35,13 @@ py::dict properties_dict(const pr::Properties& p) {
 }  // namespace
 
 void bind_problem(py::module_& m) {
-  py::class_<pr::Agent>(m, "Agent",
-                        "One agent of the general problem: J_i = 1/2 ||A x + B K y - xbar_i||^2_{Q_i} + f_i(y_i),\n"
-                        "f_i = 1/2 y_i' R_i y_i + r_i' y_i (eq:costfun_new), K_i = omega Kbar_i.")
-      .def(py::init([](const py::object& Kbar, const py::object& xbar, const py::object& Q, const py::object& R,
-                       const py::object& r, const py::object& local, const py::object& G, const py::object& h,
-                       const std::string& name) {
+  py::class_<pr::Agent>(
+      m, "Agent",
+      "One agent of the general problem: J_i = 1/2 ||A x + B K y - xbar_i||^2_{Q_i} + f_i(y_i),\n"
+      "f_i = 1/2 y_i' R_i y_i + r_i' y_i (eq:costfun_new), K_i = omega Kbar_i.")
+      .def(py::init([](const py::object& Kbar, const py::object& xbar, const py::object& Q,
+                       const py::object& R, const py::object& r, const py::object& local, const py::object& G,
+                       const py::object& h, const std::string& name) {
              pr::Agent a;
              a.name = name;
              a.Kbar = to_mat(Kbar, "Kbar");
@@ -58,8 +60,9 @@ void bind_problem(py::module_& m) {
              }
              return a;
            }),
-           py::arg("Kbar"), py::arg("xbar"), py::arg("Q") = 1.0, py::arg("R") = py::none(), py::arg("r") = py::none(),
-           py::arg("local") = py::none(), py::arg("G") = py::none(), py::arg("h") = py::none(), py::arg("name") = "",
+           py::arg("Kbar"), py::arg("xbar"), py::arg("Q") = 1.0, py::arg("R") = py::none(),
+           py::arg("r") = py::none(), py::arg("local") = py::none(), py::arg("G") = py::none(),
+           py::arg("h") = py::none(), py::arg("name") = "",
            "Kbar (m x p_i), xbar (n), Q (a number, a 1-D diagonal or n x n), R, r (None: zero), local set\n"
            "(None: the orthant), optional polyhedron G y_i <= h.")
       .def_readonly("name", &pr::Agent::name)
@@ -68,14 +71,18 @@ void bind_problem(py::module_& m) {
       .def_readonly("xbar", &pr::Agent::xbar)
       .def_property_readonly("p", &pr::Agent::p)
       .def_property_readonly("local", [](const pr::Agent& a) { return py::cast(a.local); })
-      .def_property_readonly("R", [](const pr::Agent& a) -> py::object {
-        if (const auto* q = std::get_if<pr::QuadraticCost>(&a.cost)) return py::cast(q->R);
-        return py::none();
-      })
-      .def_property_readonly("r", [](const pr::Agent& a) -> py::object {
-        if (const auto* q = std::get_if<pr::QuadraticCost>(&a.cost)) return py::cast(q->r);
-        return py::none();
-      })
+      .def_property_readonly("R",
+                             [](const pr::Agent& a) -> py::object {
+                               if (const auto* q = std::get_if<pr::QuadraticCost>(&a.cost))
+                                 return py::cast(q->R);
+                               return py::none();
+                             })
+      .def_property_readonly("r",
+                             [](const pr::Agent& a) -> py::object {
+                               if (const auto* q = std::get_if<pr::QuadraticCost>(&a.cost))
+                                 return py::cast(q->r);
+                               return py::none();
+                             })
       .def_property_readonly("expression_cost", [](const pr::Agent& a) -> py::object {
         if (const auto* e = std::get_if<pr::ExpressionCost>(&a.cost)) {
           py::dict d;
@@ -88,44 +95,48 @@ void bind_problem(py::module_& m) {
         return py::none();
       });
 
-  py::class_<pr::Problem>(m, "Problem",
-                          "The general problem: x+ = A x + B u (eq:linear_dynamics), u = omega Kbar y, the agents,\n"
-                          "shared rows C y <= d + E x, optional next-state bounds and x0 (docs/problem-format.md).")
-      .def(py::init([](const py::object& A, const py::object& B, const std::vector<pr::Agent>& agents,
-                       const py::list& shared, const py::object& bounds, const py::object& x0, const std::string& name) {
-             pr::Problem p;
-             p.name = name;
-             p.A = to_spmat(A, "A");
-             p.B = to_spmat(B, "B", p.A.rows());
-             p.agents = agents;
-             Index total = 0;
-             for (const auto& a : agents) total += a.p();
-             for (std::size_t k = 0; k < shared.size(); ++k) {
-               const std::string w = "shared[" + std::to_string(k) + "]";
-               py::tuple t = shared[k].cast<py::tuple>();
-               if (t.size() < 2 || t.size() > 4)
-                 throw invalid_input(w + ": expected (C, d), (C, d, E) or (C, d, E, names)");
-               pr::SharedRows s;
-               s.C = to_spmat(t[0], w + ".C", -1, total);
-               s.d = to_vec(t[1], w + ".d", s.C.rows());
-               if (t.size() > 2 && !t[2].is_none()) s.E = to_spmat(t[2], w + ".E", s.C.rows(), p.A.rows());
-               if (t.size() > 3) s.names = t[3].cast<std::vector<std::string>>();
-               p.shared.push_back(std::move(s));
-             }
-             if (!bounds.is_none()) {
-               py::tuple t = bounds.cast<py::tuple>();
-               if (t.size() != 2) throw invalid_input("next_state_bounds: expected (lower, upper)");
-               p.next_state_bounds = pr::StateBounds{to_vec(t[0], "next_state_bounds.lower", p.A.rows()),
-                                                     to_vec(t[1], "next_state_bounds.upper", p.A.rows())};
-             }
-             if (!x0.is_none()) p.x0 = to_vec(x0, "x0", p.A.rows());
-             p.check();
-             return p;
-           }),
-           py::arg("A"), py::arg("B"), py::arg("agents"), py::arg("shared") = py::list(),
-           py::arg("next_state_bounds") = py::none(), py::arg("x0") = py::none(), py::arg("name") = "",
-           "A (n x n), B (n x m): scipy.sparse or dense. shared: a list of (C, d[, E[, names]]) with C l x p\n"
-           "(p = sum_i p_i). next_state_bounds: (lower, upper) or None. Checked (ValueError naming the field).")
+  py::class_<pr::Problem>(
+      m, "Problem",
+      "The general problem: x+ = A x + B u (eq:linear_dynamics), u = omega Kbar y, the agents,\n"
+      "shared rows C y <= d + E x, optional next-state bounds and x0 (docs/problem-format.md).")
+      .def(
+          py::init([](const py::object& A, const py::object& B, const std::vector<pr::Agent>& agents,
+                      const py::list& shared, const py::object& bounds, const py::object& x0,
+                      const std::string& name) {
+            pr::Problem p;
+            p.name = name;
+            p.A = to_spmat(A, "A");
+            p.B = to_spmat(B, "B", p.A.rows());
+            p.agents = agents;
+            Index total = 0;
+            for (const auto& a : agents) total += a.p();
+            for (std::size_t k = 0; k < shared.size(); ++k) {
+              const std::string w = "shared[" + std::to_string(k) + "]";
+              py::tuple t = shared[k].cast<py::tuple>();
+              if (t.size() < 2 || t.size() > 4)
+                throw invalid_input(w + ": expected (C, d), (C, d, E) or (C, d, E, names)");
+              pr::SharedRows s;
+              s.C = to_spmat(t[0], w + ".C", -1, total);
+              s.d = to_vec(t[1], w + ".d", s.C.rows());
+              if (t.size() > 2 && !t[2].is_none()) s.E = to_spmat(t[2], w + ".E", s.C.rows(), p.A.rows());
+              if (t.size() > 3) s.names = t[3].cast<std::vector<std::string>>();
+              p.shared.push_back(std::move(s));
+            }
+            if (!bounds.is_none()) {
+              py::tuple t = bounds.cast<py::tuple>();
+              if (t.size() != 2) throw invalid_input("next_state_bounds: expected (lower, upper)");
+              p.next_state_bounds = pr::StateBounds{to_vec(t[0], "next_state_bounds.lower", p.A.rows()),
+                                                    to_vec(t[1], "next_state_bounds.upper", p.A.rows())};
+            }
+            if (!x0.is_none()) p.x0 = to_vec(x0, "x0", p.A.rows());
+            p.check();
+            return p;
+          }),
+          py::arg("A"), py::arg("B"), py::arg("agents"), py::arg("shared") = py::list(),
+          py::arg("next_state_bounds") = py::none(), py::arg("x0") = py::none(), py::arg("name") = "",
+          "A (n x n), B (n x m): scipy.sparse or dense. shared: a list of (C, d[, E[, names]]) with C l x p\n"
+          "(p = sum_i p_i). next_state_bounds: (lower, upper) or None. Checked (ValueError naming the "
+          "field).")
       .def_readonly("name", &pr::Problem::name)
       .def_property_readonly("A", [](const pr::Problem& p) { return from_spmat(p.A); })
       .def_property_readonly("B", [](const pr::Problem& p) { return from_spmat(p.B); })
@@ -147,7 +158,8 @@ void bind_problem(py::module_& m) {
             }
             return properties_dict(props);
           },
-          "Checks the data (ValueError naming the field) and returns its properties (spectral radius, Schur, ...).");
+          "Checks the data (ValueError naming the field) and returns its properties (spectral radius, Schur, "
+          "...).");
 
   py::class_<pr::ReadOptions>(m, "ReadOptions")
       .def(py::init<>())
@@ -160,8 +172,9 @@ void bind_problem(py::module_& m) {
         return pr::read_problem(path);
       },
       py::arg("path"), "Reads a coevo-problem/1 file (ParseError naming the file and the field).");
-  m.def("parse_problem", &pr::parse_problem, py::arg("text"), py::arg("source") = "<memory>", py::arg("base_dir") = "",
-        py::arg("options") = pr::ReadOptions{}, "The same over JSON text (file-valued matrices need base_dir).");
+  m.def("parse_problem", &pr::parse_problem, py::arg("text"), py::arg("source") = "<memory>",
+        py::arg("base_dir") = "", py::arg("options") = pr::ReadOptions{},
+        "The same over JSON text (file-valued matrices need base_dir).");
   m.def(
       "write_problem",
       [](const pr::Problem& p, const std::string& path, bool external) {

@@ -1,8 +1,8 @@
 // coevo._coevo.sdp: the interior-point SDP solver on SDPA files and on problems given as NumPy /
 // SciPy data (SDPA sign convention: (P) min c'x s.t. sum_i x_i F_i - F_0 >= 0, (D) max <F_0, Y>).
-#include "common.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
 #include "coevo/sdp/solver.hpp"
+#include "common.hpp"
 
 namespace coevo::python {
 
@@ -69,8 +69,8 @@ void bind_sdp(py::module_& m) {
             p.resize_variables(cv.size());
             p.c = cv;
             if (static_cast<Index>(F.size()) != cv.size() + 1)
-              throw invalid_input("F: expected m + 1 = " + std::to_string(cv.size() + 1) + " matrices (F_0..F_m), got " +
-                                  std::to_string(F.size()));
+              throw invalid_input("F: expected m + 1 = " + std::to_string(cv.size() + 1) +
+                                  " matrices (F_0..F_m), got " + std::to_string(F.size()));
             for (std::size_t i = 0; i < F.size(); ++i) {
               py::object Fi = F[i];
               if (Fi.is_none()) continue;
@@ -81,9 +81,11 @@ void bind_sdp(py::module_& m) {
                 per_block = py::list(Fi);
               if (static_cast<Index>(per_block.size()) != p.num_blocks())
                 throw invalid_input("F[" + std::to_string(i) + "]: expected one entry per block (" +
-                                    std::to_string(p.num_blocks()) + "), got " + std::to_string(per_block.size()));
+                                    std::to_string(p.num_blocks()) + "), got " +
+                                    std::to_string(per_block.size()));
               for (std::size_t k = 0; k < per_block.size(); ++k)
-                if (!per_block[k].is_none()) add_block(p, static_cast<Index>(i), static_cast<Index>(k), per_block[k]);
+                if (!per_block[k].is_none())
+                  add_block(p, static_cast<Index>(i), static_cast<Index>(k), per_block[k]);
             }
             p.validate();
             return p;
@@ -95,15 +97,16 @@ void bind_sdp(py::module_& m) {
       .def_property_readonly("num_variables", &sdp::Problem::num_variables)
       .def_property_readonly("num_blocks", &sdp::Problem::num_blocks)
       .def_readonly("c", &sdp::Problem::c)
-      .def_property_readonly("blocks",
-                             [](const sdp::Problem& p) {
-                               std::vector<long> out;
-                               for (const auto& b : p.blocks)
-                                 out.push_back(b.kind == sdp::BlockKind::Dense ? static_cast<long>(b.size)
-                                                                               : -static_cast<long>(b.size));
-                               return out;
-                             },
-                             "SDPA block sizes (negative: diagonal).")
+      .def_property_readonly(
+          "blocks",
+          [](const sdp::Problem& p) {
+            std::vector<long> out;
+            for (const auto& b : p.blocks)
+              out.push_back(b.kind == sdp::BlockKind::Dense ? static_cast<long>(b.size)
+                                                            : -static_cast<long>(b.size));
+            return out;
+          },
+          "SDPA block sizes (negative: diagonal).")
       .def(
           "entries",
           [](const sdp::Problem& p, Index i) {
@@ -112,7 +115,8 @@ void bind_sdp(py::module_& m) {
             Mat e(static_cast<Index>(p.F[static_cast<std::size_t>(i)].size()), 4);
             Index r = 0;
             for (const auto& x : p.F[static_cast<std::size_t>(i)])
-              e.row(r++) << static_cast<double>(x.block), static_cast<double>(x.row), static_cast<double>(x.col), x.value;
+              e.row(r++) << static_cast<double>(x.block), static_cast<double>(x.row),
+                  static_cast<double>(x.col), x.value;
             return e;
           },
           py::arg("i"), "F_i's stored entries as rows (block, row, col, value), 0-based, row <= col.")
@@ -133,7 +137,8 @@ void bind_sdp(py::module_& m) {
       },
       py::arg("path"), "Reads an SDPA sparse (.dat-s) file (ParseError naming the line).");
 
-  auto st = py::class_<sdp::Settings>(m, "Settings", "Settings of the interior-point SDP solver (docs/sdp.md).");
+  auto st =
+      py::class_<sdp::Settings>(m, "Settings", "Settings of the interior-point SDP solver (docs/sdp.md).");
   kw_init(st);
   st.def_readwrite("eps_feas", &sdp::Settings::eps_feas)
       .def_readwrite("eps_gap", &sdp::Settings::eps_gap)
@@ -152,24 +157,31 @@ void bind_sdp(py::module_& m) {
     sdp::Result r;
     std::vector<sdp::BlockSpec> spec;
   };
-  py::class_<SdpResult>(m, "Result", "Result of an SDP solve. x is a read-only view; X, Y are lists of arrays (copies).")
+  py::class_<SdpResult>(m, "Result",
+                        "Result of an SDP solve. x is a read-only view; X, Y are lists of arrays (copies).")
       .def_property_readonly("status", [](const SdpResult& s) { return s.r.status; })
-      .def_property_readonly("status_code", [](const SdpResult& s) { return std::string(sdp::status_code(s.r.status)); },
-                             "The CLI's status word: optimal, reduced_accuracy, primal_infeasible, ...")
+      .def_property_readonly(
+          "status_code", [](const SdpResult& s) { return std::string(sdp::status_code(s.r.status)); },
+          "The CLI's status word: optimal, reduced_accuracy, primal_infeasible, ...")
       .def_property_readonly("message", [](const SdpResult& s) { return s.r.message; })
       .def_property_readonly(
-          "x", [](const SdpResult& s) -> const Vec& { return s.r.x; }, py::return_value_policy::reference_internal)
+          "x", [](const SdpResult& s) -> const Vec& { return s.r.x; },
+          py::return_value_policy::reference_internal)
       .def_property_readonly("X", [](const SdpResult& s) { return block_list(s.r.X, s.spec); })
       .def_property_readonly("Y", [](const SdpResult& s) { return block_list(s.r.Y, s.spec); })
       .def_property_readonly("certificate_x", [](const SdpResult& s) { return s.r.certificate_x; })
-      .def_property_readonly("certificate_Y", [](const SdpResult& s) { return block_list(s.r.certificate_Y, s.spec); })
+      .def_property_readonly("certificate_Y",
+                             [](const SdpResult& s) { return block_list(s.r.certificate_Y, s.spec); })
       .def_property_readonly("iterations", [](const SdpResult& s) { return s.r.info.iterations; })
       .def_property_readonly("primal_objective", [](const SdpResult& s) { return s.r.info.primal_objective; })
       .def_property_readonly("dual_objective", [](const SdpResult& s) { return s.r.info.dual_objective; })
       .def_property_readonly("rel_gap", [](const SdpResult& s) { return s.r.info.rel_gap; })
-      .def_property_readonly("primal_infeasibility", [](const SdpResult& s) { return s.r.info.primal_infeasibility; })
-      .def_property_readonly("dual_infeasibility", [](const SdpResult& s) { return s.r.info.dual_infeasibility; })
-      .def_property_readonly("time_s", [](const SdpResult& s) { return s.r.info.setup_time_s + s.r.info.solve_time_s; })
+      .def_property_readonly("primal_infeasibility",
+                             [](const SdpResult& s) { return s.r.info.primal_infeasibility; })
+      .def_property_readonly("dual_infeasibility",
+                             [](const SdpResult& s) { return s.r.info.dual_infeasibility; })
+      .def_property_readonly("time_s",
+                             [](const SdpResult& s) { return s.r.info.setup_time_s + s.r.info.solve_time_s; })
       .def("__repr__", [](const SdpResult& s) {
         return "<coevo.sdp.Result " + std::string(sdp::status_code(s.r.status)) + ", " +
                std::to_string(s.r.info.iterations) + " iterations>";
