@@ -358,3 +358,43 @@ def test_gil_is_released_during_a_run():
     assert r.status == coevo.Status.MaxIterations and t1 - t0 > 0.05
     # the other thread ran during the C++ call (it could not if the call held the GIL)
     assert sum(t0 + 0.01 < s < t1 - 0.01 for s in stamps) >= 5
+
+
+def test_python_eta_gives_the_market_s_exact_design():
+    inst = coevo.dynamics.default_instance()
+    lt = coevo.designs.LightTouchProblem.from_market(inst)
+    calls = []
+
+    def eta(w):  # called from C++ with the GIL released around it: it takes the GIL per call
+        calls.append(w)
+        return coevo.dynamics.eta(inst, w)
+
+    lt_py = coevo.designs.LightTouchProblem(lt.A, lt.B, lt.N, lt.theta_hat, eta)
+    a = coevo.designs.ExactDesigner(lt).solve(0.75)
+    b = coevo.designs.ExactDesigner(lt_py).solve(0.75)
+    assert calls and a.omega == b.omega and a.omega_certified == b.omega_certified and a.h == b.h
+    with pytest.raises(TypeError, match="eta"):
+        coevo.designs.LightTouchProblem(lt.A, lt.B, lt.N, lt.theta_hat, "eta")
+
+
+def test_prepared_method_equals_the_one_shot_calls():
+    inst = coevo.dynamics.default_instance()
+    p = coevo.designs.prepare(inst, "exact")
+    del inst  # the prepared method holds its own copy of the instance
+    gc.collect()
+    inst = coevo.dynamics.default_instance()
+    d1, d2 = p.design(), coevo.designs.design(inst, "exact")
+    assert (d1.omega, d1.rho, d1.verified) == (d2.omega, d2.rho, d2.verified)
+    rhos = [0.74, 0.8, 0.9]
+    f1, f2 = p.frontier(rhos), coevo.designs.frontier(inst, "exact", rhos)
+    assert [(g.rho, g.omega) for g in f1] == [(g.rho, g.omega) for g in f2]
+    assert p.largest_omega(0.8).omega == f1[1].omega
+    assert {name for name, _ in coevo.designs.methods()} >= {"exact", "reduced", "full"}
+
+
+def test_sdp_callback_can_stop_the_solve():
+    F0 = -np.array([[0.0, 1.0], [1.0, 0.0]])
+    p = coevo.sdp.Problem.from_matrices([1.0], [F0, np.eye(2)], [2])
+    seen = []
+    r = coevo.sdp.solve(p, callback=lambda info: seen.append(info["rel_gap"]) or len(seen) < 2)
+    assert r.status == coevo.Status.Interrupted and len(seen) == 2
