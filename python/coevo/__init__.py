@@ -61,12 +61,17 @@ def rho_grid(spectral_radius, step=0.01):
 
 def design_problem(pb, methods=("exact", "full", "alg2"), rho=None, omega_min=0.01, frontier=False):
     """Light-touch designs of a general problem (coevo.problem.Problem), the same as
-    `coevo-design FILE --methods ...` computes them: each method's (omega, rho) on the rho grid
-    (or the largest certified omega at a given rho).
+    `coevo-design FILE --methods ...` computes them: each method's (omega, rho) on the rho grid of
+    Algorithm alg:bisection (or the largest certified omega at a given rho). Methods: "exact"
+    (KYP, certificate/exact_design.hpp), "full" (eq:LMI_test by the SDP solver), "alg2"
+    (Algorithm 2's grid answer by the improved search), "reduced" (not applicable to a general
+    problem: reported as such).
 
     Returns a dict: "properties" (Problem.validate()), "light_touch" (the LightTouchProblem),
     "designs" (one dict per method: method, found, verified, omega, rho, message, details) and,
-    with frontier=True, "frontier" (rows (method, rho, omega, verified)).
+    with frontier=True, "frontier" (rows (method, rho, omega, verified)). Each design dict has the
+    keys of coevo-design --json's "designs" entries (method, status, found, verified, omega, rho,
+    message, details), details holding the method's own result object under "result".
     """
     props = pb.validate()
     if not props["design_ready"]:
@@ -82,15 +87,19 @@ def design_problem(pb, methods=("exact", "full", "alg2"), rho=None, omega_min=0.
             d = _design_full(lt, grid, rho, omega_min, front)
         elif name == "alg2":
             d = _design_alg2(lt, rho, omega_min)
+        elif name == "reduced":  # as coevo-design reports it
+            d = _design("reduced", message="not applicable: the reduced design (Theorem 3) needs A = alpha I - tau L "
+                                           "and Kbar_i = I", status="not_applicable")
         else:
-            raise InvalidInput("methods: unknown design method '%s' (available: exact, full, alg2)" % name)
+            raise InvalidInput("methods: unknown design method '%s' (available: exact, full, reduced, alg2)" % name)
         out["designs"].append(d)
     return out
 
 
-def _design(method, rho=float("nan"), omega=0.0, found=False, verified=False, message="", **details):
-    return {"method": method, "rho": rho, "omega": omega, "found": found, "verified": verified,
-            "message": message, "details": details}
+def _design(method, rho=float("nan"), omega=0.0, found=False, verified=False, message="", status=None, **details):
+    # status as coevo-design's: "ok", "no_design" or "not_applicable"
+    return {"method": method, "status": status or ("ok" if found else "no_design"), "rho": rho, "omega": omega,
+            "found": found, "verified": verified, "message": message, "details": details}
 
 
 def _design_exact(lt, grid, rho, omega_min, front):

@@ -126,16 +126,16 @@ def test_sdplib_matches_coevo_sdp(cli, shared, name):
                                                                "examples", "problems", "*.json"))),
                          ids=os.path.basename)
 def test_problem_file_matches_coevo_design(cli, path):
-    ref = cli("coevo-design", path, "--json", "--quiet", "--methods", "exact,full,alg2")
+    ref = cli("coevo-design", path, "--json", "--quiet", "--methods", "exact,full,reduced,alg2")
     pb = coevo.problem.read_problem(path)
-    out = coevo.design_problem(pb, ("exact", "full", "alg2"))
+    out = coevo.design_problem(pb, ("exact", "full", "reduced", "alg2"))
     props = out["properties"]
     for key in ("n", "m", "N", "p", "symmetric_A", "kbar_identity", "kbar_uniform"):
         assert props[key] == ref["problem"][key], key
     close(props["spectral_radius"], ref["problem"]["spectral_radius_A"], "spectral radius")
     close(out["light_touch"].theta_hat, ref["problem"]["theta_hat"], "theta_hat")
     for d, c in zip(out["designs"], ref["designs"], strict=True):
-        assert d["method"] == c["method"]
+        assert d["method"] == c["method"] and d["status"] == c["status"] and d["message"] == c["message"]
         assert d["found"] == c["found"] and d["verified"] == c["verified"], d["method"]
         close(d["omega"], c["omega"], d["method"] + " omega")
         close(num(d["rho"]), c["rho"], d["method"] + " rho")
