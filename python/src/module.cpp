@@ -77,7 +77,8 @@ Mat to_mat(const py::handle& obj, const std::string& name, Index rows, Index col
 SpMat to_spmat(const py::handle& obj, const std::string& name, Index rows, Index cols) {
   SpMat out;
   if (py::hasattr(obj, "tocsc") && py::hasattr(obj, "nnz")) {
-    py::object csc = obj.attr("tocsc")();
+    py::object csc = obj.attr("tocsc")(true);  // a copy: sum_duplicates sorts it in place
+    csc.attr("sum_duplicates")();               // Eigen's compressed format: sorted, unique inner indices
     const char kind = py::array(csc.attr("data")).dtype().kind();
     if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
       type_error(name + ": expected a real sparse matrix, got dtype " +

@@ -228,6 +228,10 @@ def test_wrong_shape_or_dtype():
         coevo.gne.Settings(eps=1e-3)
     with pytest.raises(TypeError, match="sparse"):
         coevo._coevo._to_spmat(sp.csr_matrix(np.ones((2, 2), dtype=complex)))
+    # a COO matrix with duplicates and unsorted entries is summed as SciPy sums it
+    coo = sp.coo_matrix(([1.0, 2.0, 3.0, 4.0], ([1, 0, 1, 1], [1, 0, 1, 0])), shape=(2, 2))
+    np.testing.assert_array_equal(coevo._coevo._to_spmat(coo).toarray(), coo.toarray())
+    assert coo.nnz == 4  # the caller's matrix is left alone
     # integer arrays and a Fortran / C / strided layout are accepted (converted)
     np.testing.assert_array_equal(g.pseudo_gradient(np.array([1, 2]), np.zeros(2)),
                                   g.pseudo_gradient(np.array([1.0, 2.0]), np.zeros(2)))
