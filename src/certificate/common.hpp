@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/lmi_certificate.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
@@ -23,6 +24,8 @@ using linalg::lambda_max_sym;
 double condition_number_spd(const Mat& X);
 double spectral_radius_dense(const Mat& A);
 void fill_from_solution(Certificate& c, const lmi::Solution& s);
+/// omega in [0, 1], rho in (0, 1], eta(omega) > 0 and finite, else invalid_input naming `who`.
+void check_light_touch_point(const LightTouchProblem& p, double omega, double rho, const char* who);
 
 inline SpMat sp(const Mat& M) { return SpMat(M.sparseView()); }
 

@@ -7,7 +7,7 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
-#include "coevo/linalg/brent.hpp"
+#include "coevo/certificate/search.hpp"
 
 namespace coevo::certificate {
 
@@ -297,60 +297,28 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
     ++r.iterations;
     return d.h_value(rho);
   };
-  // In t = log(rho - sr), log h is close to linear (h ~ C / (rho - sr) near sr).
-  // The smallest t at which an evaluation found the condition satisfied: the answer. (Taking the
-  // feasible end of Brent's final bracket by re-evaluating could fail when h is re-evaluated
-  // with a different CG initial guess and the sign flips at the 1e-12 level; the old fallback to
-  // the far end of the initial bracket then returned a rho well above rho_min.)
-  double t_feasible = kInf;
-  auto g = [&](double tt) {
-    const double hv = hval(sr + std::exp(tt));
-    const double v = hv < kInf ? std::log(hv / L) : 1e300;
-    if (v <= 0 && tt < t_feasible) t_feasible = tt;
-    return v;
+  // the smallest rho > sr with h(rho) <= L: Brent in t = log(rho - sr), where log h is close to
+  // linear (h ~ C / (rho - sr) near sr), coevo/certificate/search.hpp
+  auto level = [&](double rho) {
+    const double hv = hval(rho);
+    return hv < kInf ? std::log(hv / L) : 1e300;
   };
-  const double scale = std::max(sr, 1e-3);
-  double thi = std::log(scale * 1e-2);
-  double ghi = g(thi);
-  int guard = 0;
-  while (ghi > 0 && guard++ < 60) {
-    thi += std::log(4.0);
-    ghi = g(thi);
-  }
-  if (ghi > 0) {
+  const auto found = search::smallest_rho_continuous(level, sr, d.s.root_tol, d.s.root_max_iter);
+  if (!found.found) {
     r.status = Status::MaxIterations;
     r.message = "no rho found with h(rho) <= eta/(theta_hat omega^2)";
     r.seconds = t.seconds();
     return r;
   }
-  double tlo = thi - std::log(4.0);
-  double glo = g(tlo);
-  const double tmin = std::log(std::max(sr, 1e-300) * 1e-15 + 1e-300);
-  while (glo <= 0 && tlo > tmin) {
-    thi = tlo;
-    ghi = glo;
-    tlo -= std::log(10.0);
-    glo = g(tlo);
-  }
-  if (glo <= 0) {
-    r.rho = sr + std::exp(tlo);
-    r.h = hval(r.rho);
+  r.rho = found.rho;
+  r.h = hval(r.rho);
+  if (found.at_floor) {
     r.at_spectral_radius = true;
     r.status = Status::Solved;
     r.message = "the condition holds down to the spectral radius (B has no component on the top eigenvector)";
     r.seconds = t.seconds();
     return r;
   }
-  // Brent in t; the width tolerance maps to a relative tolerance on rho.
-  const double width = d.s.root_tol * (sr + std::exp(thi)) / std::exp(thi);
-  double other = tlo;
-  int its = 0;
-  const double tb = linalg::brent(g, tlo, thi, glo, ghi, width, d.s.root_max_iter, &its, &other);
-  (void)tb;
-  (void)other;
-  const double tf = std::min(t_feasible, thi);  // ghi <= 0 was evaluated: thi is feasible
-  r.rho = sr + std::exp(tf);
-  r.h = hval(r.rho);
   if (d.use_krylov() && d.krylov) {
     // Check the quadrature at the answer against explicit solves; on disagreement, redo rho_min
     // with explicit solves only (correct first, fast when the quadrature is accurate).

@@ -1,16 +1,11 @@
-// Proposition prop:controller-omega-BMI, eq:LMI_test and Algorithm alg:bisection
-// (include/coevo/certificate/light_touch.hpp).
+// Proposition prop:controller-omega-BMI: the data, eq:LMI_test at one (omega, rho), its printed
+// check, and the bounded-real gain (include/coevo/certificate/light_touch.hpp). The searches are
+// in light_touch_search.cpp.
 #include "coevo/certificate/light_touch.hpp"
 
 #include <cmath>
-#include <limits>
-#include <map>
-#include <memory>
-#include <optional>
 #include <utility>
 
-#include "coevo/certificate/detail/search.hpp"
-#include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/sdp/settings.hpp"
@@ -55,9 +50,7 @@ void LightTouchProblem::validate() const {
   validate::schur_stable(A, "LightTouchProblem::A");  // Theorem th:stability: Lambda(A) in B_1
 }
 
-namespace {
-
-void check_point(const LightTouchProblem& p, double omega, double rho, const char* who) {
+void detail::check_light_touch_point(const LightTouchProblem& p, double omega, double rho, const char* who) {
   if (!(omega >= 0.0 && omega <= 1.0)) throw invalid_input(std::string(who) + ": omega must lie in [0, 1], got " + std::to_string(omega));
   if (!(rho > 0.0 && rho <= 1.0)) throw invalid_input(std::string(who) + ": rho must lie in (0, 1], got " + std::to_string(rho));
   const double e = p.eta(omega);
@@ -65,8 +58,6 @@ void check_point(const LightTouchProblem& p, double omega, double rho, const cha
     throw invalid_input(std::string(who) + ": eta(omega) must be positive and finite, got " + std::to_string(e) +
                         " at omega = " + std::to_string(omega));
 }
-
-}  // namespace
 
 PrintedCheck check_lmi_test(const LightTouchProblem& p, double omega, double rho, const Mat& X,
                             double lambda, double rel_tol) {
@@ -100,7 +91,7 @@ PrintedCheck check_lmi_test(const LightTouchProblem& p, double omega, double rho
 Certificate certify_light_touch(const LightTouchProblem& p, double omega, double rho, const Settings& settings) {
   p.validate();
   detail::check_settings(settings);
-  check_point(p, omega, rho, "certify_light_touch");
+  detail::check_light_touch_point(p, omega, rho, "certify_light_touch");
   Timer timer;
   const Index n = p.A.rows(), m = p.B.cols(), nu = m * p.N;
   const double eta = p.eta(omega), c = p.theta_hat / eta, k2 = c * c * omega * omega;
@@ -163,108 +154,6 @@ Certificate certify_light_touch(const LightTouchProblem& p, double omega, double
   return cert;
 }
 
-namespace {
-
-/// Runs eq:LMI_test at (omega, rho) once per point (a search may ask twice) and keeps the last
-/// verified certificate.
-struct Tracker {
-  const LightTouchProblem& p;
-  const Settings& s;
-  std::optional<Certificate> best;  // the last verified one
-  int solves = 0;
-  std::map<std::pair<double, double>, bool> seen;
-  bool stopped = false;  // Settings::callback returned false: solve nothing more
-  bool operator()(double omega, double rho) {
-    const auto key = std::make_pair(omega, rho);
-    if (const auto it = seen.find(key); it != seen.end()) return it->second;
-    if (stopped) return false;
-    ++solves;
-    auto c = certify_light_touch(p, omega, rho, s);
-    seen.emplace(key, c.verified);
-    if (s.callback && !s.callback(c)) stopped = true;
-    if (!c.verified) return false;
-    best = std::move(c);
-    return true;
-  }
-};
-
-/// The exact KYP level as a guide (Search::Exact, docs/exact-design.md): omega*(rho) and
-/// rho_min(omega) of ExactDesigner on the same (A, B, N, theta_hat, eta). Never a certificate.
-/// Empty answers when the exact method cannot be set up or fails (the search then bisects).
-class ExactGuide {
- public:
-  explicit ExactGuide(const LightTouchProblem& p) : m_zero_theta(p.theta_hat == 0.0) {
-    if (m_zero_theta) return;  // c = 0: every omega is feasible for rho > sr
-    ExactSettings s;
-    s.certify = false;
-    try {
-      m_designer = std::make_unique<ExactDesigner>(s);
-      m_designer->setup(p.A, p.B, static_cast<int>(p.N), p.theta_hat, p.eta);
-    } catch (const std::exception&) {
-      m_designer.reset();
-    }
-  }
-  /// omega*(rho) in [0, 1] (0 for rho at or below the spectral radius).
-  std::optional<double> omega_star(double rho) {
-    if (m_zero_theta) return 1.0;
-    return ask([&] {
-      const auto r = m_designer->solve(rho);
-      if (!(r.h < std::numeric_limits<double>::infinity())) return std::optional<double>(0.0);
-      return is_usable(r.status) ? std::optional<double>(r.omega) : std::nullopt;
-    });
-  }
-  /// rho_min(omega) (may exceed 1: nothing to certify).
-  std::optional<double> rho_min(double omega, double sr) {
-    if (m_zero_theta) return sr;
-    return ask([&] {
-      const auto r = m_designer->rho_min(omega);
-      return is_usable(r.status) ? std::optional<double>(r.rho) : std::nullopt;
-    });
-  }
-
- private:
-  /// A finite answer of the designer, or nothing when it is not set up, throws or fails.
-  template <class Query>
-  std::optional<double> ask(const Query& query) {
-    if (!m_designer) return std::nullopt;
-    try {
-      const auto v = query();
-      if (v && std::isfinite(*v)) return v;
-    } catch (const std::exception&) {
-    }
-    return std::nullopt;
-  }
-
-  bool m_zero_theta = false;
-  std::unique_ptr<ExactDesigner> m_designer;
-};
-
-/// eq:LMI_test checked just inside a guide's boundary ws at rho: omega = ws (1 - delta) for
-/// delta = tol, 10 tol, ... 1e-2 (omega = 1 first when ws >= 1); when an earlier candidate failed
-/// and a later one holds, bisection closes the gap; when all fail, bisection below the last
-/// failure. `lo` is known verified (0: none), `hi` is the upper end of the search.
-bool verify_below_guide(Tracker& t, double rho, double ws, double tol, double lo = 0.0, double hi = 1.0,
-                        bool hi_checked = false) {
-  ws = std::min(ws, hi);
-  if (ws >= 1.0 && !hi_checked && t(1.0, rho)) return true;
-  double failed_at = hi;
-  bool failed = false;
-  for (double delta = tol; delta <= 1e-2; delta *= 10.0) {
-    const double wc = ws * (1.0 - delta);
-    if (wc <= lo) break;
-    if (t(wc, rho)) {
-      if (failed && failed_at - wc > tol)
-        (void)detail::largest_feasible_omega(std::ref(t), rho, tol, false, wc, failed_at, true);
-      return true;
-    }
-    failed_at = wc;
-    failed = true;
-  }
-  return detail::largest_feasible_omega(std::ref(t), rho, tol, false, lo, failed_at, true).found;
-}
-
-}  // namespace
-
 GainResult bounded_real_gain(const LightTouchProblem& p, double rho, const Settings& settings) {
   p.validate();
   detail::check_settings(settings);
@@ -307,304 +196,6 @@ GainResult bounded_real_gain(const LightTouchProblem& p, double rho, const Setti
   r.status = sol.sdp.status;
   const double gv = sol.values.scalar(g);
   r.h = gv > 0.0 ? std::sqrt(gv) : 0.0;
-  r.time_s = timer.seconds();
-  return r;
-}
-
-namespace {
-
-/// May a bounded-real solve steer the search? It is a guide, never a certificate (every candidate
-/// it proposes is verified on the printed eq:LMI_test, with a bisection fallback), so a solve that
-/// stalled or hit its iteration limit near the optimum still guides; only a missing or
-/// non-finite level does not.
-bool guide_usable(const GainResult& g) {
-  const bool near_optimal = is_usable(g.status) || g.status == Status::Stalled ||
-                            g.status == Status::MaxIterations;
-  return near_optimal && std::isfinite(g.h) && g.h > 0.0;
-}
-
-/// omega* with theta_hat omega^2 h / eta(omega) = 1 (increasing in omega); 1 when below at 1.
-double omega_star(const LightTouchProblem& p, double h) {
-  auto f = [&](double w) { return p.theta_hat * w * w * h / p.eta(w) - 1.0; };
-  if (f(1.0) < 0.0) return 1.0;
-  double lo = 0.0, hi = 1.0;
-  for (int i = 0; i < 200 && hi - lo > 1e-15; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (f(mid) < 0.0 ? lo : hi) = mid;
-  }
-  return lo;
-}
-
-}  // namespace
-
-namespace {
-
-OmegaResult largest_omega_impl(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
-                               Search search, ExactGuide* guide) {
-  Timer timer;
-  OmegaResult r;
-  r.rho = rho;
-  if (rho <= detail::spectral_radius_dense(p.A)) {  // X > 0 with A'XA < rho^2 X is impossible
-    r.time_s = timer.seconds();
-    return r;
-  }
-  Tracker t{p, settings, std::nullopt, 0, {}, false};
-  bool done = false;
-  bool guided = false;  // a guide ran, including its own bisection fallback
-  if (search == Search::Exact && guide != nullptr) {
-    if (const auto ws = guide->omega_star(rho)) {
-      guided = true;
-      done = *ws > 0.0 ? verify_below_guide(t, rho, *ws, tol) : false;
-      if (!done && *ws <= 0.0) guided = false;  // no level: let bisection try
-    }
-  } else if (search == Search::BoundedReal) {
-    ++t.solves;
-    const auto gain = bounded_real_gain(p, rho, settings);
-    if (guide_usable(gain)) {
-      guided = true;
-      done = verify_below_guide(t, rho, omega_star(p, gain.h), tol);
-    }
-  }
-  if (!done && !guided) {  // plain bisection, also when no guide was usable
-    const auto out = detail::largest_feasible_omega(std::ref(t), rho, tol, false);
-    done = out.found;
-  }
-  r.lmi_solves = t.solves;
-  if (done && t.best) {
-    r.certified = true;
-    r.omega = t.best->omega;
-    r.certificate = *t.best;
-  }
-  r.time_s = timer.seconds();
-  return r;
-}
-
-}  // namespace
-
-OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
-                          Search search) {
-  p.validate();
-  if (!(tol > 0.0)) throw invalid_input("largest_omega: tol must be > 0, got " + std::to_string(tol));
-  check_point(p, 1.0, rho, "largest_omega");
-  std::optional<ExactGuide> guide;
-  if (search == Search::Exact) guide.emplace(p);
-  return largest_omega_impl(p, rho, settings, tol, search, guide ? &*guide : nullptr);
-}
-
-OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Settings& settings, double tol,
-                         Search search) {
-  p.validate();
-  if (!(tol > 0.0)) throw invalid_input("smallest_rho: tol must be > 0, got " + std::to_string(tol));
-  check_point(p, omega, 1.0, "smallest_rho");
-  Timer timer;
-  OmegaResult r;
-  r.omega = omega;
-  r.rho = 1.0;
-  Tracker t{p, settings, std::nullopt, 0, {}, false};
-  const double sr = detail::spectral_radius_dense(p.A);
-  bool done = false;
-  // candidates just above a guide's rho_min; a failure raises the bisection's lower end
-  double rho_lo = sr;
-  auto verify_above = [&](double rho_guess) {
-    for (double delta = 0.5 * tol; delta <= 1e-2; delta *= 10.0) {
-      const double rc = std::min(std::max(rho_guess, sr) + delta, 1.0);
-      if (t(omega, rc)) return true;
-      rho_lo = std::max(rho_lo, rc);
-      if (rc >= 1.0) break;
-    }
-    return false;
-  };
-  if (sr < 1.0 && search == Search::Exact) {
-    ExactGuide guide(p);
-    if (const auto rm = guide.rho_min(omega, sr); rm && *rm < 1.0) done = verify_above(*rm);
-  } else if (sr < 1.0 && search == Search::BoundedReal) {
-    // phi(rho) = 1 / h(rho) increases from 0 at rho = sr; certified iff phi(rho) > c omega^2
-    const double target = p.c(omega) * omega * omega;
-    double a = sr, fa = -target;  // phi(sr) = 0
-    double b = 1.0;
-    ++t.solves;
-    const auto gb = bounded_real_gain(p, b, settings);
-    double fb = gb.h > 0.0 ? 1.0 / gb.h - target : -target;
-    if (guide_usable(gb) && fb > 0.0) {
-      int side = 0;
-      for (int it = 0; it < 60 && b - a > 0.5 * tol; ++it) {  // Illinois regula falsi
-        const double x = (a * fb - b * fa) / (fb - fa);
-        ++t.solves;
-        const auto gx = bounded_real_gain(p, x, settings);
-        if (!guide_usable(gx)) break;
-        const double fx = 1.0 / gx.h - target;
-        if (fx > 0.0) {
-          b = x;
-          fb = fx;
-          if (side == 1) fa *= 0.5;
-          side = 1;
-        } else {
-          a = x;
-          fa = fx;
-          if (side == -1) fb *= 0.5;
-          side = -1;
-        }
-        if (std::abs(fx) < 1e-12 * target) break;
-      }
-      done = verify_above(b);
-    }
-  }
-  if (!done && sr < 1.0) {  // bisection: no guide, or the guide's candidates failed
-    const auto out = detail::smallest_feasible_rho(std::ref(t), omega, rho_lo, tol);
-    done = out.found;
-  }
-  if (done && t.best) {
-    r.certified = true;
-    r.rho = t.best->rho;
-    r.certificate = *t.best;
-  }
-  r.lmi_solves = t.solves;
-  r.time_s = timer.seconds();
-  return r;
-}
-
-std::vector<OmegaResult> frontier(const LightTouchProblem& p, const std::vector<double>& rhos,
-                                  const Settings& settings, double tol, Search search) {
-  p.validate();
-  if (!(tol > 0.0)) throw invalid_input("frontier: tol must be > 0, got " + std::to_string(tol));
-  for (double rho : rhos) check_point(p, 1.0, rho, "frontier");
-  std::optional<ExactGuide> guide;  // set up once for every rho
-  if (search == Search::Exact) guide.emplace(p);
-  std::vector<OmegaResult> out;
-  out.reserve(rhos.size());
-  for (double rho : rhos)
-    out.push_back(largest_omega_impl(p, rho, settings, tol, search, guide ? &*guide : nullptr));
-  return out;
-}
-
-std::vector<double> algorithm2_rho_grid(double epsilon, double varsigma) {
-  if (!(epsilon > 0.0 && epsilon < 1.0)) throw invalid_input("algorithm2: epsilon must lie in (0, 1), got " + std::to_string(epsilon));
-  if (!(varsigma > 0.0 && varsigma < 1.0)) throw invalid_input("algorithm2: varsigma must lie in (0, 1), got " + std::to_string(varsigma));
-  std::vector<double> g{epsilon};
-  while (g.back() < 1.0) g.push_back(std::min(g.back() + varsigma, 1.0));
-  return g;
-}
-
-std::vector<double> algorithm2_omega_grid(double epsilon, double varsigma) {
-  (void)algorithm2_rho_grid(epsilon, varsigma);  // validates
-  std::vector<double> g{1.0};
-  while (g.back() > epsilon) g.push_back(std::max(g.back() - varsigma, epsilon));
-  return g;
-}
-
-Algorithm2Result algorithm2(const LightTouchProblem& p, double epsilon, double varsigma,
-                            const Settings& settings, int max_solves) {
-  p.validate();
-  (void)algorithm2_rho_grid(epsilon, varsigma);
-  Timer timer;
-  Algorithm2Result r;
-  double rho = epsilon, omega = 1.0;  // alg:bisection initialization
-  while (true) {
-    if (r.lmi_solves >= max_solves) {
-      r.hit_max_solves = true;
-      break;
-    }
-    ++r.lmi_solves;
-    auto c = certify_light_touch(p, omega, rho, settings);  // eq:LMI_test
-    if (c.verified) {  // flag = 1
-      r.certified = true;
-      r.omega = omega;
-      r.rho = rho;
-      r.certificate = std::move(c);
-      break;
-    }
-    if (omega <= epsilon) {
-      if (rho >= 1.0) break;  // added stop: nothing certified at omega = epsilon, rho = 1
-      omega = 1.0;
-      rho = std::min(rho + varsigma, 1.0);
-    } else {
-      omega = std::max(omega - varsigma, epsilon);
-    }
-  }
-  r.time_s = timer.seconds();
-  return r;
-}
-
-namespace {
-
-/// Algorithm alg:bisection's grid answer predicted by the KYP level and confirmed by four
-/// eq:LMI_test solves (docs/certificates.md); empty when the guide fails or a solve disagrees.
-std::optional<detail::GridOutcome> guided_grid(Tracker& t, ExactGuide& guide, const std::vector<double>& rhos,
-                                               const std::vector<double>& omegas) {
-  const double w_min = omegas.back();
-  bool guide_failed = false;
-  auto kyp_feasible = [&](double omega, double rho) {  // strict LMI: omega < omega*, or omega* = 1
-    const auto ws = guide.omega_star(rho);
-    if (!ws) {
-      guide_failed = true;
-      return false;
-    }
-    return *ws >= 1.0 || omega < *ws;
-  };
-  if (!kyp_feasible(w_min, rhos.back()) || guide_failed) return std::nullopt;
-  const std::size_t k = detail::first_true(rhos.size(), [&](std::size_t i) { return kyp_feasible(w_min, rhos[i]); });
-  const std::size_t j = detail::first_true(omegas.size(), [&](std::size_t i) { return kyp_feasible(omegas[i], rhos[k]); });
-  if (guide_failed) return std::nullopt;
-  const int before = t.solves;
-  const bool confirmed = t(w_min, rhos[k]) && (k == 0 || !t(w_min, rhos[k - 1])) &&
-                         t(omegas[j], rhos[k]) && (j == 0 || !t(omegas[j - 1], rhos[k]));
-  if (!confirmed) return std::nullopt;
-  detail::GridOutcome g;
-  g.certified = true;
-  g.rho = rhos[k];
-  g.omega = omegas[j];
-  g.omega_index = j;
-  g.solves = t.solves - before;
-  return g;
-}
-
-}  // namespace
-
-ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, double varsigma,
-                               const Settings& settings, double tol, Search search) {
-  p.validate();
-  if (!(tol > 0.0)) throw invalid_input("improved_search: tol must be > 0, got " + std::to_string(tol));
-  Timer timer;
-  const auto rhos = algorithm2_rho_grid(epsilon, varsigma);
-  const auto omegas = algorithm2_omega_grid(epsilon, varsigma);
-  Tracker t{p, settings, std::nullopt, 0, {}, false};
-  std::optional<ExactGuide> guide;
-  if (search == Search::Exact) guide.emplace(p);
-  ImprovedResult r;
-  std::optional<detail::GridOutcome> guided;
-  if (guide) guided = guided_grid(t, *guide, rhos, omegas);
-  const auto g = guided ? *guided : detail::grid_search(std::ref(t), rhos, omegas);
-  if (g.certified) {
-    r.certified = true;
-    r.grid_rho = g.rho;
-    r.grid_omega = g.omega;
-    r.omega = g.omega;
-    const auto at = [&](const std::optional<Certificate>& c, double omega, double rho) {
-      return c && c->omega == omega && c->rho == rho;
-    };
-    // the certificate at the grid answer (t.best may be a later, smaller-omega solve)
-    std::optional<Certificate> at_grid;
-    if (at(t.best, g.omega, g.rho)) at_grid = t.best;
-    if (g.omega_index > 0) {  // refine between the infeasible grid omega above and g.omega
-      const double above = omegas[g.omega_index - 1];
-      const auto ws = guide ? guide->omega_star(g.rho) : std::nullopt;
-      if (ws && *ws > g.omega)
-        (void)verify_below_guide(t, g.rho, *ws, tol, g.omega, above, true);
-      else
-        (void)detail::largest_feasible_omega(std::ref(t), g.rho, tol, false, g.omega, above, true);
-      // both search (g.omega, above): a verified certificate there is the refined answer
-      if (t.best && t.best->rho == g.rho && t.best->omega > g.omega) {
-        r.omega = t.best->omega;
-        at_grid = t.best;
-      }
-    }
-    if (!at_grid) {
-      ++t.solves;
-      at_grid = certify_light_touch(p, r.omega, r.grid_rho, settings);
-    }
-    r.certificate = *at_grid;
-  }
-  r.lmi_solves = t.solves;
   r.time_s = timer.seconds();
   return r;
 }

@@ -7,8 +7,8 @@
 #include <memory>
 #include <sstream>
 
-#include "coevo/certificate/detail/search.hpp"
 #include "coevo/certificate/light_touch.hpp"
+#include "coevo/certificate/search.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/dynamics/case_study.hpp"
@@ -384,7 +384,7 @@ ReducedOmegaResult reduced_largest_omega(const NetworkProblem& p, const NetworkD
     best = std::move(c);
     return true;
   };
-  const auto out = detail::largest_feasible_omega(feasible, rho, tol, true);  // bisection on omega^2
+  const auto out = search::largest_omega(feasible, rho, tol, search::Scale::OmegaSquared);
   if (out.found && best) {
     r.certified = true;
     r.omega = best->omega;
@@ -409,16 +409,12 @@ ReducedDesign reduced_design(const NetworkProblem& p, double epsilon, double var
     best = std::move(c);
     return true;
   };
-  const auto g = detail::grid_search(feasible, rhos, omegas);
-  if (g.certified) {
+  const auto s = search::improved_search(feasible, rhos, omegas, tol, search::Scale::OmegaSquared);
+  if (s.grid.certified) {
     r.certified = true;
-    r.rho = g.rho;
-    r.grid_omega = g.omega;
-    r.omega = g.omega;
-    if (g.omega_index > 0) {
-      const auto out = detail::largest_feasible_omega(feasible, g.rho, tol, true, g.omega, omegas[g.omega_index - 1], true);
-      r.omega = out.value;
-    }
+    r.rho = s.grid.rho;
+    r.grid_omega = s.grid.omega;
+    r.omega = s.omega;
     if (!best || best->omega != r.omega || best->rho != r.rho) {
       ++r.lmi_solves;
       best = certify_reduced(p, d, r.omega, r.rho, ReducedVariant::Derived, settings);

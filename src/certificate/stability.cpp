@@ -3,7 +3,7 @@
 
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
-#include "coevo/certificate/detail/search.hpp"
+#include "coevo/certificate/search.hpp"
 #include "common.hpp"
 
 namespace coevo::certificate {
@@ -104,7 +104,7 @@ RateResult best_rate(const StabilityData& data, const Settings& settings, double
     r.time_s = timer.seconds();
     return r;
   }
-  const auto out = detail::smallest_feasible_rho(feasible, 1.0, sr / rho_hi, tol / rho_hi);
+  const auto out = search::smallest_rho(feasible, 1.0, sr / rho_hi, tol / rho_hi);
   r.certified = out.found;
   if (best) {
     r.rho = best->rho;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "coevo/certificate/lmi_certificate.hpp"
+#include "coevo/certificate/search.hpp"
 
 namespace coevo::dynamics {
 struct MarketInstance;
@@ -138,10 +139,8 @@ ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, doubl
                                const Settings& settings = {}, double tol = 1e-6,
                                Search search = Search::Exact);
 
-/// The grids Algorithm 2 visits, with its own floating-point arithmetic: rho_0 = epsilon,
-/// rho_{k+1} = min(rho_k + varsigma, 1) up to 1; omega_0 = 1, omega_{j+1} = max(omega_j -
-/// varsigma, epsilon) down to the first value <= epsilon.
-std::vector<double> algorithm2_rho_grid(double epsilon, double varsigma);
-std::vector<double> algorithm2_omega_grid(double epsilon, double varsigma);
+/// The grids Algorithm 2 visits (coevo/certificate/search.hpp).
+using search::algorithm2_omega_grid;
+using search::algorithm2_rho_grid;
 
 }  // namespace coevo::certificate

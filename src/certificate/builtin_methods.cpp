@@ -1,5 +1,5 @@
-// The certificate methods compiled into libcoevo, in the order coevo-market tries them
-// (see coevo/coevolution/certificates.hpp). Each reports `verified` only when its own
+// The design methods compiled into libcoevo, in the order coevo-market tries them
+// (coevo/certificate/methods.hpp). Each reports `verified` only when its own
 // independent check of the matrix inequality (or of the rigorous frequency bound) passed.
 #include <memory>
 #include <sstream>
@@ -8,13 +8,14 @@
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/network.hpp"
-#include "coevo/coevolution/certificates.hpp"
+#include "coevo/certificate/methods.hpp"
+#include "coevo/dynamics/case_study.hpp"
 
-namespace coevo::coevolution {
+namespace coevo::certificate {
 
 namespace {
 
-CertifiedGain exact_gain(const certificate::ExactResult& r, double rho) {
+CertifiedGain exact_gain(const ExactResult& r, double rho) {
   return {rho, r.verified ? r.omega_certified : 0.0, r.verified, r.status, r.message, r.info.total_s};
 }
 
@@ -22,7 +23,7 @@ CertifiedGain exact_gain(const certificate::ExactResult& r, double rho) {
 // symmetric A_F, max |lambda| from its one Lanczos run): the set-up takes theta_hat as a function
 // of that norm, so there is one spectral computation of A_F in all, not two.
 PreparedMethod exact_prepare(const dynamics::MarketInstance& inst) {
-  auto designer = std::make_shared<certificate::ExactDesigner>();
+  auto designer = std::make_shared<ExactDesigner>();
   designer->setup(
       inst.A_F, inst.B_F_dense(), inst.N, [&inst](double norm_A_F) { return dynamics::theta_hat(inst, norm_A_F); },
       dynamics::eta_function(inst));  // eigenvalues of B^T B once
@@ -38,11 +39,34 @@ CertifiedGain exact_largest_omega(const dynamics::MarketInstance& inst, double r
   return exact_prepare(inst).largest_omega(rho);
 }
 
+// The same on the general light-touch data (A dense, theta_hat and eta as given).
+PreparedMethod exact_prepare_general(const LightTouchProblem& lt) {
+  lt.validate();
+  auto designer = std::make_shared<ExactDesigner>();
+  designer->setup(lt.A, lt.B, static_cast<int>(lt.N), lt.theta_hat, lt.eta);
+  PreparedMethod p;
+  p.largest_omega = [designer](double rho) { return exact_gain(designer->solve(rho), rho); };
+  p.spectral_radius = designer->spectral().spectral_radius;
+  return p;
+}
+
 // eq:LMI_test (prop:controller-omega-BMI) by our SDP solver, verified on the printed inequality.
-CertifiedGain full_largest_omega(const dynamics::MarketInstance& inst, double rho) {
-  const auto r = certificate::largest_omega(certificate::LightTouchProblem::from(inst), rho);
+CertifiedGain full_gain(const LightTouchProblem& lt, double rho) {
+  const auto r = largest_omega(lt, rho);
   const bool ok = r.certified && r.certificate.verified;
   return {rho, ok ? r.omega : 0.0, ok, r.certificate.status, r.certificate.message, r.time_s};
+}
+
+CertifiedGain full_largest_omega(const dynamics::MarketInstance& inst, double rho) {
+  return full_gain(LightTouchProblem::from(inst), rho);
+}
+
+PreparedMethod full_prepare_general(const LightTouchProblem& lt) {
+  lt.validate();
+  auto shared = std::make_shared<const LightTouchProblem>(lt);
+  PreparedMethod p;
+  p.largest_omega = [shared](double rho) { return full_gain(*shared, rho); };
+  return p;
 }
 
 // th:decomposition: start.lmi2 + the condition derived from end.lmi2 (docs/certificates.md). What
@@ -50,11 +74,11 @@ CertifiedGain full_largest_omega(const dynamics::MarketInstance& inst, double rh
 // spectral radius of the symmetric A_F that design() starts its grid at), eta's eigenvalues of
 // B^T B, and delta_1, delta_2 (two more Lanczos runs at large n_F).
 PreparedMethod reduced_prepare(const dynamics::MarketInstance& inst) {
-  auto net = std::make_shared<const certificate::NetworkProblem>(certificate::NetworkProblem::from(inst));
-  const auto deltas = certificate::network_deltas(*net);
+  auto net = std::make_shared<const NetworkProblem>(NetworkProblem::from(inst));
+  const auto deltas = network_deltas(*net);
   PreparedMethod p;
   p.largest_omega = [net, deltas](double rho) {
-    const auto r = certificate::reduced_largest_omega(*net, deltas, rho);
+    const auto r = reduced_largest_omega(*net, deltas, rho);
     const bool ok = r.certified && r.certificate.verified;
     std::string message = r.certificate.message;
     if (!ok) {
@@ -73,15 +97,30 @@ CertifiedGain reduced_largest_omega(const dynamics::MarketInstance& inst, double
   return reduced_prepare(inst).largest_omega(rho);
 }
 
-}  // namespace
-
-void register_builtin_certificate_methods(CertificateRegistry& registry) {
-  registry.add({"exact", "eq:LMI_test exactly, by the KYP lemma (two-point formula / level set)",
-                &exact_largest_omega, &exact_prepare});
-  registry.add({"reduced", "th:decomposition: start.lmi2 + eq:lmi2_controller as derived from end.lmi2",
-                &reduced_largest_omega, &reduced_prepare});
-  registry.add({"full", "prop:controller-omega-BMI: eq:LMI_test by the in-house SDP solver (slow beyond n_F ~ 50)",
-                &full_largest_omega, {}});
+Method method(std::string name, std::string description,
+              CertifiedGain (*largest)(const dynamics::MarketInstance&, double),
+              PreparedMethod (*prepare)(const dynamics::MarketInstance&),
+              PreparedMethod (*prepare_general)(const LightTouchProblem&)) {
+  Method m;
+  m.name = std::move(name);
+  m.description = std::move(description);
+  m.largest_omega = largest;
+  if (prepare) m.prepare = prepare;
+  if (prepare_general) m.prepare_general = prepare_general;
+  return m;
 }
 
-}  // namespace coevo::coevolution
+}  // namespace
+
+void register_builtin_methods(MethodRegistry& registry) {
+  registry.add(method("exact", "eq:LMI_test exactly, by the KYP lemma (two-point formula / level set)",
+                      &exact_largest_omega, &exact_prepare, &exact_prepare_general));
+  Method reduced = method("reduced", "th:decomposition: start.lmi2 + eq:lmi2_controller as derived from end.lmi2",
+                          &reduced_largest_omega, &reduced_prepare, nullptr);
+  reduced.not_applicable = "not applicable: th:decomposition needs the network structure A = alpha I - tau L";
+  registry.add(std::move(reduced));
+  registry.add(method("full", "prop:controller-omega-BMI: eq:LMI_test by the in-house SDP solver (slow beyond n_F ~ 50)",
+                      &full_largest_omega, nullptr, &full_prepare_general));
+}
+
+}  // namespace coevo::certificate
