@@ -191,15 +191,12 @@ MethodDesign design_full(const cert::LightTouchProblem& lt, const std::vector<do
       if (!rho && std::isnan(r) && p.certified && p.omega >= kOmegaMin) r = p.rho;
     }
   } else if (!rho) {
-    // feasibility is increasing in rho: bisection over the grid for the first rho with omega >= 0.01
-    Index lo = -1, hi = static_cast<Index>(grid.size());  // grid[hi] feasible (sentinel), grid[lo] not
-    while (hi - lo > 1) {
-      const Index mid = (lo + hi) / 2;
-      const auto c = cert::certify_light_touch(lt, kOmegaMin, grid[static_cast<std::size_t>(mid)]);
+    // feasibility is increasing in rho: the first grid rho with omega >= 0.01 (certificate/search.hpp)
+    auto lmi = [&](double w, double rr) {
       ++solves;
-      (c.verified ? hi : lo) = mid;
-    }
-    if (hi < static_cast<Index>(grid.size())) r = grid[static_cast<std::size_t>(hi)];
+      return cert::certify_light_touch(lt, w, rr).verified;
+    };
+    if (const auto k = cert::search::first_certified_rho(lmi, kOmegaMin, grid)) r = grid[*k];
   }
   if (std::isnan(r)) {
     m.status = "no_design";

@@ -23,7 +23,7 @@ using linalg::lambda_min_sym;  // of the symmetric part
 using linalg::lambda_max_sym;
 double condition_number_spd(const Mat& X);
 double spectral_radius_dense(const Mat& A);
-void fill_from_solution(Certificate& c, const lmi::Solution& s);
+void fill_from_solution(LmiTestResult& c, const lmi::Solution& s);
 /// omega in [0, 1], rho in (0, 1], eta(omega) > 0 and finite, else invalid_input naming `who`.
 void check_light_touch_point(const LightTouchProblem& p, double omega, double rho, const char* who);
 

@@ -355,13 +355,14 @@ FrontierResult ExactDesigner::frontier(std::vector<double> rhos) {
   for (double rho : rhos)
     if (!(rho > 0) || !std::isfinite(rho))
       throw invalid_input("frontier: every rho must be finite and > 0, got " + std::to_string(rho));
-  for (double rho : rhos) {
+  f.points = search::frontier(rhos, [&](double rho) {  // omega*(rho) at every rho
     const double hv = d.h_value(rho);
     ++f.h_evaluations;
     Timer tw;
-    f.points.push_back({rho, d.omega_star(hv, 1.0, nullptr), hv});
+    const FrontierPoint point{rho, d.omega_star(hv, 1.0, nullptr), hv};
     f.timing.omega_s += tw.seconds();
-  }
+    return point;
+  });
   std::string how = "explicit solves";
   if (d.use_krylov() && d.krylov && !f.points.empty()) {
     // Check the quadrature against explicit solves at the two ends (the smallest rho is the

@@ -88,7 +88,7 @@ PrintedCheck check_lmi_test(const LightTouchProblem& p, double omega, double rho
   return ck;
 }
 
-Certificate certify_light_touch(const LightTouchProblem& p, double omega, double rho, const Settings& settings) {
+LmiTestResult certify_light_touch(const LightTouchProblem& p, double omega, double rho, const Settings& settings) {
   p.validate();
   detail::check_settings(settings);
   detail::check_light_touch_point(p, omega, rho, "certify_light_touch");
@@ -135,7 +135,7 @@ Certificate certify_light_touch(const LightTouchProblem& p, double omega, double
   detail::normalize(model, X, lam, k2 == 0.0, settings);
 
   const auto sol = lmi::solve(model, detail::backend_of(settings), settings.verify_rel_tol);
-  Certificate cert;
+  LmiTestResult cert;
   cert.label = "eq:LMI_test";
   cert.rho = rho;
   cert.omega = omega;

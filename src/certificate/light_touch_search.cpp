@@ -23,7 +23,7 @@ namespace {
 struct Tracker {
   const LightTouchProblem& p;
   const Settings& s;
-  std::optional<Certificate> best;  // the last verified one
+  std::optional<LmiTestResult> best;  // the last verified one
   int solves = 0;
   std::map<std::pair<double, double>, bool> seen;
   bool stopped = false;  // Settings::callback returned false: solve nothing more
@@ -288,7 +288,7 @@ ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, doubl
     r.grid_omega = s.grid.omega;
     r.omega = s.grid.omega;
     // the certificate at the grid answer (t.best may be a later, smaller-omega solve)
-    std::optional<Certificate> at_grid;
+    std::optional<LmiTestResult> at_grid;
     if (t.best && t.best->omega == s.grid.omega && t.best->rho == s.grid.rho) at_grid = t.best;
     // the refinement searched (grid omega, next grid omega above): a verified certificate there
     // is the refined answer

@@ -58,7 +58,7 @@ double spectral_radius_dense(const Mat& A) {
   return es.eigenvalues().cwiseAbs().maxCoeff();
 }
 
-void fill_from_solution(Certificate& c, const lmi::Solution& s) {
+void fill_from_solution(LmiTestResult& c, const lmi::Solution& s) {
   c.status = s.sdp.status;
   c.solver_margin = s.solver_margin;
   c.sdp_variables = s.sdp_variables;

@@ -44,7 +44,7 @@ double printed_margin(const StabilityData& d, double rho, const Mat& X, double l
 
 }  // namespace
 
-Certificate certify_stability(const StabilityData& data, double rho, const Settings& settings) {
+LmiTestResult certify_stability(const StabilityData& data, double rho, const Settings& settings) {
   data.validate();
   detail::check_settings(settings);
   if (!(rho > 0.0 && rho <= 1.0)) throw invalid_input("certify_stability: rho must lie in (0, 1], got " + std::to_string(rho));
@@ -68,7 +68,7 @@ Certificate certify_stability(const StabilityData& data, double rho, const Setti
   detail::normalize(m, X, lam, k2 == 0.0, settings);
 
   const auto sol = lmi::solve(m, detail::backend_of(settings), settings.verify_rel_tol);
-  Certificate c;
+  LmiTestResult c;
   c.label = "th:stability eq:LMI";
   c.rho = rho;
   detail::fill_from_solution(c, sol);
@@ -92,7 +92,7 @@ RateResult best_rate(const StabilityData& data, const Settings& settings, double
   RateResult r;
   const double sr = detail::spectral_radius_dense(data.A);
   r.rho_infeasible = sr;
-  std::optional<Certificate> best;
+  std::optional<LmiTestResult> best;
   auto feasible = [&](double /*omega*/, double rho) {
     ++r.lmi_solves;
     auto c = certify_stability(data, rho * rho_hi, settings);

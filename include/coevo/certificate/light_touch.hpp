@@ -41,7 +41,7 @@ struct LightTouchProblem {
 /// eq:LMI_test at (omega, rho). The certificate records theta = theta_hat * omega and
 /// eta(omega). Throws coevo::invalid_input for bad data (omega outside [0, 1], rho outside
 /// (0, 1], unstable A, eta(omega) <= 0).
-Certificate certify_light_touch(const LightTouchProblem& p, double omega, double rho,
+LmiTestResult certify_light_touch(const LightTouchProblem& p, double omega, double rho,
                                 const Settings& settings = {});
 
 /// Independent check of eq:LMI_test as printed at (X, lambda): the (2n + N m)-square matrix is
@@ -60,7 +60,7 @@ struct OmegaResult {
   double rho = 0.0;
   double omega = 0.0;      ///< largest verified omega found (0 when none)
   bool certified = false;  ///< some omega > 0 verified
-  Certificate certificate; ///< at (omega, rho) when certified
+  LmiTestResult certificate; ///< at (omega, rho) when certified
   int lmi_solves = 0;
   double time_s = 0.0;
 };
@@ -111,7 +111,7 @@ struct Algorithm2Result {
   bool certified = false;
   double omega = 0.0;
   double rho = 1.0;
-  Certificate certificate;
+  LmiTestResult certificate;
   int lmi_solves = 0;
   bool hit_max_solves = false;
   double time_s = 0.0;
@@ -131,7 +131,7 @@ struct ImprovedResult {
   double grid_rho = 1.0;    ///< = Algorithm 2's rho
   double grid_omega = 0.0;  ///< = Algorithm 2's omega
   double omega = 0.0;       ///< refined: largest verified omega at grid_rho (>= grid_omega)
-  Certificate certificate;  ///< at (omega, grid_rho)
+  LmiTestResult certificate;  ///< at (omega, grid_rho)
   int lmi_solves = 0;
   double time_s = 0.0;
 };

@@ -1,5 +1,9 @@
-// What every LMI certificate of the paper reports, and the settings they share
-// (docs/certificates.md). A certificate is `verified` only after the paper's matrix inequality
+// What every LMI test of the paper reports (LmiTestResult: the variables of one matrix
+// inequality at fixed data and their independent check), and the settings they share
+// (docs/certificates.md). Names: an "LMI test" is one of the paper's matrix inequalities solved
+// and checked here; a "design method" searches (omega, rho) with one (certificate/methods.hpp)
+// and reports a "certified gain"; an SDP "solution check" is the solver's own check of its
+// iterates (sdp/). An LMI test is `verified` only after the paper's matrix inequality
 // has been rebuilt from the returned (rounded) variables with plain Eigen and its extreme
 // eigenvalue found negative (positive) by a margin; a solver status never decides it.
 #pragma once
@@ -31,7 +35,7 @@ enum class Normalization { TraceX, LambdaOne };
 ///    lambda I], Bt = sqrt(N) B (docs/certificates.md has the proof).
 enum class Formulation { AsPrinted, Compressed };
 
-struct Certificate;
+struct LmiTestResult;
 
 struct Settings {
   Normalization normalization = Normalization::TraceX;
@@ -47,7 +51,7 @@ struct Settings {
   /// (core/log.hpp). Returning false stops the search: no further LMI is solved and the search
   /// returns the best certificate verified so far (a returned certificate is verified whatever
   /// stopped the search).
-  std::function<bool(const Certificate&)> callback;
+  std::function<bool(const LmiTestResult&)> callback;
 
   /// The first bad field, or nothing.
   [[nodiscard]] std::optional<std::string> validate() const;
@@ -61,8 +65,9 @@ struct ConstantsUsed {
   std::string source;          ///< e.g. "theta_hat = ||q|| ||A|| ||B||, eta(omega) exact"
 };
 
-/// One LMI certificate: feasibility at fixed data, its variables and its independent check.
-struct Certificate {
+/// One LMI test: feasibility at fixed data, its variables and its independent check (a
+/// certificate in the mathematical sense when `verified`).
+struct LmiTestResult {
   std::string label;          ///< paper label, e.g. "eq:LMI_test"
   Status status = Status::Unsolved;  ///< the SDP solver's status (informative only)
   std::string message;        ///< one line: solver status and the verification's worst block
@@ -79,5 +84,8 @@ struct Certificate {
   Index sdp_dimension = 0;
   double time_s = 0.0;
 };
+
+/// The old name.
+using Certificate = LmiTestResult;
 
 }  // namespace coevo::certificate

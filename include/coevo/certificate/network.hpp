@@ -52,7 +52,7 @@ NetworkDeltas network_deltas(const NetworkProblem& p);
 /// lambda term by omega^2 (omega = 1 is the theorem as printed). Normalization: trace(X) = n and
 /// trace(P) <= trace_cap * (n' + 2n) (a bound; docs/certificates.md).
 struct SProcedureCertificate {
-  Certificate base;  ///< X, lambda, margin over start.lmi, end.lmi, X > 0
+  LmiTestResult base;  ///< X, lambda, margin over start.lmi, end.lmi, X > 0
   Mat P;             ///< [R S; S' T]
   double start_margin = 0.0;  ///< lambda_min of start.lmi
   double end_margin = 0.0;    ///< -lambda_max of end.lmi

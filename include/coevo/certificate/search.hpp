@@ -142,6 +142,11 @@ template <Oracle F, Level G>
 std::optional<GridAnswer> algorithm2_grid_from_level(F&& certified, G&& level, const std::vector<double>& rhos,
                                                      const std::vector<double>& omegas);
 
+/// The first rho of an increasing grid certified at omega, by binary search with nothing known
+/// at either end (<= ceil(log2(|rhos| + 1)) calls); empty when none is.
+template <Oracle F>
+std::optional<std::size_t> first_certified_rho(F&& certified, double omega, const std::vector<double>& rhos);
+
 /// The improved search: Algorithm 2's grid answer (from the level when it can, else by
 /// algorithm2_grid), then omega refined between the grid answer and the next grid omega above at
 /// that rho (largest_omega_below when the level predicts more, else largest_omega in `scale`).

@@ -19,14 +19,14 @@ struct StabilityData {
 };
 
 /// eq:LMI at a given rho in (0, 1]. Throws coevo::invalid_input for bad data or settings.
-Certificate certify_stability(const StabilityData& data, double rho, const Settings& settings = {});
+LmiTestResult certify_stability(const StabilityData& data, double rho, const Settings& settings = {});
 
 /// The result of a bisection on rho.
 struct RateResult {
   bool certified = false;  ///< some rho <= rho_hi was verified
   double rho = 1.0;        ///< the smallest verified rho found
   double rho_infeasible = 0.0;  ///< the largest rho known not to certify (lower end)
-  Certificate certificate;      ///< the certificate at `rho`
+  LmiTestResult certificate;      ///< the certificate at `rho`
   int lmi_solves = 0;
   double time_s = 0.0;
 };

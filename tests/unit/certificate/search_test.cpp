@@ -281,6 +281,21 @@ TEST(Search, GridFromAWrongLevelIsRefused) {
   EXPECT_TRUE(o.calls.size() <= 4u);
 }
 
+TEST(Search, FirstCertifiedRhoOnAGrid) {
+  std::vector<double> grid;
+  for (int k = 1; k <= 100; ++k) grid.push_back(0.01 * k);
+  for (double rmin : {0.0, 0.375, 0.999, 1.5}) {
+    StepOracle o;
+    o.rho_min = rmin;
+    const auto k = search::first_certified_rho(o, 0.05, grid);
+    std::optional<std::size_t> expected;  // by a linear scan
+    for (std::size_t i = 0; i < grid.size() && !expected; ++i)
+      if (o.holds(0.05, grid[i])) expected = i;
+    EXPECT_EQ(k, expected) << "rho_min " << rmin;
+    EXPECT_LE(static_cast<int>(o.calls.size()), log2_ceil(static_cast<double>(grid.size() + 1)));
+  }
+}
+
 TEST(Search, ImprovedSearchRefinesTheGridAnswer) {
   const double tol = 1e-7;
   const auto rhos = search::algorithm2_rho_grid(0.01, 0.01);

@@ -272,6 +272,18 @@ std::optional<GridAnswer> algorithm2_grid_from_level(F&& certified, G&& level, c
   return g;
 }
 
+template <Oracle F>
+std::optional<std::size_t> first_certified_rho(F&& certified, double omega, const std::vector<double>& rhos) {
+  // rhos[hi] certified (hi = size: a sentinel, never asked), rhos[lo] not (lo = -1: a sentinel)
+  std::ptrdiff_t lo = -1, hi = static_cast<std::ptrdiff_t>(rhos.size());
+  while (hi - lo > 1) {
+    const std::ptrdiff_t mid = (lo + hi) / 2;
+    (certified(omega, rhos[static_cast<std::size_t>(mid)]) ? hi : lo) = mid;
+  }
+  if (hi == static_cast<std::ptrdiff_t>(rhos.size())) return std::nullopt;
+  return static_cast<std::size_t>(hi);
+}
+
 template <Oracle F, Level G>
 ImprovedOutcome improved_search(F&& certified, const std::vector<double>& rhos, const std::vector<double>& omegas,
                                 double tol, Scale scale, G&& level) {
