@@ -115,7 +115,7 @@ double omega_star(const LightTouchProblem& p, double h) {
 }
 
 OmegaResult largest_omega_impl(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
-                               Search search, ExactGuide* guide) {
+                               Search how, ExactGuide* guide) {
   Timer timer;
   OmegaResult r;
   r.rho = rho;
@@ -127,13 +127,13 @@ OmegaResult largest_omega_impl(const LightTouchProblem& p, double rho, const Set
   auto lmi = std::ref(t);
   bool done = false;
   bool guided = false;  // a guide ran, including its own bisection fallback
-  if (search == Search::Exact && guide != nullptr) {
+  if (how == Search::Exact && guide != nullptr) {
     if (const auto ws = guide->omega_star(rho)) {
       guided = true;
       done = *ws > 0.0 ? search::largest_omega_below(lmi, rho, *ws, tol).found : false;
       if (!done && *ws <= 0.0) guided = false;  // no level: let bisection try
     }
-  } else if (search == Search::BoundedReal) {
+  } else if (how == Search::BoundedReal) {
     ++t.solves;
     const auto gain = bounded_real_gain(p, rho, settings);
     if (guide_usable(gain)) {
@@ -191,17 +191,17 @@ std::optional<double> bounded_real_rho(const LightTouchProblem& p, double omega,
 }  // namespace
 
 OmegaResult largest_omega(const LightTouchProblem& p, double rho, const Settings& settings, double tol,
-                          Search search) {
+                          Search how) {
   p.validate();
   if (!(tol > 0.0)) throw invalid_input("largest_omega: tol must be > 0, got " + std::to_string(tol));
   detail::check_light_touch_point(p, 1.0, rho, "largest_omega");
   std::optional<ExactGuide> guide;
-  if (search == Search::Exact) guide.emplace(p);
-  return largest_omega_impl(p, rho, settings, tol, search, guide ? &*guide : nullptr);
+  if (how == Search::Exact) guide.emplace(p);
+  return largest_omega_impl(p, rho, settings, tol, how, guide ? &*guide : nullptr);
 }
 
 OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Settings& settings, double tol,
-                         Search search) {
+                         Search how) {
   p.validate();
   if (!(tol > 0.0)) throw invalid_input("smallest_rho: tol must be > 0, got " + std::to_string(tol));
   detail::check_light_touch_point(p, omega, 1.0, "smallest_rho");
@@ -215,11 +215,11 @@ OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Setting
   bool done = false;
   // candidates just above a guide's rho_min; a failure raises the bisection's lower end
   double rho_lo = sr;
-  if (sr < 1.0 && search == Search::Exact) {
+  if (sr < 1.0 && how == Search::Exact) {
     ExactGuide guide(p);
     if (const auto rm = guide.rho_min(omega, sr); rm && *rm < 1.0)
       done = search::smallest_rho_above(lmi, omega, *rm, sr, tol, &rho_lo).found;
-  } else if (sr < 1.0 && search == Search::BoundedReal) {
+  } else if (sr < 1.0 && how == Search::BoundedReal) {
     if (const auto b = bounded_real_rho(p, omega, sr, tol, settings, t))
       done = search::smallest_rho_above(lmi, omega, *b, sr, tol, &rho_lo).found;
   }
@@ -236,14 +236,14 @@ OmegaResult smallest_rho(const LightTouchProblem& p, double omega, const Setting
 }
 
 std::vector<OmegaResult> frontier(const LightTouchProblem& p, const std::vector<double>& rhos,
-                                  const Settings& settings, double tol, Search search) {
+                                  const Settings& settings, double tol, Search how) {
   p.validate();
   if (!(tol > 0.0)) throw invalid_input("frontier: tol must be > 0, got " + std::to_string(tol));
   for (double rho : rhos) detail::check_light_touch_point(p, 1.0, rho, "frontier");
   std::optional<ExactGuide> guide;  // set up once for every rho
-  if (search == Search::Exact) guide.emplace(p);
+  if (how == Search::Exact) guide.emplace(p);
   return search::frontier(rhos, [&](double rho) {
-    return largest_omega_impl(p, rho, settings, tol, search, guide ? &*guide : nullptr);
+    return largest_omega_impl(p, rho, settings, tol, how, guide ? &*guide : nullptr);
   });
 }
 
@@ -270,7 +270,7 @@ Algorithm2Result algorithm2(const LightTouchProblem& p, double epsilon, double v
 }
 
 ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, double varsigma,
-                               const Settings& settings, double tol, Search search) {
+                               const Settings& settings, double tol, Search how) {
   p.validate();
   if (!(tol > 0.0)) throw invalid_input("improved_search: tol must be > 0, got " + std::to_string(tol));
   Timer timer;
@@ -278,7 +278,7 @@ ImprovedResult improved_search(const LightTouchProblem& p, double epsilon, doubl
   const auto omegas = algorithm2_omega_grid(epsilon, varsigma);
   Tracker t{p, settings, std::nullopt, 0, {}, false};
   std::optional<ExactGuide> guide;
-  if (search == Search::Exact) guide.emplace(p);
+  if (how == Search::Exact) guide.emplace(p);
   auto level = [&](double rho) { return guide ? guide->omega_star(rho) : std::nullopt; };
   const auto s = search::improved_search(std::ref(t), rhos, omegas, tol, search::Scale::Omega, level);
   ImprovedResult r;
