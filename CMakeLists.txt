@@ -18,6 +18,10 @@ option(COEVO_BUILD_BENCHMARKS "Build bench/ (google-benchmark)" OFF)
 option(COEVO_INSTALL "Generate install and package files" ${PROJECT_IS_TOP_LEVEL})
 option(COEVO_WERROR "Warnings are errors in coevo's own code" ${PROJECT_IS_TOP_LEVEL})
 option(COEVO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# The distributed follower network (include/coevo/distributed, library coevo::petsc; issue 18).
+# OFF by default until the ASan pass of .ci/run is green with it; ON is turned off with a
+# message when PETSc, SLEPc or MPI is missing.
+option(COEVO_WITH_PETSC "Distributed follower network on PETSc/SLEPc/MPI (target coevo::petsc)" OFF)
 option(COEVO_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(COEVO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared test data (sdplib/, gnep/, reference/, graphs/, paper/); tests skip when absent")
@@ -62,6 +66,18 @@ if(COEVO_WITH_IPOPT)
   list(APPEND COEVO_COMPONENTS ipopt)
   set(COEVO_HAS_IPOPT 1)
 endif()
+set(COEVO_HAS_PETSC 0)
+if(COEVO_WITH_PETSC)
+  find_package(PETSc)
+  if(PETSc_FOUND)
+    list(APPEND COEVO_COMPONENTS petsc)
+    set(COEVO_HAS_PETSC 1)
+    find_program(COEVO_MPIEXEC NAMES mpiexec mpirun)
+  else()
+    message(WARNING "COEVO_WITH_PETSC=ON but PETSc/SLEPc/MPI were not found (Debian: petsc-dev slepc-dev "
+                    "libopenmpi-dev openmpi-bin, scripts/install-deps.sh): coevo::petsc is not built")
+  endif()
+endif()
 configure_file(cmake/config.hpp.in "${PROJECT_BINARY_DIR}/include/coevo/config.hpp" @ONLY)
 
 # ---- the library -----------------------------------------------------------------------------
@@ -69,6 +85,7 @@ configure_file(cmake/config.hpp.in "${PROJECT_BINARY_DIR}/include/coevo/config.h
 # src/nlp/ipopt.cpp) are always compiled: they hold the real adapter when the backend is on and a
 # fallback that throws coevo::backend_unavailable when it is off.
 file(GLOB_RECURSE COEVO_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.cpp")
+list(FILTER COEVO_SOURCES EXCLUDE REGEX "/src/distributed/")  # coevo::petsc below
 add_library(coevo_coevo ${COEVO_SOURCES})
 add_library(coevo::coevo ALIAS coevo_coevo)
 set_target_properties(coevo_coevo PROPERTIES EXPORT_NAME coevo OUTPUT_NAME coevo
@@ -90,6 +107,21 @@ if(COEVO_HAS_IPOPT)
 endif()
 coevo_set_warnings(coevo_coevo)
 
+# coevo::petsc: the distributed follower network (src/distributed), a separate library so the
+# single-process coevo::coevo never depends on MPI.
+if(COEVO_HAS_PETSC)
+  file(GLOB_RECURSE COEVO_PETSC_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/distributed/*.cpp")
+  add_library(coevo_petsc ${COEVO_PETSC_SOURCES})
+  add_library(coevo::petsc ALIAS coevo_petsc)
+  set_target_properties(coevo_petsc PROPERTIES EXPORT_NAME petsc OUTPUT_NAME coevo_petsc
+                                               POSITION_INDEPENDENT_CODE ON)
+  # MPI ahead of coevo's own dependencies: Debian's sequential MUMPS (libmumps_common_seq, pulled
+  # in by Ipopt) defines stub MPI_Init / MPI_Comm_rank / MPI_Finalize, and whichever library
+  # comes first in the executable's DT_NEEDED order wins (stubbed, every rank is a singleton).
+  target_link_libraries(coevo_petsc PUBLIC SLEPc::SLEPc PETSc::PETSc coevo_coevo)
+  coevo_set_warnings(coevo_petsc)
+endif()
+
 if(COEVO_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -107,6 +139,9 @@ if(COEVO_INSTALL)
   set(_dir "${CMAKE_INSTALL_LIBDIR}/cmake/coevo")
   install(DIRECTORY include/ "${PROJECT_BINARY_DIR}/include/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   install(TARGETS coevo_coevo EXPORT coevoTargets)
+  if(COEVO_HAS_PETSC)
+    install(TARGETS coevo_petsc EXPORT coevoTargets)
+  endif()
   install(EXPORT coevoTargets NAMESPACE coevo:: DESTINATION ${_dir})
   export(EXPORT coevoTargets NAMESPACE coevo:: FILE "${PROJECT_BINARY_DIR}/coevoTargets.cmake")
   configure_package_config_file(cmake/coevoConfig.cmake.in "${PROJECT_BINARY_DIR}/coevoConfig.cmake"
@@ -114,6 +149,6 @@ if(COEVO_INSTALL)
   write_basic_package_version_file("${PROJECT_BINARY_DIR}/coevoConfigVersion.cmake"
                                    COMPATIBILITY SameMinorVersion)
   install(FILES "${PROJECT_BINARY_DIR}/coevoConfig.cmake" "${PROJECT_BINARY_DIR}/coevoConfigVersion.cmake"
-                cmake/FindCHOLMOD.cmake cmake/FindIpopt.cmake
+                cmake/FindCHOLMOD.cmake cmake/FindIpopt.cmake cmake/FindPETSc.cmake
           DESTINATION ${_dir})
 endif()

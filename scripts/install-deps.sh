@@ -9,7 +9,8 @@ core=(cmake g++ make pkg-config ca-certificates
       libeigen3-dev libsuitesparse-dev coinor-libipopt-dev
       libgtest-dev libgmock-dev libbenchmark-dev
       nlohmann-json3-dev libcli11-dev libmuparser-dev libspectra-dev)
-extra=(gnuplot-nox coinor-csdp sdpa dsdp clang libclang-rt-14-dev)
+extra=(gnuplot-nox coinor-csdp sdpa dsdp clang libclang-rt-14-dev
+       petsc-dev slepc-dev libopenmpi-dev openmpi-bin)  # COEVO_WITH_PETSC (coevo::petsc)
 
 pkgs=("${core[@]}")
 if [ "${COEVO_DEPS_MINIMAL:-0}" != "1" ]; then pkgs+=("${extra[@]}"); fi

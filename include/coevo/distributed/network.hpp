@@ -1,0 +1,127 @@
+// The follower network distributed by rows (issue 18, docs/distributed.md): A_F (n x n) and B_F
+// (n x m) of paper eq:LTI_network as PETSc MPIAIJ matrices, rows in contiguous blocks (rank r of P
+// owns rows [r n / P, (r + 1) n / P) up to PETSc's remainder rule, block_rows), and the market
+// data each rank needs for its rows (targets xbar_i, bounds xmax) plus the small replicated part
+// (q, r, budget, iota).
+//
+// Where an instance comes from:
+//   from_local_copy(A, B)        every rank holds the same matrices and keeps its rows;
+//   scatter(&A, &B) / nullptrs   only the root holds them; MPI_Scatterv sends each rank its rows;
+//   load(file_A, file_B)         PETSc binary files (MatLoad; written by save, any P);
+//   read_edge_lists(parts, ...)  partitioned edge lists (one file per part, any number of parts);
+//   generate_market(settings)    the influencer-market generator, replayed on every rank: the
+//                                same instance for every P and bit-identical to the one-process
+//                                dynamics::generate_market with the same seed (its random stream is
+//                                sequential, so each rank draws the whole instance and keeps its
+//                                rows: generation time and peak memory do not shrink with P).
+#pragma once
+#include <string>
+#include <vector>
+
+#include "coevo/core/types.hpp"
+#include "coevo/distributed/petsc.hpp"
+#include "coevo/dynamics/case_study.hpp"
+#include "coevo/dynamics/market_generator.hpp"
+
+namespace coevo::distributed {
+
+/// Rows [begin, end) owned by one rank.
+struct RowRange {
+  Index begin = 0;
+  Index end = 0;
+  [[nodiscard]] Index size() const { return end - begin; }
+};
+
+/// PETSc's PETSC_DECIDE split of n rows over `size` ranks: n / size each, one more on the first
+/// n % size ranks.
+[[nodiscard]] RowRange block_rows(Index n, int rank, int size);
+
+/// Local rows in compressed sparse row form (0-based global column indices).
+struct LocalRows {
+  std::vector<PetscInt> ptr{0};  ///< size rows + 1
+  std::vector<PetscInt> col;
+  std::vector<PetscScalar> val;
+};
+
+class DistributedNetwork {
+ public:
+  DistributedNetwork() = default;
+  DistributedNetwork(DistributedNetwork&&) noexcept = default;
+  DistributedNetwork& operator=(DistributedNetwork&&) noexcept = default;
+
+  /// Every rank holds the same A (n x n) and B (n x m) and keeps its rows. Throws invalid_input
+  /// on bad sizes or non-finite entries.
+  static DistributedNetwork from_local_copy(const SpMat& A, const SpMat& B, MPI_Comm comm = PETSC_COMM_WORLD);
+  /// Only `root` holds A and B (the others pass nullptr); each rank receives its rows.
+  static DistributedNetwork scatter(const SpMat* A, const SpMat* B, MPI_Comm comm = PETSC_COMM_WORLD,
+                                    int root = 0);
+  /// From this rank's rows of A and B (rows = block_rows(n, rank, size)).
+  static DistributedNetwork from_local_rows(MPI_Comm comm, Index n, Index m, LocalRows A_rows, LocalRows B_rows);
+  /// PETSc binary files (MatLoad), any number of ranks; A square, B with as many rows.
+  static DistributedNetwork load(const std::string& path_A, const std::string& path_B,
+                                 MPI_Comm comm = PETSC_COMM_WORLD);
+  /// Writes A and B as PETSc binary files (MatView), readable by load() with any P.
+  void save(const std::string& path_A, const std::string& path_B) const;
+
+  [[nodiscard]] PMat A() const { return m_A.get(); }
+  [[nodiscard]] PMat B() const { return m_B.get(); }
+  /// |A| entrywise (the rounding allowances of the residuals).
+  [[nodiscard]] PMat abs_A() const { return m_absA.get(); }
+  [[nodiscard]] Index n() const { return m_n; }
+  [[nodiscard]] Index m() const { return m_m; }
+  [[nodiscard]] RowRange rows() const { return m_rows; }
+  [[nodiscard]] MPI_Comm comm() const { return m_comm; }
+  /// This rank's rows of B as a dense rows().size() x m block.
+  [[nodiscard]] const coevo::Mat& B_local() const { return m_B_local; }
+  /// Largest number of stored entries in a row of A, over all ranks.
+  [[nodiscard]] Index max_row_terms() const { return m_max_row_terms; }
+  /// Stored entries of A and B, over all ranks.
+  [[nodiscard]] double nnz_A() const { return m_nnz_A; }
+
+  /// A and B gathered on every rank (tests and small instances only: n x n sparse per rank).
+  [[nodiscard]] SpMat gather_A() const;
+  [[nodiscard]] SpMat gather_B() const;
+
+ private:
+  void finish();  // |A|, B_local, max_row_terms from the assembled A and B
+  MPI_Comm m_comm = MPI_COMM_NULL;
+  Index m_n = 0, m_m = 0;
+  RowRange m_rows;
+  MatHandle m_A, m_B, m_absA;
+  coevo::Mat m_B_local;
+  Index m_max_row_terms = 0;
+  double m_nnz_A = 0.0;
+};
+
+/// The influencer market distributed: the network plus, for this rank's followers, the targets
+/// and bounds, and the replicated firm/influencer data.
+struct DistributedMarket {
+  DistributedNetwork net;
+  Index N = 0;  ///< firms
+  Index m = 0;  ///< influencers
+  double alpha = 0.0, tau = 0.0;
+  std::uint64_t seed = 0;
+  coevo::Vec q, r, budget, iota;  ///< as in dynamics::MarketInstance (replicated)
+  coevo::Mat xbar_local;          ///< N x rows().size(): this rank's columns of xbar
+  coevo::Vec xmax_local;          ///< this rank's entries of xmax
+};
+
+/// Every rank holds `inst` and keeps its part.
+[[nodiscard]] DistributedMarket distribute(const dynamics::MarketInstance& inst, MPI_Comm comm = PETSC_COMM_WORLD);
+/// Only `root` holds the instance (the others pass nullptr).
+[[nodiscard]] DistributedMarket scatter_market(const dynamics::MarketInstance* inst,
+                                               MPI_Comm comm = PETSC_COMM_WORLD, int root = 0);
+/// The generator replayed on every rank (see the file comment): identical to
+/// dynamics::generate_market(s) for every P.
+[[nodiscard]] DistributedMarket generate_market(const dynamics::MarketSettings& s, MPI_Comm comm = PETSC_COMM_WORLD);
+
+/// Partitioned edge lists: part files, each line `i j [w]` (0-based nodes of the whole graph,
+/// followers 0..n_F-1, influencers n_F..n_F+m-1, weight 1 when omitted; `#` starts a comment).
+/// Part k is read by rank k mod P; entries are sent to the ranks owning their rows (PETSc's
+/// stash). A_F = alpha I - tau L_F and B_F = tau W_FI (eq:LTI_network) with the given tau.
+/// Throws coevo::parse_error naming the file and line; invalid_input on an influencer-influencer
+/// edge or an index out of range.
+[[nodiscard]] DistributedNetwork read_edge_lists(const std::vector<std::string>& parts, Index n_F, Index m,
+                                                 double alpha, double tau, MPI_Comm comm = PETSC_COMM_WORLD);
+
+}  // namespace coevo::distributed

@@ -1,0 +1,171 @@
+// The distributed exact design against the one-process certificate::ExactDesigner (the same
+// instance, any P) and against dense solves written out here.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "coevo/certificate/exact_design.hpp"
+#include "coevo/core/errors.hpp"
+#include "coevo/distributed/exact_design.hpp"
+#include "coevo/dynamics/market_generator.hpp"
+
+namespace cd = coevo::distributed;
+namespace cc = coevo::certificate;
+using coevo::Index;
+
+namespace {
+
+coevo::dynamics::MarketSettings settings(Index n_F, std::uint64_t seed) {
+  coevo::dynamics::MarketSettings s;
+  s.N = 5;
+  s.m = 4;
+  s.n_F = n_F;
+  s.num_edges = 4 * n_F;
+  s.seed = seed;
+  return s;
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+
+struct Pair {
+  coevo::dynamics::MarketInstance inst;
+  cd::DistributedMarket market;
+  cc::ExactDesigner one;
+  cd::DistributedDesigner dist;
+};
+
+// The one-process reference with block CG (the frequency-bound certificate path of large n) and
+// explicit solves for rho_min and the frontier.
+void set_up(Pair& p, Index n_F, std::uint64_t seed) {
+  p.inst = coevo::dynamics::generate_market(settings(n_F, seed));
+  p.market = cd::generate_market(settings(n_F, seed));
+  cc::ExactSettings es;
+  es.solve_method = cc::SolveMethod::BlockCg;
+  es.krylov_frontier = false;
+  es.riccati_max_n = 0;  // the frequency bound (b), as the distributed certificate
+  // CG to 1e-14: near the spectral radius (the first frontier points) h is ill-conditioned and the
+  // 1e-12 default leaves ~1e-10 of solver error in omega on either side
+  es.cg_tol = 1e-14;
+  p.one = cc::ExactDesigner(es);
+  const auto& inst = p.inst;
+  p.one.setup(inst.A_F, inst.B_F_dense(), static_cast<int>(inst.N),
+              [&inst](double nA) { return coevo::dynamics::theta_hat(inst, nA); },
+              coevo::dynamics::eta_function(inst));
+  const coevo::dynamics::MarketInstance red = cd::reduced_instance(p.market);
+  cd::DistributedExactSettings ds;
+  ds.cg_tol = 1e-14;
+  p.dist = cd::DistributedDesigner(ds);
+  p.dist.setup(p.market.net, static_cast<int>(p.market.N),
+               [red](double nA) { return coevo::dynamics::theta_hat(red, nA); }, coevo::dynamics::eta_function(red));
+}
+
+}  // namespace
+
+TEST(MpiExact, ReducedInstanceGivesTheMarketConstants) {
+  const auto inst = coevo::dynamics::generate_market(settings(400, 5));
+  const auto market = cd::generate_market(settings(400, 5));
+  const auto red = cd::reduced_instance(market);
+  const auto e1 = coevo::dynamics::eta_function(inst), e2 = coevo::dynamics::eta_function(red);
+  for (double w : {0.0, 0.3, 0.7, 1.0}) EXPECT_LE(rel(e2(w), e1(w)), 1e-12) << w;
+  EXPECT_LE(rel(coevo::dynamics::theta_hat(red, 0.8), coevo::dynamics::theta_hat(inst, 0.8)), 1e-12);
+}
+
+TEST(MpiExact, HAgreesWithDenseSolves) {
+  // independent: h = sqrt(N) max ||(rho I -+ A)^{-1} B|| by dense Cholesky and a dense SVD
+  const auto inst = coevo::dynamics::generate_market(settings(120, 9));
+  const auto market = cd::distribute(inst);
+  cd::DistributedDesigner d;
+  d.setup(market.net, static_cast<int>(inst.N), 1.0, cc::constant_eta(1.0));
+  const coevo::Mat A = inst.A_F_dense(), B = inst.B_F_dense();
+  Eigen::SelfAdjointEigenSolver<coevo::Mat> es(A, Eigen::EigenvaluesOnly);
+  const double sr = std::max(std::abs(es.eigenvalues()(0)), std::abs(es.eigenvalues()(A.rows() - 1)));
+  EXPECT_LE(rel(d.spectral().spectral_radius, sr), 1e-12);
+  for (double rho : {sr + 1e-3, sr + 0.05, 0.99}) {
+    double worst = 0.0;
+    for (double sign : {-1.0, 1.0}) {
+      coevo::Mat P = sign * A;
+      P.diagonal().array() += rho;
+      const coevo::Mat Y = P.llt().solve(B);
+      worst = std::max(worst, Eigen::JacobiSVD<coevo::Mat>(Y).singularValues()(0));
+    }
+    const double ref = std::sqrt(static_cast<double>(inst.N)) * worst;
+    const auto e = d.h(rho);
+    EXPECT_TRUE(e.stable);
+    EXPECT_LE(rel(e.h, ref), 1e-10) << rho;
+  }
+  EXPECT_FALSE(d.h(0.5 * sr).h < std::numeric_limits<double>::infinity());  // below the radius: +inf
+}
+
+TEST(MpiExact, OmegaRhoMinAndFrontierMatchOneProcess) {
+  Pair p;
+  set_up(p, 1500, 2024);
+  EXPECT_LE(rel(p.dist.theta_hat(), p.one.theta_hat()), 1e-12);
+  const double sr = p.one.spectral().spectral_radius;
+  EXPECT_LE(rel(p.dist.spectral().spectral_radius, sr), 1e-12);
+  for (double rho : {sr + 1e-4, sr + 0.01, sr + 0.05}) {
+    const cc::ExactResult a = p.one.solve(rho);
+    const cc::ExactResult b = p.dist.solve(rho);
+    ASSERT_EQ(b.status, coevo::Status::Solved) << b.message;
+    EXPECT_LE(rel(b.h, a.h), 1e-10) << rho;
+    EXPECT_LE(rel(b.omega, a.omega), 1e-10) << rho;
+    // the certificate: both by the frequency bound, within the same rounding
+    EXPECT_EQ(b.verified, a.verified) << a.message << " | " << b.message;
+    if (a.verified) {
+      EXPECT_EQ(b.backing, cc::Backing::FrequencyBound);
+      EXPECT_LE(b.omega_certified, b.omega);
+      EXPECT_LE(rel(b.omega_certified, a.omega_certified), 1e-8);
+      EXPECT_GE(b.h_upper, b.h);
+      EXPECT_LE(rel(b.h_upper, a.h_upper), 1e-8);
+    }
+  }
+  const cc::RhoMinResult ra = p.one.rho_min(1.0);
+  const cc::RhoMinResult rb = p.dist.rho_min(1.0);
+  ASSERT_EQ(rb.status, coevo::Status::Solved) << rb.message;
+  EXPECT_LE(rel(rb.rho, ra.rho), 1e-10);
+  // at rho_min the condition holds with equality: theta_hat h = eta(1) (independent of the search)
+  EXPECT_LE(rel(p.dist.theta_hat() * rb.h, coevo::dynamics::eta(p.inst, 1.0)), 1e-9);
+  const cc::FrontierResult fa = p.one.frontier(6);
+  const cc::FrontierResult fb = p.dist.frontier(6);
+  ASSERT_EQ(fb.points.size(), fa.points.size());
+  // The sample points sr + f (rho_min - sr) move with the spectral-radius estimate (SLEPc and the
+  // one-process Lanczos agree to ~1e-14), and near sr omega* is that sensitive to rho: compare
+  // the points, then omega* at the distributed points.
+  std::vector<double> rhos;
+  for (std::size_t k = 0; k < fa.points.size(); ++k) {
+    EXPECT_LE(rel(fb.points[k].rho, fa.points[k].rho), 1e-10) << k;
+    rhos.push_back(fb.points[k].rho);
+    if (k > 0) {
+      EXPECT_GE(fb.points[k].omega, fb.points[k - 1].omega);
+    }
+  }
+  const cc::FrontierResult fc = p.one.frontier(rhos);
+  for (std::size_t k = 0; k < fc.points.size(); ++k) EXPECT_LE(rel(fb.points[k].omega, fc.points[k].omega), 1e-10) << k;
+}
+
+TEST(MpiExact, GamgPreconditionerGivesTheSameOmega) {
+  Pair p;
+  set_up(p, 800, 17);
+  cd::DistributedExactSettings s;
+  s.pc = "gamg";
+  cd::DistributedDesigner g(s);
+  const auto red = cd::reduced_instance(p.market);
+  g.setup(p.market.net, static_cast<int>(p.market.N), p.dist.theta_hat(), coevo::dynamics::eta_function(red));
+  const double rho = p.one.spectral().spectral_radius + 0.02;
+  EXPECT_LE(rel(g.solve(rho).omega, p.one.solve(rho).omega), 1e-10);
+}
+
+TEST(MpiExact, BadInputIsRejected) {
+  cd::DistributedExactSettings s;
+  s.pc = "ilu";
+  EXPECT_THROW(cd::DistributedDesigner{s}, coevo::invalid_input);
+  // a non-symmetric A
+  coevo::SpMat A(3, 3), B(3, 1);
+  A.insert(0, 1) = 0.1;
+  A.insert(1, 1) = 0.2;
+  A.insert(2, 2) = 0.3;
+  B.insert(0, 0) = 1.0;
+  const auto net = cd::DistributedNetwork::from_local_copy(A, B);
+  cd::DistributedDesigner d;
+  EXPECT_THROW(d.setup(net, 2, 1.0, cc::constant_eta(1.0)), coevo::invalid_input);
+  EXPECT_THROW(d.solve(0.9), coevo::invalid_input);  // not set up
+}
