@@ -115,9 +115,8 @@ if(COEVO_HAS_PETSC)
   add_library(coevo::petsc ALIAS coevo_petsc)
   set_target_properties(coevo_petsc PROPERTIES EXPORT_NAME petsc OUTPUT_NAME coevo_petsc
                                                POSITION_INDEPENDENT_CODE ON)
-  # MPI ahead of coevo's own dependencies: Debian's sequential MUMPS (libmumps_common_seq, pulled
-  # in by Ipopt) defines stub MPI_Init / MPI_Comm_rank / MPI_Finalize, and whichever library
-  # comes first in the executable's DT_NEEDED order wins (stubbed, every rank is a singleton).
+  # (PETSc::PETSc carries libmpi as a link option, ahead of Ipopt's sequential-MUMPS MPI stubs:
+  # cmake/FindPETSc.cmake)
   target_link_libraries(coevo_petsc PUBLIC SLEPc::SLEPc PETSc::PETSc coevo_coevo)
   coevo_set_warnings(coevo_petsc)
 endif()

@@ -28,6 +28,13 @@ find_package_handle_standard_args(PETSc
 if(PETSc_FOUND AND NOT TARGET PETSc::PETSc)
   add_library(PETSc::PETSc INTERFACE IMPORTED)
   set_target_properties(PETSc::PETSc PROPERTIES INTERFACE_LINK_LIBRARIES "PkgConfig::_coevo_PETSC;MPI::MPI_CXX")
+  # libmpi first in every consumer's DT_NEEDED list: Debian's sequential MUMPS (pulled in by Ipopt
+  # through coevo::coevo) defines stub MPI_Init / MPI_Comm_rank / MPI_Finalize, and the first
+  # library defining a symbol wins at run time (every rank then believes it is alone). Link
+  # options come before the objects and libraries on the link line.
+  if(MPI_mpi_LIBRARY)
+    set_property(TARGET PETSc::PETSc PROPERTY INTERFACE_LINK_OPTIONS "LINKER:--no-as-needed" "${MPI_mpi_LIBRARY}")
+  endif()
   add_library(SLEPc::SLEPc INTERFACE IMPORTED)
   set_target_properties(SLEPc::SLEPc PROPERTIES INTERFACE_LINK_LIBRARIES "PkgConfig::_coevo_SLEPC;PETSc::PETSc")
 endif()

@@ -3,6 +3,8 @@
 
 #include <slepcsys.h>
 
+#include <cstdlib>
+
 namespace coevo::distributed {
 
 void check(PetscErrorCode ec, const char* what) {
@@ -19,6 +21,19 @@ Session::Session(int* argc, char*** argv) {
   m_owns_mpi = up == 0;
   if (m_owns_mpi) MPI_Init(argc, argv);
   check(SlepcInitialize(argc, argv, nullptr, nullptr), "SlepcInitialize");
+  // Launched by mpiexec with P ranks but MPI says 1: MPI_Init / MPI_Comm_size resolved to stubs
+  // (Debian's sequential MUMPS, pulled in by Ipopt, defines them): link MPI ahead of coevo::coevo.
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const char* v = std::getenv(var);
+    if (v == nullptr) continue;
+    int world = 0;
+    MPI_Comm_size(MPI_COMM_WORLD, &world);
+    if (std::atoi(v) != world)
+      throw petsc_error(std::string("coevo::distributed::Session: launched with ") + var + " = " + v +
+                        " but MPI_Comm_size gives " + std::to_string(world) +
+                        ": the MPI symbols resolve to stubs (libmumps_common_seq?); link MPI::MPI_CXX first");
+    break;
+  }
 }
 
 Session::~Session() {
