@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <sstream>
+#include <limits>
 #include <variant>
 
 #include "coevo/coevolution/market_game.hpp"
@@ -98,17 +99,32 @@ CoevolutionResult run_coevolution(const DistributedMarket& mk, double omega, PVe
   coevo::Mat Gs(m, m);
   MPI_Allreduce(G.data(), Gs.data(), static_cast<int>(G.size()), MPI_DOUBLE, MPI_SUM, comm);
   Gs = 0.5 * (Gs + Gs.transpose()).eval();
-  const Eigen::LLT<coevo::Mat> llt(Gs);
-  if (llt.info() != Eigen::Success)
-    throw invalid_input("run_coevolution: B_F^T B_F is singular (two influencers with proportional follower weights?)");
-  const coevo::Mat L = llt.matrixL();
+  // B^T B = V diag(g) V^T; keep the eigenvalues above rounding (repeated influencer columns,
+  // e.g. two "macro" influencers followed by everyone with the same weight, make it singular):
+  // B_r = diag(sqrt g_r) V_r^T (r x m) has B_r^T B_r = B^T B, and S = diag(1/sqrt g_r) V_r^T maps
+  // c = B^T z (in the range of B^T B) to x_r with B_r^T x_r = c.
+  const Eigen::SelfAdjointEigenSolver<coevo::Mat> es(Gs);
+  const coevo::Vec g = es.eigenvalues();
+  const double gmax = g.size() > 0 ? g.maxCoeff() : 0.0;
+  std::vector<Index> keep;
+  for (Index k = 0; k < m; ++k)
+    if (g(k) > gmax * static_cast<double>(m) * std::numeric_limits<double>::epsilon() * 16.0) keep.push_back(k);
+  if (keep.empty() || !(gmax > 0)) throw invalid_input("run_coevolution: B_F is zero");
+  const Index rk = static_cast<Index>(keep.size());
+  coevo::Mat Br_dense(rk, m), S(rk, m);
+  for (Index t = 0; t < rk; ++t) {
+    const Index k = keep[static_cast<std::size_t>(t)];
+    const double sg = std::sqrt(g(k));
+    Br_dense.row(t) = sg * es.eigenvectors().col(k).transpose();
+    S.row(t) = es.eigenvectors().col(k).transpose() / sg;
+  }
   coevo::Mat BtXbar = net.B_local().transpose() * mk.xbar_local.transpose();  // m x N, local sum
   coevo::Mat BtXbar_all(m, N);
   MPI_Allreduce(BtXbar.data(), BtXbar_all.data(), static_cast<int>(BtXbar.size()), MPI_DOUBLE, MPI_SUM, comm);
-  const coevo::Mat xbar_r = L.triangularView<Eigen::Lower>().solve(BtXbar_all);
-  SpMat I(m, m);
+  const coevo::Mat xbar_r = S * BtXbar_all;
+  SpMat I(rk, rk);
   I.setIdentity();
-  const SpMat Br = coevo::Mat(L.transpose()).sparseView(0.0, 0.0);
+  const SpMat Br = Br_dense.sparseView(0.0, 0.0);
   gne::QuadraticGame game(I, Br);
   for (Index i = 0; i < N; ++i) {
     gne::QuadraticAgent a;
@@ -162,7 +178,7 @@ CoevolutionResult run_coevolution(const DistributedMarket& mk, double omega, PVe
     PetscReal xn = 0;
     check(VecNorm(x.get(), NORM_2, &xn), "VecNorm");
     R.products_s += tp.seconds();
-    const coevo::Vec xr = L.triangularView<Eigen::Lower>().solve(cv);  // x_r = L^{-1} B^T A x_k
+    const coevo::Vec xr = S * cv;  // x_r with B_r^T x_r = B^T A x_k
     // paper alg:two_layer, GNE computation: y_k = GNE(x_k), warm-started (every rank, same data)
     Timer tg;
     const gne::Result g = std::visit(

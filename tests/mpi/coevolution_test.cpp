@@ -31,9 +31,15 @@ double rel(const coevo::Vec& a, const coevo::Vec& b) { return (a - b).norm() / s
 
 }  // namespace
 
-TEST(MpiCoevolution, TrajectoryMatchesOneProcess) {
-  const auto inst = coevo::dynamics::generate_market(settings(600, 31));
-  const auto market = cd::generate_market(settings(600, 31));
+class MpiCoevolutionM : public ::testing::TestWithParam<Index> {};
+
+// m = 3, and m = 8, where influencers 3 and 7 are both "macro" (every follower, weight 12):
+// identical columns of B_F, a singular B_F^T B_F, a reduced game of rank 7
+TEST_P(MpiCoevolutionM, TrajectoryMatchesOneProcess) {
+  auto s = settings(600, 31);
+  s.m = GetParam();
+  const auto inst = coevo::dynamics::generate_market(s);
+  const auto market = cd::generate_market(s);
   const double omega = 0.6;
   coevo::gne::Settings gs;
   gs.eps_abs = 1e-12;
@@ -80,6 +86,8 @@ TEST(MpiCoevolution, TrajectoryMatchesOneProcess) {
     EXPECT_FALSE(got.state_bounds_violated);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Influencers, MpiCoevolutionM, ::testing::Values(Index{3}, Index{8}));
 
 TEST(MpiCoevolution, ConvergesAndStopsAtEps) {
   const auto market = cd::generate_market(settings(300, 2));

@@ -6,8 +6,9 @@
 //   F_i(y, x) = q_i K_i^T (B^T A x + B^T B K y - B^T xbar_i) + R_i y_i,
 // so each step needs one MatMult (A x), one MatMultTranspose (B^T (A x), m numbers to every rank)
 // and one MatMult with B for the update. Every rank solves the same small game: a
-// gne::QuadraticGame with m states, A_r = I, B_r = L^T (L L^T = B^T B, Cholesky) and the state
-// x_r = L^{-1} B^T A x, targets L^{-1} B^T xbar_i, which has the same F as the full game.
+// gne::QuadraticGame with r = rank(B^T B) <= m states, A_r = I, B_r = diag(sqrt g) V^T (the
+// eigenpairs of B^T B above rounding, so B_r^T B_r = B^T B), the state x_r = diag(1/sqrt g) V^T
+// B^T A x and targets diag(1/sqrt g) V^T B^T xbar_i: B_r^T x_r = B^T A x, so it has the same F.
 // Not carried over: the next-state bounds 0 <= x_{k+1} <= xmax (rem:state_constraints; n_F rows
 // that depend on the whole state). They are checked after every step instead (reductions) and
 // reported: a run with a violation is not covered by the certificates (as a run with an active
@@ -78,7 +79,7 @@ struct CoevolutionResult {
 [[nodiscard]] coevo::Vec gather(PVec v);
 
 /// Collective: Algorithm alg:two_layer with K_i = omega I_m from x0 (y warm start y0 if given).
-/// Throws invalid_input on bad settings, sizes or a singular B_F^T B_F.
+/// Throws invalid_input on bad settings or sizes, or B_F = 0.
 [[nodiscard]] CoevolutionResult run_coevolution(const DistributedMarket& market, double omega, PVec x0,
                                                 const CoevolutionSettings& settings = {},
                                                 const coevo::Vec& y0 = {});
