@@ -171,7 +171,11 @@ void DistributedDesigner::Impl::ensure_spectrum() {
   Timer t;
   double vals[2] = {kNaN, kNaN};
   int its_total = 0;
+  // Gershgorin proves the sign of the spectrum (lambda_min >= 0, or lambda_max <= 0): then the
+  // spectral radius is the other end and only that one EPS run is needed (the other stays NaN)
+  const bool need_max = !(gersh_hi <= 0.0), need_min = !(gersh_lo >= 0.0);
   for (int k = 0; k < 2; ++k) {
+    if ((k == 0 && !need_max) || (k == 1 && !need_min)) continue;
     Handle<EPS, EPSDestroy> eps;
     check(EPSCreate(comm(), eps.out()), "EPSCreate");
     check(EPSSetOperators(eps.get(), net->A(), nullptr), "EPSSetOperators");
@@ -179,6 +183,7 @@ void DistributedDesigner::Impl::ensure_spectrum() {
     check(EPSSetWhichEigenpairs(eps.get(), k == 0 ? EPS_LARGEST_REAL : EPS_SMALLEST_REAL), "EPSSetWhichEigenpairs");
     check(EPSSetTolerances(eps.get(), s.eps_tol, s.eps_max_iter), "EPSSetTolerances");
     check(EPSSetDimensions(eps.get(), 1, PETSC_DEFAULT, PETSC_DEFAULT), "EPSSetDimensions");
+    check(EPSSetFromOptions(eps.get()), "EPSSetFromOptions");  // -eps_ncv, -eps_type, ... on the command line
     check(EPSSolve(eps.get()), "EPSSolve");
     PetscInt nconv = 0, its = 0;
     check(EPSGetConverged(eps.get(), &nconv), "EPSGetConverged");
@@ -191,7 +196,8 @@ void DistributedDesigner::Impl::ensure_spectrum() {
   }
   spec.lambda_max = vals[0];
   spec.lambda_min = vals[1];
-  spec.spectral_radius = std::max(std::abs(vals[0]), std::abs(vals[1]));
+  spec.spectral_radius = !need_min ? std::abs(vals[0]) : !need_max ? std::abs(vals[1])
+                                                                   : std::max(std::abs(vals[0]), std::abs(vals[1]));
   spec.lanczos_iterations = its_total;
   spec.estimated = true;
   spec.lanczos_seconds = t.seconds();

@@ -70,7 +70,9 @@ class DistributedDesigner {
   [[nodiscard]] certificate::FrontierResult frontier(std::vector<double> rhos);
   /// rho_min(1) and `points - 1` values sr + f (rho_min(1) - sr), f geometric in [1e-2, 1).
   [[nodiscard]] certificate::FrontierResult frontier(int points);
-  /// Collective on first call: the SLEPc estimates (Gershgorin enclosure and flags always).
+  /// Collective on first call: the SLEPc estimates (Gershgorin enclosure and flags always). When
+  /// Gershgorin proves lambda_min(A) >= 0 (or lambda_max(A) <= 0), only the other end is computed
+  /// (it is the spectral radius) and lambda_min (lambda_max) stays NaN.
   [[nodiscard]] const certificate::SpectralInfo& spectral();
   [[nodiscard]] const certificate::SpectralInfo& spectral_known() const;
   [[nodiscard]] const DistributedExactSettings& settings() const;
