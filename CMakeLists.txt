@@ -136,7 +136,12 @@ endif()
 # ---- install and package ---------------------------------------------------------------------
 if(COEVO_INSTALL)
   set(_dir "${CMAKE_INSTALL_LIBDIR}/cmake/coevo")
-  install(DIRECTORY include/ "${PROJECT_BINARY_DIR}/include/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(COEVO_HAS_PETSC)
+    install(DIRECTORY include/ "${PROJECT_BINARY_DIR}/include/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  else()  # coevo/distributed/ needs PETSc (coevo::petsc)
+    install(DIRECTORY include/ "${PROJECT_BINARY_DIR}/include/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+            PATTERN "distributed" EXCLUDE)
+  endif()
   install(TARGETS coevo_coevo EXPORT coevoTargets)
   if(COEVO_HAS_PETSC)
     install(TARGETS coevo_petsc EXPORT coevoTargets)
