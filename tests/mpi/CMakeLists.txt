@@ -18,3 +18,18 @@ foreach(P IN ITEMS 1 2 4)
   set_tests_properties(mpi.np${P} PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 600
                                               PROCESSORS ${P})
 endforeach()
+
+# The tool under mpiexec: a small market, design + rho_min + frontier + co-evolution, JSON on
+# rank 0 only (one object: the regular expression must match once, with status ok).
+if(COEVO_BUILD_EXAMPLES)  # the tool is defined later (examples/)
+  add_test(NAME mpi.tool_np2
+           COMMAND ${COEVO_MPIEXEC} -n 2 --oversubscribe --bind-to none $<TARGET_FILE:coevo-market-mpi>
+                   --followers 300 --edges 1200 --rho 0.8 --rho-min --frontier 4 --max-steps 300 --json --quiet)
+  set_tests_properties(mpi.tool_np2 PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 300 PROCESSORS 2
+                       PASS_REGULAR_EXPRESSION "\"backing\":\"frequency-bound\".*\"status\":\"ok\"")
+  add_test(NAME mpi.tool_bad_input
+           COMMAND ${COEVO_MPIEXEC} -n 2 --oversubscribe --bind-to none $<TARGET_FILE:coevo-market-mpi>
+                   --followers 10 --edges 3 --json --quiet)
+  set_tests_properties(mpi.tool_bad_input PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 120
+                       PROCESSORS 2 PASS_REGULAR_EXPRESSION "num_edges.*\"status\":\"bad_input\"")
+endif()
