@@ -118,6 +118,24 @@ TEST(MpiExact, OmegaRhoMinAndFrontierMatchOneProcess) {
       EXPECT_LE(rel(b.h_upper, a.h_upper), 1e-8);
     }
   }
+  {
+    // between the spectral radius and the Gershgorin bound the enclosure comes from the M-matrix
+    // test of s I - A (A_F is Metzler), on both sides
+    const double gh = p.dist.spectral_known().lambda_max_upper;
+    ASSERT_GT(gh, sr);
+    const double rho = sr + 0.5 * (gh - sr);
+    const cc::ExactResult a = p.one.solve(rho);
+    const cc::ExactResult b = p.dist.solve(rho);
+    EXPECT_TRUE(b.verified) << b.message;
+    EXPECT_EQ(b.verified, a.verified) << a.message << " | " << b.message;
+    EXPECT_NE(b.spectral_bound_method.find("M-matrix"), std::string::npos) << b.spectral_bound_method;
+    EXPECT_LT(b.spectral_radius_upper, rho);
+    EXPECT_GT(b.spectral_radius_upper, sr);
+    EXPECT_LE(rel(b.omega, a.omega), 1e-10);
+    if (a.verified) {
+      EXPECT_LE(rel(b.omega_certified, a.omega_certified), 1e-8);
+    }
+  }
   const cc::RhoMinResult ra = p.one.rho_min(1.0);
   const cc::RhoMinResult rb = p.dist.rho_min(1.0);
   ASSERT_EQ(rb.status, coevo::Status::Solved) << rb.message;
