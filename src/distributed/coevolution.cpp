@@ -155,6 +155,8 @@ CoevolutionResult run_coevolution(const DistributedMarket& mk, double omega, PVe
     for (Index i = 0; i < net.rows().size(); ++i) a[i] = mk.xmax_local(i);
     check(VecRestoreArray(xmax.get(), &a), "VecRestoreArray");
   }
+  PetscReal xm = 0;
+  check(VecMax(xmax.get(), nullptr, &xm), "VecMax");
   Handle<VecScatter, VecScatterDestroy> to_all;
   VecHandle c_all;
   check(VecScatterCreateToAll(c.get(), to_all.out(), c_all.out()), "VecScatterCreateToAll");
@@ -220,8 +222,6 @@ CoevolutionResult run_coevolution(const DistributedMarket& mk, double omega, PVe
     check(VecMin(bu.get(), nullptr, &lo), "VecMin");
     check(VecWAXPY(diff.get(), -1.0, xmax.get(), bu.get()), "VecWAXPY");
     check(VecMax(diff.get(), nullptr, &hi), "VecMax");
-    PetscReal xm = 0;
-    check(VecMax(xmax.get(), nullptr, &xm), "VecMax");
     rec.state_bounds_violated = lo < -st.bound_tol || hi > st.bound_tol * (1.0 + xm);
     if (rec.state_bounds_violated && !R.state_bounds_violated) {
       R.state_bounds_violated = true;
