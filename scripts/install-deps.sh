@@ -12,7 +12,8 @@ core=(cmake g++ make pkg-config ca-certificates
       python3-dev pybind11-dev python3-numpy python3-scipy python3-matplotlib python3-pytest)
 # jupyter-nbconvert + python3-ipykernel: the notebook test executes examples/python/coevo_demo.ipynb
 # (without them it runs the script form only)
-extra=(gnuplot-nox coinor-csdp sdpa dsdp clang libclang-rt-14-dev jupyter-nbconvert python3-ipykernel)
+extra=(gnuplot-nox coinor-csdp sdpa dsdp clang libclang-rt-14-dev jupyter-nbconvert python3-ipykernel
+       petsc-dev slepc-dev libopenmpi-dev openmpi-bin)  # COEVO_WITH_PETSC (coevo::petsc)
 
 pkgs=("${core[@]}")
 if [ "${COEVO_DEPS_MINIMAL:-0}" != "1" ]; then pkgs+=("${extra[@]}"); fi

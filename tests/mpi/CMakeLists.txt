@@ -1,0 +1,35 @@
+# Tests of the distributed path (coevo::petsc) under mpiexec with P = 1, 2 and 4 ranks (4
+# oversubscribed on a 2-core machine), label mpi. Each P is one ctest entry running the whole
+# gtest binary: every rank runs every test, results are reduced over the ranks (main.cpp).
+if(NOT COEVO_HAS_PETSC)
+  return()
+endif()
+add_executable(coevo_mpi_tests main.cpp network_test.cpp exact_design_test.cpp coevolution_test.cpp)
+target_link_libraries(coevo_mpi_tests PRIVATE coevo::petsc coevo_test_support GTest::gtest)
+coevo_set_warnings(coevo_mpi_tests)
+# Running as root (containers, CI) needs OpenMPI's two opt-ins; --oversubscribe for P > cores.
+# LeakSanitizer reports OpenMPI's and PETSc's own never-freed start-up allocations: the
+# suppressions file covers exactly those libraries (tests/mpi/lsan.supp; .ci/run's ASan pass).
+set(_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1"
+             "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+foreach(P IN ITEMS 1 2 4)
+  add_test(NAME mpi.np${P}
+           COMMAND ${COEVO_MPIEXEC} -n ${P} --oversubscribe --bind-to none $<TARGET_FILE:coevo_mpi_tests>)
+  set_tests_properties(mpi.np${P} PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 600
+                                              PROCESSORS ${P})
+endforeach()
+
+# The tool under mpiexec: a small market, design + rho_min + frontier + co-evolution, JSON on
+# rank 0 only (one object: the regular expression must match once, with status ok).
+if(COEVO_BUILD_EXAMPLES)  # the tool is defined later (examples/)
+  add_test(NAME mpi.tool_np2
+           COMMAND ${COEVO_MPIEXEC} -n 2 --oversubscribe --bind-to none $<TARGET_FILE:coevo-market-mpi>
+                   --followers 300 --edges 1200 --rho 0.8 --rho-min --frontier 4 --max-steps 300 --json --quiet)
+  set_tests_properties(mpi.tool_np2 PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 300 PROCESSORS 2
+                       PASS_REGULAR_EXPRESSION "\"backing\":\"frequency-bound\".*\"status\":\"ok\"")
+  add_test(NAME mpi.tool_bad_input
+           COMMAND ${COEVO_MPIEXEC} -n 2 --oversubscribe --bind-to none $<TARGET_FILE:coevo-market-mpi>
+                   --followers 10 --edges 3 --json --quiet)
+  set_tests_properties(mpi.tool_bad_input PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 120
+                       PROCESSORS 2 PASS_REGULAR_EXPRESSION "num_edges.*\"status\":\"bad_input\"")
+endif()
