@@ -1,23 +1,25 @@
-// Extreme eigenvalues by a dense eigensolver (small n) or Spectra's Lanczos / Arnoldi (large n).
+// Extreme eigenvalues by a dense eigensolver (small n), coevo's Lanczos (linalg/lanczos.hpp)
+// for symmetric and Spectra's Arnoldi for non-symmetric large matrices.
 #include "coevo/dynamics/spectral.hpp"
 
 // GCC 12 reports a false -Wuse-after-free inside Spectra's UpperHessenbergEigen (inlined Eigen
-// destructors); the pragma covers the Spectra headers only.
+// destructors); the pragma covers the Spectra headers only. The one use of Spectra in coevo:
+// GenEigsSolver (Arnoldi) in spectral_radius of a non-symmetric matrix.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuse-after-free"
 #include <Spectra/GenEigsSolver.h>
 #include <Spectra/MatOp/SparseGenMatProd.h>
-#include <Spectra/MatOp/SparseSymMatProd.h>
-#include <Spectra/SymEigsSolver.h>
 #pragma GCC diagnostic pop
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <string>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/linalg/lanczos.hpp"
 
 namespace coevo::dynamics {
 namespace {
@@ -55,38 +57,34 @@ double gershgorin_bound(const SpMat& A) {
   return rowsum.maxCoeff();
 }
 
-// Largest eigenvalue of the positive semidefinite M by Lanczos (Spectra, implicitly restarted).
-// First with a small basis (ncv = 16): a well separated top eigenvalue (a graph Laplacian's,
-// set by its hubs) converges in one cycle, and the n x ncv basis and its full
-// reorthogonalisation dominate the cost at 10^6 nodes (ncv = 60: 17 s and 480 MB; ncv = 16:
-// under 3 s). Only when that does not converge in a few restarts, the larger basis for the
-// clustered case with the full restart budget.
-double lanczos_top(const SpMat& M, const SpectralSettings& s, const char* which) {
-  const Index n = M.rows();
-  Spectra::SparseSymMatProd<double, Eigen::Lower, Eigen::ColMajor, int> op(M);
+// Largest eigenvalue of the positive semidefinite c I + sign A by Lanczos (linalg::lanczos_largest,
+// thick restart). First with a small basis (16): a well separated top eigenvalue (a graph
+// Laplacian's, set by its hubs) converges in one or two cycles, and the n x basis block and its
+// full reorthogonalisation dominate the cost at 10^6 nodes. Only when that does not converge
+// in 20 restarts, the larger basis (60) for the clustered case with the full restart budget.
+double lanczos_top(const SpMat& A, double c, double sign, const SpectralSettings& s, const char* which) {
+  const Index n = A.rows();
+  const int restarts = static_cast<int>(std::min<Index>(s.max_iter, std::numeric_limits<int>::max()));
   if (n > 64) {
-    Spectra::SymEigsSolver<decltype(op)> small(op, 1, 16);
-    small.init();
-    small.compute(Spectra::SortRule::LargestAlge, std::min<Index>(s.max_iter, 20), s.eps_rel);
-    if (small.info() == Spectra::CompInfo::Successful) return small.eigenvalues()(0);
+    const linalg::LanczosTop small = linalg::lanczos_largest(A, c, sign, 16, std::min(restarts, 20), s.eps_rel);
+    if (small.converged) return small.lambda;
   }
-  const Index ncv = std::min<Index>(n, 60);
-  Spectra::SymEigsSolver<decltype(op)> eig(op, 1, ncv);
-  eig.init();
-  eig.compute(Spectra::SortRule::LargestAlge, s.max_iter, s.eps_rel);
-  if (eig.info() != Spectra::CompInfo::Successful) {
+  const linalg::LanczosTop top = linalg::lanczos_largest(A, c, sign, 60, restarts, s.eps_rel);
+  if (!top.converged) {
     std::ostringstream os;
     os << "symmetric_extreme_eigenvalues: Lanczos for " << which << " did not converge on a " << n << " x " << n
-       << " matrix in " << s.max_iter << " restarts (eps_rel " << s.eps_rel << ")";
+       << " matrix in " << s.max_iter << " restarts (eps_rel " << s.eps_rel << ", residual " << top.residual << ")";
     throw invalid_input(os.str());
   }
-  return eig.eigenvalues()(0);
+  return top.lambda;
 }
 
-SpMat shifted(const SpMat& A, double c, double sign) {
-  SpMat I(A.rows(), A.cols());
-  I.setIdentity();
-  return SpMat(c * I + sign * A);
+// A in compressed storage (ShiftedSymmetric reads the CSC arrays directly).
+const SpMat& compressed(const SpMat& A, SpMat& copy) {
+  if (A.isCompressed()) return A;
+  copy = A;
+  copy.makeCompressed();
+  return copy;
 }
 
 }  // namespace
@@ -97,11 +95,13 @@ SymmetricSpectrum symmetric_extreme_eigenvalues(const SpMat& A, const SpectralSe
   if (n <= std::max<Index>(s.dense_threshold, 3)) return symmetric_extreme_eigenvalues(Mat(A));
   // Lanczos on the shifted, positive semidefinite operators c I + A and c I - A, c = a
   // Gershgorin bound: their largest eigenvalues c + lambda_max and c - lambda_min are >= 0 and of
-  // size ~c, so Spectra's relative test gives an absolute accuracy ~ eps_rel * c on both ends (a
+  // size ~c, so the relative residual test gives an absolute accuracy ~ eps_rel * c on both ends (a
   // Laplacian's lambda_min = 0 is then no problem).
   const double c = gershgorin_bound(A);
   if (c == 0.0) return {0.0, 0.0};
-  return {c - lanczos_top(shifted(A, c, -1.0), s, "lambda_min"), lanczos_top(shifted(A, c, 1.0), s, "lambda_max") - c};
+  SpMat copy;
+  const SpMat& Ac = compressed(A, copy);
+  return {c - lanczos_top(Ac, c, -1.0, s, "lambda_min"), lanczos_top(Ac, c, 1.0, s, "lambda_max") - c};
 }
 
 double symmetric_lambda_max(const SpMat& A, const SpectralSettings& s) {
@@ -109,7 +109,8 @@ double symmetric_lambda_max(const SpMat& A, const SpectralSettings& s) {
   if (A.rows() <= std::max<Index>(s.dense_threshold, 3)) return symmetric_extreme_eigenvalues(Mat(A)).lambda_max;
   const double c = gershgorin_bound(A);
   if (c == 0.0) return 0.0;
-  return lanczos_top(shifted(A, c, 1.0), s, "lambda_max") - c;
+  SpMat copy;
+  return lanczos_top(compressed(A, copy), c, 1.0, s, "lambda_max") - c;
 }
 
 double spectral_radius_symmetric(const SpMat& A, const SpectralSettings& s) {

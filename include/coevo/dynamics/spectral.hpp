@@ -1,5 +1,7 @@
 // Extreme eigenvalues, spectral radius and 2-norm of (large, sparse) matrices: a dense
-// eigensolver below `dense_threshold`, Lanczos / Arnoldi (Spectra) above it.
+// eigensolver below `dense_threshold`; above it, for symmetric matrices coevo's one Lanczos
+// (linalg::lanczos_largest, linalg/lanczos.hpp) and for non-symmetric ones Spectra's Arnoldi
+// (GenEigsSolver, in spectral_radius only: the one use of Spectra in coevo).
 #pragma once
 #include "coevo/core/types.hpp"
 
@@ -7,8 +9,10 @@ namespace coevo::dynamics {
 
 struct SpectralSettings {
   Index dense_threshold = 300;  ///< n <= this: dense eigensolver (exact to rounding)
-  double eps_rel = 1e-12;       ///< Lanczos relative tolerance on the Ritz values
-  Index max_iter = 3000;        ///< Lanczos restarts
+  /// Lanczos / Arnoldi relative tolerance: the residual of the Ritz pair is at most
+  /// eps_rel * max(|lambda|, eps^(2/3)) of the shifted operator (see symmetric_extreme_eigenvalues).
+  double eps_rel = 1e-12;
+  Index max_iter = 3000;        ///< Lanczos / Arnoldi restarts
   bool operator==(const SpectralSettings&) const = default;
 };
 

@@ -1,7 +1,10 @@
-// Symmetric Lanczos on sparse matrices: the extreme eigenvalues (single vector, three-term
-// recurrence) and one block Lanczos run (with deflation) kept as its block tridiagonal matrix for
-// Gauss-quadrature estimates of B^T (rho I + sign A)^{-2} B at every shift rho. Header-only;
-// definitions in detail/lanczos_impl.hpp, the row kernels (AVX2 dispatch) in src/linalg/.
+// Symmetric Lanczos on sparse matrices, the one in coevo (the exact design and
+// dynamics::symmetric_* / spectral_radius_symmetric both use it): the extreme eigenvalues
+// (single vector, three-term recurrence), the largest eigenvalue of shift I + sign A to a
+// residual tolerance (thick restart, full reorthogonalization), and one block Lanczos run (with
+// deflation) kept as its block tridiagonal matrix for Gauss-quadrature estimates of
+// B^T (rho I + sign A)^{-2} B at every shift rho. Header-only; definitions in
+// detail/lanczos_impl.hpp, the row kernels (AVX2 dispatch) in src/linalg/.
 #pragma once
 #include <vector>
 
@@ -26,6 +29,26 @@ struct LanczosResult {
 /// min(max_iter, n) steps. With want_vector, a second pass regenerates the Lanczos vectors and
 /// returns the Ritz vector of lambda_max.
 [[nodiscard]] inline LanczosResult lanczos_extremes(const SpMat& A, int max_iter, double tol, bool want_vector);
+
+/// Result of lanczos_largest.
+struct LanczosTop {
+  double lambda = 0.0;    ///< the largest Ritz value (a lower bound of lambda_max up to rounding)
+  double residual = 0.0;  ///< ||P y - lambda y|| of its unit Ritz vector y: |lambda_max - lambda| <= residual
+  int restarts = 0;
+  int products = 0;  ///< products with P
+  bool converged = false;
+};
+
+/// lambda_max of P = shift I + sign A (A sparse symmetric, both triangles stored; P is applied
+/// through ShiftedSymmetric, never formed) by thick-restart Lanczos (Wu and Simon, SIAM J.
+/// Matrix Anal. Appl. 22, 2000) with full reorthogonalization (classical Gram-Schmidt, twice)
+/// on a basis of `basis` vectors (capped at n), keeping the basis/2 largest Ritz pairs at each
+/// restart. Converged when the residual of the top Ritz pair is at most
+/// tol * max(|lambda|, eps^(2/3)) (then |lambda_max - lambda| is at most that residual, Weyl),
+/// or the Krylov space became invariant; at most max_restarts restarts. Deterministic start
+/// (the one of lanczos_extremes). Throws nothing; converged says whether the test was met.
+[[nodiscard]] inline LanczosTop lanczos_largest(const SpMat& A, double shift, double sign, Index basis,
+                                                int max_restarts, double tol);
 
 /// One block Lanczos run of a sparse symmetric A from the n x m block B, kept only as its block
 /// tridiagonal T_K (the basis is not stored: three n x m blocks of memory), gives for every rho

@@ -90,4 +90,43 @@ TEST(Lanczos, ExtremesAndRitzVectorMatchDense) {
   EXPECT_LE((A * lz.v_max - lz.lambda_max * lz.v_max).norm(), 1e-6 * (lmax - lmin));
 }
 
+TEST(Lanczos, ThickRestartLargestMatchesDenseAtBothEnds) {
+  const Index n = 600;
+  const SpMat A = random_sparse_symmetric(n, 0.02, 0.5, 11);
+  Eigen::SelfAdjointEigenSolver<Mat> es(Mat(A), Eigen::EigenvaluesOnly);
+  const double lmax = es.eigenvalues()(n - 1), lmin = es.eigenvalues()(0);
+  const double c = 2.0;  // c I - A and c I + A are positive definite here (spectrum within [0.3, 0.7])
+  ASSERT_LT(lmax, c);
+  for (const double sign : {1.0, -1.0}) {
+    const double want = sign > 0 ? c + lmax : c - lmin;
+    for (const Index basis : {Index{12}, Index{40}}) {
+      const auto top = la::lanczos_largest(A, c, sign, basis, 2000, 1e-13);
+      EXPECT_TRUE(top.converged) << "sign " << sign << " basis " << basis;
+      // the residual bounds the error (Weyl), and the test bounds the residual
+      EXPECT_LE(std::abs(top.lambda - want), top.residual + 1e-14 * want);
+      EXPECT_LE(top.residual, 1e-13 * top.lambda);
+      EXPECT_NEAR(top.lambda, want, 1e-12 * want) << "sign " << sign << " basis " << basis;
+      EXPECT_GE(top.products, 1);
+    }
+  }
+}
+
+TEST(Lanczos, ThickRestartInvariantSpaceAndRestartLimit) {
+  // n below the basis: the Krylov space becomes the whole space, the answer is exact.
+  const SpMat S = random_sparse_symmetric(7, 0.5, 0.5, 3);
+  Eigen::SelfAdjointEigenSolver<Mat> es(Mat(S), Eigen::EigenvaluesOnly);
+  const auto small = la::lanczos_largest(S, 0.0, 1.0, 20, 0, 1e-15);
+  EXPECT_TRUE(small.converged);
+  EXPECT_NEAR(small.lambda, es.eigenvalues()(6), 1e-14);
+  // No restart allowed and an unreachable tolerance: not converged, and the Ritz value is
+  // still inside the spectrum (a lower bound of lambda_max).
+  const SpMat A = random_sparse_symmetric(800, 0.02, 0.5, 5);
+  Eigen::SelfAdjointEigenSolver<Mat> ea(Mat(A), Eigen::EigenvaluesOnly);
+  const auto top = la::lanczos_largest(A, 0.0, 1.0, 4, 0, 1e-16);
+  EXPECT_FALSE(top.converged);
+  EXPECT_EQ(top.restarts, 0);
+  EXPECT_LE(top.lambda, ea.eigenvalues()(799) + 1e-14);
+  EXPECT_GT(top.residual, 0.0);
+}
+
 }  // namespace

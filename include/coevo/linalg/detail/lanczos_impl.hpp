@@ -13,17 +13,23 @@
 
 namespace coevo::linalg {
 
-inline LanczosResult lanczos_extremes(const SpMat& A, int max_iter, double tol, bool want_vector) {
-  LanczosResult out;
-  const Index n = A.rows();
-  const int kmax = static_cast<int>(std::min<Index>(max_iter, n));
-  // Deterministic start: ones plus a fixed pseudo-random perturbation (the ones vector alone
-  // could be orthogonal to an extreme eigenvector of a structured matrix).
+namespace detail {
+/// The deterministic unit start vector of the Lanczos runs: ones plus a fixed pseudo-random
+/// perturbation (the ones vector alone could be orthogonal to an extreme eigenvector).
+inline Vec lanczos_start(Index n) {
   Vec v0(n);
   std::mt19937_64 gen(12345);
   std::uniform_real_distribution<double> uni(-0.5, 0.5);
   for (Index i = 0; i < n; ++i) v0(i) = 1.0 + uni(gen);
-  v0.normalize();
+  return v0.normalized();
+}
+}  // namespace detail
+
+inline LanczosResult lanczos_extremes(const SpMat& A, int max_iter, double tol, bool want_vector) {
+  LanczosResult out;
+  const Index n = A.rows();
+  const int kmax = static_cast<int>(std::min<Index>(max_iter, n));
+  const Vec v0 = detail::lanczos_start(n);
   std::vector<double> alpha, beta;
   Vec v = v0, vprev = Vec::Zero(n), w(n);
   double bprev = 0.0, lmax_old = 0.0, lmin_old = 0.0;
@@ -87,6 +93,63 @@ inline LanczosResult lanczos_extremes(const SpMat& A, int max_iter, double tol, 
     out.v_max.normalize();
   }
   return out;
+}
+
+
+inline LanczosTop lanczos_largest(const SpMat& A, double shift, double sign, Index basis, int max_restarts,
+                                  double tol) {
+  LanczosTop out;
+  const Index n = A.rows();
+  const Index m = std::max<Index>(1, std::min(basis, n));
+  const Index keep = m > 2 ? m / 2 : 0;
+  const ShiftedSymmetric op(A, shift, sign);
+  const double floor = std::pow(std::numeric_limits<double>::epsilon(), 2.0 / 3.0);
+  Mat V(n, m + 1);  // Lanczos basis, column j contiguous
+  Mat H = Mat::Zero(m, m);  // V_m' P V_m (tridiagonal plus the arrow of the kept Ritz pairs)
+  Vec w(n), h;
+  V.col(0) = detail::lanczos_start(n);
+  Index k = 0;  // columns carried over by the last restart
+  for (;; ++out.restarts) {
+    Index mm = m;
+    double beta = 0.0;
+    for (Index j = k; j < m; ++j) {
+      op.apply_raw(V.col(j).data(), w.data(), 1, nullptr);
+      ++out.products;
+      // full reorthogonalization, classical Gram-Schmidt twice (Giraud et al. 2005)
+      h.noalias() = V.leftCols(j + 1).transpose() * w;
+      w.noalias() -= V.leftCols(j + 1) * h;
+      const Vec h2 = V.leftCols(j + 1).transpose() * w;
+      w.noalias() -= V.leftCols(j + 1) * h2;
+      h += h2;
+      H.col(j).head(j + 1) = h;
+      H.row(j).head(j + 1) = h.transpose();
+      beta = w.norm();
+      const double scale = std::max(H.topLeftCorner(j + 1, j + 1).cwiseAbs().maxCoeff(), floor);
+      if (beta <= 1e3 * std::numeric_limits<double>::epsilon() * scale) {  // invariant Krylov space
+        mm = j + 1;
+        beta = 0.0;
+        break;
+      }
+      V.col(j + 1) = w / beta;
+    }
+    Eigen::SelfAdjointEigenSolver<Mat> es(H.topLeftCorner(mm, mm));
+    const Vec& theta = es.eigenvalues();  // ascending
+    const Mat& S = es.eigenvectors();
+    out.lambda = theta(mm - 1);
+    out.residual = std::abs(beta * S(mm - 1, mm - 1));
+    if (beta == 0.0 || out.residual <= tol * std::max(std::abs(out.lambda), floor)) {
+      out.converged = true;
+      return out;
+    }
+    if (out.restarts >= max_restarts || keep == 0) return out;
+    // thick restart: the `keep` largest Ritz vectors, then the residual direction v_{m+1}
+    k = keep;
+    const Mat Y = V.leftCols(m) * S.rightCols(k);
+    V.leftCols(k) = Y;
+    V.col(k) = V.col(m);
+    H.setZero();
+    H.topLeftCorner(k, k).diagonal() = theta.tail(k);
+  }
 }
 
 namespace detail {
