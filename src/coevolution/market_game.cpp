@@ -17,22 +17,24 @@ SpMat income_limit_rows(Index N, Index m) {
   return C;
 }
 
-gne::QuadraticGame make_market_game(const dynamics::MarketInstance& inst, double omega,
-                                    const MarketGameOptions& options) {
+template <typename Real>
+gne::BasicQuadraticGame<Real> make_market_game(const dynamics::MarketInstance& inst, double omega,
+                                               const MarketGameOptions& options) {
+  using Mat = MatX<Real>;
   if (!std::isfinite(omega) || omega < 0) {
     std::ostringstream os;
     os << "make_market_game: omega must be finite and >= 0, got " << omega;
     throw invalid_input(os.str());
   }
   inst.validate();
-  gne::QuadraticGame game(inst.A_F, inst.B_F);  // paper eq:LTI_network
+  gne::BasicQuadraticGame<Real> game(inst.A_F.template cast<Real>(), inst.B_F.template cast<Real>());  // eq:LTI_network
   const Index m = inst.m;
   for (Index i = 0; i < inst.N; ++i) {
-    gne::QuadraticAgent a;
-    a.K = omega * Mat::Identity(m, m);  // paper prop:controller-omega-BMI: K_i = omega I_m
-    a.Q = gne::Weight::scalar(inst.q(i));
-    a.xbar = inst.xbar.row(i).transpose();
-    a.R = inst.r(i) * Mat::Identity(m, m);
+    gne::BasicQuadraticAgent<Real> a;
+    a.K = static_cast<Real>(omega) * Mat::Identity(m, m);  // paper prop:controller-omega-BMI: K_i = omega I_m
+    a.Q = gne::BasicWeight<Real>::scalar(static_cast<Real>(inst.q(i)));
+    a.xbar = inst.xbar.row(i).transpose().template cast<Real>();
+    a.R = static_cast<Real>(inst.r(i)) * Mat::Identity(m, m);
     a.local = gne::BudgetSet{m, inst.budget(i)};
     a.name = "firm " + std::to_string(i);
     game.add_agent(std::move(a));
@@ -44,6 +46,16 @@ gne::QuadraticGame make_market_game(const dynamics::MarketInstance& inst, double
   }
   if (options.state_bounds) game.set_next_state_bounds(Vec::Zero(inst.n_F), inst.xmax);  // rem:state_constraints
   return game;
+}
+
+template gne::BasicQuadraticGame<double> make_market_game<double>(const dynamics::MarketInstance&, double,
+                                                                  const MarketGameOptions&);
+template gne::BasicQuadraticGame<long double> make_market_game<long double>(const dynamics::MarketInstance&, double,
+                                                                            const MarketGameOptions&);
+
+gne::QuadraticGame make_market_game(const dynamics::MarketInstance& inst, double omega,
+                                    const MarketGameOptions& options) {
+  return make_market_game<double>(inst, omega, options);
 }
 
 }  // namespace coevo::coevolution

@@ -5,4 +5,7 @@ namespace coevo::gne {
 template class ProjectionSolver<QuadraticGame, ProjectionMethod::Extragradient>;
 template class ProjectionSolver<QuadraticGame, ProjectionMethod::SolodovTseng>;
 template class ForwardBackward<QuadraticGame>;
+template class ProjectionSolver<BasicQuadraticGame<long double>, ProjectionMethod::Extragradient>;
+template class ProjectionSolver<BasicQuadraticGame<long double>, ProjectionMethod::SolodovTseng>;
+template class ForwardBackward<BasicQuadraticGame<long double>>;
 }  // namespace coevo::gne

@@ -24,28 +24,11 @@ void nonneg_rows(Index n, Index offset, LinearRows& rows, const std::string& nam
     add_row(rows, offset, {{j, -1.0}}, 0.0, name + ": y[" + std::to_string(j) + "] >= 0");
 }
 
-// Projection onto {y >= 0, 1'y = b}: y = max(z - t, 0) with t chosen so that the sum is b.
-void project_simplex(const ConstRef& z, double b, VecRef out) {
-  const Index n = z.size();
-  std::vector<double> s(z.data(), z.data() + n);
-  std::sort(s.begin(), s.end(), std::greater<>());
-  double cumsum = 0.0, t = 0.0;
-  for (Index k = 0; k < n; ++k) {
-    cumsum += s[static_cast<std::size_t>(k)];
-    const double tk = (cumsum - b) / static_cast<double>(k + 1);
-    if (k + 1 == n || s[static_cast<std::size_t>(k + 1)] <= tk) {
-      t = tk;
-      break;
-    }
-  }
-  out = (z.array() - t).cwiseMax(0.0).matrix();
-}
-
 }  // namespace
 
 Box::Box(Vec lo, Vec hi) : lower(std::move(lo)), upper(std::move(hi)) {}
 
-void Box::project(const ConstRef& z, VecRef out) const { out = z.cwiseMax(lower).cwiseMin(upper); }
+void Box::project(const ConstRef& z, VecRef out) const { detail::project_onto<double>(*this, z, out); }
 
 bool Box::contains(const ConstRef& y, double tol) const {
   return ((y - lower).minCoeff() >= -tol || lower.size() == 0) && (upper - y).minCoeff() >= -tol;
@@ -64,7 +47,7 @@ void Orthant::append_rows(Index offset, LinearRows& rows, const std::string& nam
   nonneg_rows(n, offset, rows, name);
 }
 
-void Simplex::project(const ConstRef& z, VecRef out) const { project_simplex(z, b, out); }
+void Simplex::project(const ConstRef& z, VecRef out) const { detail::project_onto<double>(*this, z, out); }
 
 bool Simplex::contains(const ConstRef& y, double tol) const {
   return y.minCoeff() >= -tol && std::abs(y.sum() - b) <= tol * std::max(1.0, std::abs(b));
@@ -78,10 +61,7 @@ void Simplex::append_rows(Index offset, LinearRows& rows, const std::string& nam
   rows.names_eq.push_back(name + ": 1'y = b");
 }
 
-void BudgetSet::project(const ConstRef& z, VecRef out) const {
-  out = z.cwiseMax(0.0);
-  if (out.sum() > b) project_simplex(z, b, out);
-}
+void BudgetSet::project(const ConstRef& z, VecRef out) const { detail::project_onto<double>(*this, z, out); }
 
 bool BudgetSet::contains(const ConstRef& y, double tol) const {
   return y.minCoeff() >= -tol && y.sum() - b <= tol * std::max(1.0, std::abs(b));
@@ -94,19 +74,11 @@ void BudgetSet::append_rows(Index offset, LinearRows& rows, const std::string& n
   add_row(rows, offset, ones, b, name + ": budget 1'y <= b");
 }
 
-void Ball::project(const ConstRef& z, VecRef out) const {
-  const double dist = (z - center).norm();
-  if (dist <= radius) out = z;
-  else out = center + (radius / dist) * (z - center);
-}
+void Ball::project(const ConstRef& z, VecRef out) const { detail::project_onto<double>(*this, z, out); }
 
 bool Ball::contains(const ConstRef& y, double tol) const { return (y - center).norm() <= radius + tol; }
 
-void Halfspace::project(const ConstRef& z, VecRef out) const {
-  const double viol = a.dot(z) - b;
-  if (viol <= 0) out = z;
-  else out = z - (viol / a.squaredNorm()) * a;
-}
+void Halfspace::project(const ConstRef& z, VecRef out) const { detail::project_onto<double>(*this, z, out); }
 
 void Halfspace::append_rows(Index offset, LinearRows& rows, const std::string& name) const {
   std::vector<std::pair<Index, double>> e;
@@ -169,9 +141,12 @@ void ProductSet::add(Set s, std::string name) {
 void ProductSet::project(const ConstRef& z, VecRef out) const {
   for (std::size_t k = 0; k < m_sets.size(); ++k) {
     const Index o = m_offsets[k], n = gne::dimension(m_sets[k]);
-    std::visit([&](const auto& s) { s.project(z.segment(o, n), out.segment(o, n)); }, m_sets[k]);
+    std::visit([&](const auto& s) { detail::project_onto<double>(s, z.segment(o, n), out.segment(o, n)); }, m_sets[k]);
   }
 }
+
+template void project<double>(const ProductSet&, const Vec&, Vec&);
+template void project<long double>(const ProductSet&, const VecX<long double>&, VecX<long double>&);
 
 bool ProductSet::contains(const ConstRef& y, double tol) const {
   for (std::size_t k = 0; k < m_sets.size(); ++k) {

@@ -12,6 +12,10 @@
 // solver satisfying gne::SolverFor<Solver, Game> (gne/solver_concept.hpp); anything else fails at
 // the declaration with the concept that is not met.
 //
+// Scalar: the loop runs in the game's scalar Real = gne::scalar_t<Game> (double, long double):
+// x_k, y_k and x* are VecX<Real>; for Real other than double, x* comes from a dense LU of I - A
+// in Real and the best-response check (a double QP) is not run (best_response_decrease NaN).
+//
 // Ownership: the loop holds its game and its solver BY VALUE. Passing an lvalue copies it (the
 // caller's object is left alone; a QuadraticGame copy costs one copy of its sparse data, once per
 // loop), passing an rvalue moves it, so `CoEvolution loop(make_market_game(inst, w), Solver{})`
@@ -24,25 +28,28 @@
 #pragma once
 #include <functional>
 #include <limits>
+#include <cmath>
 #include <optional>
 #include <ostream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "coevo/coevolution/dynamic_game.hpp"
 #include "coevo/core/status.hpp"
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 #include "coevo/gne/game.hpp"
 #include "coevo/gne/result.hpp"
 #include "coevo/gne/solver_concept.hpp"
 
 namespace coevo::coevolution {
 
-struct StepRecord {
+template <typename Real>
+struct BasicStepRecord {
   int k = 0;
-  Vec x;                   ///< x_k
-  Vec y;                   ///< y_k = GNE(x_k)
+  VecX<Real> x;            ///< x_k
+  VecX<Real> y;            ///< y_k = GNE(x_k)
   Status gne_status = Status::Unsolved;
   int gne_iterations = 0;
   double gne_residual = std::numeric_limits<double>::quiet_NaN();  ///< natural residual of y_k
@@ -50,8 +57,11 @@ struct StepRecord {
   bool state_constraint_active = false;  ///< a row with E != 0 had slack <= active_tol at y_k
 };
 
+using StepRecord = BasicStepRecord<double>;
+
 /// House names (core/log.hpp): eps, max_iter, time_limit_s, verbose, log, callback.
-struct Settings {
+template <typename Real>
+struct BasicSettings {
   double eps = 1e-9;   ///< stop when ||x_{k+1} - x_k|| <= eps (Status::Solved)
   int max_iter = 1000; ///< co-evolution steps (x-updates), then Status::MaxIterations
   /// Wall-clock limit of the whole run, GNE solves included, checked after every step
@@ -65,37 +75,54 @@ struct Settings {
   std::ostream* log = nullptr;    ///< standard output when null (coevo::log_stream)
   /// Called once per step with its record (progress on stderr in the CLI); returning false stops
   /// the run with Status::Interrupted.
-  std::function<bool(const StepRecord&)> callback;
+  std::function<bool(const BasicStepRecord<Real>&)> callback;
   /// Empty when valid; otherwise names the first bad field.
-  [[nodiscard]] std::optional<std::string> validate() const;
+  [[nodiscard]] std::optional<std::string> validate() const {
+    std::ostringstream os;
+    if (!(eps > 0) || !std::isfinite(eps)) os << "eps must be finite and > 0, got " << eps;
+    else if (max_iter < 1) os << "max_iter must be >= 1, got " << max_iter;
+    else if (!(time_limit_s > 0)) os << "time_limit_s must be > 0, got " << time_limit_s;
+    else if (!(active_tol >= 0) || !std::isfinite(active_tol)) os << "active_tol must be finite and >= 0, got " << active_tol;
+    else return std::nullopt;
+    return os.str();
+  }
 };
 
-struct EquilibriumCheck {
+using Settings = BasicSettings<double>;
+
+template <typename Real>
+struct BasicEquilibriumCheck {
   bool done = false;
-  Vec x_star;                     ///< (I - A)^{-1} B K y_K
-  Vec y_star;                     ///< GNE(x_star), warm-started at y_K
+  VecX<Real> x_star;              ///< (I - A)^{-1} B K y_K
+  VecX<Real> y_star;              ///< GNE(x_star), warm-started at y_K
   double steady_state_residual = std::numeric_limits<double>::quiet_NaN();  ///< ||(I - A) x* - B K y*||
   double gne_residual = std::numeric_limits<double>::quiet_NaN();           ///< natural residual at x*
-  double best_response_decrease = std::numeric_limits<double>::quiet_NaN(); ///< max_i J_i(y*) - J_i(BR_i)
-  double residual = std::numeric_limits<double>::quiet_NaN();  ///< max of the three
-  std::string steady_state_method;  ///< "cholmod" or "sparse_lu"
+  /// max_i J_i(y*) - J_i(BR_i); NaN when not checked (a scalar other than double)
+  double best_response_decrease = std::numeric_limits<double>::quiet_NaN();
+  double residual = std::numeric_limits<double>::quiet_NaN();  ///< max of the three (of those checked)
+  std::string steady_state_method;  ///< "cholmod" or "sparse_lu" (double), "dense_lu" (other scalars)
 };
 
-struct Result {
+using EquilibriumCheck = BasicEquilibriumCheck<double>;
+
+template <typename Real>
+struct BasicResult {
   Status status = Status::Unsolved;
   std::string message = "run() was not called";
   bool converged = false;
   int steps = 0;                       ///< number of x-updates performed
-  std::vector<StepRecord> trajectory;  ///< k = 0..steps (the last record is x_K, y_K)
-  Vec x_final, y_final;
+  std::vector<BasicStepRecord<Real>> trajectory;  ///< k = 0..steps (the last record is x_K, y_K)
+  VecX<Real> x_final, y_final;
   double observed_rate = std::numeric_limits<double>::quiet_NaN();  ///< exp(slope of log ||x_k - x_K||)
   double max_step_ratio = std::numeric_limits<double>::quiet_NaN();  ///< max_k e_{k+1} / e_k on the fit window
   bool state_constraint_active = false;  ///< any step; the certificate does not cover the run then
   int first_active_step = -1;
   int total_gne_iterations = 0;
-  EquilibriumCheck equilibrium;
+  BasicEquilibriumCheck<Real> equilibrium;
   double time_s = 0.0;
 };
+
+using Result = BasicResult<double>;
 
 /// Fit of the observed linear rate: least squares of log e_k against k over the steps with
 /// e_k >= floor, e_k = ||x_k - x_ref||. Returns NaN with fewer than 2 points.
@@ -105,6 +132,11 @@ double observed_rate(const std::vector<double>& errors, double floor, double* ma
 template <DynamicGame Game, gne::SolverFor<Game> Solver>
 class CoEvolution {
  public:
+  using Real = gne::scalar_t<Game>;
+  using Vec = VecX<Real>;
+  using Settings = BasicSettings<Real>;
+  using Result = BasicResult<Real>;
+
   /// Copies or moves `game` and `solver` into the loop.
   CoEvolution(Game game, Solver solver, Settings settings = {})
       : m_game(std::move(game)), m_solver(std::move(solver)), m_settings(std::move(settings)) {}

@@ -11,18 +11,19 @@
 #pragma once
 #include <concepts>
 
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 #include "coevo/gne/game.hpp"
 
 namespace coevo::coevolution {
 
 /// The dynamics part alone (see the file comment).
+/// Vectors and matrices are in the game's scalar gne::scalar_t<G>.
 template <typename G>
-concept LtiDynamics = requires(const G& g, const Vec& y, const Vec& x) {
-  { g.input(y) } -> std::convertible_to<Vec>;          // u = K y, paper eq:controller
-  { g.next_state(y, x) } -> std::convertible_to<Vec>;  // A x + B K y, paper eq:closed_loop_dynamics
-  { g.A() } -> std::convertible_to<const SpMat&>;      // n x n
-  { g.B() } -> std::convertible_to<const SpMat&>;      // n x m
+concept LtiDynamics = requires(const G& g, const VecX<gne::scalar_t<G>>& y, const VecX<gne::scalar_t<G>>& x) {
+  { g.input(y) } -> std::convertible_to<VecX<gne::scalar_t<G>>>;          // u = K y, paper eq:controller
+  { g.next_state(y, x) } -> std::convertible_to<VecX<gne::scalar_t<G>>>;  // A x + B K y, eq:closed_loop_dynamics
+  { g.A() } -> std::convertible_to<const SpMatX<gne::scalar_t<G>>&>;      // n x n
+  { g.B() } -> std::convertible_to<const SpMatX<gne::scalar_t<G>>&>;      // n x m
 };
 
 /// A game the co-evolution loop can run.

@@ -20,6 +20,12 @@ struct MarketGameOptions {
 [[nodiscard]] gne::QuadraticGame make_market_game(const dynamics::MarketInstance& inst, double omega,
                                                   const MarketGameOptions& options = {});
 
+/// The same game in the scalar Real (double or long double, compiled in libcoevo): with
+/// Real = long double the co-evolution loop runs in extended precision on the same data.
+template <typename Real>
+[[nodiscard]] gne::BasicQuadraticGame<Real> make_market_game(const dynamics::MarketInstance& inst, double omega,
+                                                             const MarketGameOptions& options = {});
+
 /// The income-limit rows C (m x N m): row j has a 1 at column i m + j for every firm i.
 [[nodiscard]] SpMat income_limit_rows(Index N, Index m);
 

@@ -26,9 +26,15 @@ namespace coevo::gne {
 
 enum class ProjectionMethod { Extragradient, SolodovTseng };
 
+/// Iterates in the game's scalar Real = scalar_t<G> (double, long double).
 template <Game G, ProjectionMethod Method>
 class ProjectionSolver {
  public:
+  using Real = scalar_t<G>;
+  using Vec = VecX<Real>;
+  using Settings = BasicSettings<Real>;
+  using Result = BasicResult<Real>;
+
   explicit ProjectionSolver(Settings settings = {}) : m_settings(std::move(settings)) {}
 
   /// Solves from the previous solution (Settings::warm_start) or from P_K(0).
@@ -44,7 +50,7 @@ class ProjectionSolver {
 
   Settings m_settings;
   Result m_result;
-  FeasibleSetProjector m_proj;
+  BasicFeasibleSetProjector<Real> m_proj;
   Vec m_F, m_Fz, m_z, m_w, m_d;
 };
 

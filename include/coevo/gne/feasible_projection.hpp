@@ -4,24 +4,31 @@
 //   Ipopt       anything else (balls, ConvexSets, g(y,x))  -> projection NLP through Ipopt
 // The multipliers of the shared rows of the last projection are kept: at a fixed point
 // y = P_K(y - F(y)) they are the shared multipliers of the v-GNE (the same for all agents).
+// A template on the scalar S of the iterates (double and long double compiled in libcoevo,
+// src/gne/feasible_projection.cpp; definitions in detail/feasible_projection_impl.hpp). The
+// Ipopt route is double only (ipopt_projection.hpp): setup() throws invalid_input for another S.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "coevo/core/status.hpp"
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 #include "coevo/gne/game.hpp"
 #include "coevo/gne/polyhedral_projection.hpp"
 #include "coevo/gne/sets.hpp"
 
 namespace coevo::gne {
 
-class FeasibleSetProjector {
- public:
-  enum class Route { Local, Polyhedral, Ipopt };
+enum class ProjectionRoute { Local, Polyhedral, Ipopt };
 
-  FeasibleSetProjector() = default;
+template <typename Real>
+class BasicFeasibleSetProjector {
+ public:
+  using Route = ProjectionRoute;
+  using Vec = VecX<Real>;
+
+  BasicFeasibleSetProjector() = default;
   /// Keeps references to Y and S (they must outlive the projector). Throws invalid_input on
   /// inconsistent sizes. A second setup with the same Y and S whose nonzero S.revision has not
   /// changed reuses the assembled rows (a co-evolution run sets up once per step).
@@ -45,7 +52,7 @@ class FeasibleSetProjector {
   Route m_route = Route::Local;
   double m_tol = 1e-13;
   Vec m_x;
-  PolyhedralProjector m_qp;
+  BasicPolyhedralProjector<Real> m_qp;
   Vec m_h, m_h_eq, m_h_loc, m_h_loc_eq;
   Index m_l = 0, m_le = 0;
   std::vector<std::string> m_names_loc, m_names_loc_eq;
@@ -54,4 +61,8 @@ class FeasibleSetProjector {
   std::string m_message;
 };
 
+using FeasibleSetProjector = BasicFeasibleSetProjector<double>;
+
 }  // namespace coevo::gne
+
+#include "coevo/gne/detail/feasible_projection_impl.hpp"

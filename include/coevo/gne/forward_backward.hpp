@@ -21,9 +21,16 @@
 
 namespace coevo::gne {
 
+/// Iterates in the game's scalar Real = scalar_t<G> (double, long double); the steps alpha, beta
+/// are computed in double from the game's constants.
 template <Game G>
 class ForwardBackward {
  public:
+  using Real = scalar_t<G>;
+  using Vec = VecX<Real>;
+  using Settings = BasicSettings<Real>;
+  using Result = BasicResult<Real>;
+
   explicit ForwardBackward(Settings settings = {}) : m_settings(std::move(settings)) {}
 
   /// Solves from the previous (y, lambda) (Settings::warm_start) or from (P_Y(0), 0).
@@ -42,7 +49,7 @@ class ForwardBackward {
 
   Settings m_settings;
   Result m_result;
-  FeasibleSetProjector m_proj;
+  BasicFeasibleSetProjector<Real> m_proj;
 };
 
 /// ||[C; C_eq]||_2 by power iteration on C'C (relative accuracy ~1e-6, inflated by 1%).

@@ -7,7 +7,10 @@
 // The shared constraints are affine in the state so that state constraints can be recast as
 // coupling constraints (paper rem:state_constraints).
 //
-// Any type with the members of `Game` is a game (no base class). The solvers are templates over
+// Any type with the members of `Game` is a game (no base class). Its scalar, scalar_t<G>, is
+// G::Scalar when G declares one (double otherwise): y, x and F(y, x) are VecX<scalar_t<G>>, and
+// the solvers iterate in that scalar (double and long double are compiled in libcoevo). The data
+// of the local sets and of the shared rows C, d, E stay double (exact in any wider scalar). The solvers are templates over
 // it (gne/extragradient.hpp, gne/forward_backward.hpp); optional members unlock more:
 //   GameWithCosts      cost(i, y, x) = J_i          -> best-response check (gne/best_response.hpp)
 //   GameWithConstants  constants()   = eta, ell, theta -> step sizes from the theory
@@ -17,9 +20,10 @@
 #include <concepts>
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 #include "coevo/gne/sets.hpp"
 
 namespace coevo::gne {
@@ -60,6 +64,19 @@ struct SharedConstraints {
     out = d_eq;
     if (E_eq.cols() > 0 && E_eq.rows() > 0) out.noalias() += E_eq * x;
   }
+  /// The same in a wider scalar S (the double data are exact in S).
+  template <typename S>
+    requires(!std::is_same_v<S, double>)
+  void rhs(const VecX<S>& x, VecX<S>& out) const {
+    out = d.template cast<S>();
+    if (E.cols() > 0 && E.rows() > 0) out.noalias() += E.template cast<S>() * x;
+  }
+  template <typename S>
+    requires(!std::is_same_v<S, double>)
+  void rhs_eq(const VecX<S>& x, VecX<S>& out) const {
+    out = d_eq.template cast<S>();
+    if (E_eq.cols() > 0 && E_eq.rows() > 0) out.noalias() += E_eq.template cast<S>() * x;
+  }
   /// Name of inequality row k (or "shared row k").
   [[nodiscard]] std::string row_name(Index k) const {
     return k < static_cast<Index>(names.size()) ? names[static_cast<std::size_t>(k)]
@@ -81,6 +98,19 @@ struct MonotonicityConstants {
   double theta = 0.0;  ///< spectral norm of d F / d x
   bool exact = false;  ///< true when global and exact (affine F), false for local estimates
 };
+
+/// The scalar of a game: G::Scalar if G declares it, else double.
+template <typename G>
+struct scalar_of {
+  using type = double;
+};
+template <typename G>
+  requires requires { typename G::Scalar; }
+struct scalar_of<G> {
+  using type = typename G::Scalar;
+};
+template <typename G>
+using scalar_t = typename scalar_of<std::remove_cvref_t<G>>::type;
 
 /// The contract every game satisfies (see the file comment), in three parts so that a type that
 /// misses one is told which:
@@ -106,7 +136,8 @@ concept FeasibleSetData = requires(const G& g) {
 };
 
 template <typename G>
-concept PseudoGradient = requires(const G& g, const Vec& y, const Vec& x, Vec& out) {
+concept PseudoGradient = requires(const G& g, const VecX<scalar_t<G>>& y, const VecX<scalar_t<G>>& x,
+                                  VecX<scalar_t<G>>& out) {
   g.pseudo_gradient(y, x, out);  // out = F(y, x), paper eq:vGNE
 };
 
@@ -115,8 +146,9 @@ concept Game = AgentBlocks<G> && FeasibleSetData<G> && PseudoGradient<G>;
 
 /// A game that can also evaluate each agent's cost J_i(y, x).
 template <typename G>
-concept GameWithCosts = Game<G> && requires(const G& g, Index i, const Vec& y, const Vec& x) {
-  { g.cost(i, y, x) } -> std::convertible_to<double>;
+concept GameWithCosts = Game<G> && requires(const G& g, Index i, const VecX<scalar_t<G>>& y,
+                                            const VecX<scalar_t<G>>& x) {
+  { g.cost(i, y, x) } -> std::convertible_to<scalar_t<G>>;
 };
 
 /// A game that knows its constants eta, ell, theta.
@@ -129,7 +161,7 @@ concept GameWithConstants = Game<G> && requires(const G& g) {
 /// H_i = d^2 J_i / d y_i^2 (symmetric positive definite): best responses are QPs.
 template <typename G>
 concept QuadraticCosts = GameWithCosts<G> && requires(const G& g, Index i) {
-  { g.agent_hessian(i) } -> std::convertible_to<Mat>;
+  { g.agent_hessian(i) } -> std::convertible_to<MatX<scalar_t<G>>>;
 };
 
 /// Optional run-time refinement of QuadraticCosts: a game type whose instances may or may not

@@ -14,43 +14,51 @@
 // Parallel rows (the same normalised coefficients) are merged once at construction: at a given h
 // only the tightest of each group enters the iteration, and its multiplier carries the group's.
 // A zero row with a negative right-hand side is reported as an empty polyhedron.
+// A template on the scalar S; double and long double are compiled in libcoevo
+// (src/gne/polyhedral_projection.cpp), definitions in detail/polyhedral_projection_impl.hpp.
 #pragma once
 #include <string>
 #include <vector>
 
 #include "coevo/core/status.hpp"
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 
 namespace coevo::gne {
 
-struct PolyhedralProjection {
+/// The result, in the projector's scalar S (double or long double; compiled in libcoevo).
+template <typename S>
+struct BasicPolyhedralProjection {
   Status status = Status::Unsolved;  ///< Solved, PrimalInfeasible or MaxIterations
   std::string message;
-  Vec y;
-  Vec lambda;  ///< one per row of G (>= 0)
-  Vec mu;      ///< one per row of G_eq
+  VecX<S> y;
+  VecX<S> lambda;  ///< one per row of G (>= 0)
+  VecX<S> mu;      ///< one per row of G_eq
   int iterations = 0;
   std::vector<Index> conflicting_rows;     ///< rows of G proven inconsistent (PrimalInfeasible)
   std::vector<Index> conflicting_rows_eq;  ///< rows of G_eq among them
 };
 
-class PolyhedralProjector {
+template <typename S>
+class BasicPolyhedralProjector {
  public:
-  PolyhedralProjector() = default;
+  using Vec = VecX<S>;
+  using SpMat = SpMatX<S>;
+  using Projection = BasicPolyhedralProjection<S>;
+  BasicPolyhedralProjector() = default;
   /// G is l x p, G_eq is l_eq x p (either may have 0 rows). Throws invalid_input on bad sizes.
-  PolyhedralProjector(const SpMat& G, const SpMat& G_eq);
+  BasicPolyhedralProjector(const SpMat& G, const SpMat& G_eq);
   [[nodiscard]] Index dimension() const { return m_p; }
   [[nodiscard]] Index rows() const { return m_G.rows(); }
   [[nodiscard]] Index rows_eq() const { return m_Geq.rows(); }
   /// Projects z onto {G y <= h, G_eq y = h_eq}. `tol` is the feasibility tolerance relative to
   /// max(1, |h_k|, ||g_k|| ||y||). Never throws for an empty set: returns PrimalInfeasible.
-  [[nodiscard]] PolyhedralProjection project(const Vec& z, const Vec& h, const Vec& h_eq, double tol = 1e-13) const;
+  [[nodiscard]] Projection project(const Vec& z, const Vec& h, const Vec& h_eq, S tol = S(1e-13)) const;
 
  private:
-  using RowSpMat = Eigen::SparseMatrix<double, Eigen::RowMajor, int>;
+  using RowSpMat = Eigen::SparseMatrix<S, Eigen::RowMajor, int>;
   void group_parallel_rows();
-  [[nodiscard]] PolyhedralProjection project_rows(const RowSpMat& G, const Vec& row_norm, const Vec& z,
-                                                  const Vec& h, const Vec& h_eq, double tol) const;
+  [[nodiscard]] Projection project_rows(const RowSpMat& G, const Vec& row_norm, const Vec& z, const Vec& h,
+                                        const Vec& h_eq, S tol) const;
 
   Index m_p = 0;
   RowSpMat m_G, m_Geq;
@@ -62,4 +70,9 @@ class PolyhedralProjector {
   std::vector<Index> m_group_rep;     ///< first row of each group
 };
 
+using PolyhedralProjection = BasicPolyhedralProjection<double>;
+using PolyhedralProjector = BasicPolyhedralProjector<double>;
+
 }  // namespace coevo::gne
+
+#include "coevo/gne/detail/polyhedral_projection_impl.hpp"

@@ -18,57 +18,85 @@
 //   game.set_next_state_bounds(Vec::Zero(n), xmax);         // 0 <= A x + B K y <= xmax
 //   coevo::gne::SolodovTseng<QuadraticGame> solver;
 //   auto r = solver.solve(game, x_k);                       // warm-started at every call
+//
+// The game is a template on its scalar Real: QuadraticGame = BasicQuadraticGame<double>, and
+// BasicQuadraticGame<long double> runs the GNE solvers and the co-evolution loop in extended
+// precision (A, B, K_i, Q_i, xbar_i, R_i, r_i in Real). Both are compiled in libcoevo
+// (src/gne/quadratic_game.cpp; definitions in detail/quadratic_game_impl.hpp). The local sets and
+// the shared rows (user rows and the next-state bounds C = +-B K) are stored in double
+// (gne/game.hpp), the eta/ell/theta constants are computed in double (they only set steps).
+// AffineGame is double only.
 #pragma once
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 #include "coevo/gne/game.hpp"
 #include "coevo/gne/sets.hpp"
 
 namespace coevo::gne {
 
+enum class WeightKind { Scalar, Diagonal, Dense };
+
 /// A weight Q_i: scalar q I, diagonal diag(v) or dense symmetric Q (all positive semidefinite).
-struct Weight {
-  enum class Kind { Scalar, Diagonal, Dense };
+template <typename Real>
+struct BasicWeight {
+  using Kind = WeightKind;
+  using Vec = VecX<Real>;
+  using Mat = MatX<Real>;
   Kind kind = Kind::Scalar;
-  double s = 1.0;
+  Real s = 1;
   Vec diag;
   Mat dense;
-  static Weight scalar(double q) { return {Kind::Scalar, q, {}, {}}; }
-  static Weight diagonal(Vec v) { return {Kind::Diagonal, 0.0, std::move(v), {}}; }
-  static Weight full(Mat Q) { return {Kind::Dense, 0.0, {}, std::move(Q)}; }
+  static BasicWeight scalar(Real q) { return {Kind::Scalar, q, {}, {}}; }
+  static BasicWeight diagonal(Vec v) { return {Kind::Diagonal, Real(0), std::move(v), {}}; }
+  static BasicWeight full(Mat Q) { return {Kind::Dense, Real(0), {}, std::move(Q)}; }
   /// out = Q v.
   void apply(const Vec& v, Vec& out) const;
 };
+using Weight = BasicWeight<double>;
 
 /// One agent (firm) of the quadratic game.
-struct QuadraticAgent {
+template <typename Real>
+struct BasicQuadraticAgent {
+  using Vec = VecX<Real>;
+  using Mat = MatX<Real>;
   Mat K;                ///< m x p_i gain K_i (paper eq:controller)
-  Weight Q;             ///< Q_i (n x n as scalar, diagonal or dense)
+  BasicWeight<Real> Q;  ///< Q_i (n x n as scalar, diagonal or dense)
   Vec xbar;             ///< set point xbar_i (size n)
   Mat R;                ///< p_i x p_i symmetric R_i (may be empty: zero)
   Vec r;                ///< linear term r_i (size p_i, may be empty: zero)
   Set local = Orthant{};  ///< Y_i; its dimension must be p_i = K.cols()
   std::string name;     ///< for diagnostics ("agent i" when empty)
 };
+using QuadraticAgent = BasicQuadraticAgent<double>;
 
-class QuadraticGame {
+template <typename Real>
+class BasicQuadraticGame {
  public:
+  using Scalar = Real;  ///< gne::scalar_t of the game
+  using Vec = VecX<Real>;
+  using Mat = MatX<Real>;
+  using SpMat = SpMatX<Real>;
+  using Triplet = TripletX<Real>;
+  using Agent = BasicQuadraticAgent<Real>;
+
   /// x+ = A x + B u with A n x n and B n x m (sparse). Throws invalid_input on bad sizes.
-  QuadraticGame(SpMat A, SpMat B);
+  BasicQuadraticGame(SpMat A, SpMat B);
 
   /// Appends agent i = num_agents(); validates sizes, symmetry of R_i and Q_i, finiteness.
-  void add_agent(QuadraticAgent agent);
-  /// Appends shared rows C y <= d + E x (E may be empty: no state dependence).
-  void add_shared_rows(const SpMat& C, const Vec& d, const SpMat& E = {}, std::vector<std::string> names = {});
+  void add_agent(Agent agent);
+  /// Appends shared rows C y <= d + E x (E may be empty: no state dependence; double data).
+  void add_shared_rows(const coevo::SpMat& C, const coevo::Vec& d, const coevo::SpMat& E = {},
+                       std::vector<std::string> names = {});
   /// Appends shared equalities C_eq y = d_eq + E_eq x.
-  void add_shared_equalities(const SpMat& C_eq, const Vec& d_eq, const SpMat& E_eq = {});
+  void add_shared_equalities(const coevo::SpMat& C_eq, const coevo::Vec& d_eq, const coevo::SpMat& E_eq = {});
   /// State constraints on the next state, lower <= A x + B K y <= upper (paper
   /// rem:state_constraints), recast as 2n (or fewer, for infinite bounds) shared rows that are
   /// affine in x. Rebuilt automatically when a gain changes.
-  void set_next_state_bounds(Vec lower, Vec upper);
+  void set_next_state_bounds(coevo::Vec lower, coevo::Vec upper);
 
   /// Update data without rebuilding the game (invalidate the cached constants and rows).
   void set_gain(Index i, Mat K_i);
@@ -86,7 +114,7 @@ class QuadraticGame {
   /// out = F(y, x) (paper eq:vGNE with the costs of eq:costfun_new).
   void pseudo_gradient(const Vec& y, const Vec& x, Vec& out) const;
   /// J_i(y, x).
-  [[nodiscard]] double cost(Index i, const Vec& y, const Vec& x) const;
+  [[nodiscard]] Real cost(Index i, const Vec& y, const Vec& x) const;
   /// H_i = K_i' B' Q_i B K_i + R_i.
   [[nodiscard]] Mat agent_hessian(Index i) const;
   /// Exact eta, ell, theta (global: F is affine). Computed once (p x p eigenproblems) and cached.
@@ -106,7 +134,7 @@ class QuadraticGame {
 
   [[nodiscard]] const SpMat& A() const { return m_A; }
   [[nodiscard]] const SpMat& B() const { return m_B; }
-  [[nodiscard]] const QuadraticAgent& agent(Index i) const { return m_agents[static_cast<std::size_t>(i)]; }
+  [[nodiscard]] const Agent& agent(Index i) const { return m_agents[static_cast<std::size_t>(i)]; }
 
  private:
   void invalidate() const;
@@ -114,12 +142,12 @@ class QuadraticGame {
   [[nodiscard]] SpMat BK() const;          // n x p sparse
 
   SpMat m_A, m_B;
-  std::vector<QuadraticAgent> m_agents;
+  std::vector<Agent> m_agents;
   std::vector<Index> m_offsets;
   Index m_p = 0;
   ProductSet m_local;
   SharedConstraints m_user;  // rows added by the user
-  std::optional<std::pair<Vec, Vec>> m_state_bounds;
+  std::optional<std::pair<coevo::Vec, coevo::Vec>> m_state_bounds;
   bool m_all_scalar = true;
   std::vector<Vec> m_Btxbar;  // B' Q_i xbar_i (m), precomputed
 
@@ -135,6 +163,8 @@ class QuadraticGame {
   double m_dense_factor = 4.0;
   void pseudo_gradient_sparse(const Vec& y, Vec& out) const;
 };
+
+using QuadraticGame = BasicQuadraticGame<double>;
 
 /// An affine game F(y, x) = M y + q + E_F x with costs
 /// J_i = 1/2 y_i' M_ii y_i + y_i' (sum_{j != i} M_ij y_j + q_i + (E_F x)_i) (the costs whose partial
@@ -170,7 +200,14 @@ class AffineGame {
 /// eta, ell for a constant Jacobian J: lambda_min((J + J')/2) and ||J||_2.
 MonotonicityConstants constants_of_jacobian(const Mat& J);
 
+namespace detail {
+/// A value never returned before in this process (SharedConstraints::revision).
+std::uint64_t next_shared_revision();
+}  // namespace detail
+
 }  // namespace coevo::gne
+
+#include "coevo/gne/detail/quadratic_game_impl.hpp"
 
 // The GNE solvers on the quadratic game are compiled once, in libcoevo
 // (src/gne/quadratic_game_solvers.cpp), so a program that uses them does not compile them again.
@@ -178,7 +215,14 @@ MonotonicityConstants constants_of_jacobian(const Mat& J);
 #include "coevo/gne/forward_backward.hpp"
 
 namespace coevo::gne {
+extern template struct BasicWeight<double>;
+extern template struct BasicWeight<long double>;
+extern template class BasicQuadraticGame<double>;
+extern template class BasicQuadraticGame<long double>;
 extern template class ProjectionSolver<QuadraticGame, ProjectionMethod::Extragradient>;
 extern template class ProjectionSolver<QuadraticGame, ProjectionMethod::SolodovTseng>;
 extern template class ForwardBackward<QuadraticGame>;
+extern template class ProjectionSolver<BasicQuadraticGame<long double>, ProjectionMethod::Extragradient>;
+extern template class ProjectionSolver<BasicQuadraticGame<long double>, ProjectionMethod::SolodovTseng>;
+extern template class ForwardBackward<BasicQuadraticGame<long double>>;
 }  // namespace coevo::gne

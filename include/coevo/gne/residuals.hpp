@@ -5,7 +5,7 @@
 //                        ||min(lambda, d + E x - C y)||_2 )
 // r_kkt = 0 iff (y, lambda, mu) is a KKT point of the VI with ONE multiplier shared by all agents,
 // i.e. a variational GNE (Facchinei-Kanzow 2007). Nonlinear shared constraints are not covered
-// by r_kkt (only by r_nat).
+// by r_kkt (only by r_nat). Computed in the game's scalar (gne::scalar_t), returned as double.
 #pragma once
 #include <cmath>
 
@@ -18,17 +18,18 @@ namespace coevo::gne {
 /// ||y - P_K(x)(y - F(y, x))||_2 with a projector already set up for the game and state.
 /// Returns NaN when the projection fails (e.g. K(x) empty).
 template <Game G>
-double natural_residual(const G& game, const Vec& y, const Vec& x, FeasibleSetProjector& proj) {
-  Vec F, z;
+double natural_residual(const G& game, const VecX<scalar_t<G>>& y, const VecX<scalar_t<G>>& x,
+                        BasicFeasibleSetProjector<scalar_t<G>>& proj) {
+  VecX<scalar_t<G>> F, z;
   game.pseudo_gradient(y, x, F);
   if (proj.project(y - F, z) != Status::Solved) return std::numeric_limits<double>::quiet_NaN();
-  return (y - z).norm();
+  return static_cast<double>((y - z).norm());
 }
 
 /// One-shot version (sets up a projector).
 template <Game G>
-double natural_residual(const G& game, const Vec& y, const Vec& x) {
-  FeasibleSetProjector proj;
+double natural_residual(const G& game, const VecX<scalar_t<G>>& y, const VecX<scalar_t<G>>& x) {
+  BasicFeasibleSetProjector<scalar_t<G>> proj;
   proj.setup(game.local_set(), game.shared_constraints(), game.state_dimension());
   proj.set_state(x);
   return natural_residual(game, y, x, proj);
@@ -36,7 +37,10 @@ double natural_residual(const G& game, const Vec& y, const Vec& x) {
 
 /// The KKT residual (see the file comment). Empty lambda / mu mean zero multipliers.
 template <Game G>
-double kkt_residual(const G& game, const Vec& y, const Vec& lambda, const Vec& mu, const Vec& x) {
+double kkt_residual(const G& game, const VecX<scalar_t<G>>& y, const VecX<scalar_t<G>>& lambda,
+                    const VecX<scalar_t<G>>& mu, const VecX<scalar_t<G>>& x) {
+  using Real = scalar_t<G>;
+  using Vec = VecX<Real>;
   const SharedConstraints& S = game.shared_constraints();
   const Vec lam = lambda.size() == 0 ? Vec::Zero(S.rows()) : lambda;
   const Vec nu = mu.size() == 0 ? Vec::Zero(S.rows_eq()) : mu;
@@ -45,23 +49,23 @@ double kkt_residual(const G& game, const Vec& y, const Vec& lambda, const Vec& m
                         std::to_string(S.rows_eq()));
   Vec F, z(y.size());
   game.pseudo_gradient(y, x, F);
-  if (S.rows() > 0) F.noalias() += S.C.transpose() * lam;
-  if (S.rows_eq() > 0) F.noalias() += S.C_eq.transpose() * nu;
-  game.local_set().project(y - F, z);
-  double r = (y - z).norm();
+  if (S.rows() > 0) F.noalias() += S.C.template cast<Real>().transpose() * lam;
+  if (S.rows_eq() > 0) F.noalias() += S.C_eq.template cast<Real>().transpose() * nu;
+  gne::project(game.local_set(), Vec(y - F), z);
+  Real r = (y - z).norm();
   if (S.rows() > 0) {
     Vec rhs;
     S.rhs(x, rhs);
-    const Vec slack = rhs - S.C * y;
-    r = std::max(r, slack.cwiseMin(0.0).norm());
+    const Vec slack = rhs - S.C.template cast<Real>() * y;
+    r = std::max(r, slack.cwiseMin(Real(0)).norm());
     r = std::max(r, lam.cwiseMin(slack).norm());
   }
   if (S.rows_eq() > 0) {
     Vec rhs;
     S.rhs_eq(x, rhs);
-    r = std::max(r, (S.C_eq * y - rhs).norm());
+    r = std::max(r, (S.C_eq.template cast<Real>() * y - rhs).norm());
   }
-  return r;
+  return static_cast<double>(r);
 }
 
 }  // namespace coevo::gne

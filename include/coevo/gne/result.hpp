@@ -1,4 +1,5 @@
-// Result of a GNE solve (house style §3.4).
+// Result of a GNE solve (house style §3.4), in the game's scalar Real (gne::scalar_t):
+// Result = BasicResult<double>. The diagnostics in Info are double in every scalar.
 #pragma once
 #include <functional>
 #include <limits>
@@ -6,7 +7,7 @@
 #include <vector>
 
 #include "coevo/core/status.hpp"
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 
 namespace coevo::gne {
 
@@ -20,26 +21,33 @@ struct Info {
   double time_s = 0.0;
 };
 
-struct Result {
+template <typename Real>
+struct BasicResult {
   Status status = Status::Unsolved;
   std::string message = "solve() was not called";  ///< one line: why it stopped
-  Vec y;            ///< the collective decision (the v-GNE when is_usable(status))
-  Vec multipliers;  ///< shared inequality multipliers lambda >= 0 (one per row of C; the same for all agents)
-  Vec multipliers_eq;  ///< shared equality multipliers
+  VecX<Real> y;            ///< the collective decision (the v-GNE when is_usable(status))
+  VecX<Real> multipliers;  ///< shared inequality multipliers lambda >= 0 (one per row of C; the same for all agents)
+  VecX<Real> multipliers_eq;  ///< shared equality multipliers
   Info info;
   /// Rows of the constraints found inconsistent (Status::PrimalInfeasible).
   std::vector<std::string> infeasible_constraints;
 };
 
+using Result = BasicResult<double>;
+
 /// What Settings::callback sees once per iteration; return false from it to stop the solve with
 /// Status::Interrupted.
-struct IterationInfo {
+template <typename Real>
+struct BasicIterationInfo {
   int iteration = 0;
   double natural_residual = 0.0;  ///< at the current iterate (NaN on iterations without a check)
   double step = 0.0;
-  const Vec* y = nullptr;
-  const Vec* multipliers = nullptr;  ///< pFB only
+  const VecX<Real>* y = nullptr;
+  const VecX<Real>* multipliers = nullptr;  ///< pFB only
 };
-using Callback = std::function<bool(const IterationInfo&)>;
+template <typename Real>
+using BasicCallback = std::function<bool(const BasicIterationInfo<Real>&)>;
+using IterationInfo = BasicIterationInfo<double>;
+using Callback = BasicCallback<double>;
 
 }  // namespace coevo::gne

@@ -18,7 +18,7 @@
 #include <variant>
 #include <vector>
 
-#include "coevo/core/types.hpp"
+#include "coevo/core/scalar_types.hpp"
 
 namespace coevo::gne {
 
@@ -148,4 +148,12 @@ class ProductSet {
   Index m_dim = 0;
 };
 
+/// out = P_Y(z) in the scalar S (double or long double: the GNE solvers call it with the game's
+/// scalar, gne::scalar_t). The sets' data are double, exact in S; ConvexSet blocks (Ipopt) are
+/// double only and throw invalid_input for another S.
+template <typename S>
+void project(const ProductSet& Y, const VecX<S>& z, VecX<S>& out);
+
 }  // namespace coevo::gne
+
+#include "coevo/gne/detail/sets_impl.hpp"

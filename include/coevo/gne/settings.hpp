@@ -1,5 +1,7 @@
 // Settings shared by every GNE solver (one aggregate; each solver reads the fields it needs).
-// Table with defaults: docs/gne.md.
+// Table with defaults: docs/gne.md. BasicSettings<Real> is the aggregate of the solvers of a game
+// in the scalar Real (gne::scalar_t); Settings = BasicSettings<double>. Only the callback's
+// argument and the default projection_tol depend on Real.
 #pragma once
 #include <cmath>
 #include <functional>
@@ -12,7 +14,16 @@
 
 namespace coevo::gne {
 
-struct Settings {
+namespace detail {
+/// epsilon(Real) / epsilon(double): 1 in double, ~5e-4 in x87 long double.
+template <typename Real>
+constexpr double eps_ratio() {
+  return static_cast<double>(std::numeric_limits<Real>::epsilon() / static_cast<Real>(std::numeric_limits<double>::epsilon()));
+}
+}  // namespace detail
+
+template <typename Real>
+struct BasicSettings {
   /// Stop when the natural residual ||y - P_K(y - F(y, x))||_2 <= eps_abs + eps_rel * ||y||_2
   /// (and, for pFB, the KKT residual meets the same bound).
   double eps_abs = 1e-9;
@@ -43,13 +54,14 @@ struct Settings {
   bool warm_start = true;
   /// Evaluate the natural residual every `check_every` iterations (>= 1).
   int check_every = 1;
-  /// Tolerance of the inner projections (QP / Ipopt).
-  double projection_tol = 1e-15;
+  /// Tolerance of the inner projections (QP / Ipopt): 1e-15 in double, scaled by the scalar's
+  /// epsilon in a wider one.
+  double projection_tol = 1e-15 * detail::eps_ratio<Real>();
   bool verbose = false;
   std::ostream* log = nullptr;  ///< where verbose output goes (standard output when null: coevo::log_stream)
   /// Called once per iteration (core/log.hpp); returning false stops the solve with
   /// Status::Interrupted (the result still carries the residuals at the last iterate).
-  Callback callback;
+  BasicCallback<Real> callback;
 
   /// Empty when valid; otherwise names the first bad field and its value.
   [[nodiscard]] std::optional<std::string> validate() const {
@@ -75,5 +87,7 @@ struct Settings {
     return std::nullopt;
   }
 };
+
+using Settings = BasicSettings<double>;
 
 }  // namespace coevo::gne

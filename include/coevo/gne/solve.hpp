@@ -29,8 +29,10 @@ inline std::optional<Method> method_from_string(std::string_view s) {
   return std::nullopt;
 }
 
+/// In the game's scalar (gne::scalar_t<G>): Result and Settings are BasicResult / BasicSettings of it.
 template <Game G>
-Result solve(const G& game, const Vec& x, Method method, const Settings& settings = {}, const Vec& y0 = {}) {
+BasicResult<scalar_t<G>> solve(const G& game, const VecX<scalar_t<G>>& x, Method method,
+                               const BasicSettings<scalar_t<G>>& settings = {}, const VecX<scalar_t<G>>& y0 = {}) {
   switch (method) {
     case Method::Extragradient: {
       Extragradient<G> s(settings);

@@ -51,9 +51,10 @@ template <Game G>
 /// (standing:basic (ii)), found ...") when the check says Empty or NoInterior.
 void require_standing_basic(const ProductSet& Y, const SharedConstraints& S, const Vec& x, double margin = 1e-7);
 
+/// The same for a game (its sets are double data; x is rounded to double for the check).
 template <Game G>
-void require_standing_basic(const G& game, const Vec& x, double margin = 1e-7) {
-  require_standing_basic(game.local_set(), game.shared_constraints(), x, margin);
+void require_standing_basic(const G& game, const VecX<scalar_t<G>>& x, double margin = 1e-7) {
+  require_standing_basic(game.local_set(), game.shared_constraints(), Vec(x.template cast<double>()), margin);
 }
 
 }  // namespace coevo::gne

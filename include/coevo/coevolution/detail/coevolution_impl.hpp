@@ -1,7 +1,9 @@
 // Definitions of CoEvolution<Game, Solver> (included at the bottom of coevolution.hpp).
 #pragma once
+#include <Eigen/LU>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "coevo/core/errors.hpp"
 #include "coevo/core/log.hpp"
@@ -26,21 +28,39 @@ inline std::vector<Index> state_dependent_rows(const gne::SharedConstraints& S) 
   return rows;
 }
 
-inline bool any_active(const gne::SharedConstraints& S, const std::vector<Index>& rows, const Vec& y,
-                       const Vec& x, double tol) {
+template <typename Real>
+bool any_active(const gne::SharedConstraints& S, const std::vector<Index>& rows, const VecX<Real>& y,
+                const VecX<Real>& x, double tol) {
+  using std::abs;
   if (rows.empty()) return false;
-  Vec rhs;
+  VecX<Real> rhs;
   S.rhs(x, rhs);
-  const Vec slack = rhs - S.C * y;
+  const VecX<Real> slack = rhs - S.C.template cast<Real>() * y;
   for (Index r : rows)
-    if (slack(r) <= tol * (1.0 + std::abs(rhs(r)))) return true;
+    if (slack(r) <= static_cast<Real>(tol) * (1 + abs(rhs(r)))) return true;
   return false;
+}
+
+/// x* = (I - A)^{-1} b (paper def:e_GNEP (i)): CHOLMOD / sparse LU in double, a dense LU in
+/// another scalar (small systems: the extended-precision runs); `method` names the route.
+template <typename Real>
+VecX<Real> steady_state(const SpMatX<Real>& A, const VecX<Real>& b, std::string& method) {
+  if constexpr (std::is_same_v<Real, double>) {
+    const dynamics::SteadyStateSolver ss(A);
+    method = ss.method_name();
+    return ss.solve(b);
+  } else {
+    const Index n = A.rows();
+    const MatX<Real> IA = MatX<Real>::Identity(n, n) - MatX<Real>(A);
+    method = "dense_lu";
+    return Eigen::PartialPivLU<MatX<Real>>(IA).solve(b);
+  }
 }
 
 }  // namespace detail
 
 template <DynamicGame Game, gne::SolverFor<Game> Solver>
-const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
+auto CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & -> const Result& {
   if (auto err = m_settings.validate()) throw invalid_input("coevolution::Settings: " + *err);
   const Index n = m_game.state_dimension();
   if (x0.size() != n || !x0.allFinite()) {
@@ -56,11 +76,11 @@ const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
 
   Vec x = x0;
   Vec y = y0;
-  std::vector<Vec> xs;  // for the rate fit (always kept: n doubles per step)
+  std::vector<Vec> xs;  // for the rate fit (always kept: n scalars per step)
   for (int k = 0;; ++k) {
     // paper alg:two_layer, GNE computation: y_k = GNE(x_k), warm-started
-    const gne::Result& g = y.size() ? m_solver.solve(m_game, x, y) : m_solver.solve(m_game, x);
-    StepRecord rec;
+    const gne::BasicResult<Real>& g = y.size() ? m_solver.solve(m_game, x, y) : m_solver.solve(m_game, x);
+    BasicStepRecord<Real> rec;
     rec.k = k;
     rec.gne_status = g.status;
     rec.gne_iterations = g.info.iterations;
@@ -87,13 +107,13 @@ const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
     }
     // paper alg:two_layer, control deployment: x_{k+1} = A x_k + B K y_k
     const Vec x_next = m_game.next_state(y, x);
-    rec.step_norm = (x_next - x).norm();
+    rec.step_norm = static_cast<double>((x_next - x).norm());
     xs.push_back(x);
     if (m_settings.record_trajectory) {
       rec.x = x;
       rec.y = y;
     }
-    const bool done = rec.step_norm <= m_settings.eps;
+    const bool done = (x_next - x).norm() <= static_cast<Real>(m_settings.eps);
     if (m_settings.verbose)
       log_stream(m_settings.log) << "step " << k << "  ||x_{k+1} - x_k|| " << rec.step_norm << "  GNE "
                                  << coevo::to_string(rec.gne_status) << " in " << rec.gne_iterations
@@ -136,7 +156,7 @@ const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
 
   // Observed rate: e_k = ||x_k - x_K||, fit over the steps well above the final accuracy.
   std::vector<double> e;
-  for (const Vec& xk : xs) e.push_back((xk - R.x_final).norm());
+  for (const Vec& xk : xs) e.push_back(static_cast<double>((xk - R.x_final).norm()));
   if (!e.empty()) e.pop_back();  // e_K = 0
   // x_K is within ~eps / (1 - rate) of x*: keep the points four orders above that.
   const double floor = std::max(1e4 * m_settings.eps, 1e-12 * (e.empty() ? 0.0 : e.front()));
@@ -144,23 +164,25 @@ const Result& CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & {
 
   // Definition def:e_GNEP at x* = (I - A)^{-1} B K y_K.
   if (m_settings.check_equilibrium && R.converged) {
-    EquilibriumCheck& C = R.equilibrium;
-    const dynamics::SteadyStateSolver ss(m_game.A());
-    C.steady_state_method = ss.method_name();
-    C.x_star = ss.solve(m_game.B() * m_game.input(y));  // paper def:e_GNEP (i)
-    const gne::Result& g = m_solver.solve(m_game, C.x_star, y);
+    BasicEquilibriumCheck<Real>& C = R.equilibrium;
+    C.x_star = detail::steady_state<Real>(m_game.A(), Vec(m_game.B() * m_game.input(y)),
+                                          C.steady_state_method);  // paper def:e_GNEP (i)
+    const gne::BasicResult<Real>& g = m_solver.solve(m_game, C.x_star, y);
     if (is_usable(g.status)) {
       C.y_star = g.y;
-      C.steady_state_residual = (m_game.next_state(C.y_star, C.x_star) - C.x_star).norm();
+      C.steady_state_residual = static_cast<double>((m_game.next_state(C.y_star, C.x_star) - C.x_star).norm());
       C.gne_residual = gne::natural_residual(m_game, C.y_star, C.x_star);  // paper eq:vGNE
-      if constexpr (gne::GameWithCosts<Game>) {
+      if constexpr (gne::GameWithCosts<Game> && std::is_same_v<Real, double>) {
         const auto br = gne::best_response_check(m_game, C.y_star, C.x_star);  // paper eq:standard_GNE
         C.best_response_decrease = is_usable(br.status) ? br.max_decrease
                                                         : std::numeric_limits<double>::infinity();
+      } else if constexpr (gne::GameWithCosts<Game>) {
+        C.best_response_decrease = std::numeric_limits<double>::quiet_NaN();  // double-only QP: not checked
       } else {
         C.best_response_decrease = 0.0;
       }
-      C.residual = std::max({C.steady_state_residual, C.gne_residual, C.best_response_decrease});
+      C.residual = std::max(C.steady_state_residual, C.gne_residual);
+      if (!std::isnan(C.best_response_decrease)) C.residual = std::max(C.residual, C.best_response_decrease);
       C.done = true;
     } else {
       C.residual = std::numeric_limits<double>::infinity();

@@ -6,7 +6,7 @@
 namespace coevo::gne {
 
 template <Game G, ProjectionMethod Method>
-const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& x, const Vec* y0) {
+auto ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& x, const Vec* y0) -> const Result& {
   constexpr const char* who = Method == ProjectionMethod::Extragradient ? "Extragradient::solve" : "SolodovTseng::solve";
   detail::check_settings(m_settings);
   detail::check_game(game, x, y0, who);
@@ -37,16 +37,16 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
   r.info.projections = 1;
 
   // step: fixed 1/ell-based for extragradient; initial trial step for Solodov-Tseng
-  double tau = s.step;
+  Real tau = static_cast<Real>(s.step);
   const auto consts = detail::constants_of(game);
   if (tau <= 0) {
-    if (consts && consts->ell > 0) tau = s.step_factor / consts->ell;
-    else tau = Method == ProjectionMethod::Extragradient ? 0.0 : 1.0;
+    if (consts && consts->ell > 0) tau = static_cast<Real>(s.step_factor) / static_cast<Real>(consts->ell);
+    else tau = Method == ProjectionMethod::Extragradient ? Real(0) : Real(1);
   }
   // extragradient without an exact ell (none, or a local estimate): halve the step whenever
   // tau ||F(y) - F(z)|| <= nu ||y - z|| fails, which is what the 1/ell bound guarantees globally
   bool safeguard = s.step <= 0 && !(consts && consts->exact);
-  if (tau <= 0) tau = 1.0;
+  if (tau <= 0) tau = 1;
   std::string note;
   if (consts && consts->exact && consts->eta <= 0)
     note = consts->eta < 0 ? " (F is not monotone: eta = lambda_min(sym dF/dy) = " + std::to_string(consts->eta) +
@@ -55,11 +55,11 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
                                  " <= 0; the solution may not be unique)";
 
   Vec& y = r.y;
-  detail::Watchdog watchdog;
+  detail::Watchdog<Real> watchdog;
   // The solver's bound is checked against stop_factor x tolerance; when it passes, the natural
   // residual is recomputed at y and must meet the tolerance itself, else the bound is tightened
   // (at most three times: beyond that the projections limit the accuracy, and finish() says so).
-  double stop_factor = 1.0;
+  Real stop_factor = 1;
   int tightenings = 0;
   bool ok = false;
   std::string why = "iteration limit reached";
@@ -73,7 +73,7 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
                     : "F(y, x) is not finite at an iterate";
       break;
     }
-    double bound = 0;
+    Real bound = 0;
     // trial point z = P_K(y - tau F(y)) with backtracking where needed
     for (int bt = 0;; ++bt) {
       m_w = y - tau * m_F;
@@ -84,17 +84,17 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
         why = "the projection onto K(x) failed: " + m_proj.message();
         break;
       }
-      const double dyz = (y - m_z).norm();
-      bound = dyz / std::min(tau, 1.0);
+      const Real dyz = (y - m_z).norm();
+      bound = dyz / std::min(tau, Real(1));
       if (bound <= stop_factor * detail::tolerance(s, y)) break;
       game.pseudo_gradient(m_z, x, m_Fz);
       ++r.info.pseudo_gradient_evaluations;
-      if (!m_Fz.allFinite()) m_Fz.setConstant(std::numeric_limits<double>::infinity());  // forces a backtrack
+      if (!m_Fz.allFinite()) m_Fz.setConstant(std::numeric_limits<Real>::infinity());  // forces a backtrack
       else watchdog.probe(y, m_F, m_z, m_Fz);
-      const bool armijo = tau * (m_F - m_Fz).norm() <= s.armijo_nu * dyz;
+      const bool armijo = tau * (m_F - m_Fz).norm() <= static_cast<Real>(s.armijo_nu) * dyz;
       if (Method == ProjectionMethod::Extragradient && !safeguard) break;
       if (armijo) break;
-      tau *= s.backtrack;
+      tau *= static_cast<Real>(s.backtrack);
       if (bt > 200 || tau < 1e-300) {
         r.status = Status::NumericalError;
         why = "step size underflow in the backtracking";
@@ -103,7 +103,7 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
     }
     if (r.status == Status::PrimalInfeasible || r.status == Status::NumericalError) break;
     if (s.callback) {
-      IterationInfo info{it, bound, tau, &y, nullptr};
+      BasicIterationInfo<Real> info{it, static_cast<double>(bound), static_cast<double>(tau), &y, nullptr};
       if (!s.callback(info)) {
         r.status = Status::Interrupted;
         why = "stopped by the callback";
@@ -115,15 +115,15 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
       r.info.projections += 1;
       r.info.pseudo_gradient_evaluations += 1;
       // a failed projection (NaN) is not retried here: finish() reports it
-      if (!(nat > detail::tolerance(s, y)) || tightenings == 3) {
+      if (!(nat > static_cast<double>(detail::tolerance(s, y))) || tightenings == 3) {
         ok = true;
         why = "converged";
         break;
       }
-      stop_factor *= 0.1;
+      stop_factor *= Real(0.1);
       ++tightenings;
     }
-    if (watchdog.diverging(bound, it, y)) {
+    if (watchdog.diverging(static_cast<double>(bound), it, y)) {
       r.status = Status::NumericalError;
       why = watchdog.diverging_message();
       break;
@@ -140,16 +140,16 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
       ++r.info.projections;
     } else {
       m_d = (y - m_z) - tau * (m_F - m_Fz);
-      const double dd = m_d.squaredNorm();
-      const double rho = dd > 0 ? (y - m_z).dot(m_d) / dd : 1.0;
-      m_w = y - s.relaxation * rho * m_d;
+      const Real dd = m_d.squaredNorm();
+      const Real rho = dd > 0 ? (y - m_z).dot(m_d) / dd : Real(1);
+      m_w = y - static_cast<Real>(s.relaxation) * rho * m_d;
       if (m_proj.project(m_w, y) != Status::Solved) {
         r.status = Status::NumericalError;
         why = "the projection onto K(x) failed: " + m_proj.message();
         break;
       }
       ++r.info.projections;
-      tau *= s.step_growth;
+      tau *= static_cast<Real>(s.step_growth);
     }
     if (timer.seconds() > s.time_limit_s) {
       r.status = Status::TimeLimit;
@@ -158,7 +158,7 @@ const Result& ProjectionSolver<G, Method>::solve_impl(const G& game, const Vec& 
     }
   }
   r.info.iterations = it;
-  r.info.step = tau;
+  r.info.step = static_cast<double>(tau);
   note += watchdog.note();
   if (r.status == Status::PrimalInfeasible) {
     detail::report_infeasible(r, m_proj);

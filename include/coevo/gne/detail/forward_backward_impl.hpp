@@ -6,7 +6,7 @@
 namespace coevo::gne {
 
 template <Game G>
-const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const Vec* y0, const Vec* lambda0) {
+auto ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const Vec* y0, const Vec* lambda0) -> const Result& {
   detail::check_settings(m_settings);
   detail::check_game(game, x, y0, "ForwardBackward::solve");
   const Settings& s = m_settings;
@@ -29,17 +29,17 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
     if (lambda0->size() != l + le)
       throw invalid_input("ForwardBackward::solve: lambda0 must have " + std::to_string(l + le) +
                           " entries (inequality then equality rows), got " + std::to_string(lambda0->size()));
-    lam = lambda0->head(l).cwiseMax(0.0);
+    lam = lambda0->head(l).cwiseMax(Real(0));
     mu = lambda0->tail(le);
   } else if (s.warm_start && m_result.multipliers.size() == l && m_result.multipliers_eq.size() == le &&
              m_result.y.size() == p) {
     lam = m_result.multipliers;
     mu = m_result.multipliers_eq;
   }
-  Y.project(start, y);
+  gne::project(Y, start, y);
   // pFB never projects onto K(x) while it iterates; one projection here finds an empty K(x)
   // at once (with the rows that conflict) instead of after max_iter diverging dual steps
-  if ((l + le) > 0 && m_proj.route() != FeasibleSetProjector::Route::Ipopt) {
+  if ((l + le) > 0 && m_proj.route() != ProjectionRoute::Ipopt) {
     Vec yk(p);
     if (m_proj.project(y, yk) == Status::PrimalInfeasible && !m_proj.conflicting().empty()) {
       ++r.info.projections;
@@ -97,7 +97,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   // with estimated constants (not exact), keep alpha <= step_factor * eta / L^2 for the largest
   // local Lipschitz ratio L seen along the iterates (a safeguard, not a guarantee)
   const bool adapt = s.step <= 0 && !(consts && consts->exact);
-  detail::Watchdog watchdog;
+  detail::Watchdog<Real> watchdog;
   double L_seen = consts ? consts->ell : 0.0, eta0 = consts ? consts->eta : 0.0;
   Vec Fprev, yprev;
   Vec rhs, rhs_eq, F, ynew(p), g, ext;
@@ -105,7 +105,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
   S.rhs_eq(x, rhs_eq);
   bool ok = false;
   std::string why = "iteration limit reached";
-  double tol_kkt = detail::tolerance(s, y);
+  double tol_kkt = static_cast<double>(detail::tolerance(s, y));
   int it = 0;
   for (; it < s.max_iter; ++it) {
     game.pseudo_gradient(y, x, F);
@@ -116,9 +116,9 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
       break;
     }
     if (adapt && Fprev.size() == p) {
-      const double dy = (y - yprev).norm();
+      const double dy = static_cast<double>((y - yprev).norm());
       if (dy > 0) {
-        const double Lk = (F - Fprev).norm() / dy;
+        const double Lk = static_cast<double>((F - Fprev).norm()) / dy;
         if (Lk > L_seen && eta0 > 0) {
           L_seen = Lk;
           const double c = L_seen * L_seen / (2 * eta0);
@@ -130,13 +130,13 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
     if (Fprev.size() == p) watchdog.probe(y, F, yprev, Fprev);
     Fprev = F, yprev = y;
     g = F;
-    if (l > 0) g.noalias() += S.C.transpose() * lam;
-    if (le > 0) g.noalias() += S.C_eq.transpose() * mu;
-    Y.project(y - alpha * g, ynew);
+    if (l > 0) g.noalias() += S.C.template cast<Real>().transpose() * lam;
+    if (le > 0) g.noalias() += S.C_eq.template cast<Real>().transpose() * mu;
+    gne::project(Y, Vec(y - static_cast<Real>(alpha) * g), ynew);
     ext = 2 * ynew - y;
-    if (l > 0) lam = (lam + beta * (S.C * ext - rhs)).cwiseMax(0.0);
-    if (le > 0) mu += beta * (S.C_eq * ext - rhs_eq);
-    const double move = (ynew - y).norm() / alpha;
+    if (l > 0) lam = (lam + static_cast<Real>(beta) * (S.C.template cast<Real>() * ext - rhs)).cwiseMax(Real(0));
+    if (le > 0) mu += static_cast<Real>(beta) * (S.C_eq.template cast<Real>() * ext - rhs_eq);
+    const double move = static_cast<double>((ynew - y).norm()) / alpha;
     y.swap(ynew);
     if (!y.allFinite() || !lam.allFinite()) {
       r.status = Status::NumericalError;
@@ -148,7 +148,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
       kkt = kkt_residual(game, y, lam, mu, x);
       if (kkt <= tol_kkt) {
         const double nat = natural_residual(game, y, x, m_proj);
-        if (nat <= detail::tolerance(s, y)) {
+        if (nat <= static_cast<double>(detail::tolerance(s, y))) {
           ok = true;
           why = "converged";
         } else {
@@ -163,7 +163,7 @@ const Result& ForwardBackward<G>::solve_impl(const G& game, const Vec& x, const 
       break;
     }
     if (s.callback) {
-      IterationInfo info{it, kkt, alpha, &y, &lam};
+      BasicIterationInfo<Real> info{it, kkt, alpha, &y, &lam};
       if (!s.callback(info)) {
         r.status = Status::Interrupted;
         why = "stopped by the callback";

@@ -18,7 +18,7 @@ namespace coevo::gne::detail {
 
 /// Throws invalid_input unless the game's sizes are consistent and x, y0 fit.
 template <Game G>
-void check_game(const G& game, const Vec& x, const Vec* y0, const char* who) {
+void check_game(const G& game, const VecX<scalar_t<G>>& x, const VecX<scalar_t<G>>* y0, const char* who) {
   const Index p = game.dimension(), n = game.state_dimension();
   std::ostringstream os;
   if (p < 1) os << who << ": the game has no decision variables";
@@ -43,14 +43,21 @@ void check_game(const G& game, const Vec& x, const Vec* y0, const char* who) {
   game.shared_constraints().validate(p, n);
 }
 
-inline void check_settings(const Settings& s) {
+template <typename Real>
+void check_settings(const BasicSettings<Real>& s) {
   if (auto msg = s.validate()) throw invalid_input(*msg);
 }
 
-inline std::ostream& log_stream(const Settings& s) { return coevo::log_stream(s.log); }
+template <typename Real>
+std::ostream& log_stream(const BasicSettings<Real>& s) {
+  return coevo::log_stream(s.log);
+}
 
 /// The tolerance of the stopping test at the point y.
-inline double tolerance(const Settings& s, const Vec& y) { return s.eps_abs + s.eps_rel * y.norm(); }
+template <typename Real>
+Real tolerance(const BasicSettings<Real>& s, const VecX<Real>& y) {
+  return static_cast<Real>(s.eps_abs) + static_cast<Real>(s.eps_rel) * y.norm();
+}
 
 /// Constants of the game if it knows them.
 template <Game G>
@@ -60,7 +67,8 @@ std::optional<MonotonicityConstants> constants_of(const G& game) {
 }
 
 /// Fills result.status/message for an infeasible K(x) found by the projector.
-inline void report_infeasible(Result& r, const FeasibleSetProjector& proj) {
+template <typename Real>
+void report_infeasible(BasicResult<Real>& r, const BasicFeasibleSetProjector<Real>& proj) {
   r.status = Status::PrimalInfeasible;
   r.infeasible_constraints = proj.conflicting();
   std::string names;
@@ -71,7 +79,8 @@ inline void report_infeasible(Result& r, const FeasibleSetProjector& proj) {
 }
 
 /// Up to six entries of v, for messages.
-inline std::string short_vector(const Vec& v) {
+template <typename Real>
+std::string short_vector(const VecX<Real>& v) {
   std::ostringstream os;
   os.precision(6);
   os << '(';
@@ -89,12 +98,14 @@ inline std::string short_vector(const Vec& v) {
 ///     seen not monotone). For a monotone Lipschitz F the iterates of the projection methods are
 ///     Fejér monotone towards the solution set, so their residual stays within a constant factor
 ///     of the first one; growth by orders of magnitude means no solution or a non-monotone F.
+template <typename Real>
 class Watchdog {
  public:
+  using Vec = VecX<Real>;
   void probe(const Vec& u, const Vec& Fu, const Vec& v, const Vec& Fv) {
     m_dF = Fu - Fv;
     m_du = u - v;
-    const double m = m_dF.dot(m_du), scale = m_dF.norm() * m_du.norm();
+    const double m = static_cast<double>(m_dF.dot(m_du)), scale = static_cast<double>(m_dF.norm() * m_du.norm());
     if (!(scale > 0) || !std::isfinite(m) || !(m < -1e-8 * scale)) return;
     if (m_u.size() == 0 || m / scale < m_worst / m_worst_scale) {
       m_worst = m;
@@ -115,7 +126,7 @@ class Watchdog {
     if (!(residual > growth * m_first)) return false;
     std::ostringstream os;
     os << "diverging: the residual grew from " << m_first << " (iteration " << m_first_iteration << ") to " << residual
-       << " (iteration " << iteration << "), ||y|| = " << y.norm();
+       << " (iteration " << iteration << "), ||y|| = " << static_cast<double>(y.norm());
     m_message = os.str();
     return true;
   }
@@ -151,11 +162,12 @@ class Watchdog {
 ///                                             inconsistent rows, else NumericalError
 /// `note` (e.g. "F is not strongly monotone") ends the message whatever the outcome.
 template <Game G>
-void finish(const G& game, const Vec& x, FeasibleSetProjector& proj, const Settings& s, Result& r, bool stopped_ok,
-            const std::string& why, const Timer& timer, const std::string& note = {}) {
+void finish(const G& game, const VecX<scalar_t<G>>& x, BasicFeasibleSetProjector<scalar_t<G>>& proj,
+            const BasicSettings<scalar_t<G>>& s, BasicResult<scalar_t<G>>& r, bool stopped_ok, const std::string& why,
+            const Timer& timer, const std::string& note = {}) {
   r.info.natural_residual = natural_residual(game, r.y, x, proj);
   const double nat = r.info.natural_residual;
-  const double tol = tolerance(s, r.y);
+  const double tol = static_cast<double>(tolerance(s, r.y));
   std::ostringstream os;
   if (r.status == Status::Interrupted) {  // Settings::callback returned false: report, keep the status
     if (!std::isnan(nat) && r.multipliers.size() == 0) {
@@ -170,7 +182,7 @@ void finish(const G& game, const Vec& x, FeasibleSetProjector& proj, const Setti
     return;
   }
   if (std::isnan(nat)) {
-    if (proj.route() != FeasibleSetProjector::Route::Ipopt && !proj.conflicting().empty()) {
+    if (proj.route() != ProjectionRoute::Ipopt && !proj.conflicting().empty()) {
       report_infeasible(r, proj);
       r.message += note;
       r.info.time_s = timer.seconds();
