@@ -1,4 +1,4 @@
-// The best-response check: the user-facing evidence that y is a GNE (paper eq:standard_GNE).
+// The best-response check (double games): the user-facing evidence that y is a GNE (paper eq:standard_GNE).
 // For each agent i, with the others fixed at y_{-i},
 //   BR_i = argmin { J_i(w, y_{-i}, x) : w in Y_i, (w, y_{-i}) in Omega(x) },
 //   decrease_i = J_i(y) - J_i(BR_i, y_{-i}) >= 0,

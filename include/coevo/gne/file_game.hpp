@@ -1,6 +1,6 @@
 // Games from files in the `gnep-anchor/1` JSON format (docs/gne.md describes it; the
 // shared gnep/ test set outside the repository is its specification). Expressions (params, defs, cost, F, g) are evaluated with muparser (a PRIVATE
-// dependency of libcoevo): `x[k]` is renamed to a muparser variable, nothing else is rewritten.
+// dependency of libcoevo): `x[k]` is renamed to a muparser variable, nothing else is rewritten. Double only.
 //
 //   auto prob = coevo::gne::read_gnep_file("harker1991.json");   // throws parse_error
 //   if (!prob.variational_reformulation()) ...                  // gnep_player_convex

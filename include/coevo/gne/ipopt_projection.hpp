@@ -1,7 +1,7 @@
 // Projection onto K(x) = Y ∩ Omega(x) for general convex sets, as the NLP
 //   min 1/2 ||y - z||^2  s.t.  y in Y (boxes as bounds, balls and ConvexSets as g(y) <= 0,
 //   polyhedral blocks as rows),  C y <= d + E x,  C_eq y = d_eq + E_eq x,  g_k(y, x) <= 0,
-// solved by Ipopt (coevo::nlp::solve). Dense derivatives: meant for up to a few hundred variables.
+// solved by Ipopt (coevo::nlp::solve). Dense derivatives: meant for up to a few hundred variables. Double only.
 #pragma once
 #include <string>
 

@@ -1,4 +1,4 @@
-// The v-GNE of an AFFINE game over a polyhedral K(x) = {G y <= h, G_eq y = h_eq} (local rows and
+// Double only. The v-GNE of an AFFINE game over a polyhedral K(x) = {G y <= h, G_eq y = h_eq} (local rows and
 // shared rows together) as ONE problem for Ipopt: the VI's KKT system written as the convex QP
 //   min_{y, lambda, mu}  y'M y + q'y + h'lambda + h_eq'mu
 //   s.t.  M y + q + G'lambda + G_eq'mu = 0,   G y <= h,   G_eq y = h_eq,   lambda >= 0,
