@@ -60,8 +60,16 @@ void check_omega(double omega, const char* what) {
 
 }  // namespace
 
-Constants::Constants(const Problem& pb) {
-  pb.check();
+Constants::Constants(const Problem& problem) {
+  problem.check();
+  // with a pre-stabilizing H the game sees A + B H (problem.hpp): work on that copy
+  Problem closed;
+  if (problem.H) {
+    closed = problem;
+    closed.A = problem.closed_loop_A();
+    closed.H.reset();
+  }
+  const Problem& pb = problem.H ? closed : problem;
   const Index n = pb.n(), p = pb.p(), N = pb.N();
   if (any_dense(pb) && n > kDenseMaxN)
     validate::fail("problem::Constants: Q_i", "scalar or diagonal weights when n > " + std::to_string(kDenseMaxN),

@@ -247,7 +247,7 @@ Agent agent(const Fields& f, Index n, Index m, const Context& cx) {
 }
 
 Problem parse_document(const Fields& f, const Context& cx) {
-  refuse_unknown(f, {"schema", "name", "n", "m", "A", "B", "x0", "agents", "shared", "next_state_bounds"});
+  refuse_unknown(f, {"schema", "name", "n", "m", "A", "B", "x0", "agents", "shared", "next_state_bounds", "H"});
   const std::string schema = f.string("schema");
   if (schema != kSchema) f.fail("schema", "expected \"" + std::string(kSchema) + "\", got \"" + schema + "\"");
   Problem pb;
@@ -256,6 +256,7 @@ Problem parse_document(const Fields& f, const Context& cx) {
   pb.A = matrix(f, "A", n, n, cx);
   pb.B = matrix(f, "B", n, m, cx);
   if (f.has("x0")) pb.x0 = vector(f, "x0", n, true);
+  if (f.has("H")) pb.H = dense_matrix(f, "H", m, n, cx);  // pre-stabilizing u = H x + K y
   const json& ag = f.get("agents");
   if (!ag.is_array() || ag.empty()) f.fail("agents", "expected a non-empty list of agents");
   if (static_cast<Index>(ag.size()) > cx.limits.max_dimension) f.fail("agents", "more agents than max_dimension");
@@ -356,6 +357,7 @@ json document(const Problem& pb, const std::optional<std::pair<std::string, std:
   j["A"] = mtx ? json(mtx->first) : triplets_of(pb.A);
   j["B"] = mtx ? json(mtx->second) : triplets_of(pb.B);
   if (pb.x0.size() > 0) j["x0"] = vec_of(pb.x0);
+  if (pb.H) j["H"] = rows_of(*pb.H);
   json agents = json::array();
   for (const auto& a : pb.agents) {
     json o;

@@ -30,7 +30,7 @@ certificate::LightTouchProblem to_light_touch(const Problem& problem, const Ligh
     }
   }
   certificate::LightTouchProblem lt;
-  lt.A = Mat(problem.A);
+  lt.A = Mat(problem.closed_loop_A());  // A + B H with a pre-stabilizing H
   if (props.kbar_uniform) {
     // Bbar = [B G ... B G] (N copies of B G, G = Kbar_1): the certificate module's N-copy form
     lt.B = props.kbar_identity ? Mat(problem.B) : Mat(problem.B * problem.agents.front().Kbar);

@@ -122,6 +122,11 @@ Mat Problem::Kbar() const {
 
 Vec Problem::initial_state() const { return x0.size() == 0 ? Vec(Vec::Zero(n())) : x0; }
 
+SpMat Problem::closed_loop_A() const {
+  if (!H) return A;
+  return SpMat(A + (B * (*H)).sparseView());  // u = H x + K y: x+ = (A + B H) x + B K y
+}
+
 bool Problem::has_expression_costs() const {
   return std::any_of(agents.begin(), agents.end(), [](const Agent& a) { return std::holds_alternative<ExpressionCost>(a.cost); });
 }
@@ -201,6 +206,10 @@ void Problem::check() const {
     check_size(x0, n, "x0");
     check_finite(x0, "x0");
   }
+  if (H) {
+    check_dims(H->rows(), H->cols(), m, n, "H");
+    check_finite(*H, "H");
+  }
 }
 
 Properties Problem::validate() const {
@@ -211,8 +220,9 @@ Properties Problem::validate() const {
   pr.m = m;
   pr.N = N();
   pr.p = p();
-  pr.symmetric_A = dynamics::is_symmetric(A);
-  pr.spectral_radius = pr.symmetric_A ? dynamics::spectral_radius_symmetric(A) : dynamics::spectral_radius(A);
+  const SpMat Acl = closed_loop_A();
+  pr.symmetric_A = dynamics::is_symmetric(Acl);
+  pr.spectral_radius = pr.symmetric_A ? dynamics::spectral_radius_symmetric(Acl) : dynamics::spectral_radius(Acl);
   pr.schur = pr.spectral_radius < 1.0;
   pr.kbar_uniform = true;
   pr.kbar_identity = true;
@@ -223,7 +233,8 @@ Properties Problem::validate() const {
   }
   pr.design_ready = pr.schur;
   if (!pr.schur)
-    pr.message = "A has spectral radius " + num(pr.spectral_radius) + " >= 1" + std::string(validate::kPreStabilizingHint);
+    pr.message = std::string(H ? "A + B H" : "A") + " has spectral radius " + num(pr.spectral_radius) + " >= 1" +
+                 std::string(validate::kPreStabilizingHint);
   return pr;
 }
 
@@ -240,7 +251,7 @@ gne::QuadraticGame make_game(const Problem& problem, double omega) {
 namespace detail {
 
 gne::QuadraticGame tracking_game(const Problem& problem, double omega) {
-  gne::QuadraticGame game(problem.A, problem.B);  // eq:linear_dynamics
+  gne::QuadraticGame game(problem.closed_loop_A(), problem.B);  // eq:linear_dynamics (A + B H with H)
   const Index p = problem.p();
   std::vector<Triplet> poly;
   std::vector<double> poly_h;

@@ -101,7 +101,7 @@ struct StateBounds {
 struct Properties {
   Index n = 0, m = 0, N = 0, p = 0;
   bool symmetric_A = false;
-  double spectral_radius = 0.0;  ///< of A (dense eigensolver or Arnoldi)
+  double spectral_radius = 0.0;  ///< of A + B H (A without H; dense eigensolver or Arnoldi)
   bool schur = false;            ///< spectral_radius < 1 (Theorem th:stability needs it)
   bool kbar_identity = false;    ///< every Kbar_i = I_m (the paper's K_i = omega I_m)
   bool kbar_uniform = false;     ///< every Kbar_i equal (then Bbar = [B Kbar_1 ... B Kbar_1])
@@ -120,6 +120,10 @@ struct Problem {
   std::vector<SharedRows> shared;
   std::optional<StateBounds> next_state_bounds;
   Vec x0;  ///< initial state (size n; empty: zero)
+  /// Optional pre-stabilizing state feedback (remark after Theorem th:stability): the regulator
+  /// applies u = H x + K y through B, so the loop, the game and the designs see A + B H (m x n,
+  /// dense). gain::prestabilize (coevo/gain/prestabilize.hpp) designs one; docs/gains.md.
+  std::optional<Mat> H;
 
   [[nodiscard]] Index n() const { return A.rows(); }
   [[nodiscard]] Index m() const { return B.cols(); }
@@ -132,6 +136,8 @@ struct Problem {
   [[nodiscard]] Mat Kbar() const;
   /// The initial state (x0, or zero when x0 is empty).
   [[nodiscard]] Vec initial_state() const;
+  /// A + B H when H is set (the closed-loop matrix every consumer uses), A otherwise.
+  [[nodiscard]] SpMat closed_loop_A() const;
   /// True when some agent's f_i is an ExpressionCost (then make_expression_game, not make_game).
   [[nodiscard]] bool has_expression_costs() const;
 

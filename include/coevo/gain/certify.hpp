@@ -1,0 +1,56 @@
+// The certificate of Theorem th:stability / eq:LMI for one fixed gain K, in frequency form.
+//
+// eq:LMI at K with lambda = 1 (homogeneous) is, after the Schur complement and Y = rho^2 X, the
+// discrete-time bounded-real LMI of (A / rho, B K / rho, (theta/eta) I) at level 1 (the derivation
+// of docs/exact-design.md section 1 with omega Bbar replaced by B K and c omega by theta/eta).
+// By the KYP lemma it is feasible iff rho > sr(A) and
+//
+//     (theta(K) / eta(K)) * h_K(rho) <= 1,    h_K(rho) = sup_{|z|=1} ||(rho z I - A)^{-1} B K||_2,
+//
+// with eta(K), theta(K) of the game at gain K (gain/model.hpp). certify_gain evaluates the ratio
+// and builds the rigorous certificate with the exact designer (certificate::ExactDesigner on
+// (A, B K, N = 1, theta(K), constant eta(K)): the Riccati X of eq:LMI_test at omega = 1 proven by
+// kyp_check_lmi_test, or the rigorous frequency bound for symmetric A); `certified` means that
+// certificate holds at omega = 1, i.e. at K itself (docs/gains.md section 1).
+//
+//   coevo::gain::GainModel g(pb);
+//   auto c = coevo::gain::certify_gain(g, K, 0.9);     // c.certified, c.ratio, c.X
+#pragma once
+#include <limits>
+#include <string>
+
+#include "coevo/certificate/exact_design.hpp"
+#include "coevo/gain/model.hpp"
+
+namespace coevo::gain {
+
+struct CertifySettings {
+  ThetaMode theta = ThetaMode::Exact;
+  certificate::ExactSettings exact;  ///< of the exact designer that builds the certificate
+};
+
+struct GainCertificate {
+  bool certified = false;  ///< the rigorous certificate holds at K (Riccati/LMI or frequency bound)
+  std::string message;
+  double rho = 0.0;
+  double eta = 0.0, theta = 0.0;  ///< of the game at K
+  double h = std::numeric_limits<double>::quiet_NaN();        ///< h_K(rho) (estimate)
+  double h_upper = std::numeric_limits<double>::quiet_NaN();  ///< rigorous bound (frequency backing)
+  double ratio = std::numeric_limits<double>::infinity();     ///< theta h / eta (<= 1: feasible)
+  certificate::Backing backing = certificate::Backing::None;
+  Mat X;           ///< eq:LMI's X (Riccati backing), lambda = 1
+  double c = 0.0;  ///< theta / eta as used in the LMI (theta floored at 1e-300)
+  double seconds = 0.0;
+};
+
+/// Throws coevo::invalid_input for a K of the wrong size or not finite, rho outside (0, 1].
+/// eta(K) <= 0: not certified (the message says so), no exception.
+[[nodiscard]] GainCertificate certify_gain(const GainModel& model, const Mat& K, double rho,
+                                           const CertifySettings& settings = {});
+
+/// h_K(rho) = sup_{|z|=1} ||(rho z I - A)^{-1} M||_2 for an n x k matrix M (B K): the two-point
+/// formula for symmetric A (sparse Cholesky), the level-set iteration otherwise (dense A). +inf
+/// when rho <= sr(A).
+[[nodiscard]] double resolvent_gain(const GainModel& model, const Mat& M, double rho);
+
+}  // namespace coevo::gain
