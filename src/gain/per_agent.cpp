@@ -140,10 +140,37 @@ double PerAgentCertifier::ray(const Vec& d) const {
   if (!m_stable) return 0.0;
   const double tmax = 1.0 / d.maxCoeff();
   if (ratio(tmax * d) <= 1.0) return tmax;
-  double lo = 0.0, hi = tmax;  // r(0 d) = 0 < 1; r increasing along the ray: one crossing
-  while (hi - lo > m_settings.ray_tol * hi) {
+  // r(0 d) = 0 < 1 and r increases along the ray: one crossing. Illinois regula falsi on
+  // f(t) = r(t d) - 1, after bisection while f(hi) is infinite (eta(t d) <= 0 beyond some t)
+  double lo = 0.0, hi = tmax, flo = -1.0, fhi = ratio(hi * d) - 1.0;
+  while (!std::isfinite(fhi) && hi - lo > m_settings.ray_tol * hi) {
     const double mid = 0.5 * (lo + hi);
-    (ratio(mid * d) <= 1.0 ? lo : hi) = mid;
+    const double fm = ratio(mid * d) - 1.0;
+    if (fm <= 0.0) {
+      lo = mid;
+      flo = fm;
+    } else {
+      hi = mid;
+      fhi = fm;
+    }
+  }
+  int side = 0;
+  for (int it = 0; it < 200 && hi - lo > m_settings.ray_tol * hi; ++it) {
+    double t = hi - fhi * (hi - lo) / (fhi - flo);
+    if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+    const double ft = ratio(t * d) - 1.0;
+    if (ft <= 0.0) {
+      lo = t;
+      flo = ft;
+      if (side == -1) fhi *= 0.5;
+      side = -1;
+    } else {
+      hi = t;
+      fhi = ft;
+      if (side == 1) flo *= 0.5;
+      side = 1;
+    }
+    if (ft == 0.0) break;
   }
   return lo;
 }
@@ -210,7 +237,7 @@ void compass(const PerAgentCertifier& c, PerAgentResult& r, const std::vector<Ve
         if (!(d.maxCoeff() > 0.0) || d == best_d) continue;
         d /= d.maxCoeff();
         const double v = eval(d, pt);
-        if (v > best * (1.0 + 1e-14) + 1e-300) {
+        if (v > best + 1e-13 * std::abs(best) + 1e-300) {
           best = v;
           best_d = d;
           r.omega_boundary = pt;
@@ -219,6 +246,7 @@ void compass(const PerAgentCertifier& c, PerAgentResult& r, const std::vector<Ve
         }
       }
     if (!improved) step *= 0.5;
+    else step = std::min(2.0 * step, s.initial_step);  // expand after a success (fewer zig-zags)
     ++it;
     PerAgentInfo info{it, best, step, r.omega_boundary};
     if (s.verbose && improved) log_stream(s.log) << "per-agent " << to_string(r.objective) << " step " << it << ": objective " << best << ", step " << step << '\n';

@@ -2,6 +2,7 @@
 // eq:control_opt, the pre-stabilizing feedback H, and the independent verification of a gain.
 #pragma once
 #include "coevo/gain/certify.hpp"
+#include "coevo/gain/matrix.hpp"
 #include "coevo/gain/model.hpp"
 #include "coevo/gain/per_agent.hpp"
 #include "coevo/gain/prestabilize.hpp"

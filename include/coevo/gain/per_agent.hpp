@@ -8,7 +8,7 @@
 // and omega is certified iff rho > sr(A) and r(omega) = theta(D) h(D) / eta(D) <= 1. Along a ray
 // omega = t d, theta and h are linear in t and eta(t) = lambda_min(t^2 S + R) is concave in
 // s = t^2 with eta(0) > 0, so r(t d) = t^2 c(d) / eta(s) is strictly increasing: the certified set
-// is star-shaped about 0 and each ray crosses the boundary once (t*(d), found by bisection).
+// is star-shaped about 0 and each ray crosses the boundary once (t*(d), found by Illinois regula falsi).
 // For tied omegas (d = 1) r is the scalar design's condition theta_hat omega^2 h <= eta(omega)
 // (prop:controller-omega-BMI with exact theta_hat), so max_min equals it (tested to 1e-8).
 //
@@ -39,7 +39,7 @@ struct PerAgentInfo {
 
 struct PerAgentSettings {
   ThetaMode theta = ThetaMode::Exact;
-  /// Bisection on t stops when the bracket is below ray_tol * t (relative).
+  /// The ray search stops when its bracket on t is below ray_tol * t (relative).
   double ray_tol = 1e-14;
   /// The returned omega is (1 - certificate_margin) times the boundary point, so that the
   /// rigorous certificate (which needs slack) holds; retried with 10x the margin up to 3 times.
@@ -47,7 +47,7 @@ struct PerAgentSettings {
   /// Compass search over ray directions (max_weighted, closest): initial and final step.
   double initial_step = 0.25;
   double step_tol = 1e-5;
-  int max_ray_searches = 20000;
+  int max_ray_searches = 4000;
   certificate::ExactSettings exact;
   /// House conventions (core/log.hpp): one line per improving step; callback returning false
   /// stops with Status::Interrupted (the best point so far is returned, certified).

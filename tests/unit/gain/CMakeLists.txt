@@ -1,5 +1,5 @@
 # The gain designs (include/coevo/gain): per-agent omegas, the matrix gain of eq:control_opt, the
 # pre-stabilizing H, the verification.
-coevo_add_gtest(coevo_gain_tests SOURCES per_agent_test.cpp prestabilize_test.cpp
+coevo_add_gtest(coevo_gain_tests SOURCES per_agent_test.cpp prestabilize_test.cpp matrix_test.cpp
                 LABELS unit LIBS nlohmann_json::nlohmann_json)
 target_compile_definitions(coevo_gain_tests PRIVATE COEVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
