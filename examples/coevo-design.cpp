@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#include "gain_methods.hpp"
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/coevolution/coevolution.hpp"
@@ -315,7 +316,7 @@ int main(int argc, char** argv) {
   app.add_option("FILE", o.file, "the problem file (coevo-problem/1)")->required();
   app.add_option("--methods", o.methods,
                  "design methods, comma separated: exact (KYP), full (SDP eq:LMI_test), alg2 (Algorithm 2), "
-                 "reduced (not applicable to a general problem), or 'all' / 'none'")
+                 "reduced (not applicable to a general problem), " + std::string(gain_cli::kHelp) + ", or 'all' / 'none'")
       ->capture_default_str();
   app.add_option("--rho", o.rho, "design at this contraction rate only (largest certified omega at rho)");
   app.add_option("--omega", o.omega, "simulate with this omega in [0, 1] (default: the first design found)");
@@ -344,14 +345,18 @@ int main(int argc, char** argv) {
       coevo::validate::fail("--rho", "a value in (0, 1]", std::to_string(o.rho));
     if (o.max_steps < 1) coevo::validate::fail("--max-steps", "an integer >= 1", std::to_string(o.max_steps));
     if (!(o.tol > 0) || !std::isfinite(o.tol)) coevo::validate::fail("--tol", "a finite value > 0", std::to_string(o.tol));
-    std::vector<std::string> methods;
+    std::vector<std::string> methods, gain_methods;  // gain_methods: coevo/gain (gain_methods.hpp)
     if (o.methods == "all") {
       methods = {"exact", "full", "reduced", "alg2"};
     } else if (o.methods != "none") {
       for (const auto& name : split(o.methods)) {
+        if (gain_cli::is_gain_method(name)) {
+          gain_methods.push_back(name);
+          continue;
+        }
         if (name != "exact" && name != "full" && name != "reduced" && name != "alg2")
           throw coevo::invalid_input("--methods: unknown design method '" + name +
-                                     "' (available: exact, full, reduced, alg2)");
+                                     "' (available: exact, full, reduced, alg2, per_agent, matrix)");
         methods.push_back(name);
       }
     }
@@ -418,6 +423,13 @@ int main(int argc, char** argv) {
          << " [" << std::fixed << std::setprecision(2) << d.time_s << " s]";
       log(os.str());
       designs.push_back(std::move(d));
+    }
+
+    json gain_designs = json::array();
+    for (const auto& name : gain_methods) {
+      log("designing with method '" + name + "'");
+      gain_designs.push_back(gain_cli::run(name, pb, {.rho = given_rho, .out = o.out, .plots = !o.no_plots,
+                                                      .simulate = !o.no_simulate, .sdp = true, .log = log}));
     }
 
     // ---- the (omega, rho) pair to simulate and the rho that certifies it
@@ -497,6 +509,7 @@ int main(int argc, char** argv) {
                     {"kbar_identity", props.kbar_identity}, {"kbar_uniform", props.kbar_uniform}};
     if (lt) j["problem"]["theta_hat"] = lt->theta_hat;
     j["designs"] = certs;
+    j["gain_designs"] = gain_designs;
     if (simulated) {
       const auto& eq = sim.equilibrium;
       j["simulation"] = {{"omega", omega},
@@ -547,6 +560,9 @@ int main(int argc, char** argv) {
         std::cout << std::setw(14) << w.str() << std::setw(10) << (d.found ? std::to_string(d.rho) : std::string("-"))
                   << std::setw(10) << (d.verified ? "yes" : "no") << d.time_s << "\n";
       }
+      for (const auto& g : gain_designs)
+        std::cout << "  " << std::setw(10) << g["method"].get<std::string>()
+                  << cli::escape_bytes(g.value("summary", g.value("message", std::string()))) << "\n";
       if (simulated) {
         std::cout << "\nsimulation (omega = " << omega << ", " << omega_from << ")\n"
                   << "  " << cli::escape_bytes(sim.message) << "\n"

@@ -44,3 +44,5 @@
 #include "coevo/certificate/stability.hpp"
 
 #include "coevo/problem/all.hpp"
+
+#include "coevo/gain/gain.hpp"
