@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#include "gain_methods.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/coevolution/certificates.hpp"
 #include "coevo/coevolution/coevolution.hpp"
@@ -279,7 +280,7 @@ int main(int argc, char** argv) {
   app.add_option("--tau-rule", o.tau_rule, "full (lambda_max of the whole graph's Laplacian) or follower (L_F)")
       ->capture_default_str();
   app.add_option("--tau-factor", o.tau_factor, "tau = factor / lambda_max")->capture_default_str();
-  app.add_option("--methods", o.methods, "certificate methods, comma separated (exact, reduced, full), or 'all' / 'none'; full is the paper's SDP design, slow beyond n_F ~ 50")->capture_default_str();
+  app.add_option("--methods", o.methods, "certificate methods, comma separated (exact, reduced, full; gain designs: per_agent, matrix), or 'all' / 'none'; full is the paper's SDP design, slow beyond n_F ~ 50")->capture_default_str();
   app.add_option("--rho", o.rho, "design for this contraction rate only (largest certified omega at rho)");
   app.add_option("--omega", o.omega, "simulate with this omega (default: the first design found, else 1)");
   app.add_flag("--no-simulate", o.no_simulate, "certificates only");
@@ -410,10 +411,15 @@ int main(int argc, char** argv) {
     // ---- certificates
     const co::CertificateRegistry registry = co::builtin_certificate_methods();
     std::vector<const co::CertificateMethod*> methods;
+    std::vector<std::string> gain_methods;
     if (o.methods == "all") {
       for (const auto& m : registry.methods()) methods.push_back(&m);
     } else if (o.methods != "none") {
       for (const auto& name : split(o.methods)) {
+        if (gain_cli::is_gain_method(name)) {  // coevo/gain designs on the market as a Problem (gain_methods.hpp)
+          gain_methods.push_back(name);
+          continue;
+        }
         const auto* m = registry.find(name);
         if (!m) {
           std::string avail;
@@ -450,6 +456,13 @@ int main(int argc, char** argv) {
         log("frontier of '" + m->name + "' on " + std::to_string(rhos.size()) + " values of rho");
         fronts.emplace_back(m->name, co::frontier(prepared, rhos));
       }
+    }
+    json gain_designs = json::array();
+    for (const auto& name : gain_methods) {  // the market's state bounds void th:stability's cover: no run here
+      log("designing with method '" + name + "'");
+      gain_designs.push_back(gain_cli::run(name, coevo::problem::from_market(inst),
+                                           {.rho = o.rho > 0 ? o.rho : 0.0, .out = o.out, .plots = !o.no_plots,
+                                            .simulate = false, .sdp = true, .log = log}));
     }
     {
       std::ostringstream os;
@@ -516,6 +529,7 @@ int main(int argc, char** argv) {
                      {"tau", inst.tau}, {"tau_rule", inst.tau_rule}, {"seed", inst.seed},
                      {"spectral_radius_A", sr}};
     j["certificates"] = certs;
+    j["gain_designs"] = gain_designs;
     if (simulated) {
       const bool covered = !sim.state_constraint_active;
       j["simulation"] = {{"omega", omega},
@@ -552,6 +566,9 @@ int main(int argc, char** argv) {
                   << (d.found ? std::to_string(d.rho) : std::string("-")) << std::setw(10)
                   << (d.verified ? "yes" : "no") << d.time_s << "\n";
       }
+      for (const auto& g : gain_designs)
+        std::cout << "  " << std::setw(12) << g["method"].get<std::string>()
+                  << cli::escape_bytes(g.value("summary", g.value("message", std::string()))) << "\n";
       if (simulated) {
         std::cout << "\nsimulation (omega = " << omega << ", " << omega_from << ")\n"
                   << "  " << cli::escape_bytes(sim.message) << "\n"
