@@ -548,7 +548,7 @@ int main(int argc, char** argv) {
                 << ", m = " << props.m << ", N = " << props.N << ", p = " << props.p << ", spectral radius of A = "
                 << props.spectral_radius << "\n\ndesigns\n  " << std::left << std::setw(10) << "method" << std::setw(14)
                 << "omega" << std::setw(10) << "rho" << std::setw(10) << "verified" << "time [s]\n";
-      if (designs.empty()) std::cout << "  (none: --methods none)\n";
+      if (designs.empty() && gain_designs.empty()) std::cout << "  (none: --methods none)\n";
       for (const auto& d : designs) {
         std::cout << "  " << std::setw(10) << d.method;
         if (d.status == "not_applicable") {

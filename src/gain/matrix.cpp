@@ -213,6 +213,9 @@ std::optional<std::string> MatrixSettings::validate() const {
   if (!(margin > 0 && margin < 0.5)) return bad("margin", margin);
   if (!(improvement_tol > 0 && improvement_tol < 1)) return bad("improvement_tol", improvement_tol);
   if (line_search_steps < 0) return bad("line_search_steps", line_search_steps);
+  if (theta_splits.empty()) return std::string("theta_splits: empty");
+  for (double f : theta_splits)
+    if (!(f > 0 && std::isfinite(f))) return "theta_splits: " + std::to_string(f);
   if (auto e = start.validate()) return "start." + *e;
   if (auto e = exact.validate()) return "exact." + *e;
   return std::nullopt;
@@ -282,67 +285,77 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
   Status status = Status::Solved;
   std::string note;
   for (int outer = 1; outer <= s.max_outer; ++outer) {
-    const double theta_bar = g.theta(Kk, s.theta);
+    const double theta_k = g.theta(Kk, s.theta);
     const double eta_k = g.eta(Kk);
     const double h_k = resolvent_gain(g, g.B() * Kk, rho);
-    const double gamma = std::max(h_k, (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300));
-    rows.resize(fixed_rows);
-    rhs.resize(fixed_rows);
-    // tangent cuts at K_k itself (K_k is in C_k: they cut nothing feasible)
-    std::vector<Design::Cut> cuts;
-    double worst = 0.0;
-    d.separate(Kk, Kk, theta_bar, eta_k, gamma, C_cut, -1.0, cuts, worst);
-    Vec kc = vec_of(Kk);
-    int rounds = 0;
-    for (; rounds < s.max_cuts; ++rounds) {
-      for (auto& c : cuts) {
-        rows.push_back(std::move(c.a));
-        rhs.push_back(c.b);
-      }
-      out.cuts += static_cast<int>(cuts.size());
-      cuts.clear();
-      std::vector<Triplet> t;
-      for (std::size_t r = 0; r < rows.size(); ++r)
-        for (Index j = 0; j < d.dim(); ++j)
-          if (rows[r](j) != 0.0) t.emplace_back(static_cast<int>(r), static_cast<int>(j), rows[r](j));
-      SpMat G(static_cast<Index>(rows.size()), d.dim());
-      G.setFromTriplets(t.begin(), t.end());
-      const gne::PolyhedralProjector proj(G, SpMat(0, d.dim()));
-      const auto pr = proj.project(target, Eigen::Map<const Vec>(rhs.data(), static_cast<Index>(rhs.size())), Vec(), 1e-12);
-      if (pr.status != Status::Solved) {
-        note = "cutting-plane projection: " + pr.message;
-        break;
-      }
-      kc = pr.y;
-      d.separate(mat_of(kc, m, p), Kk, theta_bar, eta_k, gamma, C_cut, s.cut_tol, cuts, worst);
-      if (cuts.empty()) break;
-    }
-    // acceptance by the rigorous certificate along the segment K_k -> K_cp
-    Mat Kcp = mat_of(kc, m, p);
-    if (s.sign_constraints)  // the QP meets the sign rows to 1e-12: make them exact
-      for (Index b = 0; b < p; ++b)
-        for (Index a = 0; a < m; ++a) Kcp(a, b) = Kbar(a, b) >= 0.0 ? std::max(Kcp(a, b), 0.0) : std::min(Kcp(a, b), 0.0);
     const double dk = (Kk - Kbar).norm();
     Mat best = Kk;
     GainCertificate best_c = out.certificate;
-    double best_t = 0.0;
-    auto try_t = [&](double tt) {
-      const Mat Kt = Kk + tt * (Kcp - Kk);
-      ++out.certify_calls;
-      auto c = certify_gain(g, Kt, rho, cs);
-      if (c.certified && (Kt - Kbar).norm() < (best - Kbar).norm()) {
-        best = Kt;
-        best_c = std::move(c);
-        best_t = tt;
-        return true;
+    double best_t = 0.0, worst = 0.0;
+    int rounds = 0;
+    // the split of the budget eta_k between theta and h: theta_bar = f theta(K_k), gamma =
+    // (1 - margin) eta_k / theta_bar. f = 1 keeps K_k in C_k (the monotonicity argument); the
+    // other splits let the design trade theta against h (their proposals are accepted only
+    // when certified and closer, like every proposal)
+    for (double f : s.theta_splits) {
+      const double theta_bar = f * theta_k;
+      const double gamma = f == 1.0 ? std::max(h_k, (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300))
+                                    : (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300);
+      rows.resize(fixed_rows);
+      rhs.resize(fixed_rows);
+      // tangent cuts at K_k itself (for f = 1, K_k is in C_k: they cut nothing feasible)
+      std::vector<Design::Cut> cuts;
+      d.separate(Kk, Kk, theta_bar, eta_k, gamma, C_cut, -1.0, cuts, worst);
+      Vec kc = vec_of(Kk);
+      bool projected = false;
+      for (rounds = 0; rounds < s.max_cuts; ++rounds) {
+        for (auto& c : cuts) {
+          rows.push_back(std::move(c.a));
+          rhs.push_back(c.b);
+        }
+        out.cuts += static_cast<int>(cuts.size());
+        cuts.clear();
+        std::vector<Triplet> t;
+        for (std::size_t r = 0; r < rows.size(); ++r)
+          for (Index j = 0; j < d.dim(); ++j)
+            if (rows[r](j) != 0.0) t.emplace_back(static_cast<int>(r), static_cast<int>(j), rows[r](j));
+        SpMat G(static_cast<Index>(rows.size()), d.dim());
+        G.setFromTriplets(t.begin(), t.end());
+        const gne::PolyhedralProjector proj(G, SpMat(0, d.dim()));
+        const auto pr = proj.project(target, Eigen::Map<const Vec>(rhs.data(), static_cast<Index>(rhs.size())), Vec(), 1e-12);
+        if (pr.status != Status::Solved) {
+          note = "cutting-plane projection: " + pr.message;
+          break;
+        }
+        kc = pr.y;
+        projected = true;
+        d.separate(mat_of(kc, m, p), Kk, theta_bar, eta_k, gamma, C_cut, s.cut_tol, cuts, worst);
+        if (cuts.empty()) break;
       }
-      return c.certified;
-    };
-    if (!try_t(1.0)) {
-      double lo = 0.0, hi = 1.0;
-      for (int k = 0; k < s.line_search_steps; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        (try_t(mid) ? lo : hi) = mid;
+      if (!projected) continue;
+      // acceptance by the rigorous certificate along the segment K_k -> K_cp
+      Mat Kcp = mat_of(kc, m, p);
+      if (s.sign_constraints)  // the QP meets the sign rows to 1e-12: make them exact
+        for (Index b = 0; b < p; ++b)
+          for (Index a = 0; a < m; ++a) Kcp(a, b) = Kbar(a, b) >= 0.0 ? std::max(Kcp(a, b), 0.0) : std::min(Kcp(a, b), 0.0);
+      if ((Kcp - Kbar).norm() >= (best - Kbar).norm()) continue;  // no closer point on this segment's far end
+      auto try_t = [&](double tt) {
+        const Mat Kt = Kk + tt * (Kcp - Kk);
+        ++out.certify_calls;
+        auto c = certify_gain(g, Kt, rho, cs);
+        if (c.certified && (Kt - Kbar).norm() < (best - Kbar).norm()) {
+          best = Kt;
+          best_c = std::move(c);
+          best_t = tt;
+        }
+        return c.certified;
+      };
+      if (!try_t(1.0)) {
+        double lo = 0.0, hi = 1.0;
+        for (int k = 0; k < s.line_search_steps; ++k) {
+          const double mid = 0.5 * (lo + hi);
+          (try_t(mid) ? lo : hi) = mid;
+        }
       }
     }
     const double dn = (best - Kbar).norm();

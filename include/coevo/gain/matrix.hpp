@@ -25,6 +25,8 @@
 //    rigorous certificate (certify_gain: exact eta(K), theta(K), the exact design's certificate)
 //    holds. ||K(t) - Kbar|| <= ||K_k - Kbar|| by convexity: the distance never increases, and the
 //    scalar design is never beaten by a worse K. Stop when a step gains less than improvement_tol.
+//    Each outer step also tries the splits theta_bar = f theta(K_k) (f = 1.25, 0.8) and keeps the
+//    closest certified point of all.
 //
 //   coevo::gain::GainModel g(pb);
 //   auto r = coevo::gain::design_matrix(g, 0.9);          // r.K, r.distance, r.certificate
@@ -58,6 +60,9 @@ struct MatrixSettings {
   double margin = 1e-6;      ///< gamma_k = (1 - margin) eta_k / theta_bar
   double improvement_tol = 1e-7;  ///< relative decrease of the distance below which it stops
   int line_search_steps = 20;
+  /// Splits of the budget per outer step: theta_bar = f theta(K_k), gamma = (1 - margin) eta_k /
+  /// theta_bar. f = 1 is the step with K_k in C_k; the others trade theta against h.
+  std::vector<double> theta_splits{1.0, 1.25, 0.8};
   PerAgentSettings start;    ///< the scalar start (its theta is overridden by `theta`)
   certificate::ExactSettings exact;
   bool verbose = false;
