@@ -2,6 +2,7 @@
 #include "coevo/gain/certify.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <chrono>
 #include <cmath>
@@ -10,23 +11,38 @@
 #include "coevo/certificate/detail/exact_kernels.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/core/validate.hpp"
+#include "coevo/dynamics/spectral.hpp"
 
 namespace coevo::gain {
 
+std::optional<Mat> shifted_solve(const SpMat& A, double rho, double s, const Mat& M, Index direct_max_n) {
+  const Index n = A.rows();
+  SpMat I(n, n);
+  I.setIdentity();
+  const SpMat P = SpMat(rho * I - s * A);
+  if (n <= direct_max_n) {
+    Eigen::SimplicialLDLT<SpMat> ldlt(P);
+    if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() <= 0.0).any()) return std::nullopt;
+    return Mat(ldlt.solve(M));
+  }
+  if (!(dynamics::spectral_radius_symmetric(A) < rho)) return std::nullopt;
+  Eigen::ConjugateGradient<SpMat, Eigen::Lower | Eigen::Upper> cg;
+  cg.setTolerance(1e-14);
+  cg.setMaxIterations(20000);
+  cg.compute(P);
+  Mat Y = cg.solve(M);
+  if (cg.info() != Eigen::Success && cg.error() > 1e-10) return std::nullopt;
+  return Y;
+}
+
 double resolvent_gain(const GainModel& model, const Mat& M, double rho) {
-  const Index n = model.n();
   if (model.symmetric_A()) {
     // h = max over z = +-1 of ||(rho I -+ A)^{-1} M|| (docs/exact-design.md section 2)
     double h = 0.0;
-    SpMat I(n, n);
-    I.setIdentity();
     for (double s : {1.0, -1.0}) {
-      const SpMat P = SpMat(rho * I - s * model.A());
-      Eigen::SimplicialLDLT<SpMat> ldlt(P);
-      if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() <= 0.0).any())
-        return std::numeric_limits<double>::infinity();  // rho I -+ A not positive definite: rho <= sr
-      const Mat Y = ldlt.solve(M);
-      const Mat G = Y.transpose() * Y;
+      const auto Y = shifted_solve(model.A(), rho, s, M);
+      if (!Y) return std::numeric_limits<double>::infinity();  // rho I -+ A not positive definite: rho <= sr
+      const Mat G = Y->transpose() * *Y;
       Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
       h = std::max(h, std::sqrt(std::max(0.0, es.eigenvalues()(es.eigenvalues().size() - 1))));
     }

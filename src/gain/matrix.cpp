@@ -62,13 +62,11 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 class Design {
  public:
   Design(const GainModel& g, double rho, const MatrixSettings& s) : g_(g), rho_(rho), s_(s) {
-    const Index n = g.n();
     if (g.symmetric_A()) {
-      SpMat I(n, n);
-      I.setIdentity();
       for (double sg : {1.0, -1.0}) {  // W_+- = (rho I -+ A)^{-1} B (docs/exact-design.md section 2)
-        Eigen::SimplicialLDLT<SpMat> ldlt(SpMat(rho * I - sg * g.A()));
-        W_.push_back(ldlt.solve(g.B()));
+        auto W = shifted_solve(g.A(), rho, sg, g.B());
+        if (!W) validate::fail("gain::design_matrix: rho", "rho > sr(A)", std::to_string(rho));
+        W_.push_back(std::move(*W));
       }
     } else {
       A_ = Mat(g.A());

@@ -71,17 +71,13 @@ PerAgentCertifier::PerAgentCertifier(const GainModel& model, double rho, PerAgen
     validate::fail("gain::PerAgentCertifier: R", "every R_i positive definite (eta(0) > 0)",
                    "lambda_min(blkdiag(R_i)) = " + std::to_string(lambda_min_sym(g.R())));
   if (g.symmetric_A()) {
-    const Index n = g.n();
-    SpMat I(n, n);
-    I.setIdentity();
     for (double s : {1.0, -1.0}) {  // z = +1, -1 (docs/exact-design.md section 2)
-      Eigen::SimplicialLDLT<SpMat> ldlt(SpMat(rho * I - s * g.A()));
-      if (ldlt.info() != Eigen::Success || (ldlt.vectorD().array() <= 0.0).any()) {
+      const auto Y = shifted_solve(g.A(), rho, s, BK);
+      if (!Y) {
         m_stable = false;
         break;
       }
-      const Mat Y = ldlt.solve(BK);
-      m_gram.push_back(Y.transpose() * Y);
+      m_gram.push_back(Y->transpose() * *Y);
     }
   } else {
     m_A_dense = Mat(g.A());

@@ -17,6 +17,7 @@
 //   auto c = coevo::gain::certify_gain(g, K, 0.9);     // c.certified, c.ratio, c.X
 #pragma once
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "coevo/certificate/exact_design.hpp"
@@ -52,5 +53,13 @@ struct GainCertificate {
 /// formula for symmetric A (sparse Cholesky), the level-set iteration otherwise (dense A). +inf
 /// when rho <= sr(A).
 [[nodiscard]] double resolvent_gain(const GainModel& model, const Mat& M, double rho);
+
+/// (rho I - s A)^{-1} M for a symmetric sparse A, s = +1 or -1: sparse LDLT for n <= direct_max_n
+/// (nothing when a pivot is <= 0: rho I - s A is not positive definite, rho <= sr), else
+/// Jacobi-preconditioned CG to 1e-14 relative after a Lanczos estimate of sr(A) < rho (a random
+/// graph's LDLT fills in: n = 10^4 took minutes). An estimate, like every h here: the returned
+/// gains are certified by certify_gain.
+[[nodiscard]] std::optional<Mat> shifted_solve(const SpMat& A, double rho, double s, const Mat& M,
+                                               Index direct_max_n = 3000);
 
 }  // namespace coevo::gain
