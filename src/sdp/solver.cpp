@@ -1,6 +1,7 @@
 // sdp::Solver (include/coevo/sdp/solver.hpp, docs/sdp.md): setup, and solve() with its runs:
 // the interior-point method of detail/ipm.hpp from CSDP's start, the restart from a larger start,
-// the binary128 re-solve (detail/dense_ipm.hpp) and the diagonally rescaled run.
+// the binary128 re-solve (detail/resolve.hpp: Ipm<binary128> with IpmPolicy::resolve()) and the
+// diagonally rescaled run.
 #include "coevo/sdp/solver.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -14,8 +15,8 @@
 #include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
-#include "coevo/sdp/detail/dense_ipm.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
+#include "coevo/sdp/detail/resolve.hpp"
 
 namespace coevo::sdp {
 

@@ -14,7 +14,7 @@
 #include <type_traits>
 
 #include "coevo/sdp/certificate.hpp"
-#include "coevo/sdp/detail/dense_ipm.hpp"
+#include "coevo/sdp/detail/resolve.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "tolerances.hpp"
@@ -902,18 +902,18 @@ TEST(SdpQuadPrecision, FinishesPlantedPairsThatStallInDouble) {
 
 namespace {
 
-// Issue 16 item 1: the dense interior-point method is one template on its scalar; the same code
-// in double, long double and binary128 ends each planted problem optimal, with a rounded pair
-// that passes the independent check and the planted objective value.
-TEST(SdpDenseIpm, OneTemplateInDoubleLongDoubleAndBinary128) {
+// Issue 16 item 1: the re-solve is the one interior-point method, Ipm<S> with IpmPolicy::resolve();
+// the same code in double, long double and binary128 ends each planted problem optimal, with a
+// rounded pair that passes the independent check and the planted objective value.
+TEST(SdpResolvePolicy, OneTemplateInDoubleLongDoubleAndBinary128) {
   using coevo::sdp::detail::binary128;
-  using coevo::sdp::detail::solve_dense_ipm;
+  using coevo::sdp::detail::resolve_in;
   for (unsigned seed = 1; seed <= 3; ++seed) {
     const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
     const double ref = kp.p.c.dot(kp.x);
-    const auto d = solve_dense_ipm<double>(kp.p, 10.0, 10.0, Settings{});
-    const auto l = solve_dense_ipm<long double>(kp.p, 10.0, 10.0, Settings{});
-    const auto q = solve_dense_ipm<binary128>(kp.p, 10.0, 10.0, Settings{});
+    const auto d = resolve_in<double>(kp.p, 10.0, 10.0, Settings{});
+    const auto l = resolve_in<long double>(kp.p, 10.0, 10.0, Settings{});
+    const auto q = resolve_in<binary128>(kp.p, 10.0, 10.0, Settings{});
     const std::string what = "seed " + std::to_string(seed);
     ASSERT_TRUE(d.accepted) << what << " (double): " << d.why;
     ASSERT_TRUE(l.accepted) << what << " (long double): " << l.why;

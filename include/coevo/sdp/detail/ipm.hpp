@@ -1,11 +1,12 @@
 // The interior-point SDP method behind sdp::Solver (solver.hpp, docs/sdp.md), Ipm<Scalar>: its
 // data, workspace and steps, one class template on the scalar of the iterates (issue 16 item 1).
 // The steps are defined in the detail/ipm_*.hpp headers, one per step, included (with this one)
-// only by src/sdp/ipm.cpp, which holds the explicit instantiation Ipm<double>; every other TU sees
-// the `extern template` at the end of this header and does not compile the method.
+// only by src/sdp/ipm.cpp, which holds the explicit instantiations; every other TU sees the
+// `extern template` at the end of this header and does not compile the method.
 // The problem data (Term, DenseBlock, LpBlock) is converted to Scalar at setup; the loop's control
 // quantities (mu, steps, residual norms reported in Info) are in double. Instantiated for double
-// (Solver) and long double; the binary128 re-solve is still detail/dense_ipm.hpp (docs/sdp.md).
+// (Solver), long double, and binary128: the re-solve of Solver::solve() is Ipm<binary128> run with
+// IpmPolicy::resolve() (detail/resolve.hpp, docs/sdp.md "Quad precision re-solve").
 //
 // Variables (SDPA form): x in R^m, the slack X = sum_i x_i F_i - F_0 - Rp ⪰ 0 (Rp is the primal
 // residual of an infeasible iterate), Y ⪰ 0 with rd_i = c_i - <F_i, Y>.
@@ -25,8 +26,10 @@
 //   F3: from the nonzeros only, with v' = v (off-diagonal) or v/2 (diagonal) entries:
 //       M_ij = sum_{(r,s,w) in F_i} sum_{(p,q,v) in F_j} w' v' [Y_rp Xi_qs + Y_rq Xi_ps + Y_sp Xi_qr + Y_sq Xi_pr].
 // The kernel with the smallest flop estimate is chosen per (block, j) at setup.
-#include "coevo/sdp/solver.hpp"
 #pragma once
+// (first: the binary128 std:: overloads must precede <Eigen/Core>, see scalar_traits.hpp)
+#include "coevo/sdp/detail/scalar_traits.hpp"
+#include "coevo/sdp/solver.hpp"
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -186,6 +189,42 @@ void to_double_blocks(B&& in, BlockMatrix& out) {
   }
 }
 
+// What differs between the run of Solver (the default) and the extended-precision re-solve
+// (resolve()): the start, a floor on sigma near the tolerances, acceptance of the iterate only
+// through its pair rounded to double, the stall window, the step shortening, the Schur shifts and
+// the long double Schur remedy (pointless when Scalar is wider than long double).
+struct IpmPolicy {
+  enum class Start { Csdp, Given };
+  Start start = Start::Csdp;         ///< Given: X0 = start_X I, Y0 = start_Y I, x0 = 0 (no data scale)
+  double sigma_floor = 0.0;          ///< sigma >= sigma_floor once the merit is <= sigma_floor_merit
+  double sigma_floor_merit = 0.0;
+  bool accept_rounded = false;       ///< Solved only through a rounded pair that passes check_solution
+  double accept_margin = 1e-2;       ///< accept_rounded: stop at the first passing iterate with merit <= this
+  int stall_window = 10;             ///< stop after this many iterations without 10% progress
+  double step_shrink = 0.7;          ///< factor on a step whose iterate fails its Cholesky ...
+  int step_tries = 10;               ///< ... at most this many times
+  double schur_shift_first = 1e-14;  ///< diagonal shifts delta (1 + max M_ii), first ... last (x100)
+  double schur_shift_last = 1e-6;
+  bool extended_schur = true;        ///< the long double Schur remedy of schur_extended()
+  /// The re-solve of Solver::solve() (detail/resolve.hpp): from the given start, sigma >= 0.3 within
+  /// 100x of the tolerances (the window of mu in which the rounded pair passes can be narrower than
+  /// one Mehrotra step: hinf2), the rounded-pair acceptance, 15 iterations to stall, step halving
+  /// (30 times), shifts from 1e-28, no long double Schur matrix.
+  static IpmPolicy resolve() {
+    IpmPolicy p;
+    p.start = Start::Given;
+    p.sigma_floor = 0.3;
+    p.sigma_floor_merit = 100.0;
+    p.accept_rounded = true;
+    p.stall_window = 15;
+    p.step_shrink = 0.5;
+    p.step_tries = 30;
+    p.schur_shift_first = 1e-28;
+    p.extended_schur = false;
+    return p;
+  }
+};
+
 template <class Scalar>
 struct Ipm {
   // ---- types: the iterates in Scalar, the extended Schur matrix in Extended ----
@@ -228,7 +267,11 @@ struct Ipm {
     if (!extended) return lltM.solve(r);
     return lltME.solve(r.template cast<Extended>()).template cast<Scalar>();
   }
-  Eigen::SelfAdjointEigenSolver<Mat> eig;
+  // The eigenvalues that only size a step or measure growth (max_step, run()): in Scalar up to long
+  // double, in double for binary128 (software eigenproblems would cost more than the rest of an
+  // iteration; definiteness of the new iterate is then checked by its Cholesky factor in Scalar).
+  using EigScalar = std::conditional_t<(ScalarTraits<Scalar>::digits > 64), double, Scalar>;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<EigScalar, Eigen::Dynamic, Eigen::Dynamic>> eig;
   int regularisations = 0;
 
   void build(const Problem& p);
@@ -295,9 +338,16 @@ struct Ipm {
     const auto mm = static_cast<double>(m);
     return extended_build_flops() + mm * mm * mm / 3.0;
   }
-  [[nodiscard]] bool extended_affordable() const { return extended_build_flops() <= kExtendedFlops; }
+  [[nodiscard]] bool extended_affordable() const {
+    return policy.extended_schur && extended_build_flops() <= kExtendedFlops;
+  }
   void run(const Settings& st, Result& res);  // the method from the default start
   void initial_point(Scalar& alpha, Scalar& beta);  // sets x, X, Y; returns CSDP's alpha, beta
+  // IpmPolicy::accept_rounded: the current iterate rounded to double and checked on `original`
+  // (check_solution at the tolerances of st, lambda_min(Y) >= 0, Cholesky of the rounded X and Y).
+  // Returns whether it passed (then `out` holds it, Solved, residuals from the check); *indefinite
+  // tells whether the rounded X or Y is not positive definite.
+  bool rounded_pair_passes(const Settings& st, Result& out, bool* indefinite) const;
   // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
   // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate
   // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.
@@ -306,6 +356,8 @@ struct Ipm {
   // Number given to the first iterate of run() in the log and the callback: a later run of the
   // same solve() continues the numbering of the earlier ones.
   int first_iteration = 0;
+  double time_offset = 0.0;  // added to IterationInfo::time_s (the time of the earlier runs)
+  IpmPolicy policy;          // the default: Solver's run
   Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)
   bool gram_built = false, gram_ok = false;
@@ -314,5 +366,8 @@ struct Ipm {
 // Compiled once, in src/sdp/ipm.cpp.
 extern template struct Ipm<double>;
 extern template struct Ipm<long double>;
+#if defined(__SIZEOF_FLOAT128__)
+extern template struct Ipm<binary128>;
+#endif
 
 }  // namespace coevo::sdp::detail

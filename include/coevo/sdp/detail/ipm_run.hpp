@@ -47,7 +47,11 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
   int last_progress = 0;
   double mu0 = 1.0, pinf0 = 1.0, dinf0 = 1.0;
   constexpr double kLagSigma = 0.3;
-  constexpr int kStallIterations = 10;
+  const int kStallIterations = w.policy.stall_window;
+  // IpmPolicy::accept_rounded: the last iterate whose rounded pair passed the check.
+  Result candidate;
+  bool have_candidate = false;
+  int candidate_it = 0;
   Status stop = Status::Unsolved;
   std::string why;
 
@@ -63,10 +67,10 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
         lx = w.X.blocks[k].maxCoeff();
         ly = w.Y.blocks[k].maxCoeff();
       } else if (w.X.blocks[k].size() > 0) {
-        w.eig.compute(w.X.blocks[k], Eigen::EigenvaluesOnly);
-        lx = w.eig.eigenvalues().maxCoeff();
-        w.eig.compute(w.Y.blocks[k], Eigen::EigenvaluesOnly);
-        ly = w.eig.eigenvalues().maxCoeff();
+        w.eig.compute(w.X.blocks[k].template cast<EigScalar>(), Eigen::EigenvaluesOnly);
+        lx = static_cast<Scalar>(w.eig.eigenvalues().maxCoeff());
+        w.eig.compute(w.Y.blocks[k].template cast<EigScalar>(), Eigen::EigenvaluesOnly);
+        ly = static_cast<Scalar>(w.eig.eigenvalues().maxCoeff());
       }
       w.growth_X = std::max(w.growth_X, lx / x0);
       w.growth_Y = std::max(w.growth_Y, ly / y0);
@@ -169,7 +173,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     ii.step_primal = step_p;
     ii.step_dual = step_d;
     ii.sigma = sigma;
-    ii.time_s = timer.seconds();
+    ii.time_s = w.time_offset + timer.seconds();
     res.info.iterations = it;
     res.info.primal_objective = pobj;
     res.info.dual_objective = dobj;
@@ -203,7 +207,28 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       best_Y = w.Y;
       best_info = res.info;
     }
-    if (merit <= 1.0) {
+    if (w.policy.accept_rounded) {
+      // Checkpoint (re-solve): the iterate counts only through its pair rounded to double. The
+      // first passing one with 100x margin here ends the run; an iterate that rounds to an
+      // indefinite X or Y after a passing one ends it with that one.
+      if (merit <= 1.0) {
+        bool indefinite = false;
+        if (w.rounded_pair_passes(st, candidate, &indefinite)) {
+          have_candidate = true;
+          candidate_it = it;
+          if (merit <= w.policy.accept_margin) {
+            stop = Status::Solved;
+            why = "tolerances met in " + std::string(ScalarTraits<Scalar>::name) +
+                  " with 100x margin and by the rounded pair";
+            break;
+          }
+        } else if (have_candidate && indefinite) {
+          stop = Status::Solved;
+          why = "the next iterate rounds to an indefinite X or Y";
+          break;
+        }
+      }
+    } else if (merit <= 1.0) {
       stop = Status::Solved;
       why = "optimal: relative gap and infeasibilities below tolerance";
       break;
@@ -357,6 +382,11 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       const double lag = std::max(ii.primal_infeasibility / pinf0, ii.dual_infeasibility / dinf0) /
                          (mu / mu0);
       if (lag > 1.0 && feas > 1.0) sigma = std::max(sigma, std::min(1.0, kLagSigma * lag));
+      // IpmPolicy::sigma_floor (re-solve): near the tolerances reduce mu by about 3x per step
+      // instead of Mehrotra's 10-100x: the window of mu in which the rounded pair meets the gap
+      // tolerance and still rounds to positive definite X and Y can be narrower than one full step
+      // (hinf2: mu 5.8e-9 passes, the next iterate at 3.2e-10 does not).
+      if (merit <= w.policy.sigma_floor_merit) sigma = std::max(sigma, w.policy.sigma_floor);
     }
     // Corrector.
     w.direction(sigma * mu, true, w.dx, w.dX, w.dY);
@@ -376,11 +406,11 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       small_steps = 0;
     }
     // Take the step; if rounding makes the new X or Y fail its Cholesky factorisation, shorten
-    // the step (x0.7, at most 10 times) before giving up.
+    // the step (IpmPolicy: x0.7, at most 10 times; halving 30 times in the re-solve) before giving up.
     w.tmp = w.X;
     w.tmp2 = w.Y;
     bool accepted = false;
-    for (int tries = 0; tries < 10; ++tries) {
+    for (int tries = 0; tries < w.policy.step_tries; ++tries) {
       for (std::size_t k = 0; k < w.spec.size(); ++k) {
         w.X.blocks[k] = w.tmp.blocks[k] + step_p * w.dX.blocks[k];
         w.Y.blocks[k] = w.tmp2.blocks[k] + step_d * w.dY.blocks[k];
@@ -389,20 +419,41 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
         accepted = true;
         break;
       }
-      step_p *= 0.7;
-      step_d *= 0.7;
+      step_p *= w.policy.step_shrink;
+      step_d *= w.policy.step_shrink;
     }
     if (!accepted) {
       w.X = w.tmp;
       w.Y = w.tmp2;
       finish_with_best(Status::NumericalError,
-                       "the step keeps X and Y positive definite only at length < 0.03 of the "
-                       "fraction-to-boundary step");
+                       "the step keeps X and Y positive definite only at length < " +
+                           fmt("%.2g", std::pow(w.policy.step_shrink, w.policy.step_tries - 1)) +
+                           " of the fraction-to-boundary step");
       break;
     }
     w.x += step_p * w.dx;
   }
 
+  if (w.policy.accept_rounded && stop != Status::Interrupted) {
+    // Re-solve: Solved only with a rounded pair that passed (returned as checked); any other end
+    // is no answer (its iterate in Scalar met the tolerances at most unrounded).
+    if (have_candidate) {
+      const int performed = res.info.iterations;
+      const double setup = res.info.setup_time_s;
+      why = "tolerances met by the rounded pair of " + std::string(ScalarTraits<Scalar>::name) + " iteration " +
+            std::to_string(w.first_iteration + candidate_it) + (stop == Status::Solved ? "; " : ", then: ") + why;
+      res = std::move(candidate);
+      res.info.iterations = performed;
+      res.info.setup_time_s = setup;
+      res.status = Status::Solved;
+      res.message = why;
+      res.info.schur_regularisations = w.regularisations;
+      res.info.solve_time_s = timer.seconds();
+      measure_growth();
+      return;
+    }
+    if (stop == Status::Solved || stop == Status::AlmostSolved) stop = Status::Stalled;
+  }
   res.status = stop;
   res.message = why;
   res.x = w.x.template cast<double>();

@@ -147,7 +147,11 @@ void Ipm<Scalar>::schur() {
 // Dense Cholesky of M. Remedy on loss of definiteness (rounding near the optimum, or linearly
 // dependent F_i): shift the diagonal by delta * (1 + max_i M_ii), delta = 1e-14, 1e-12, ..., 1e-6.
 template <class Scalar>
-bool Ipm<Scalar>::factor_schur() { return m == 0 || factor_shifted(M, lltM, 1e-14, 1e-6, regularisations); }
+bool Ipm<Scalar>::factor_schur() {
+  // (IpmPolicy: 1e-14 ... 1e-6 for Solver's run; from 1e-28 in the binary128 re-solve)
+  return m == 0 || factor_shifted(M, lltM, static_cast<Scalar>(policy.schur_shift_first),
+                                  static_cast<Scalar>(policy.schur_shift_last), regularisations);
+}
 
 // M_ij = <F_i, Y F_j X^{-1}> in long double (64-bit mantissa: ~3 more digits than double), with
 // the F1 formula for every pair. Near the optimum of a degenerate problem (control2/3) the double

@@ -1,7 +1,7 @@
 // The initial point of the IPM (detail/ipm.hpp), after CSDP's initsoln: x = 0,
 // Y = 10 alpha I, X = 10 beta I, alpha = n max_i (1 + |c_i|) / (1 + ||F_i||_F),
 // beta = (1 + max(max_i ||F_i||_F, ||F_0||_F)) / sqrt(n), each scaled by start_Y / start_X (the
-// restart of Solver::solve() raises them).
+// restart of Solver::solve() raises them); IpmPolicy::Start::Given: X = start_X I, Y = start_Y I.
 #pragma once
 #include "coevo/sdp/detail/ipm.hpp"
 
@@ -28,6 +28,7 @@ void Ipm<Scalar>::initial_point(Scalar& alpha, Scalar& beta) {
     if (w.m == 0) alpha = 1.0;
   }
   beta = (1.0 + std::max(w.max_norm_F, w.norm_F0)) / std::sqrt(n);
+  if (w.policy.start == IpmPolicy::Start::Given) alpha = beta = Scalar(1) / Scalar(10);  // X0 = start_X I, Y0 = start_Y I
   w.x.setZero();
   for (std::size_t k = 0; k < w.spec.size(); ++k) {
     if (w.spec[k].kind == BlockKind::Dense) {

@@ -7,7 +7,7 @@ namespace coevo::sdp::detail {
 template <class Scalar>
 Scalar Ipm<Scalar>::max_step(const std::vector<Eigen::LLT<Mat>>& llt, const BlockMatrix& V,
                               const BlockMatrix& dV) {
-  Scalar alpha = std::numeric_limits<Scalar>::infinity();
+  Scalar alpha = Eigen::NumTraits<Scalar>::infinity();
   for (std::size_t k = 0; k < spec.size(); ++k) {
     const Mat& d = dV.blocks[k];
     if (spec[k].kind == BlockKind::Diagonal) {
@@ -20,8 +20,8 @@ Scalar Ipm<Scalar>::max_step(const std::vector<Eigen::LLT<Mat>>& llt, const Bloc
     llt[k].matrixL().solveInPlace(W);
     W.transposeInPlace();
     llt[k].matrixL().solveInPlace(W);
-    eig.compute(W, Eigen::EigenvaluesOnly);
-    const Scalar lmin = eig.eigenvalues()(0);
+    eig.compute(W.template cast<EigScalar>(), Eigen::EigenvaluesOnly);
+    const Scalar lmin = static_cast<Scalar>(eig.eigenvalues()(0));
     if (lmin < 0.0) alpha = std::min(alpha, -1.0 / lmin);
   }
   return alpha;

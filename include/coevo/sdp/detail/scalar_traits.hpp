@@ -5,6 +5,14 @@
 // For binary128 only +, -, *, / and comparisons are used (GCC and Clang implement them without
 // libquadmath); the square root is two Newton steps from the double one. -Wpedantic rejects the
 // keyword __float128 in our code unless it is introduced under __extension__, once, here.
+//
+// detail::Ipm<binary128> (detail/ipm.hpp) runs Eigen on binary128. Eigen's numext::sqrt, abs,
+// isfinite, ... call `using std::sqrt; sqrt(x)` in templates, which look the name up where Eigen
+// is defined (ADL finds nothing for a builtin type), so the std:: overloads for binary128 below
+// must be declared BEFORE <Eigen/Core> is first included in a TU that instantiates Ipm<binary128>
+// (only src/sdp/ipm.cpp; its first include is detail/ipm.hpp, whose first include is this file).
+// libstdc++ has no std::numeric_limits<__float128> under -std=c++20, so Eigen::NumTraits is
+// specialised below with every limit Eigen asks for.
 #pragma once
 #include <cfloat>
 #include <cmath>
@@ -70,3 +78,56 @@ struct ScalarTraits<binary128> {
 #endif
 
 }  // namespace coevo::sdp::detail
+
+#if defined(__SIZEOF_FLOAT128__)
+// The math functions Eigen's decompositions and our IPM call on binary128 (see the file comment);
+// only +, -, *, / and comparisons underneath.
+namespace std {
+inline coevo::sdp::detail::binary128 sqrt(coevo::sdp::detail::binary128 a) {
+  return coevo::sdp::detail::ScalarTraits<coevo::sdp::detail::binary128>::sqrt(a);
+}
+inline coevo::sdp::detail::binary128 abs(coevo::sdp::detail::binary128 a) { return a < 0 ? -a : a; }
+inline coevo::sdp::detail::binary128 fabs(coevo::sdp::detail::binary128 a) { return a < 0 ? -a : a; }
+inline bool isnan(coevo::sdp::detail::binary128 a) { return a != a; }
+inline bool isfinite(coevo::sdp::detail::binary128 a) { return a - a == 0; }
+inline bool isinf(coevo::sdp::detail::binary128 a) { return a == a && a - a != 0; }
+}  // namespace std
+#endif
+
+#include <Eigen/Core>
+
+#if defined(__SIZEOF_FLOAT128__)
+namespace Eigen {
+/// binary128 for Eigen: a real, signed scalar of 113 mantissa bits (IEEE binary128 limits).
+template <>
+struct NumTraits<coevo::sdp::detail::binary128> : GenericNumTraits<coevo::sdp::detail::binary128> {
+  using T = coevo::sdp::detail::binary128;
+  using Real = T;
+  using NonInteger = T;
+  using Literal = T;
+  using Nested = T;
+  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 0, ReadCost = 1, AddCost = 4, MulCost = 4 };
+  static T pow2(int e) {  // 2^e, exactly
+    T r = 1;
+    for (; e > 0; --e) r *= 2;
+    for (; e < 0; ++e) r /= 2;
+    return r;
+  }
+  static T epsilon() { return pow2(-112); }
+  static T dummy_precision() { return pow2(-100); }  // ~1e-30 (Eigen's default: ~ epsilon * 1e3)
+  static T highest() {
+    static const T h = (2 - pow2(-112)) * pow2(16383);
+    return h;
+  }
+  static T lowest() { return -highest(); }
+  static T min() {  // smallest normal
+    static const T v = pow2(-16382);
+    return v;
+  }
+  static T infinity() { return T(__builtin_inf()); }
+  static T quiet_NaN() { return T(__builtin_nan("")); }
+  static int digits() { return 113; }
+  static int digits10() { return 33; }
+};
+}  // namespace Eigen
+#endif

@@ -1,0 +1,66 @@
+// The extended-precision re-solve of Solver::solve() (docs/sdp.md, "Quad precision re-solve"):
+// detail::Ipm<binary128> (detail/ipm.hpp) run with IpmPolicy::resolve() from a given start, its
+// iterate accepted only through its pair rounded to double and checked independently.
+//
+// resolve_in<S> is defined in detail/ipm_resolve.hpp and compiled once, in src/sdp/ipm.cpp, for
+// double, long double and binary128 (extern below); solve_in_quad_precision is resolve_in<binary128>.
+#pragma once
+#include <string>
+
+#include "coevo/sdp/detail/scalar_traits.hpp"
+#include "coevo/sdp/problem.hpp"
+#include "coevo/sdp/result.hpp"
+#include "coevo/sdp/settings.hpp"
+
+namespace coevo::sdp::detail {
+
+struct QuadOutcome {
+  /// True when an iterate, rounded to double, passed check_solution at the tolerances of `st`:
+  /// then `result` holds it (Status::Solved, residuals recomputed in double).
+  bool accepted = false;
+  Result result;
+  int iterations = 0;
+  std::string why;           ///< why it stopped (also when not accepted)
+  bool interrupted = false;  ///< Settings::callback returned false (then never accepted)
+};
+
+/// Ipm<S> with IpmPolicy::resolve() on p from X0 = start_X I, Y0 = start_Y I, x0 = 0 (HKM,
+/// Mehrotra predictor-corrector, the Schur kernels of Solver's run, all in S). Every iterate whose
+/// residuals in S meet the tolerances is rounded to double and checked independently
+/// (check_solution at the tolerances with lambda_min(Y) >= 0, Cholesky of the rounded X and Y);
+/// the first that also meets them with 100x margin in S ends the run, and otherwise the last one
+/// that passed is returned. A run that fails after its iterates outgrew the start tenfold is
+/// repeated (at most twice) from ten times the size reached.
+/// st.max_iter bounds the iterations of all runs together; the log and st.callback number them
+/// from first_iteration and time them from elapsed_s (both: where an earlier run stopped).
+/// Throws coevo::invalid_input for an invalid problem or a start scale that is not finite and > 0.
+template <class S>
+QuadOutcome resolve_in(const Problem& p, double start_X, double start_Y, const Settings& st,
+                       int first_iteration = 0, double elapsed_s = 0.0);
+
+extern template QuadOutcome resolve_in<double>(const Problem&, double, double, const Settings&, int, double);
+extern template QuadOutcome resolve_in<long double>(const Problem&, double, double, const Settings&, int, double);
+#if defined(__SIZEOF_FLOAT128__)
+extern template QuadOutcome resolve_in<binary128>(const Problem&, double, double, const Settings&, int, double);
+#endif
+
+/// The re-solve of Solver::solve(): resolve_in<binary128> (long double where the compiler has no
+/// binary128).
+inline QuadOutcome solve_in_quad_precision(const Problem& p, double start_X, double start_Y, const Settings& st,
+                                           int first_iteration = 0, double elapsed_s = 0.0) {
+  return resolve_in<binary128>(p, start_X, start_Y, st, first_iteration, elapsed_s);
+}
+
+/// Number of mantissa bits of the re-solve's scalar (113 for binary128; 64 where only x87 long
+/// double exists).
+inline int quad_mantissa_bits() { return ScalarTraits<binary128>::digits; }
+
+/// Floating-point operations of one re-solve iteration on `p`, every block treated as dense and
+/// every LP entry as a 1 x 1 block (an upper estimate: the Schur kernels use the sparsity).
+double quad_iteration_flops(const Problem& p);
+
+/// Largest quad_iteration_flops that Solver::solve() re-solves in binary128: software binary128
+/// runs at ~30-50 MFlop/s, so one iteration costs <= ~15 ms (hinf2: 3.4e4 flops).
+inline constexpr double kQuadMaxIterationFlops = 5e5;
+
+}  // namespace coevo::sdp::detail
