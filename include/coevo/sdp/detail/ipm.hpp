@@ -206,10 +206,12 @@ struct IpmPolicy {
   double schur_shift_first = 1e-14;  ///< diagonal shifts delta (1 + max M_ii), first ... last (x100)
   double schur_shift_last = 1e-6;
   bool extended_schur = true;        ///< the long double Schur remedy of schur_extended()
+  int schur_refinement = 2;          ///< refinement steps of each Schur solve against M (direction())
   /// The re-solve of Solver::solve() (detail/resolve.hpp): from the given start, sigma >= 0.3 within
   /// 100x of the tolerances (the window of mu in which the rounded pair passes can be narrower than
   /// one Mehrotra step: hinf2), the rounded-pair acceptance, 15 iterations to stall, step halving
-  /// (30 times), shifts from 1e-28, no long double Schur matrix.
+  /// (30 times), shifts from 1e-28, no long double Schur matrix and no refinement of the Schur solve
+  /// against M (the whole-system refinement of direction() still runs when its error is significant).
   static IpmPolicy resolve() {
     IpmPolicy p;
     p.start = Start::Given;
@@ -221,6 +223,7 @@ struct IpmPolicy {
     p.step_tries = 30;
     p.schur_shift_first = 1e-28;
     p.extended_schur = false;
+    p.schur_refinement = 0;
     return p;
   }
 };

@@ -28,9 +28,10 @@ void Ipm<Scalar>::direction(Scalar sigma_mu, bool corrector, Vec& dxo, BlockMatr
   adjoint(tmp, rhs);
   rhs -= rd;
   dxo = m > 0 ? solve_schur(rhs) : Vec();
-  // Two steps of iterative refinement against the unshifted M (its lower triangle): the Schur
-  // matrix is ill-conditioned near the optimum and <F_i, dY> = rd_i relies on this solve.
-  for (int ref = 0; ref < 2 && m > 0; ++ref) {
+  // Two steps (IpmPolicy::schur_refinement) of iterative refinement against the unshifted M (its
+  // lower triangle): the Schur matrix is ill-conditioned near the optimum and <F_i, dY> = rd_i
+  // relies on this solve.
+  for (int ref = 0; ref < policy.schur_refinement && m > 0; ++ref) {
     if (extended) {
       const VecE de = dxo.template cast<Extended>();
       VecE r = rhs.template cast<Extended>();
