@@ -200,6 +200,54 @@ TEST(SdpIpmTemplate, LongDoubleInstantiationReachesKnownOptimalPairs) {
   EXPECT_NEAR(r.Y.blocks[0](0, 1), -0.5, 1e-7);
 }
 
+// Ipm<binary128> with Solver's own policy (IpmPolicy{}: CSDP's start, no rounded-pair acceptance),
+// one run: the planted optimal pairs again, with data, iterates, Schur matrix and factorisations in
+// binary128 (the re-solve's scalar), the answer checked from the double data.
+TEST(SdpIpmTemplate, Binary128InstantiationReachesKnownOptimalPairs) {
+  if (!coevo::sdp::detail::kHasBinary128) GTEST_SKIP() << "no binary128 type on this compiler";
+  using QuadIpm = coevo::sdp::detail::Ipm<coevo::sdp::detail::binary128>;
+  static_assert(std::is_same_v<QuadIpm::Mat::Scalar, coevo::sdp::detail::binary128>);
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
+    const std::string what = "seed " + std::to_string(seed);
+    QuadIpm w;
+    w.build(kp.p);
+    w.original = kp.p;
+    coevo::sdp::Result r;
+    w.run(Settings{}, r);
+    ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+    const double ref = kp.p.c.dot(kp.x);
+    EXPECT_LE(std::abs(r.info.primal_objective - ref), 1e-7 * std::max(1.0, std::abs(ref))) << what;
+    EXPECT_LE((r.x - kp.x).norm(), 1e-5 * (1.0 + kp.x.norm())) << what;
+    const auto c = coevo::sdp::check_solution(kp.p, r.x, r.Y, &r.X);  // from the double data
+    EXPECT_GE(c.min_lambda_Y, 0.0) << what;
+    EXPECT_LE(c.primal_cone_violation, 1e-8) << what;
+    EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
+    EXPECT_LE(c.rel_gap, 1e-7) << what;
+  }
+}
+
+// The re-solve's acceptance: with accept_rounded the returned pair is the rounded one that passed,
+// so Info agrees with an independent check of that pair (not with the iterate in binary128), and
+// a run that cannot get there (max_iter 3) is no answer (never Solved, nor AlmostSolved).
+TEST(SdpResolvePolicy, AcceptsOnlyTheCheckedRoundedPair) {
+  const auto kp = random_known_pair(2, 10, {4, 5, 3}, 4, 0.5);
+  const auto q = coevo::sdp::detail::solve_in_quad_precision(kp.p, 10.0, 10.0, Settings{});
+  ASSERT_TRUE(q.accepted) << q.why;
+  EXPECT_EQ(q.result.status, Status::Solved);
+  const auto c = coevo::sdp::check_solution(kp.p, q.result.x, q.result.Y, &q.result.X);
+  EXPECT_EQ(q.result.info.rel_gap, c.rel_gap);
+  EXPECT_EQ(q.result.info.primal_infeasibility, c.slack_residual);
+  EXPECT_EQ(q.result.info.dual_infeasibility, c.dual_equation_residual);
+  EXPECT_NE(q.why.find("rounded pair"), std::string::npos) << q.why;
+  Settings three;
+  three.max_iter = 3;
+  const auto s = coevo::sdp::detail::solve_in_quad_precision(kp.p, 10.0, 10.0, three);
+  EXPECT_FALSE(s.accepted) << s.why;
+  EXPECT_NE(s.result.status, Status::Solved) << s.why;
+  EXPECT_NE(s.result.status, Status::AlmostSolved) << s.why;
+}
+
 // A known pair whose solution is `scale` times larger than the data suggest: x* and X* of
 // random_known_pair are multiplied by `scale`, and F_m is rebuilt as
 // (X* + F_0 - sum_{i<m} x*_i F_i) / x*_m with an O(1) random F_0. So every F_i stays O(1) and the
