@@ -172,6 +172,7 @@ const Result& Solver::solve() {
   m_impl->start_Y = 1.0;
   m_impl->first_iteration = 0;
   m_impl->run(st, m_result);
+  bool returned_extended = m_impl->extended_since >= 0;  // the returned run used the long double M
   // Every run is counted (Info::iterations) and named in the message, whichever one is returned.
   struct Run {
     std::string what;
@@ -249,6 +250,7 @@ const Result& Solver::solve() {
       m_result = std::move(r2);
       merit_best = merit2;
       returned = runs.size() - 1;
+      returned_extended = m_impl->extended_since >= 0;
     } else {
       m_result.message += " (restart " + std::to_string(k + 1) + " also stopped, with a worse checked pair: " +
                           fmt("%.2g", merit2) + " against " + fmt("%.2g", merit_best) + " here: " + r2.message + ")";
@@ -256,6 +258,57 @@ const Result& Solver::solve() {
     m_result.info.solve_time_s = timer.seconds();
   }
   m_result.info.iterations = total_iterations();
+  // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved although its Schur
+  // matrix was already in long double (control-type LMIs larger than control3: the dual residual
+  // stalls at ~1e-8 .. 3e-7 while the gap is near 1e-8; a whole iteration in long double stalls
+  // the same way, M's rcond is below its precision) continues from its pair with the whole
+  // iteration in binary128, Ipm<binary128> with IpmPolicy::endgame(); kept only if the rounded pair
+  // passes (control-type n = 20: 1-3 iterations of ~1 s).
+  // Only where the re-solve from scratch below does not apply (one binary128 iteration above
+  // kQuadMaxIterationFlops): tiny problems keep that re-solve.
+  if (st.extended_endgame && m_result.status == Status::AlmostSolved && returned_extended &&
+      detail::quad_iteration_flops(m_impl->original) > detail::kQuadMaxIterationFlops &&
+      total_iterations() < st.max_iter && timer.seconds() < st.time_limit_s) {
+    constexpr int kEndgameIterations = 6;
+    detail::Ipm<detail::binary128> e;
+    e.build(m_impl->original);
+    e.original = m_impl->original;
+    e.policy = detail::IpmPolicy::endgame();
+    e.warm_x = m_result.x;
+    e.warm_X = m_result.X;
+    e.warm_Y = m_result.Y;
+    e.first_iteration = total_iterations();
+    e.time_offset = timer.seconds();
+    Settings st2 = st;
+    st2.max_iter = std::min(kEndgameIterations, st.max_iter - total_iterations());
+    st2.time_limit_s = st.time_limit_s - timer.seconds();
+    if (st.verbose)
+      coevo::log_stream(st.log) << "    (double precision ended at reduced accuracy: " << m_result.message
+                                << "; continuing from its pair in " << detail::ScalarTraits<detail::binary128>::name << ")\n";
+    Result r3;
+    r3.info.setup_time_s = m_result.info.setup_time_s;
+    e.run(st2, r3);
+    const std::string name = std::string(detail::ScalarTraits<detail::binary128>::name) + " endgame";
+    runs.push_back({name + " from the returned pair", outcome(r3), r3.info.iterations});
+    if (r3.status == Status::Solved) {
+      r3.message = "optimal (" + name + ", its rounded pair checked at the tolerances: " + r3.message +
+                   "; double run: " + m_result.message + ")";
+      m_result = std::move(r3);
+      returned = runs.size() - 1;
+    } else if (r3.status == Status::Interrupted) {
+      r3.message += " (in the " + name + "; the double run ended: " + m_result.message + ")";
+      m_result = std::move(r3);
+      returned = runs.size() - 1;
+    } else {
+      m_result.message += " (" + name + " did not pass: " + r3.message + ")";
+    }
+    m_result.info.iterations = total_iterations();
+    m_result.info.solve_time_s = timer.seconds();
+    if (m_result.status == Status::Solved || m_result.status == Status::Interrupted) {
+      m_result.message += runs_note();
+      return m_result;
+    }
+  }
   // Quad-precision re-solve of tiny problems that double precision could not finish
   // (docs/sdp.md, "Quad precision re-solve"): kept only if its pair, rounded to double, passes
   // check_solution at the requested tolerances.

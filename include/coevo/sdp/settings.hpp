@@ -60,6 +60,12 @@ struct Settings {
   /// binary128 arithmetic and keep that answer only if its pair, rounded to double, passes
   /// check_solution at these tolerances (docs/sdp.md, "Quad precision re-solve").
   bool quad_precision_on_failure = true;
+  /// When the method ends AlmostSolved although its Schur matrix was already in long double
+  /// (control-type LMIs larger than control3) on a problem too large for the quad-precision re-solve
+  /// (one binary128 iteration > 5e5 flops), continue from that pair with the whole method in
+  /// binary128 for at most 6 iterations, and keep that answer only if its pair, rounded to double,
+  /// passes check_solution at these tolerances (docs/sdp.md, issue 17 item 4).
+  bool extended_endgame = true;
   int max_iter = 100;
   double time_limit_s = std::numeric_limits<double>::infinity();
   bool verbose = false;

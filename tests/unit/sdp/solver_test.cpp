@@ -530,9 +530,9 @@ Problem control_type_lmi(int n, unsigned seed) {
 // 1.5e8 flops, for at most 4 iterations above the old cap. Every seed must end with a usable
 // answer whose pair checks out from the data (X = sum x_i F_i - F_0 and Y positive semidefinite,
 // dual equations, objective gap: weak duality then bounds the error of the value by the gap);
-// optimal ones at 1e-8. Regression guard: at least 2 of the 6 seeds end optimal (2 on 2026-12-22,
-// seeds 2 and 6; with 8 extended iterations 3, at twice the cost of the failures; before the change
-// none of four instances of this family did).
+// optimal ones at 1e-8. Seeds 2 and 6 end optimal in double (2026-12-22); since the binary128
+// endgame (Settings::extended_endgame, Ipm<binary128> warm-started from the AlmostSolved pair,
+// 2026-12-23) the other four do too, with 1-3 binary128 iterations: all 6 must end optimal.
 TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
   int optimal = 0;
   for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
@@ -552,7 +552,7 @@ TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
     EXPECT_LE(c.primal_cone_violation, tol) << what;
     EXPECT_GE(c.min_lambda_Y, -1e-12) << what;
   }
-  EXPECT_GE(optimal, 2);
+  EXPECT_EQ(optimal, 6);
 }
 
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {

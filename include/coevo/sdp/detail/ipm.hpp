@@ -194,8 +194,9 @@ void to_double_blocks(B&& in, BlockMatrix& out) {
 // through its pair rounded to double, the stall window, the step shortening, the Schur shifts and
 // the long double Schur remedy (pointless when Scalar is wider than long double).
 struct IpmPolicy {
-  enum class Start { Csdp, Given };
-  Start start = Start::Csdp;         ///< Given: X0 = start_X I, Y0 = start_Y I, x0 = 0 (no data scale)
+  enum class Start { Csdp, Given, Warm };
+  Start start = Start::Csdp;         ///< Given: X0 = start_X I, Y0 = start_Y I, x0 = 0 (no data scale);
+                                     ///< Warm: Ipm::warm_x, warm_X, warm_Y
   double sigma_floor = 0.0;          ///< sigma >= sigma_floor once the merit is <= sigma_floor_merit
   double sigma_floor_merit = 0.0;
   bool accept_rounded = false;       ///< Solved only through a rounded pair that passes check_solution
@@ -224,6 +225,17 @@ struct IpmPolicy {
     p.schur_shift_first = 1e-28;
     p.extended_schur = false;
     p.schur_refinement = 0;
+    return p;
+  }
+  /// The extended-precision endgame of Solver::solve() (Settings::extended_endgame, Ipm<binary128>):
+  /// from the pair of the double run, the first rounded pair that passes ends it, no long double
+  /// Schur remedy.
+  static IpmPolicy endgame() {
+    IpmPolicy p;
+    p.start = Start::Warm;
+    p.accept_rounded = true;
+    p.accept_margin = 1.0;
+    p.extended_schur = false;
     return p;
   }
 };
@@ -360,6 +372,8 @@ struct Ipm {
   // same solve() continues the numbering of the earlier ones.
   int first_iteration = 0;
   double time_offset = 0.0;  // added to IterationInfo::time_s (the time of the earlier runs)
+  coevo::Vec warm_x;             // IpmPolicy::Start::Warm: the start (x, X, Y), in double
+  sdp::BlockMatrix warm_X, warm_Y;
   IpmPolicy policy;          // the default: Solver's run
   Problem original;                           // kept for the rescaling fallback
   Eigen::LLT<Mat> lltG;  // Gram matrix G_ij = <F_i, F_j> (for the dual projection)

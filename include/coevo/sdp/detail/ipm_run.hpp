@@ -209,7 +209,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     }
     if (w.policy.accept_rounded) {
       // Checkpoint (re-solve): the iterate counts only through its pair rounded to double. The
-      // first passing one with 100x margin here ends the run; an iterate that rounds to an
+      // first passing one with margin (accept_margin: 100x) here ends the run; an iterate that rounds to an
       // indefinite X or Y after a passing one ends it with that one.
       if (merit <= 1.0) {
         bool indefinite = false;
@@ -218,8 +218,8 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
           candidate_it = it;
           if (merit <= w.policy.accept_margin) {
             stop = Status::Solved;
-            why = "tolerances met in " + std::string(ScalarTraits<Scalar>::name) +
-                  " with 100x margin and by the rounded pair";
+            why = "tolerances met in " + std::string(ScalarTraits<Scalar>::name) + " with " +
+                  fmt("%g", 1.0 / w.policy.accept_margin) + "x margin and by the rounded pair";
             break;
           }
         } else if (have_candidate && indefinite) {

@@ -105,7 +105,10 @@ void Ipm<Scalar>::build(const Problem& p) {
       it->classic = it->kernel;
       // LowRank: F_j = sum_t lam_t u_t u_t' from the eigenvectors of its k x k support; the
       // factorisation (~9 k^3 flops, once) is only worth it when it costs less than a Schur pass.
-      const bool factor = !D.factored && k <= 96 && 9 * k * k * k <= best + 2 * tail;
+      // (not in binary128: its software eigenproblems at setup would cost more than the Schur passes
+      // of the few iterations an extended-precision run makes)
+      const bool factor = ScalarTraits<Scalar>::digits <= 64 && !D.factored && k <= 96 &&
+                          9 * k * k * k <= best + 2 * tail;
       if (factor) {
         es.compute(it->fsub);
         const Vec& ev = es.eigenvalues();

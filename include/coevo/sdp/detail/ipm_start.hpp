@@ -28,7 +28,7 @@ void Ipm<Scalar>::initial_point(Scalar& alpha, Scalar& beta) {
     if (w.m == 0) alpha = 1.0;
   }
   beta = (1.0 + std::max(w.max_norm_F, w.norm_F0)) / std::sqrt(n);
-  if (w.policy.start == IpmPolicy::Start::Given) alpha = beta = Scalar(1) / Scalar(10);  // X0 = start_X I, Y0 = start_Y I
+  if (w.policy.start != IpmPolicy::Start::Csdp) alpha = beta = Scalar(1) / Scalar(10);  // X0 = start_X I, Y0 = start_Y I
   w.x.setZero();
   for (std::size_t k = 0; k < w.spec.size(); ++k) {
     if (w.spec[k].kind == BlockKind::Dense) {
@@ -40,7 +40,12 @@ void Ipm<Scalar>::initial_point(Scalar& alpha, Scalar& beta) {
     }
     w.X.blocks[k] *= 10.0 * beta * w.start_X;
     w.Y.blocks[k] *= 10.0 * alpha * w.start_Y;
+    if (w.policy.start == IpmPolicy::Start::Warm) {
+      w.X.blocks[k] = w.warm_X.blocks[k].template cast<Scalar>();
+      w.Y.blocks[k] = w.warm_Y.blocks[k].template cast<Scalar>();
+    }
   }
+  if (w.policy.start == IpmPolicy::Start::Warm) w.x = w.warm_x.template cast<Scalar>();
 }
 
 }  // namespace coevo::sdp::detail
