@@ -14,7 +14,7 @@
 #include <type_traits>
 
 #include "coevo/sdp/certificate.hpp"
-#include "coevo/sdp/detail/dense_ipm.hpp"
+#include "coevo/sdp/detail/resolve.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "tolerances.hpp"
@@ -198,6 +198,54 @@ TEST(SdpIpmTemplate, LongDoubleInstantiationReachesKnownOptimalPairs) {
   ASSERT_EQ(r.status, Status::Solved) << r.message;
   EXPECT_NEAR(r.x(0), 1.0, 1e-7);
   EXPECT_NEAR(r.Y.blocks[0](0, 1), -0.5, 1e-7);
+}
+
+// Ipm<binary128> with Solver's own policy (IpmPolicy{}: CSDP's start, no rounded-pair acceptance),
+// one run: the planted optimal pairs again, with data, iterates, Schur matrix and factorisations in
+// binary128 (the re-solve's scalar), the answer checked from the double data.
+TEST(SdpIpmTemplate, Binary128InstantiationReachesKnownOptimalPairs) {
+  if (!coevo::sdp::detail::kHasBinary128) GTEST_SKIP() << "no binary128 type on this compiler";
+  using QuadIpm = coevo::sdp::detail::Ipm<coevo::sdp::detail::binary128>;
+  static_assert(std::is_same_v<QuadIpm::Mat::Scalar, coevo::sdp::detail::binary128>);
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
+    const std::string what = "seed " + std::to_string(seed);
+    QuadIpm w;
+    w.build(kp.p);
+    w.original = kp.p;
+    coevo::sdp::Result r;
+    w.run(Settings{}, r);
+    ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+    const double ref = kp.p.c.dot(kp.x);
+    EXPECT_LE(std::abs(r.info.primal_objective - ref), 1e-7 * std::max(1.0, std::abs(ref))) << what;
+    EXPECT_LE((r.x - kp.x).norm(), 1e-5 * (1.0 + kp.x.norm())) << what;
+    const auto c = coevo::sdp::check_solution(kp.p, r.x, r.Y, &r.X);  // from the double data
+    EXPECT_GE(c.min_lambda_Y, 0.0) << what;
+    EXPECT_LE(c.primal_cone_violation, 1e-8) << what;
+    EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
+    EXPECT_LE(c.rel_gap, 1e-7) << what;
+  }
+}
+
+// The re-solve's acceptance: with accept_rounded the returned pair is the rounded one that passed,
+// so Info agrees with an independent check of that pair (not with the iterate in binary128), and
+// a run that cannot get there (max_iter 3) is no answer (never Solved, nor AlmostSolved).
+TEST(SdpResolvePolicy, AcceptsOnlyTheCheckedRoundedPair) {
+  const auto kp = random_known_pair(2, 10, {4, 5, 3}, 4, 0.5);
+  const auto q = coevo::sdp::detail::solve_in_quad_precision(kp.p, 10.0, 10.0, Settings{});
+  ASSERT_TRUE(q.accepted) << q.why;
+  EXPECT_EQ(q.result.status, Status::Solved);
+  const auto c = coevo::sdp::check_solution(kp.p, q.result.x, q.result.Y, &q.result.X);
+  EXPECT_EQ(q.result.info.rel_gap, c.rel_gap);
+  EXPECT_EQ(q.result.info.primal_infeasibility, c.slack_residual);
+  EXPECT_EQ(q.result.info.dual_infeasibility, c.dual_equation_residual);
+  EXPECT_NE(q.why.find("rounded pair"), std::string::npos) << q.why;
+  Settings three;
+  three.max_iter = 3;
+  const auto s = coevo::sdp::detail::solve_in_quad_precision(kp.p, 10.0, 10.0, three);
+  EXPECT_FALSE(s.accepted) << s.why;
+  EXPECT_NE(s.result.status, Status::Solved) << s.why;
+  EXPECT_NE(s.result.status, Status::AlmostSolved) << s.why;
 }
 
 // A known pair whose solution is `scale` times larger than the data suggest: x* and X* of
@@ -482,9 +530,9 @@ Problem control_type_lmi(int n, unsigned seed) {
 // 1.5e8 flops, for at most 4 iterations above the old cap. Every seed must end with a usable
 // answer whose pair checks out from the data (X = sum x_i F_i - F_0 and Y positive semidefinite,
 // dual equations, objective gap: weak duality then bounds the error of the value by the gap);
-// optimal ones at 1e-8. Regression guard: at least 2 of the 6 seeds end optimal (2 on 2026-12-22,
-// seeds 2 and 6; with 8 extended iterations 3, at twice the cost of the failures; before the change
-// none of four instances of this family did).
+// optimal ones at 1e-8. Seeds 2 and 6 end optimal in double (2026-12-22); since the binary128
+// endgame (Settings::extended_endgame, Ipm<binary128> warm-started from the AlmostSolved pair,
+// 2026-12-23) the other four do too, with 1-3 binary128 iterations: all 6 must end optimal.
 TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
   int optimal = 0;
   for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
@@ -504,7 +552,7 @@ TEST(SdpSolver, ControlTypeLmiOfControl4SizeEndsOptimal) {
     EXPECT_LE(c.primal_cone_violation, tol) << what;
     EXPECT_GE(c.min_lambda_Y, -1e-12) << what;
   }
-  EXPECT_GE(optimal, 2);
+  EXPECT_EQ(optimal, 6);
 }
 
 TEST(SdpSolver, EverySchurKernelGivesTheKnownPair) {
@@ -902,18 +950,18 @@ TEST(SdpQuadPrecision, FinishesPlantedPairsThatStallInDouble) {
 
 namespace {
 
-// Issue 16 item 1: the dense interior-point method is one template on its scalar; the same code
-// in double, long double and binary128 ends each planted problem optimal, with a rounded pair
-// that passes the independent check and the planted objective value.
-TEST(SdpDenseIpm, OneTemplateInDoubleLongDoubleAndBinary128) {
+// Issue 16 item 1: the re-solve is the one interior-point method, Ipm<S> with IpmPolicy::resolve();
+// the same code in double, long double and binary128 ends each planted problem optimal, with a
+// rounded pair that passes the independent check and the planted objective value.
+TEST(SdpResolvePolicy, OneTemplateInDoubleLongDoubleAndBinary128) {
   using coevo::sdp::detail::binary128;
-  using coevo::sdp::detail::solve_dense_ipm;
+  using coevo::sdp::detail::resolve_in;
   for (unsigned seed = 1; seed <= 3; ++seed) {
     const auto kp = random_known_pair(seed, 8 + static_cast<int>(seed), {4, 5, 3}, 4, 0.5);
     const double ref = kp.p.c.dot(kp.x);
-    const auto d = solve_dense_ipm<double>(kp.p, 10.0, 10.0, Settings{});
-    const auto l = solve_dense_ipm<long double>(kp.p, 10.0, 10.0, Settings{});
-    const auto q = solve_dense_ipm<binary128>(kp.p, 10.0, 10.0, Settings{});
+    const auto d = resolve_in<double>(kp.p, 10.0, 10.0, Settings{});
+    const auto l = resolve_in<long double>(kp.p, 10.0, 10.0, Settings{});
+    const auto q = resolve_in<binary128>(kp.p, 10.0, 10.0, Settings{});
     const std::string what = "seed " + std::to_string(seed);
     ASSERT_TRUE(d.accepted) << what << " (double): " << d.why;
     ASSERT_TRUE(l.accepted) << what << " (long double): " << l.why;
