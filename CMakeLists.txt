@@ -20,9 +20,15 @@ option(COEVO_WERROR "Warnings are errors in coevo's own code" ${PROJECT_IS_TOP_L
 option(COEVO_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(COEVO_WITH_PYTHON "Python bindings, import coevo (python3-dev, pybind11-dev; OFF under COEVO_SANITIZE)" ON)
 # The distributed follower network (include/coevo/distributed, library coevo::petsc; issue 18).
-# OFF by default until the ASan pass of .ci/run is green with it; ON is turned off with a
-# message when PETSc, SLEPc or MPI is missing.
-option(COEVO_WITH_PETSC "Distributed follower network on PETSc/SLEPc/MPI (target coevo::petsc)" OFF)
+# ON where PETSc, SLEPc and MPI are found (a message says so when they are not). OFF by default
+# under COEVO_SANITIZE: the mpi tests have not yet been run green under ASan + LeakSanitizer
+# (OpenMPI's own start-up allocations; tests/mpi/lsan.supp is the start), docs/distributed.md.
+if(COEVO_SANITIZE)
+  set(_coevo_petsc_default OFF)
+else()
+  set(_coevo_petsc_default ON)
+endif()
+option(COEVO_WITH_PETSC "Distributed follower network on PETSc/SLEPc/MPI (target coevo::petsc)" ${_coevo_petsc_default})
 option(COEVO_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 set(COEVO_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with the shared test data (sdplib/, gnep/, reference/, graphs/, paper/); tests skip when absent")
@@ -75,8 +81,8 @@ if(COEVO_WITH_PETSC)
     set(COEVO_HAS_PETSC 1)
     find_program(COEVO_MPIEXEC NAMES mpiexec mpirun)
   else()
-    message(WARNING "COEVO_WITH_PETSC=ON but PETSc/SLEPc/MPI were not found (Debian: petsc-dev slepc-dev "
-                    "libopenmpi-dev openmpi-bin, scripts/install-deps.sh): coevo::petsc is not built")
+    message(STATUS "coevo::petsc: OFF (PETSc/SLEPc/MPI not found; Debian: petsc-dev slepc-dev "
+                   "libopenmpi-dev openmpi-bin, scripts/install-deps.sh)")
   endif()
 endif()
 configure_file(cmake/config.hpp.in "${PROJECT_BINARY_DIR}/include/coevo/config.hpp" @ONLY)
