@@ -16,6 +16,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "coevo/linalg/rounding.hpp"
 #include "coevo/certificate/detail/exact_kernels.hpp"
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/errors.hpp"
@@ -33,10 +34,8 @@ namespace exact_detail {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-inline constexpr double kU = std::numeric_limits<double>::epsilon() / 2;  // unit roundoff
-
-/// gamma_k = k u / (1 - k u) (Higham), the rounding constant of a length-k dot product.
-inline double gamma_k(double k) { return k * kU / (1.0 - k * kU); }
+inline constexpr double kU = linalg::kUnitRoundoff;  // unit roundoff
+using linalg::gamma_k;  // k u / (1 - k u), the rounding constant of a length-k dot product
 
 /// Largest singular value of Y (n x m) through its m x m Gram matrix.
 template <typename M>

@@ -1,0 +1,322 @@
+// The distributed designer's h(rho), spectrum and frequency certificate (docs/distributed.md,
+// docs/exact-design.md); the public methods are in exact_design.cpp.
+#include <sstream>
+
+#include "exact_design_impl.hpp"
+#include "coevo/core/errors.hpp"
+#include "coevo/core/timer.hpp"
+#include "coevo/linalg/brent.hpp"
+
+namespace coevo::distributed {
+
+void DistributedDesigner::Impl::scan() {
+  // Sign pattern and Gershgorin interval of the local rows, then reductions (as
+  // certificate::ExactDesigner's one-pass scan, with the same rounding allowance).
+  const RowRange rr = net->rows();
+  const double g = gamma_k(static_cast<double>(n()) + 1.0);
+  double lo = kInf, hi = -kInf;
+  int nonneg = 1, metz = 1;
+  for (Index i = rr.begin; i < rr.end; ++i) {
+    PetscInt nc = 0;
+    const PetscInt* c = nullptr;
+    const PetscScalar* v = nullptr;
+    check(MatGetRow(net->A(), static_cast<PetscInt>(i), &nc, &c, &v), "MatGetRow");
+    double d = 0.0, rad = 0.0;
+    for (PetscInt k = 0; k < nc; ++k) {
+      if (c[k] == i) {
+        d += v[k];
+      } else {
+        rad += std::abs(v[k]);
+        if (v[k] < 0) metz = 0;
+      }
+      if (v[k] < 0) nonneg = 0;
+    }
+    check(MatRestoreRow(net->A(), static_cast<PetscInt>(i), &nc, &c, &v), "MatRestoreRow");
+    lo = std::min(lo, d - rad - g * (std::abs(d) + rad));
+    hi = std::max(hi, d + rad + g * (std::abs(d) + rad));
+  }
+  double ext[2] = {-lo, hi}, gext[2];
+  MPI_Allreduce(ext, gext, 2, MPI_DOUBLE, MPI_MAX, comm());
+  int flags[2] = {nonneg, metz}, gflags[2];
+  MPI_Allreduce(flags, gflags, 2, MPI_INT, MPI_MIN, comm());
+  gersh_lo = -gext[0];
+  gersh_hi = gext[1];
+  spec.nonnegative = gflags[0] != 0;
+  spec.metzler = gflags[1] != 0;
+  spec.lambda_min_lower = gersh_lo;
+  spec.lambda_max_upper = gersh_hi;
+  plus_dominated = gersh_lo >= 0.0;
+}
+
+void DistributedDesigner::Impl::ensure_spectrum() {
+  if (spec.estimated) return;
+  Timer t;
+  double vals[2] = {kNaN, kNaN};
+  int its_total = 0;
+  // Gershgorin proves the sign of the spectrum (lambda_min >= 0, or lambda_max <= 0): then the
+  // spectral radius is the other end and only that one EPS run is needed (the other stays NaN)
+  const bool need_max = !(gersh_hi <= 0.0), need_min = !(gersh_lo >= 0.0);
+  for (int k = 0; k < 2; ++k) {
+    if ((k == 0 && !need_max) || (k == 1 && !need_min)) continue;
+    Handle<EPS, EPSDestroy> eps;
+    check(EPSCreate(comm(), eps.out()), "EPSCreate");
+    check(EPSSetOperators(eps.get(), net->A(), nullptr), "EPSSetOperators");
+    check(EPSSetProblemType(eps.get(), EPS_HEP), "EPSSetProblemType");
+    check(EPSSetWhichEigenpairs(eps.get(), k == 0 ? EPS_LARGEST_REAL : EPS_SMALLEST_REAL), "EPSSetWhichEigenpairs");
+    check(EPSSetTolerances(eps.get(), s.eps_tol, s.eps_max_iter), "EPSSetTolerances");
+    check(EPSSetDimensions(eps.get(), 1, PETSC_DEFAULT, PETSC_DEFAULT), "EPSSetDimensions");
+    check(EPSSetFromOptions(eps.get()), "EPSSetFromOptions");  // -eps_ncv, -eps_type, ... on the command line
+    check(EPSSolve(eps.get()), "EPSSolve");
+    PetscInt nconv = 0, its = 0;
+    check(EPSGetConverged(eps.get(), &nconv), "EPSGetConverged");
+    check(EPSGetIterationNumber(eps.get(), &its), "EPSGetIterationNumber");
+    its_total += static_cast<int>(its);
+    if (nconv < 1) throw petsc_error("SLEPc EPS: no eigenvalue of A converged (eps_max_iter = " + std::to_string(s.eps_max_iter) + ")");
+    PetscScalar re = 0, im = 0;
+    check(EPSGetEigenvalue(eps.get(), 0, &re, &im), "EPSGetEigenvalue");
+    vals[k] = re;
+  }
+  spec.lambda_max = vals[0];
+  spec.lambda_min = vals[1];
+  spec.spectral_radius = !need_min ? std::abs(vals[0]) : !need_max ? std::abs(vals[1])
+                                                                   : std::max(std::abs(vals[0]), std::abs(vals[1]));
+  spec.lanczos_iterations = its_total;
+  spec.estimated = true;
+  spec.lanczos_seconds = t.seconds();
+}
+
+void DistributedDesigner::Impl::set_scalar() {
+  // 1 x 1 zero A and a 1 x m B of ones: only theta_hat, eta, N and the monotonicity grid matter
+  // for omega_star_from_h (the same code as the one-process design).
+  certificate::ExactSettings es;
+  es.monotonicity_checks = s.monotonicity_checks;
+  es.root_tol = s.root_tol;
+  es.root_max_iter = s.root_max_iter;
+  es.certify = false;
+  scalar = certificate::ExactDesigner(es);
+  scalar.setup(coevo::Mat::Zero(1, 1), coevo::Mat::Ones(1, m()), N, theta, eta);
+}
+
+void DistributedDesigner::Impl::two_point(double rho, HEvaluation& e) {
+  e.method = HMethod::TwoPoint;
+  e.solve_method = certificate::SolveMethod::BlockCg;
+  const int sides = plus_dominated ? 1 : 2;
+  double worst = 0.0, rel = 0.0, absr = 0.0;
+  bool ok = true;
+  const double bn = std::max(b_fro, 1e-300);
+  for (int k = 0; k < sides && ok; ++k) {
+    const double sign = k == 0 ? -1.0 : 1.0;  // rho I - A, rho I + A
+    Side& sd = side[k];
+    sd.valid = false;
+    check(MatCopy(net->A(), P.get(), SAME_NONZERO_PATTERN), "MatCopy");
+    check(MatScale(P.get(), sign), "MatScale");
+    check(MatShift(P.get(), rho), "MatShift");
+    check(KSPSetOperators(ksp.get(), P.get(), P.get()), "KSPSetOperators");
+    if (sd.y.size() != static_cast<std::size_t>(m())) {
+      sd.y.clear();
+      for (Index j = 0; j < m(); ++j) {
+        VecHandle v;
+        check(VecDuplicate(b[0].get(), v.out()), "VecDuplicate");
+        check(VecSet(v.get(), 0.0), "VecSet");
+        sd.y.push_back(std::move(v));
+      }
+    }
+    VecHandle r, t, ay;
+    check(VecDuplicate(b[0].get(), r.out()), "VecDuplicate");
+    check(VecDuplicate(b[0].get(), t.out()), "VecDuplicate");
+    check(VecDuplicate(b[0].get(), ay.out()), "VecDuplicate");
+    double res2 = 0.0, abs2 = 0.0;
+    for (Index j = 0; j < m() && ok; ++j) {
+      check(KSPSolve(ksp.get(), b[static_cast<std::size_t>(j)].get(), sd.y[static_cast<std::size_t>(j)].get()), "KSPSolve");
+      KSPConvergedReason reason;
+      PetscInt its = 0;
+      check(KSPGetConvergedReason(ksp.get(), &reason), "KSPGetConvergedReason");
+      check(KSPGetIterationNumber(ksp.get(), &its), "KSPGetIterationNumber");
+      e.iterations += static_cast<int>(its);
+      if (reason == KSP_DIVERGED_INDEFINITE_MAT || reason == KSP_DIVERGED_INDEFINITE_PC) {
+        ok = false;
+        break;
+      }
+      if (reason < 0)
+        throw petsc_error("KSP (CG) did not converge for column " + std::to_string(j) + " at rho = " +
+                          std::to_string(rho) + " (reason " + std::to_string(static_cast<int>(reason)) +
+                          "): raise cg_max_iter");
+      // the true residual R = B - P Y (the recursive one drifts) and its rounding allowance:
+      // |fl(R) - R| <= gamma_{k+3} (|B| + |P| |Y|) <= gamma_{k+3} (|B| + rho |Y| + |A| |Y|)
+      PVec yj = sd.y[static_cast<std::size_t>(j)].get(), bj = b[static_cast<std::size_t>(j)].get();
+      check(MatMult(P.get(), yj, t.get()), "MatMult");
+      check(VecWAXPY(r.get(), -1.0, t.get(), bj), "VecWAXPY");
+      PetscReal rn = 0;
+      check(VecNorm(r.get(), NORM_2, &rn), "VecNorm");
+      res2 += rn * rn;
+      check(VecCopy(yj, t.get()), "VecCopy");
+      check(VecAbs(t.get()), "VecAbs");
+      check(MatMult(net->abs_A(), t.get(), ay.get()), "MatMult");
+      check(VecAXPY(ay.get(), std::abs(rho), t.get()), "VecAXPY");
+      check(VecCopy(bj, t.get()), "VecCopy");
+      check(VecAbs(t.get()), "VecAbs");
+      check(VecAXPY(ay.get(), 1.0, t.get()), "VecAXPY");
+      PetscReal an = 0;
+      check(VecNorm(ay.get(), NORM_2, &an), "VecNorm");
+      abs2 += an * an;
+    }
+    if (!ok) break;
+    // Gram matrix of the m solutions: m VecMDot reductions
+    sd.gram.resize(m(), m());
+    std::vector<PVec> ys;
+    for (auto& v : sd.y) ys.push_back(v.get());
+    std::vector<PetscScalar> dots(static_cast<std::size_t>(m()));
+    for (Index j = 0; j < m(); ++j) {
+      check(VecMDot(ys[static_cast<std::size_t>(j)], static_cast<PetscInt>(m()), ys.data(), dots.data()), "VecMDot");
+      for (Index i = 0; i < m(); ++i) sd.gram(j, i) = dots[static_cast<std::size_t>(i)];
+    }
+    sd.gram = 0.5 * (sd.gram + sd.gram.transpose()).eval();
+    sd.y_fro2 = sd.gram.trace();
+    sd.res_fro = std::sqrt(res2);
+    sd.res_err = gamma_k(static_cast<double>(net->max_row_terms()) + 3.0) * std::sqrt(abs2);
+    sd.valid = true;
+    rel = std::max(rel, sd.res_fro / bn);
+    absr = std::max(absr, sd.res_fro);
+    worst = std::max(worst, std::sqrt(lambda_max_psd(sd.gram)));
+  }
+  e.residual = rel;
+  e.residual_abs = absr;
+  if (!ok) {
+    e.stable = false;
+    e.h = e.h_lower = e.h_upper = kInf;
+    last_rho = kNaN;
+    for (auto& sd : side) sd.y.clear();  // no warm start from an indefinite run
+    return;
+  }
+  e.stable = true;
+  e.h = std::sqrt(static_cast<double>(N)) * worst;  // ||M Bbar|| = sqrt(N) ||M B||
+  e.h_lower = e.h_upper = e.h;
+  last_rho = rho;
+}
+
+HEvaluation DistributedDesigner::Impl::h(double rho) {
+  Timer t;
+  HEvaluation e;
+  e.rho = rho;
+  if (!(rho > 0) || !std::isfinite(rho)) {
+    e.h = e.h_lower = e.h_upper = kInf;
+    e.seconds = t.seconds();
+    return e;
+  }
+  // CG on an indefinite rho I -+ A need not meet negative curvature: below the Gershgorin
+  // enclosure decide stability by the SLEPc estimate first (+inf when rho <= spectral radius).
+  if (!(rho > std::max(std::abs(gersh_lo), std::abs(gersh_hi)))) {
+    ensure_spectrum();
+    if (!(rho > spec.spectral_radius)) {
+      e.method = HMethod::TwoPoint;
+      e.h = e.h_lower = e.h_upper = kInf;
+      e.seconds = t.seconds();
+      return e;
+    }
+  }
+  two_point(rho, e);
+  e.seconds = t.seconds();
+  explicit_rho = rho;
+  explicit_h = e.h;
+  if (auto* o = out())
+    *o << "h(" << rho << ") = " << e.h << "  (" << e.iterations << " CG iterations, residual " << e.residual
+       << ", " << e.seconds << " s)\n";
+  if (s.callback && !s.callback(e)) interrupted = true;
+  return e;
+}
+
+bool DistributedDesigner::Impl::prove_lambda_max_below(double s_try) {
+  // Metzler A: s > lambda_max(A) iff s I - A is a nonsingular M-matrix iff some x > 0 has
+  // (s I - A) x > 0. x from CG on (s I - A) x = 1; the test allows the rounding of the product.
+  check(MatCopy(net->A(), P.get(), SAME_NONZERO_PATTERN), "MatCopy");
+  check(MatScale(P.get(), -1.0), "MatScale");
+  check(MatShift(P.get(), s_try), "MatShift");
+  KspHandle k;
+  check(KSPCreate(comm(), k.out()), "KSPCreate");
+  check(KSPSetOperators(k.get(), P.get(), P.get()), "KSPSetOperators");
+  check(KSPSetType(k.get(), KSPCG), "KSPSetType");
+  PC pc;
+  check(KSPGetPC(k.get(), &pc), "KSPGetPC");
+  check(PCSetType(pc, PCJACOBI), "PCSetType");
+  check(KSPSetTolerances(k.get(), 1e-8, 0.0, PETSC_DEFAULT, s.cg_max_iter), "KSPSetTolerances");
+  VecHandle one, x, y, ax;
+  check(VecDuplicate(b[0].get(), one.out()), "VecDuplicate");
+  check(VecDuplicate(b[0].get(), x.out()), "VecDuplicate");
+  check(VecDuplicate(b[0].get(), y.out()), "VecDuplicate");
+  check(VecDuplicate(b[0].get(), ax.out()), "VecDuplicate");
+  check(VecSet(one.get(), 1.0), "VecSet");
+  check(KSPSolve(k.get(), one.get(), x.get()), "KSPSolve");
+  KSPConvergedReason reason;
+  check(KSPGetConvergedReason(k.get(), &reason), "KSPGetConvergedReason");
+  last_rho = kNaN;  // P now holds another matrix
+  if (reason < 0) return false;
+  PetscReal xmin = 0;
+  check(VecMin(x.get(), nullptr, &xmin), "VecMin");
+  if (!(xmin > 0)) return false;
+  check(MatMult(P.get(), x.get(), y.get()), "MatMult");
+  // y - gamma (s |x| + |A| |x|) > 0 everywhere (x > 0, so |x| = x)
+  check(MatMult(net->abs_A(), x.get(), ax.get()), "MatMult");
+  check(VecAXPY(ax.get(), std::abs(s_try), x.get()), "VecAXPY");
+  check(VecAXPY(y.get(), -gamma_k(static_cast<double>(net->max_row_terms()) + 3.0), ax.get()), "VecAXPY");
+  PetscReal ymin = 0;
+  check(VecMin(y.get(), nullptr, &ymin), "VecMin");
+  return ymin > 0;
+}
+
+bool DistributedDesigner::Impl::frequency_certificate(double rho, ExactResult& r) {
+  if (!(last_rho == rho)) {
+    HEvaluation e;
+    two_point(rho, e);
+    if (!e.stable) return false;
+  }
+  const Side sm = {{}, side[0].gram, side[0].y_fro2, side[0].res_fro, side[0].res_err, side[0].valid};
+  const Side sp = plus_dominated ? Side{}
+                                 : Side{{}, side[1].gram, side[1].y_fro2, side[1].res_fro, side[1].res_err, side[1].valid};
+  // rigorous spectral enclosure: Gershgorin, tightened for a Metzler A by the M-matrix test
+  double lmax_upper = gersh_hi, lmin_lower = gersh_lo;
+  std::string how_max = "Gershgorin", how_min = "Gershgorin";
+  if (gersh_hi >= rho) ensure_spectrum();
+  if (gersh_hi >= rho && spec.metzler && spec.lambda_max < rho) {
+    for (double f : {0.25, 0.5, 0.75, 0.9, 0.99}) {
+      const double s_try = spec.lambda_max + f * (rho - spec.lambda_max);
+      if (prove_lambda_max_below(s_try)) {
+        lmax_upper = std::min(lmax_upper, s_try);
+        how_max = "M-matrix test of s I - A (x > 0, (s I - A) x > 0)";
+        break;
+      }
+    }
+  }
+  if (spec.nonnegative) {
+    lmin_lower = std::max(lmin_lower, -lmax_upper);  // Perron-Frobenius
+    how_min = "Perron-Frobenius (A >= 0)";
+  }
+  r.spectral_bound_method = "lambda_max: " + how_max + "; lambda_min: " + how_min;
+  r.spectral_radius_upper = std::max(lmax_upper, -lmin_lower);
+  if (!(rho > r.spectral_radius_upper)) return false;
+  if (!sm.valid || (!plus_dominated && !sp.valid)) return false;
+  const double P = static_cast<double>(size(comm()));
+  auto block_norm_upper = [&](const Side& sd) {
+    // |fl(G) - G| <= gamma_{n + P} |Y|^T |Y| (local sums, then a P-term reduction); eigenvalue
+    // error <= c m u ||G|| (as the one-process bound)
+    const double slack = gamma_k(static_cast<double>(n()) + P) * sd.y_fro2 + 10.0 * static_cast<double>(m()) * kU * sd.y_fro2;
+    return std::sqrt(lambda_max_psd(sd.gram) + slack) * (1.0 + 4.0 * kU);
+  };
+  auto side_bound = [&](const Side& sd, double gap) {
+    // true solution Y_hat + P^{-1} R, ||P^{-1}|| <= 1 / gap, ||R|| <= ||fl(R)|| + allowance
+    const double rnorm = (sd.res_fro + sd.res_err) * (1.0 + 4.0 * kU);
+    return block_norm_upper(sd) + rnorm / gap;
+  };
+  double worst = side_bound(sm, rho - lmax_upper);
+  if (!plus_dominated) worst = std::max(worst, side_bound(sp, rho + lmin_lower));
+  const double ub = std::sqrt(static_cast<double>(N)) * (1.0 + 4.0 * kU) * worst;
+  r.h_upper = ub;
+  if (plus_dominated) r.spectral_bound_method += "; z = -1 dominated (lambda_min(A) >= 0, Gershgorin)";
+  // the root of theta_hat w^2 h_upper = (1 - margin) eta(w), as the one-process certificate:
+  // omega*(h_upper / (1 - margin)) with the quotient rounded up
+  const double scaled = ub / (1.0 - s.certificate_margin) * (1.0 + 4.0 * kU);
+  const double wc = omega_star(scaled);
+  r.omega_certified = wc;
+  return wc > 0;
+}
+
+}  // namespace coevo::distributed
