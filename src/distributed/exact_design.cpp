@@ -10,11 +10,11 @@
 #include <limits>
 #include <sstream>
 
+#include "coevo/certificate/search.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
-#include "coevo/linalg/brent.hpp"
 
 namespace coevo::distributed {
 
@@ -227,64 +227,35 @@ RhoMinResult DistributedDesigner::rho_min(double omega) {
     ++r.iterations;
     return d.h(rho).h;
   };
-  // The same search as certificate::ExactDesigner::rho_min: Brent in t = log(rho - sr), the
-  // answer the smallest t at which an evaluation found the condition satisfied.
-  double t_feasible = kInf;
-  auto g = [&](double tt) {
-    if (d.interrupted) return -1.0;  // stops the search (reported below)
-    const double hv = hval(sr + std::exp(tt));
-    const double v = hv < kInf ? std::log(hv / L) : 1e300;
-    if (v <= 0 && tt < t_feasible) t_feasible = tt;
-    return v;
+  // The same search as certificate::ExactDesigner::rho_min (certificate/search.hpp): the smallest
+  // rho > sr with h(rho) <= L, by Brent in t = log(rho - sr).
+  auto level = [&](double rho) {
+    if (d.interrupted) return -1.0;  // ends the search at once (reported below)
+    const double hv = hval(rho);
+    return hv < kInf ? std::log(hv / L) : 1e300;
   };
-  auto stopped = [&]() {
+  const auto found = certificate::search::smallest_rho_continuous(level, sr, d.s.root_tol, d.s.root_max_iter);
+  if (d.interrupted) {
     r.status = Status::Interrupted;
     r.message = "stopped by the callback";
     r.seconds = t.seconds();
     return r;
-  };
-  const double scale = std::max(sr, 1e-3);
-  double thi = std::log(scale * 1e-2);
-  double ghi = g(thi);
-  int guard = 0;
-  while (ghi > 0 && guard++ < 60) {
-    thi += std::log(4.0);
-    ghi = g(thi);
   }
-  if (d.interrupted) return stopped();
-  if (ghi > 0) {
+  if (!found.found) {
     r.status = Status::MaxIterations;
     r.message = "no rho found with h(rho) <= eta/(theta_hat omega^2)";
     r.seconds = t.seconds();
     return r;
   }
-  double tlo = thi - std::log(4.0);
-  double glo = g(tlo);
-  const double tmin = std::log(std::max(sr, 1e-300) * 1e-15 + 1e-300);
-  while (glo <= 0 && tlo > tmin && !d.interrupted) {
-    thi = tlo;
-    ghi = glo;
-    tlo -= std::log(10.0);
-    glo = g(tlo);
-  }
-  if (d.interrupted) return stopped();
-  if (glo <= 0) {
-    r.rho = sr + std::exp(tlo);
-    r.h = hval(r.rho);
+  r.rho = found.rho;
+  r.h = hval(r.rho);
+  if (found.at_floor) {
     r.at_spectral_radius = true;
     r.status = Status::Solved;
     r.message = "the condition holds down to the spectral radius (B has no component on the top eigenvector)";
     r.seconds = t.seconds();
     return r;
   }
-  const double width = d.s.root_tol * (sr + std::exp(thi)) / std::exp(thi);
-  double other = tlo;
-  int its = 0;
-  (void)linalg::brent(g, tlo, thi, glo, ghi, width, d.s.root_max_iter, &its, &other);
-  if (d.interrupted) return stopped();
-  const double tf = std::min(t_feasible, thi);
-  r.rho = sr + std::exp(tf);
-  r.h = hval(r.rho);
   r.status = Status::Solved;
   std::ostringstream os;
   os << "rho_min(" << omega << ") = " << r.rho << " (h = " << r.h << ", " << r.iterations

@@ -5,7 +5,6 @@
 #include "exact_design_impl.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/core/timer.hpp"
-#include "coevo/linalg/brent.hpp"
 
 namespace coevo::distributed {
 
