@@ -8,6 +8,7 @@
 #include "coevo/core/timer.hpp"
 #include "coevo/core/validate.hpp"
 #include "coevo/certificate/search.hpp"
+#include "coevo/certificate/detail/rho_min.hpp"
 
 namespace coevo::certificate {
 
@@ -281,41 +282,12 @@ RhoMinResult ExactDesigner::rho_min(double omega) {
   validate::in_range(omega, 0.0, 1.0, "omega");
   Timer t;
   RhoMinResult r;
-  r.omega = omega;
   d.ensure_spectrum();
-  const double sr = d.spec.spectral_radius;
-  if (omega == 0.0) {
-    r.rho = sr;
-    r.at_spectral_radius = true;
-    r.status = Status::Solved;
-    r.message = "omega = 0: every rho > spectral radius is certified";
-    r.seconds = t.seconds();
-    return r;
-  }
-  const double L = d.eta(omega) / (d.theta_hat * omega * omega);  // need h(rho) <= L
-  auto hval = [&](double rho) {
-    ++r.iterations;
-    return d.h_value(rho);
-  };
-  // the smallest rho > sr with h(rho) <= L: Brent in t = log(rho - sr), where log h is close to
-  // linear (h ~ C / (rho - sr) near sr), coevo/certificate/search.hpp
-  auto level = [&](double rho) {
-    const double hv = hval(rho);
-    return hv < kInf ? std::log(hv / L) : 1e300;
-  };
-  const auto found = search::smallest_rho_continuous(level, sr, d.s.root_tol, d.s.root_max_iter);
-  if (!found.found) {
-    r.status = Status::MaxIterations;
-    r.message = "no rho found with h(rho) <= eta/(theta_hat omega^2)";
-    r.seconds = t.seconds();
-    return r;
-  }
-  r.rho = found.rho;
-  r.h = hval(r.rho);
-  if (found.at_floor) {
-    r.at_spectral_radius = true;
-    r.status = Status::Solved;
-    r.message = "the condition holds down to the spectral radius (B has no component on the top eigenvector)";
+  const double limit = omega > 0.0 ? d.eta(omega) / (d.theta_hat * omega * omega) : 0.0;
+  // log h is close to linear in log(rho - sr) near sr (h ~ C / (rho - sr))
+  detail::rho_min_search(r, omega, d.spec.spectral_radius, limit, [&](double rho) { return d.h_value(rho); },
+                         d.s.root_tol, d.s.root_max_iter, [] { return false; });
+  if (r.status != Status::Solved || r.at_spectral_radius) {
     r.seconds = t.seconds();
     return r;
   }

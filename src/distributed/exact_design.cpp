@@ -10,7 +10,7 @@
 #include <limits>
 #include <sstream>
 
-#include "coevo/certificate/search.hpp"
+#include "coevo/certificate/detail/rho_min.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
@@ -210,49 +210,13 @@ RhoMinResult DistributedDesigner::rho_min(double omega) {
   validate::in_range(omega, 0.0, 1.0, "omega");
   Timer t;
   RhoMinResult r;
-  r.omega = omega;
   d.interrupted = false;
   d.ensure_spectrum();
-  const double sr = d.spec.spectral_radius;
-  if (omega == 0.0) {
-    r.rho = sr;
-    r.at_spectral_radius = true;
-    r.status = Status::Solved;
-    r.message = "omega = 0: every rho > spectral radius is certified";
-    r.seconds = t.seconds();
-    return r;
-  }
-  const double L = d.eta(omega) / (d.theta * omega * omega);  // need h(rho) <= L
-  auto hval = [&](double rho) {
-    ++r.iterations;
-    return d.h(rho).h;
-  };
-  // The same search as certificate::ExactDesigner::rho_min (certificate/search.hpp): the smallest
-  // rho > sr with h(rho) <= L, by Brent in t = log(rho - sr).
-  auto level = [&](double rho) {
-    if (d.interrupted) return -1.0;  // ends the search at once (reported below)
-    const double hv = hval(rho);
-    return hv < kInf ? std::log(hv / L) : 1e300;
-  };
-  const auto found = certificate::search::smallest_rho_continuous(level, sr, d.s.root_tol, d.s.root_max_iter);
-  if (d.interrupted) {
-    r.status = Status::Interrupted;
-    r.message = "stopped by the callback";
-    r.seconds = t.seconds();
-    return r;
-  }
-  if (!found.found) {
-    r.status = Status::MaxIterations;
-    r.message = "no rho found with h(rho) <= eta/(theta_hat omega^2)";
-    r.seconds = t.seconds();
-    return r;
-  }
-  r.rho = found.rho;
-  r.h = hval(r.rho);
-  if (found.at_floor) {
-    r.at_spectral_radius = true;
-    r.status = Status::Solved;
-    r.message = "the condition holds down to the spectral radius (B has no component on the top eigenvector)";
+  const double limit = omega > 0.0 ? d.eta(omega) / (d.theta * omega * omega) : 0.0;
+  // the one-process designer's search (certificate/detail/rho_min.hpp)
+  certificate::detail::rho_min_search(r, omega, d.spec.spectral_radius, limit, [&](double rho) { return d.h(rho).h; },
+                                      d.s.root_tol, d.s.root_max_iter, [&] { return d.interrupted; });
+  if (r.status != Status::Solved || r.at_spectral_radius) {
     r.seconds = t.seconds();
     return r;
   }
