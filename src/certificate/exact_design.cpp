@@ -392,15 +392,7 @@ FrontierResult ExactDesigner::frontier(int points) {
     f.seconds = t.seconds();
     return f;
   }
-  const double sr = d.spec.spectral_radius;
-  const double span = rm.rho - sr;
-  std::vector<double> rhos;
-  for (int k = 0; k < points - 1; ++k) {
-    const double frac = std::pow(10.0, -2.0 + 2.0 * k / (points - 1));
-    rhos.push_back(sr + frac * span);
-  }
-  rhos.push_back(rm.rho);
-  FrontierResult f = frontier(rhos);
+  FrontierResult f = frontier(detail::frontier_rhos(d.spec.spectral_radius, rm.rho, points));
   f.timing.spectral_s = d.t_spectral - t0_spectral;
   f.timing.krylov_s = d.t_krylov - t0_krylov;
   f.timing.solves_s = d.t_solves - t0_solves;

@@ -277,12 +277,7 @@ FrontierResult DistributedDesigner::frontier(int points) {
     f.seconds = t.seconds();
     return f;
   }
-  const double sr = d.spec.spectral_radius;
-  const double span = rm.rho - sr;
-  std::vector<double> rhos;
-  for (int k = 0; k < points - 1; ++k) rhos.push_back(sr + std::pow(10.0, -2.0 + 2.0 * k / (points - 1)) * span);
-  rhos.push_back(rm.rho);
-  FrontierResult f = frontier(rhos);
+  FrontierResult f = frontier(certificate::detail::frontier_rhos(d.spec.spectral_radius, rm.rho, points));
   f.timing.spectral_s = d.spec.lanczos_seconds - t0;
   f.rho_min_at_omega_1 = rm.rho;
   f.h_evaluations += rm.iterations;

@@ -5,6 +5,7 @@
 #pragma once
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/certificate/search.hpp"
@@ -53,6 +54,17 @@ void rho_min_search(RhoMinResult& r, double omega, double sr, double limit, H&& 
   r.status = Status::Solved;
   if (found.at_floor)
     r.message = "the condition holds down to the spectral radius (B has no component on the top eigenvector)";
+}
+
+/// The frontier's default rho samples: points - 1 values sr + 10^(-2 + 2k/(points-1)) (rho_min - sr),
+/// k = 0 .. points-2 (log-spaced towards sr, where omega*(rho) changes fastest), then rho_min, the
+/// smallest rho certified at omega = 1.
+inline std::vector<double> frontier_rhos(double sr, double rho_min_at_1, int points) {
+  const double span = rho_min_at_1 - sr;
+  std::vector<double> rhos;
+  for (int k = 0; k < points - 1; ++k) rhos.push_back(sr + std::pow(10.0, -2.0 + 2.0 * k / (points - 1)) * span);
+  rhos.push_back(rho_min_at_1);
+  return rhos;
 }
 
 }  // namespace coevo::certificate::detail
