@@ -342,24 +342,37 @@ def test_ctrl_c_interrupts_a_long_run():
 
 def test_gil_is_released_during_a_run():
     import time
-    stamps = []
-    stop = threading.Event()
 
-    def ticker():
-        while not stop.is_set():
-            stamps.append(time.monotonic())
-            stop.wait(0.001)
+    def run_beside_a_ticker(max_iter):
+        stamps = []
+        stop = threading.Event()
 
-    th = threading.Thread(target=ticker)
-    th.start()
-    time.sleep(0.01)
-    t0 = time.monotonic()
-    r = coevo.coevolution.run(rotation_game(), settings=coevo.coevolution.Settings(eps=1e-300, max_iter=20000,
-                                                                                  record_trajectory=False))
-    t1 = time.monotonic()
-    stop.set()
-    th.join()
-    assert r.status == coevo.Status.MaxIterations and t1 - t0 > 0.05
+        def ticker():
+            while not stop.is_set():
+                stamps.append(time.monotonic())
+                stop.wait(0.001)
+
+        th = threading.Thread(target=ticker)
+        th.start()
+        time.sleep(0.01)
+        t0 = time.monotonic()
+        r = coevo.coevolution.run(rotation_game(), settings=coevo.coevolution.Settings(
+            eps=1e-300, max_iter=max_iter, record_trajectory=False))
+        t1 = time.monotonic()
+        stop.set()
+        th.join()
+        assert r.status == coevo.Status.MaxIterations
+        return t0, t1, stamps
+
+    # The run must last long enough for the ticker to get several turns: its length in seconds
+    # depends on the machine, so grow max_iter until it lasts over 0.05 s (a fast machine finishes
+    # 20000 steps in 0.04 s).
+    max_iter = 20000
+    t0, t1, stamps = run_beside_a_ticker(max_iter)
+    while t1 - t0 <= 0.05 and max_iter < 20000 * 4 ** 6:
+        max_iter *= 4
+        t0, t1, stamps = run_beside_a_ticker(max_iter)
+    assert t1 - t0 > 0.05
     # the other thread ran during the C++ call (it could not if the call held the GIL)
     assert sum(t0 + 0.01 < s < t1 - 0.01 for s in stamps) >= 5
 
