@@ -3,9 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/search.hpp"
@@ -64,6 +66,33 @@ PreparedMethod Method::for_problem(const LightTouchProblem& p) const {
 
 namespace {
 
+/// The per-test hook of design() and frontier(): the verbose line and the callback. Returns false
+/// when the callback asks to stop.
+class TestHook {
+ public:
+  TestHook(const DesignSettings& s, std::string method) : m_s(s), m_method(std::move(method)) {}
+  bool operator()(const CertifiedGain& g) {
+    ++m_tests;
+    if (!m_s.verbose && !m_s.callback) return true;
+    const DesignInfo info{m_method, g.rho, g.verified ? g.omega : 0.0, g.verified, g.status, m_tests, m_timer.seconds()};
+    if (m_s.verbose)
+      log_stream(m_s.log) << "design " << (m_method.empty() ? "?" : m_method) << ": test " << info.tests
+                          << " rho = " << info.rho << " omega = " << info.omega
+                          << (info.verified ? " verified" : " not certified") << " (" << info.elapsed_s << " s)\n";
+    return !m_s.callback || m_s.callback(info);
+  }
+  [[nodiscard]] int tests() const { return m_tests; }
+  [[nodiscard]] std::string stop_message() const {
+    return "stopped by the callback after " + std::to_string(m_tests) + (m_tests == 1 ? " test" : " tests");
+  }
+
+ private:
+  const DesignSettings& m_s;
+  std::string m_method;
+  Timer m_timer;
+  int m_tests = 0;
+};
+
 /// design() on a prepared method; `spectral_radius()` is asked only when the set-up did not
 /// compute it and the scan starts at it.
 template <class SpectralRadius>
@@ -74,21 +103,28 @@ Design design_prepared(const PreparedMethod& prepared, const std::string& method
   Timer timer;
   Design d;
   d.method = method_name;
+  TestHook hook(s, method_name);
   const auto& largest_omega = prepared.largest_omega;
   // omega_min is the grid search's threshold (alg:bisection's epsilon); at a given rho the design
-  // is whatever the method certified there, however small
+  // is whatever the method certified there, however small. A test's certified point is kept even
+  // when the callback then stops the design (it was verified before the stop).
   auto take = [&](const CertifiedGain& g, double threshold) {
     ++d.evaluations;
     d.status = g.status;
     d.message = g.message;
-    if (g.verified && g.omega > 0.0 && g.omega >= threshold) {
+    const bool accepted = g.verified && g.omega > 0.0 && g.omega >= threshold;
+    if (accepted) {
       d.found = true;
       d.omega = g.omega;
       d.rho = g.rho;
       d.verified = g.verified;
-      return true;
     }
-    return false;
+    if (!hook(g)) {
+      d.status = Status::Interrupted;
+      d.message = hook.stop_message() + (accepted ? " (the last test certified this point)" : "");
+      return search::Verdict::Stop;
+    }
+    return accepted ? search::Verdict::Accept : search::Verdict::Reject;
   };
   if (rho) {
     if (!(*rho > 0 && *rho <= 1)) {
@@ -96,7 +132,8 @@ Design design_prepared(const PreparedMethod& prepared, const std::string& method
       os << "design: rho must lie in (0, 1], got " << *rho;
       throw invalid_input(os.str());
     }
-    if (!take(largest_omega(*rho), 0.0)) {
+    (void)take(largest_omega(*rho), 0.0);
+    if (!d.found) {
       d.rho = *rho;
       d.omega = 0.0;
     }
@@ -108,11 +145,23 @@ Design design_prepared(const PreparedMethod& prepared, const std::string& method
       d.spectral_radius = sr;
       r0 = search::scan_start(r0, s.rho_step, sr);
     }
-    (void)search::first_rho_on_scan(r0, s.rho_step, [&](double r) { return take(largest_omega(r), s.omega_min); });
-    if (!d.found) d.message = "no omega >= " + std::to_string(s.omega_min) + " certified for any rho < 1";
+    const auto scan =
+        search::scan_rho(r0, s.rho_step, [&](double r) { return take(largest_omega(r), s.omega_min); });
+    if (!d.found && !scan.stopped)
+      d.message = "no omega >= " + std::to_string(s.omega_min) + " certified for any rho < 1";
   }
   d.time_s = timer.seconds();
   return d;
+}
+
+std::vector<CertifiedGain> frontier_prepared(const PreparedMethod& prepared, const std::vector<double>& rhos,
+                                             const DesignSettings& s, const std::string& method_name) {
+  if (!prepared.largest_omega) throw invalid_input("frontier: the prepared method has no largest_omega");
+  TestHook hook(s, method_name);
+  auto out = search::frontier_until(rhos, prepared.largest_omega, [&](const CertifiedGain& g) { return hook(g); });
+  for (std::size_t k = out.size(); k < rhos.size(); ++k)  // not tested: the callback stopped the frontier
+    out.push_back(CertifiedGain{rhos[k], 0.0, false, Status::Interrupted, hook.stop_message(), 0.0});
+  return out;
 }
 
 }  // namespace
@@ -145,17 +194,18 @@ Design design(const Method& method, const LightTouchProblem& p, const DesignSett
 }
 
 std::vector<CertifiedGain> frontier(const Method& method, const dynamics::MarketInstance& inst,
-                                    const std::vector<double>& rhos) {
-  return frontier(method.for_instance(inst), rhos);
+                                    const std::vector<double>& rhos, const DesignSettings& s) {
+  return frontier_prepared(method.for_instance(inst), rhos, s, method.name);
 }
 
-std::vector<CertifiedGain> frontier(const Method& method, const LightTouchProblem& p, const std::vector<double>& rhos) {
-  return frontier(method.for_problem(p), rhos);
+std::vector<CertifiedGain> frontier(const Method& method, const LightTouchProblem& p, const std::vector<double>& rhos,
+                                    const DesignSettings& s) {
+  return frontier_prepared(method.for_problem(p), rhos, s, method.name);
 }
 
-std::vector<CertifiedGain> frontier(const PreparedMethod& prepared, const std::vector<double>& rhos) {
-  if (!prepared.largest_omega) throw invalid_input("frontier: the prepared method has no largest_omega");
-  return search::frontier(rhos, prepared.largest_omega);
+std::vector<CertifiedGain> frontier(const PreparedMethod& prepared, const std::vector<double>& rhos,
+                                    const DesignSettings& s, const std::string& method_name) {
+  return frontier_prepared(prepared, rhos, s, method_name);
 }
 
 }  // namespace coevo::certificate

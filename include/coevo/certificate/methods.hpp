@@ -19,6 +19,7 @@
 // one line each.
 #pragma once
 #include <functional>
+#include <iosfwd>
 #include <limits>
 #include <optional>
 #include <string>
@@ -90,12 +91,28 @@ struct Design {
   double spectral_radius = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// What a design's callback sees after each test (one largest_omega call: one rho tested).
+struct DesignInfo {
+  std::string method;      ///< the method's name (empty for frontier() on a bare PreparedMethod)
+  double rho = 0.0;        ///< the rho just tested
+  double omega = 0.0;      ///< the omega certified there (0 when none)
+  bool verified = false;   ///< that omega was verified independently
+  Status status = Status::Unsolved;
+  int tests = 0;           ///< largest_omega calls so far, this one included
+  double elapsed_s = 0.0;  ///< seconds since the design (or frontier) started
+};
+
 struct DesignSettings {
   double rho_start = 0.01;  ///< paper: epsilon = 0.01
   double rho_step = 0.01;   ///< paper: varsigma = 0.01
   double omega_min = 0.01;  ///< the grid search's smallest omega that counts as a design (paper: epsilon); not applied at a given rho
   /// Start the rho grid at the spectral radius of A (no smaller rho can be certified).
   bool start_at_spectral_radius = true;
+  bool verbose = false;           ///< one line per test on *log
+  std::ostream* log = nullptr;    ///< null: standard output (coevo::log_stream)
+  /// Called once per test (per largest_omega call). Returning false stops the design or frontier
+  /// with Status::Interrupted; the design keeps only a point certified before the stop.
+  std::function<bool(const DesignInfo&)> callback;
   [[nodiscard]] std::optional<std::string> validate() const;
 };
 
@@ -119,7 +136,9 @@ void register_builtin_methods(MethodRegistry& registry);
 
 /// Algorithm alg:bisection's rho scan on a method's largest_omega (see Design). With `rho` set,
 /// designs for that rho only: the largest verified omega at rho, however small (found = a
-/// verified omega > 0; omega_min is the grid search's threshold only).
+/// verified omega > 0; omega_min is the grid search's threshold only). settings.callback is
+/// called after each test; when it returns false the design stops with Status::Interrupted,
+/// keeping a point only if that test (or an earlier one) certified it.
 [[nodiscard]] Design design(const Method& method, const dynamics::MarketInstance& inst,
                             const DesignSettings& settings = {}, std::optional<double> rho = std::nullopt);
 /// The same on the general light-touch data (method.for_problem(p)).
@@ -135,12 +154,18 @@ void register_builtin_methods(MethodRegistry& registry);
 [[nodiscard]] Design design(const PreparedMethod& prepared, const std::string& method_name, const LightTouchProblem& p,
                             const DesignSettings& settings = {}, std::optional<double> rho = std::nullopt);
 
-/// The (omega, rho) frontier: largest_omega at each rho of the grid.
+/// The (omega, rho) frontier: largest_omega at each rho of the grid, one entry per rho. When
+/// settings.callback returns false after test k, entries k+1, ... are not tested: omega 0,
+/// not verified, Status::Interrupted (settings' rho grid fields are not used here).
 [[nodiscard]] std::vector<CertifiedGain> frontier(const Method& method, const dynamics::MarketInstance& inst,
-                                                  const std::vector<double>& rhos);
+                                                  const std::vector<double>& rhos,
+                                                  const DesignSettings& settings = {});
 [[nodiscard]] std::vector<CertifiedGain> frontier(const Method& method, const LightTouchProblem& p,
-                                                  const std::vector<double>& rhos);
-/// The same on a method already set up.
-[[nodiscard]] std::vector<CertifiedGain> frontier(const PreparedMethod& prepared, const std::vector<double>& rhos);
+                                                  const std::vector<double>& rhos,
+                                                  const DesignSettings& settings = {});
+/// The same on a method already set up (DesignInfo::method is method_name).
+[[nodiscard]] std::vector<CertifiedGain> frontier(const PreparedMethod& prepared, const std::vector<double>& rhos,
+                                                  const DesignSettings& settings = {},
+                                                  const std::string& method_name = {});
 
 }  // namespace coevo::certificate

@@ -5,7 +5,9 @@
 // An oracle answers "does the method certify (omega, rho)?": any callable bool(double omega,
 // double rho). Certification is monotone (docs/certificates.md): decreasing in omega, increasing
 // in rho. Every function counts its oracle calls (`solves`); an oracle that memoizes or stops
-// early (Settings::callback) keeps its own count.
+// early (Settings::callback) keeps its own count. The registry's rho scan and frontier have
+// stoppable forms (scan_rho: the step answers Verdict::Stop; frontier_until), used by
+// certificate::design / frontier when DesignSettings::callback returns false.
 //
 //   auto lmi = [&](double w, double r) { return certify_light_touch(p, w, r).verified; };
 //   auto w = coevo::certificate::search::largest_omega(lmi, 0.8, 1e-6);        // w.value
@@ -165,6 +167,23 @@ template <class P>
   requires std::predicate<P&, double>
 std::optional<double> first_rho_on_scan(double r0, double step, P&& accept);
 
+/// An answer of a scan step that may stop the search (a design's callback returned false).
+enum class Verdict { Reject, Accept, Stop };
+
+/// The stoppable scan's outcome: the accepted rho (empty when none), whether a step said Stop
+/// (then no later rho was tried), and the steps taken (the stopping one included).
+struct ScanOutcome {
+  std::optional<double> rho;
+  bool stopped = false;
+  int tests = 0;
+};
+
+/// first_rho_on_scan with a step that answers Verdict: Accept ends the scan at that rho, Stop
+/// ends it with nothing accepted.
+template <class P>
+  requires std::invocable<P&, double> && std::same_as<std::invoke_result_t<P&, double>, Verdict>
+ScanOutcome scan_rho(double r0, double step, P&& verdict);
+
 /// The scan's start above a spectral radius sr: r0 + step ceil((sr - r0) / step + 1e-12) when
 /// sr >= r0 (no rho <= sr is certified), else r0.
 inline double scan_start(double r0, double step, double sr) {
@@ -176,6 +195,13 @@ inline double scan_start(double r0, double step, double sr) {
 template <class F>
   requires std::invocable<F&, double>
 auto frontier(const std::vector<double>& rhos, F&& at) -> std::vector<std::invoke_result_t<F&, double>>;
+
+/// The frontier that may stop: `at(rho)` for each rho in order until `keep_going(point)` is false
+/// for the point just computed (that point is kept); fewer points than rhos means it stopped.
+template <class F, class K>
+  requires std::invocable<F&, double> && std::predicate<K&, const std::invoke_result_t<F&, double>&>
+auto frontier_until(const std::vector<double>& rhos, F&& at, K&& keep_going)
+    -> std::vector<std::invoke_result_t<F&, double>>;
 
 }  // namespace coevo::certificate::search
 

@@ -337,6 +337,43 @@ TEST(Search, RhoScanAndStart) {
   EXPECT_EQ(seen.back(), 1.0);  // 1 + 1e-13 clamped to 1
 }
 
+TEST(Search, RhoScanStops) {
+  // the stoppable scan: the same grid as first_rho_on_scan, ended by Stop with nothing accepted
+  std::vector<double> seen;
+  const auto accept = search::scan_rho(0.25, 0.3, [&](double rho) {
+    seen.push_back(rho);
+    return rho > 0.8 ? search::Verdict::Accept : search::Verdict::Reject;
+  });
+  ASSERT_TRUE(accept.rho.has_value());
+  EXPECT_EQ(*accept.rho, 0.25 + 0.3 + 0.3);
+  EXPECT_FALSE(accept.stopped);
+  EXPECT_EQ(accept.tests, 3);
+  seen.clear();
+  const auto stop = search::scan_rho(0.25, 0.3, [&](double rho) {
+    seen.push_back(rho);
+    return seen.size() == 2 ? search::Verdict::Stop : search::Verdict::Reject;
+  });
+  EXPECT_FALSE(stop.rho.has_value());
+  EXPECT_TRUE(stop.stopped);
+  EXPECT_EQ(stop.tests, 2);
+  EXPECT_EQ(seen, (std::vector<double>{0.25, 0.25 + 0.3}));  // nothing after the stop
+  const auto none = search::scan_rho(0.25, 0.3, [](double) { return search::Verdict::Reject; });
+  EXPECT_FALSE(none.rho || none.stopped);
+  EXPECT_EQ(none.tests, 3);
+}
+
+TEST(Search, FrontierUntilStopsAfterThePoint) {
+  StepOracle o;
+  const std::vector<double> rhos{0.9, 0.5, 0.7, 0.95};
+  auto at = [&](double rho) { return search::largest_omega(o, rho, 1e-9).value; };
+  int calls = 0;
+  const auto f = search::frontier_until(rhos, at, [&](const double&) { return ++calls < 2; });
+  ASSERT_EQ(f.size(), 2u);  // the point on which keep_going said stop is kept
+  EXPECT_EQ(calls, 2);
+  for (std::size_t k = 0; k < f.size(); ++k) EXPECT_NEAR(f[k], std::min(o.wstar(rhos[k]), 1.0), 1e-9);
+  EXPECT_EQ(search::frontier_until(rhos, at, [](const double&) { return true; }), search::frontier(rhos, at));
+}
+
 TEST(Search, SmallestRhoContinuous) {
   // level = log(C / (rho - sr) / L): the root is rho* = sr + C / L
   const double sr = 0.7, C = 0.02, L = 0.5;

@@ -322,4 +322,37 @@ auto frontier(const std::vector<double>& rhos, F&& at) -> std::vector<std::invok
   return out;
 }
 
+template <class P>
+  requires std::invocable<P&, double> && std::same_as<std::invoke_result_t<P&, double>, Verdict>
+ScanOutcome scan_rho(double r0, double step, P&& verdict) {
+  ScanOutcome out;
+  for (double r = r0; r < 1.0 + 1e-12; r += step) {
+    const double rho = std::min(r, 1.0);
+    ++out.tests;
+    const Verdict v = verdict(rho);
+    if (v == Verdict::Accept) {
+      out.rho = rho;
+      return out;
+    }
+    if (v == Verdict::Stop) {
+      out.stopped = true;
+      return out;
+    }
+  }
+  return out;
+}
+
+template <class F, class K>
+  requires std::invocable<F&, double> && std::predicate<K&, const std::invoke_result_t<F&, double>&>
+auto frontier_until(const std::vector<double>& rhos, F&& at, K&& keep_going)
+    -> std::vector<std::invoke_result_t<F&, double>> {
+  std::vector<std::invoke_result_t<F&, double>> out;
+  out.reserve(rhos.size());
+  for (double rho : rhos) {
+    out.push_back(at(rho));
+    if (!keep_going(std::as_const(out.back()))) break;
+  }
+  return out;
+}
+
 }  // namespace coevo::certificate::search
