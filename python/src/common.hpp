@@ -8,7 +8,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "coevo/core/errors.hpp"
@@ -47,6 +49,53 @@ void require_file(const std::string& path, const std::string& name);
 
 // ---- callbacks across the GIL
 
+/// A Python callable held by C++ code that may copy and destroy it with the GIL released (the
+/// last owner takes the GIL to drop the reference). Call it with the GIL taken.
+inline std::shared_ptr<py::object> hold(const py::object& f) {
+  return {new py::object(f), [](py::object* p) {
+            py::gil_scoped_acquire gil;
+            delete p;
+          }};
+}
+
+/// Python errors raised inside a Python function that C++ calls where an exception cannot be
+/// relied on to pass (the constraint functions of a ConvexSet run inside Ipopt, which catches
+/// foreign exceptions): the wrapper stores the error here (GIL held) and throws
+/// python_callback_error; CallbackGuard stops its C++ loop while an error is pending and
+/// rethrow() raises it, as does the translator of python_callback_error (module.cpp).
+struct python_callback_error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+namespace detail {
+inline std::optional<py::error_already_set>& pending_error_slot() {
+  // leaked on purpose: destroying a Python exception at exit needs the GIL
+  static auto* slot = new std::optional<py::error_already_set>();
+  return *slot;
+}
+}  // namespace detail
+/// GIL held. The first error wins (later ones are consequences of it).
+inline void set_pending_error(py::error_already_set&& e) {
+  auto& slot = detail::pending_error_slot();
+  if (!slot) slot.emplace(std::move(e));
+}
+/// GIL held: the Python error currently set (PyErr_Occurred) is fetched into the slot; a C++
+/// exception becomes ValueError (invalid_input) or RuntimeError with its message.
+inline void set_pending_error_from(const std::exception& e) {
+  PyErr_SetString(dynamic_cast<const invalid_input*>(&e) ? PyExc_ValueError : PyExc_RuntimeError, e.what());
+  set_pending_error(py::error_already_set());
+}
+/// GIL held.
+[[nodiscard]] inline bool has_pending_error() { return detail::pending_error_slot().has_value(); }
+/// GIL held: raises the pending error (and clears it), if any.
+inline void raise_pending_error() {
+  auto& slot = detail::pending_error_slot();
+  if (slot) {
+    py::error_already_set e = std::move(*slot);
+    slot.reset();
+    throw e;
+  }
+}
+
 /// One C++ call that runs with the GIL released and calls back into Python. wrap(fn) makes a
 /// std::function-compatible callable that, per call: takes the GIL, checks for a pending signal
 /// (Ctrl-C: PyErr_CheckSignals), calls `fn` if given (a Python callable; None / True continue,
@@ -60,7 +109,7 @@ class CallbackGuard {
   template <typename Arg, typename Convert>
   bool call(const Arg& arg, Convert&& convert) {
     py::gil_scoped_acquire gil;
-    if (m_error) return false;
+    if (m_error || has_pending_error()) return false;
     if (PyErr_CheckSignals() != 0) {
       m_error.emplace();  // fetches KeyboardInterrupt (or what the signal handler raised)
       return false;
@@ -74,13 +123,14 @@ class CallbackGuard {
       return false;
     }
   }
-  /// Raises the stored exception, if any (GIL held).
+  /// Raises the stored exception, if any, else a pending one (GIL held).
   void rethrow() {
     if (m_error) {
       py::error_already_set e = std::move(*m_error);
       m_error.reset();
       throw e;
     }
+    raise_pending_error();
   }
   [[nodiscard]] bool has_python_function() const { return !m_fn.is_none(); }
 

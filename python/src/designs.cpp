@@ -96,10 +96,45 @@ co::DesignSettings design_settings(double rho_start, double rho_step, double ome
   return s;
 }
 
-co::Design design_prepared(const Prepared& p, const std::optional<double>& rho, const co::DesignSettings& s) {
-  py::gil_scoped_release release;
-  return co::design(p.prepared, p.method, *p.instance, s, rho);
+/// Settings whose per-test callback calls Python (when given) and checks for Ctrl-C.
+co::DesignSettings with_callback(co::DesignSettings s, CallbackGuard& guard) {
+  s.callback = [&guard](const cert::DesignInfo& info) {
+    return guard.call(info, [](const cert::DesignInfo& x) { return py::cast(x); });
+  };
+  return s;
 }
+
+co::Design design_prepared(const Prepared& p, const std::optional<double>& rho, const co::DesignSettings& settings,
+                           const py::object& callback) {
+  CallbackGuard guard(callback);
+  const co::DesignSettings s = with_callback(settings, guard);
+  co::Design d;
+  {
+    py::gil_scoped_release release;
+    d = co::design(p.prepared, p.method, *p.instance, s, rho);
+  }
+  guard.rethrow();  // KeyboardInterrupt for Ctrl-C, or what the callback raised
+  return d;
+}
+
+std::vector<co::CertifiedGain> frontier_prepared(const Prepared& p, const std::vector<double>& rhos,
+                                                 const py::object& callback) {
+  CallbackGuard guard(callback);
+  const co::DesignSettings s = with_callback({}, guard);
+  std::vector<co::CertifiedGain> f;
+  {
+    py::gil_scoped_release release;
+    f = co::frontier(p.prepared, rhos, s, p.method);
+  }
+  guard.rethrow();
+  return f;
+}
+
+const char* const kDesignCallbackDoc =
+    "callback: f(info: DesignInfo) called after each test (one rho tested) with method, rho, omega,\n"
+    "verified, status, tests (the count so far) and elapsed_s; returning False stops with\n"
+    "Status.Interrupted (a design keeps only a point certified before the stop). Ctrl-C stops the\n"
+    "run and raises KeyboardInterrupt; an exception the callback raises is raised.";
 
 py::dict h_dict(const cert::HEvaluation& h) {
   py::dict d;
@@ -146,6 +181,18 @@ void bind_designs(py::module_& m) {
         return "<CertifiedGain rho=" + std::to_string(g.rho) + " omega=" + std::to_string(g.omega) +
                (g.verified ? " verified>" : " not verified>");
       });
+  py::class_<cert::DesignInfo>(m, "DesignInfo", "What a design's callback sees after each test.")
+      .def_readonly("method", &cert::DesignInfo::method)
+      .def_readonly("rho", &cert::DesignInfo::rho, "the rho just tested")
+      .def_readonly("omega", &cert::DesignInfo::omega, "the omega certified there (0: none)")
+      .def_readonly("verified", &cert::DesignInfo::verified)
+      .def_readonly("status", &cert::DesignInfo::status)
+      .def_readonly("tests", &cert::DesignInfo::tests, "tests so far, this one included")
+      .def_readonly("elapsed_s", &cert::DesignInfo::elapsed_s)
+      .def("__repr__", [](const cert::DesignInfo& i) {
+        return "<DesignInfo " + i.method + " test " + std::to_string(i.tests) + ": rho=" + std::to_string(i.rho) +
+               " omega=" + std::to_string(i.omega) + ">";
+      });
   py::class_<co::Design>(m, "Design",
                          "One (omega, rho) design (Algorithm alg:bisection) with its verification.")
       .def_readonly("method", &co::Design::method)
@@ -188,45 +235,45 @@ void bind_designs(py::module_& m) {
       .def(
           "design",
           [](const Prepared& p, std::optional<double> rho, double rho_start, double rho_step,
-             double omega_min, bool at_sr) {
-            return design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr));
+             double omega_min, bool at_sr, const py::object& cb) {
+            return design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr), cb);
           },
           py::arg("rho") = py::none(), py::arg("rho_start") = 0.01, py::arg("rho_step") = 0.01,
-          py::arg("omega_min") = 0.01, py::arg("start_at_spectral_radius") = true)
-      .def(
-          "frontier",
-          [](const Prepared& p, const std::vector<double>& rhos) {
-            py::gil_scoped_release release;
-            return co::frontier(p.prepared, rhos);
-          },
-          py::arg("rhos"));
+          py::arg("omega_min") = 0.01, py::arg("start_at_spectral_radius") = true,
+          py::arg("callback") = py::none(), kDesignCallbackDoc)
+      .def("frontier", &frontier_prepared, py::arg("rhos"), py::arg("callback") = py::none(),
+           (std::string("largest_omega at each rho; rhos not tested after a stop: Status.Interrupted.\n") +
+            kDesignCallbackDoc)
+               .c_str());
   m.def("prepare", &prepare, py::arg("instance"), py::arg("method") = "exact",
         "Sets a method up for an instance (the exact method's spectral information, ...).");
   m.def(
       "design",
       [](const dynamics::MarketInstance& inst, const std::string& method, std::optional<double> rho,
-         double rho_start, double rho_step, double omega_min, bool at_sr) {
+         double rho_start, double rho_step, double omega_min, bool at_sr, const py::object& cb) {
         Timer t;  // as coevo-market: the design's time includes the method's set-up
         const Prepared p = prepare(inst, method);
-        co::Design d = design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr));
+        co::Design d = design_prepared(p, rho, design_settings(rho_start, rho_step, omega_min, at_sr), cb);
         d.time_s = t.seconds();
         return d;
       },
       py::arg("instance"), py::arg("method") = "exact", py::arg("rho") = py::none(),
       py::arg("rho_start") = 0.01, py::arg("rho_step") = 0.01, py::arg("omega_min") = 0.01,
-      py::arg("start_at_spectral_radius") = true,
-      "Algorithm alg:bisection with a registry method ('exact', 'reduced', 'full'): the smallest rho on\n"
-      "the grid rho_start, rho_start + rho_step, ... (from the spectral radius of A_F) certifying\n"
-      "omega >= omega_min, and that omega; with rho given, the largest verified omega at rho.");
+      py::arg("start_at_spectral_radius") = true, py::arg("callback") = py::none(),
+      (std::string("Algorithm alg:bisection with a registry method ('exact', 'reduced', 'full'): the smallest rho on\n"
+                   "the grid rho_start, rho_start + rho_step, ... (from the spectral radius of A_F) certifying\n"
+                   "omega >= omega_min, and that omega; with rho given, the largest verified omega at rho.\n") +
+       kDesignCallbackDoc)
+          .c_str());
   m.def(
       "frontier",
-      [](const dynamics::MarketInstance& inst, const std::string& method, const std::vector<double>& rhos) {
-        const Prepared p = prepare(inst, method);
-        py::gil_scoped_release release;
-        return co::frontier(p.prepared, rhos);
-      },
-      py::arg("instance"), py::arg("method"), py::arg("rhos"),
-      "The (omega, rho) frontier: largest_omega at each rho.");
+      [](const dynamics::MarketInstance& inst, const std::string& method, const std::vector<double>& rhos,
+         const py::object& cb) { return frontier_prepared(prepare(inst, method), rhos, cb); },
+      py::arg("instance"), py::arg("method"), py::arg("rhos"), py::arg("callback") = py::none(),
+      (std::string("The (omega, rho) frontier: largest_omega at each rho; rhos not tested after a stop:\n"
+                   "Status.Interrupted.\n") +
+       kDesignCallbackDoc)
+          .c_str());
   m.def(
       "_bench_exact_design",
       [](const dynamics::MarketInstance& inst, int repeats) {

@@ -3,6 +3,9 @@
 // Settings and Result, and the best-response check.
 #include "games.hpp"
 
+#include <cmath>
+#include <type_traits>
+
 #include "coevo/gne/best_response.hpp"
 #include "coevo/gne/file_game.hpp"
 #include "coevo/gne/solve.hpp"
@@ -25,7 +28,7 @@ gne::Set to_set(const py::handle& obj, const std::string& name, Index p) {
   try {
     return obj.cast<gne::Set>();
   } catch (const py::cast_error&) {
-    type_error(name + ": expected a set (coevo.gne.Box, Orthant, Simplex, BudgetSet, Ball, Halfspace), got " +
+    type_error(name + ": expected a set (coevo.gne.Box, Orthant, Simplex, BudgetSet, Ball, Halfspace, ConvexSet), got " +
                std::string(py::str(py::type::of(obj))));
   }
 }
@@ -42,62 +45,88 @@ py::dict iteration_dict(const gne::IterationInfo& it) {
 
 namespace {
 
-gne::Method method_of(const std::string& s) {
-  const auto m = gne::method_from_string(s);
-  if (!m) throw invalid_input("method: expected 'solodov-tseng', 'extragradient' or 'pfb', got '" + s + "'");
-  return *m;
+/// A Python function y -> float as a ConvexFunction's value, callable with the GIL released; a
+/// Python exception is stored (set_pending_error) and python_callback_error thrown.
+std::function<double(const Vec&)> py_value(const py::object& f, const std::string& what) {
+  auto fn = hold(f);
+  return [fn, what](const Vec& y) -> double {
+    py::gil_scoped_acquire gil;
+    if (has_pending_error()) throw python_callback_error(what + ": an earlier call raised");
+    try {
+      return (*fn)(Vec(y)).cast<double>();
+    } catch (py::error_already_set& e) {
+      set_pending_error(std::move(e));
+    } catch (const py::cast_error&) {
+      PyErr_SetString(PyExc_TypeError, (what + ": must return a float").c_str());
+      set_pending_error(py::error_already_set());
+    }
+    throw python_callback_error(what + " raised");
+  };
 }
 
-template <class G>
-gne::Result solve_game(const G& game, const Vec& x, const std::string& method, gne::Settings s, const Vec& y0,
-                       const py::object& callback) {
-  const gne::Method m = method_of(method);
-  CallbackGuard guard(callback);
-  s.callback = [&guard](const gne::IterationInfo& it) { return guard.call(it, iteration_dict); };
-  gne::Result r;
-  {
+/// The same for a gradient y -> array of y's length (or a Hessian: an n x n array).
+template <class Out>
+std::function<void(const Vec&, Out&)> py_array(const py::object& f, const std::string& what, Index n) {
+  auto fn = hold(f);
+  return [fn, what, n](const Vec& y, Out& out) {
+    py::gil_scoped_acquire gil;
+    if (has_pending_error()) throw python_callback_error(what + ": an earlier call raised");
+    try {
+      const py::object r = (*fn)(Vec(y));
+      if constexpr (std::is_same_v<Out, Vec>)
+        out = to_vec(r, what, n);
+      else
+        out = to_mat(r, what, n, n);
+      return;
+    } catch (py::error_already_set& e) {
+      set_pending_error(std::move(e));
+    } catch (const std::exception& e) {  // a wrong shape or dtype (invalid_input, TypeError)
+      set_pending_error_from(e);
+    }
+    throw python_callback_error(what + " raised");
+  };
+}
+
+gne::ConvexFunction to_convex_function(const py::handle& item, Index n, std::size_t k) {
+  const std::string where = "inequalities[" + std::to_string(k) + "]";
+  if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item))
+    type_error(where + ": expected a tuple (g, grad) or (g, grad, hess) of callables");
+  const auto t = item.cast<py::sequence>();
+  if (t.size() < 2 || t.size() > 3) type_error(where + ": expected a tuple (g, grad) or (g, grad, hess)");
+  for (std::size_t j = 0; j < t.size(); ++j)
+    if (!PyCallable_Check(py::object(t[j]).ptr())) type_error(where + ": entry " + std::to_string(j) + " is not callable");
+  gne::ConvexFunction g;
+  g.name = where;
+  g.value = py_value(t[0], where + " g");
+  g.gradient = py_array<Vec>(t[1], where + " grad", n);
+  if (t.size() == 3) g.hessian = py_array<Mat>(t[2], where + " hess", n);
+  return g;
+}
+
+template <class S>
+Vec project_onto(const S& set, const Vec& z) {
+  Vec out(z.size());
+  try {
     py::gil_scoped_release release;
-    r = gne::solve(game, x, m, s, y0);
+    set.project(z, out);
+  } catch (const python_callback_error&) {
+    raise_pending_error();
+    throw;
   }
-  guard.rethrow();
-  return r;
+  raise_pending_error();  // Ipopt swallowed the exception: the stored error is raised all the same
+  return out;
 }
 
-Vec state_or_zero(const py::object& x, Index n) { return x.is_none() ? Vec::Zero(n) : to_vec(x, "x", n); }
-
-template <class G>
-Vec start_or_empty(const G& game, const py::object& y0) {
-  return y0.is_none() ? Vec() : to_vec(y0, "y0", game.dimension());
+gne::ProductSet to_product_set(const py::iterable& sets, const std::string& name) {
+  gne::ProductSet Y;
+  std::size_t k = 0;
+  for (const auto& s : sets) Y.add(to_set(s, name + "[" + std::to_string(k++) + "]", 0));
+  return Y;
 }
 
-py::dict constants_dict(const gne::MonotonicityConstants& c) {
-  py::dict d;
-  d["eta"] = c.eta;
-  d["ell"] = c.ell;
-  d["theta"] = c.theta;
-  d["exact"] = c.exact;
-  return d;
-}
+}  // namespace
 
-template <class G>
-py::dict best_response_dict(const G& game, const py::object& y, const py::object& x) {
-  const Vec yv = to_vec(y, "y", game.dimension());
-  const Vec xv = state_or_zero(x, game.state_dimension());
-  gne::BestResponseReport br;
-  {
-    py::gil_scoped_release release;
-    br = gne::best_response_check(game, yv, xv);
-  }
-  py::dict d;
-  d["status"] = br.status;
-  d["message"] = br.message;
-  d["best_response"] = br.best_response;
-  d["max_decrease"] = br.max_decrease;
-  d["max_relative_decrease"] = br.max_relative_decrease;
-  return d;
-}
-
-const char* kSolveDoc =
+const char* const kSolveDoc =
     "Variational GNE at state x (paper eq:vGNE).\n\n"
     "method: 'solodov-tseng' (default, the paper's), 'extragradient' or 'pfb'.\n"
     "settings: coevo.gne.Settings (default Settings()).\n"
@@ -105,8 +134,6 @@ const char* kSolveDoc =
     "callback: f(info: dict) called once per iteration with iteration, natural_residual, step, y\n"
     "(a copy) and multipliers (pFB); returning False stops with Status.Interrupted. Ctrl-C stops\n"
     "the solve and raises KeyboardInterrupt. The GIL is released while the solver runs.";
-
-}  // namespace
 
 void bind_games(py::module_& m) {
   // ---- sets
@@ -155,16 +182,59 @@ void bind_games(py::module_& m) {
       .def_readonly("a", &gne::Halfspace::a)
       .def_readonly("b", &gne::Halfspace::b)
       .def_property_readonly("dimension", &gne::Halfspace::dimension);
+  py::class_<gne::ConvexSet>(
+      m, "ConvexSet",
+      "A general convex set {lower <= y <= upper, g_k(y) <= 0}: the projection is the NLP\n"
+      "min 1/2 ||y - z||^2 over the set, solved by Ipopt (BackendUnavailable without it).\n"
+      "inequalities: a list of (g, grad) or (g, grad, hess) with g(y: ndarray) -> float convex,\n"
+      "grad(y) -> ndarray (len(y)), hess(y) -> ndarray (n x n; absent: quasi-Newton). They are called\n"
+      "with the GIL taken, from inside Ipopt; an exception they raise stops the projection (and the\n"
+      "GNE solve that needs it) and is raised to the caller.")
+      .def(py::init([](const py::object& lo, const py::object& hi, const py::iterable& ineq, double tol) {
+             gne::ConvexSet c;
+             const Vec l = to_vec(lo, "lower");
+             c.box = gne::Box(l, to_vec(hi, "upper", l.size()));
+             std::size_t k = 0;
+             for (const auto& item : ineq) c.inequalities.push_back(to_convex_function(item, l.size(), k++));
+             if (!(tol > 0 && std::isfinite(tol))) throw invalid_input("ConvexSet: tol must be positive, got " + std::to_string(tol));
+             c.tol = tol;
+             return c;
+           }),
+           py::arg("lower"), py::arg("upper"), py::arg("inequalities") = py::list(), py::arg("tol") = 1e-12)
+      .def_property_readonly("lower", [](const gne::ConvexSet& c) { return c.box.lower; })
+      .def_property_readonly("upper", [](const gne::ConvexSet& c) { return c.box.upper; })
+      .def_property_readonly("num_inequalities", [](const gne::ConvexSet& c) { return c.inequalities.size(); })
+      .def_readonly("tol", &gne::ConvexSet::tol)
+      .def_property_readonly("dimension", &gne::ConvexSet::dimension)
+      .def(
+          "project",
+          [](const gne::ConvexSet& c, const py::object& z) { return project_onto(c, to_vec(z, "z", c.dimension())); },
+          py::arg("z"), "The Euclidean projection of z (Ipopt, to tol; the GIL is released).")
+      .def(
+          "contains",
+          [](const gne::ConvexSet& c, const py::object& y, double tol) {
+            const Vec yv = to_vec(y, "y", c.dimension());
+            bool in = false;
+            try {
+              py::gil_scoped_release release;
+              in = c.contains(yv, tol);
+            } catch (const python_callback_error&) {
+              raise_pending_error();
+              throw;
+            }
+            return in;
+          },
+          py::arg("y"), py::arg("tol") = 1e-9);
   m.def(
       "project",
       [](const py::object& set, const py::object& z) {
         const gne::Set s = to_set(set, "set", 0);
         const Vec zv = to_vec(z, "z", gne::dimension(s));
-        Vec out(zv.size());
-        std::visit([&](const auto& k) { k.project(zv, out); }, s);
-        return out;
+        return std::visit([&](const auto& k) { return project_onto(k, zv); }, s);
       },
-      py::arg("set"), py::arg("z"), "The exact Euclidean projection of z onto a set.");
+      py::arg("set"), py::arg("z"),
+      "The Euclidean projection of z onto a set (exact; a ConvexSet's by Ipopt, to its tol).");
+
 
   py::class_<gne::Weight>(m, "Weight", "A weight Q_i: scalar q I, diagonal diag(v) or dense symmetric Q.")
       .def_static("scalar", &gne::Weight::scalar, py::arg("q"))
@@ -348,6 +418,54 @@ void bind_games(py::module_& m) {
           py::arg("x") = py::none(),
           "Each agent's best response to y_{-i}: the largest cost decrease a unilateral deviation achieves.");
 
+  // ---- the affine game
+  py::class_<gne::AffineGame> affine(
+      m, "AffineGame",
+      "The affine game F(y, x) = M y + q + E_F x with costs\n"
+      "J_i = 1/2 y_i' M_ii y_i + y_i' (sum_{j != i} M_ij y_j + q_i + (E_F x)_i).\n"
+      "block_sizes: p_i per agent (sum = len(q)); local: a list of sets, one per block in order\n"
+      "(None: R^p); E_F None: no state.");
+  affine
+      .def(py::init([](const py::object& M, const py::object& q, const std::vector<Index>& sizes,
+                       const py::object& E, const py::object& local) {
+             Mat Mm = to_mat(M, "M");
+             Vec qv = to_vec(q, "q", Mm.rows());
+             Mat Em = E.is_none() ? Mat() : to_mat(E, "E_F", Mm.rows());
+             gne::AffineGame g(std::move(Mm), std::move(qv), sizes, std::move(Em));
+             if (!local.is_none()) g.set_local_set(to_product_set(local, "local"));
+             return g;
+           }),
+           py::arg("M"), py::arg("q"), py::arg("block_sizes"), py::arg("E_F") = py::none(),
+           py::arg("local") = py::none())
+      .def(
+          "set_local_sets",
+          [](gne::AffineGame& g, const py::iterable& sets) { g.set_local_set(to_product_set(sets, "sets")); },
+          py::arg("sets"), "The local sets, one per block in order (their dimensions sum to p).")
+      .def(
+          "set_shared_rows",
+          [](gne::AffineGame& g, const py::object& C, const py::object& d, const py::object& E) {
+            auto& S = g.shared();
+            S.C = to_spmat(C, "C", -1, g.dimension());
+            S.d = to_vec(d, "d", S.C.rows());
+            S.E = E.is_none() ? SpMat(S.C.rows(), 0) : to_spmat(E, "E", S.C.rows(), g.state_dimension());
+            S.revision = 0;  // rows built by hand: projectors set up afresh
+          },
+          py::arg("C"), py::arg("d"), py::arg("E") = py::none(),
+          "The shared rows C y <= d + E x (replacing any set before).")
+      .def(
+          "set_shared_equalities",
+          [](gne::AffineGame& g, const py::object& C, const py::object& d, const py::object& E) {
+            auto& S = g.shared();
+            S.C_eq = to_spmat(C, "C_eq", -1, g.dimension());
+            S.d_eq = to_vec(d, "d_eq", S.C_eq.rows());
+            S.E_eq = E.is_none() ? SpMat(S.C_eq.rows(), 0) : to_spmat(E, "E_eq", S.C_eq.rows(), g.state_dimension());
+            S.revision = 0;
+          },
+          py::arg("C_eq"), py::arg("d_eq"), py::arg("E_eq") = py::none(), "C_eq y = d_eq + E_eq x.")
+      .def_property_readonly("M", &gne::AffineGame::M)
+      .def_property_readonly("q", &gne::AffineGame::q);
+  bind_game_methods(affine);
+
   // ---- games from files
   py::class_<gne::FileGame>(
       m, "FileGame", "A game read from a gnep-anchor/1 file (no external state). Owned by its FileProblem.")
@@ -407,8 +525,18 @@ void bind_games(py::module_& m) {
       },
       py::arg("path"),
       "Reads a gnep-anchor/1 file (ParseError naming the file and the key; FileNotFoundError).");
-  m.def("parse_gnep", &gne::parse_gnep, py::arg("text"), py::arg("source") = "<memory>",
-        "The same from the file's text; `source` names it in messages.");
+  m.def(
+      "parse_gnep",
+      [](const py::object& data, const std::string& source) {
+        // a dict (the parsed JSON) is written back to text with Python's json (exact for floats:
+        // repr round-trips), then read by the same parser as a file
+        const std::string text = py::isinstance<py::str>(data)
+                                     ? data.cast<std::string>()
+                                     : py::module_::import("json").attr("dumps")(data).cast<std::string>();
+        return gne::parse_gnep(text, source);
+      },
+      py::arg("data"), py::arg("source") = "<memory>",
+      "The same from the file's text or from its JSON as a dict; `source` names it in messages.");
 }
 
 }  // namespace coevo::python

@@ -129,6 +129,17 @@ void bind_core(py::module_& m) {
       invalid(e.what());
     } catch (const coevo::backend_unavailable& e) {
       backend(e.what());
+    } catch (const python_callback_error& e) {
+      // a Python function called inside C++ raised (common.hpp): that exception, as raised
+      if (has_pending_error()) {
+        try {
+          raise_pending_error();
+        } catch (py::error_already_set& err) {
+          err.restore();
+          return;
+        }
+      }
+      PyErr_SetString(PyExc_RuntimeError, e.what());
     }
   });
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "coevo/problem/expression_game.hpp"
 #include "coevo/problem/io.hpp"
 #include "coevo/problem/light_touch.hpp"
 #include "coevo/problem/market.hpp"
@@ -41,7 +42,7 @@ void bind_problem(py::module_& m) {
       "f_i = 1/2 y_i' R_i y_i + r_i' y_i (eq:costfun_new), K_i = omega Kbar_i.")
       .def(py::init([](const py::object& Kbar, const py::object& xbar, const py::object& Q,
                        const py::object& R, const py::object& r, const py::object& local, const py::object& G,
-                       const py::object& h, const std::string& name) {
+                       const py::object& h, const std::string& name, const py::object& cost) {
              pr::Agent a;
              a.name = name;
              a.Kbar = to_mat(Kbar, "Kbar");
@@ -52,6 +53,21 @@ void bind_problem(py::module_& m) {
              if (!R.is_none()) c.R = to_mat(R, "R", p, p);
              if (!r.is_none()) c.r = to_vec(r, "r", p);
              a.cost = c;
+             if (!cost.is_none()) {  // an expression cost (docs/problem-format.md, COST)
+               if (!R.is_none() || !r.is_none())
+                 throw invalid_input("Agent: give either R, r (a quadratic f_i) or cost (an expression f_i), not both");
+               if (!py::isinstance<py::dict>(cost))
+                 type_error("cost: expected a dict {'f': str, 'gradient': [str], 'mu': float, 'L': float}");
+               const auto d = cost.cast<py::dict>();
+               for (const char* k : {"f", "gradient", "mu", "L"})
+                 if (!d.contains(k)) throw invalid_input(std::string("cost: the key '") + k + "' is missing");
+               pr::ExpressionCost e;
+               e.f = d["f"].cast<std::string>();
+               e.gradient = d["gradient"].cast<std::vector<std::string>>();
+               e.mu = d["mu"].cast<double>();
+               e.L = d["L"].cast<double>();
+               a.cost = std::move(e);
+             }
              a.local = to_set(local, "local", p);
              if (!G.is_none()) {
                pr::LocalRows rows{to_mat(G, "G", -1, p), {}};
@@ -62,9 +78,11 @@ void bind_problem(py::module_& m) {
            }),
            py::arg("Kbar"), py::arg("xbar"), py::arg("Q") = 1.0, py::arg("R") = py::none(),
            py::arg("r") = py::none(), py::arg("local") = py::none(), py::arg("G") = py::none(),
-           py::arg("h") = py::none(), py::arg("name") = "",
+           py::arg("h") = py::none(), py::arg("name") = "", py::arg("cost") = py::none(),
            "Kbar (m x p_i), xbar (n), Q (a number, a 1-D diagonal or n x n), R, r (None: zero), local set\n"
-           "(None: the orthant), optional polyhedron G y_i <= h.")
+           "(None: the orthant), optional polyhedron G y_i <= h; cost: an expression f_i instead of R, r,\n"
+           "{'f': 'log(1 + exp(y[0]))', 'gradient': ['1/(1 + exp(-y[0]))'], 'mu': 0, 'L': 0.25}\n"
+           "(muparser; checked when the Problem is validated, docs/problem-format.md).")
       .def_readonly("name", &pr::Agent::name)
       .def_readonly("Kbar", &pr::Agent::Kbar)
       .def_readonly("Q", &pr::Agent::Q)
@@ -184,6 +202,39 @@ void bind_problem(py::module_& m) {
   m.def("format_problem", &pr::format_problem, py::arg("problem"), "The coevo-problem/1 JSON text.");
   m.def("make_game", &pr::make_game, py::arg("problem"), py::arg("omega"),
         "The quadratic game at gain omega (K_i = omega Kbar_i, eq:controller).");
+  py::class_<pr::ExpressionGame> expr(
+      m, "ExpressionGame",
+      "The game of a Problem whose agents may have expression costs f_i (problem/expression_game.hpp):\n"
+      "F(y, x) = F_track(y, x) + col(grad f_i(y_i)), the tracking part of eq:costfun_new plus the\n"
+      "gradients of the agents' expressions. Its constants() use the user-supplied mu_i, L_i\n"
+      "(exact = False when some f_i is an expression).");
+  expr.def(py::init([](const pr::Problem& p, double omega) {
+             py::gil_scoped_release release;
+             return pr::ExpressionGame(p, omega);
+           }),
+           py::arg("problem"), py::arg("omega"))
+      .def("is_expression", &pr::ExpressionGame::is_expression, py::arg("i"),
+           "True when agent i's f_i is an expression.")
+      .def(
+          "input",
+          [](const pr::ExpressionGame& g, const py::object& y) { return g.input(to_vec(y, "y", g.dimension())); },
+          py::arg("y"), "u = K y.")
+      .def(
+          "next_state",
+          [](const pr::ExpressionGame& g, const py::object& y, const py::object& x) {
+            return g.next_state(to_vec(y, "y", g.dimension()), to_vec(x, "x", g.state_dimension()));
+          },
+          py::arg("y"), py::arg("x"), "A x + B K y.");
+  bind_game_methods(expr);
+  m.def(
+      "make_expression_game",
+      [](const pr::Problem& p, double omega) {
+        py::gil_scoped_release release;
+        return pr::make_expression_game(p, omega);
+      },
+      py::arg("problem"), py::arg("omega"),
+      "The game at gain omega with the agents' expression costs (ExpressionGame; for a purely quadratic\n"
+      "problem it equals make_game's).");
   m.def(
       "from_market",
       [](const dynamics::MarketInstance& inst, bool income, bool bounds) {
