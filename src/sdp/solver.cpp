@@ -269,7 +269,11 @@ const Result& Solver::solve() {
   if (st.extended_endgame && m_result.status == Status::AlmostSolved && returned_extended &&
       detail::quad_iteration_flops(m_impl->original) > detail::kQuadMaxIterationFlops &&
       total_iterations() < st.max_iter && timer.seconds() < st.time_limit_s) {
-    constexpr int kEndgameIterations = 6;
+    // (the cost cap: extended_endgame_cost times the double runs' time, the binary128 setup
+    // included, within the caller's limit)
+    const double double_time = timer.seconds();
+    Settings st2 = st;
+    st2.max_iter = std::min(st.extended_endgame_max_iter, st.max_iter - total_iterations());
     detail::Ipm<detail::binary128> e;
     e.build(m_impl->original);
     e.original = m_impl->original;
@@ -279,16 +283,19 @@ const Result& Solver::solve() {
     e.warm_Y = m_result.Y;
     e.first_iteration = total_iterations();
     e.time_offset = timer.seconds();
-    Settings st2 = st;
-    st2.max_iter = std::min(kEndgameIterations, st.max_iter - total_iterations());
-    st2.time_limit_s = st.time_limit_s - timer.seconds();
+    const double budget_s = st.extended_endgame_cost * double_time;
+    st2.time_limit_s = std::min(st.time_limit_s, double_time + budget_s) - timer.seconds();
+    const std::string name = std::string(detail::ScalarTraits<detail::binary128>::name) + " endgame";
     if (st.verbose)
       coevo::log_stream(st.log) << "    (double precision ended at reduced accuracy: " << m_result.message
-                                << "; continuing from its pair in " << detail::ScalarTraits<detail::binary128>::name << ")\n";
+                                << "; continuing from its pair in " << detail::ScalarTraits<detail::binary128>::name
+                                << ", at most " << st2.max_iter << " iterations and " << fmt("%.3g", budget_s) << " s)\n";
     Result r3;
     r3.info.setup_time_s = m_result.info.setup_time_s;
     e.run(st2, r3);
-    const std::string name = std::string(detail::ScalarTraits<detail::binary128>::name) + " endgame";
+    if (r3.status == Status::TimeLimit && timer.seconds() < st.time_limit_s)
+      r3.message = "its cost cap of " + fmt("%g", st.extended_endgame_cost) + " x the double runs' time (" +
+                   fmt("%.3g", budget_s) + " s, Settings::extended_endgame_cost) was reached";
     runs.push_back({name + " from the returned pair", outcome(r3), r3.info.iterations});
     if (r3.status == Status::Solved) {
       r3.message = "optimal (" + name + ", its rounded pair checked at the tolerances: " + r3.message +

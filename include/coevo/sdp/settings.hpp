@@ -66,6 +66,12 @@ struct Settings {
   /// binary128 for at most 6 iterations, and keep that answer only if its pair, rounded to double,
   /// passes check_solution at these tolerances (docs/sdp.md, issue 17 item 4).
   bool extended_endgame = true;
+  /// Cost cap of that endgame (issue 17): it may take at most extended_endgame_cost times the time
+  /// of the double runs before it (a time limit on the binary128 run, checked before each of its
+  /// iterations, so one iteration can overrun it) and at most extended_endgame_max_iter iterations;
+  /// when either ends it without a passing pair, the double answer is returned unchanged.
+  double extended_endgame_cost = 4.0;
+  int extended_endgame_max_iter = 6;
   int max_iter = 100;
   double time_limit_s = std::numeric_limits<double>::infinity();
   bool verbose = false;
@@ -86,6 +92,10 @@ struct Settings {
       return "reduced_factor must be >= 1, got " + std::to_string(reduced_factor);
     if (!(step_to_boundary > 0 && step_to_boundary < 1))
       return "step_to_boundary must lie in (0, 1), got " + std::to_string(step_to_boundary);
+    if (!(extended_endgame_cost > 0))
+      return "extended_endgame_cost must be > 0, got " + std::to_string(extended_endgame_cost);
+    if (extended_endgame_max_iter < 1)
+      return "extended_endgame_max_iter must be >= 1, got " + std::to_string(extended_endgame_max_iter);
     if (max_iter < 1) return "max_iter must be >= 1, got " + std::to_string(max_iter);
     if (!(time_limit_s > 0)) return "time_limit_s must be > 0, got " + std::to_string(time_limit_s);
     return std::nullopt;

@@ -1,0 +1,111 @@
+// SDPLIB's QAP relaxation (the family qap5..qap10) built from a flow and a distance matrix, for
+// the tests of tests/unit/sdp/qap_test.cpp (scripts/qap_sdp.py writes the same problem as an SDPA
+// file for CSDP and the benches; docs/sdp.md, "QAP above qap5").
+//
+// The structure was read off SDPLIB's qap5.dat-s and qap_relaxation() rebuilds that file exactly
+// from the A, B recovered from its F_0 (test SdpQap.GeneratorRebuildsSdplibQap5). One dense block
+// of size n^2 + 1, index 0 the constant and 1 + a n + b the product x_ab (facility a at location
+// b); (D) max <F_0, Y> with F_0 = -(A kron B) on the n^2 block, i.e. min trace((A kron B) Y), s.t.
+//   <J, Ybar> = n^2                                 sum of all entries of the n^2 block
+//   tr Ybar + sum_b Y_(ab),(ab) = n + 1             a = 0..n-1
+//   tr Ybar + sum_a Y_(ab),(ab) = n + 1             b = 1..n-1
+//   Y_0p = Y_pp                                      p = 1..n^2 (arrow)
+//   Y_00 + <J, Ybar> = n^2 + 1
+//   Y_pq = 0 for p != q with the same facility, then for the same location (gangster)
+// m = n^3 + n + 1 (qap5: 136, qap6: 229, qap7: 358, qap8: 529). At a permutation matrix P,
+// Y = [1; vec] [1; vec]' with vec_(ab) = P_ab is feasible with -<F_0, Y> = sum A_aa' B_{p(a) p(a')},
+// so -(the optimal value) is a lower bound on the QAP minimum (equal to it on qap5).
+#pragma once
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <random>
+#include <vector>
+
+#include "coevo/core/types.hpp"
+#include "coevo/sdp/problem.hpp"
+
+namespace coevo::test {
+
+inline sdp::Problem qap_relaxation(const coevo::Mat& A, const coevo::Mat& B) {
+  using sdp::BlockKind;
+  const auto n = static_cast<int>(A.rows());
+  const int N = n * n + 1;
+  auto idx = [n](int a, int b) { return 1 + a * n + b; };
+  sdp::Problem p;
+  const auto blk = p.add_block(BlockKind::Dense, N);
+  auto all_ones = [&](coevo::Index v) {
+    for (int r = 1; r < N; ++r)
+      for (int s = r; s < N; ++s) p.add_entry(v, blk, r, s, 1.0);
+  };
+  all_ones(p.add_variable(static_cast<double>(n * n)));
+  for (int group = 0; group < 2 * n - 1; ++group) {  // facilities a = 0..n-1, then locations b = 1..n-1
+    const auto v = p.add_variable(static_cast<double>(n + 1));
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        const bool in = group < n ? a == group : b == group - n + 1;
+        p.add_entry(v, blk, idx(a, b), idx(a, b), in ? 2.0 : 1.0);
+      }
+  }
+  for (int q = 1; q < N; ++q) {
+    const auto v = p.add_variable(0.0);
+    p.add_entry(v, blk, 0, q, 1.0);
+    p.add_entry(v, blk, q, q, -2.0);
+  }
+  {
+    const auto v = p.add_variable(static_cast<double>(n * n + 1));
+    p.add_entry(v, blk, 0, 0, 1.0);
+    all_ones(v);
+  }
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int b2 = b + 1; b2 < n; ++b2) p.add_entry(p.add_variable(0.0), blk, idx(a, b), idx(a, b2), 1.0);
+  for (int b = 0; b < n; ++b)
+    for (int a = 0; a < n; ++a)
+      for (int a2 = a + 1; a2 < n; ++a2) p.add_entry(p.add_variable(0.0), blk, idx(a, b), idx(a2, b), 1.0);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b)
+      for (int a2 = 0; a2 < n; ++a2)
+        for (int b2 = 0; b2 < n; ++b2) {
+          const double v = A(a, a2) * B(b, b2);
+          if (idx(a, b) <= idx(a2, b2) && v != 0.0) p.add_entry(0, blk, idx(a, b), idx(a2, b2), -v);
+        }
+  return p;
+}
+
+/// A nug-like instance (QAPLIB's Nugent problems): A the Manhattan distances of n distinct cells of
+/// a grid, B symmetric integer flows 0..9, both with zero diagonal.
+inline void qap_random_instance(int n, unsigned seed, coevo::Mat& A, coevo::Mat& B) {
+  std::mt19937 gen(seed);
+  const int side = std::max(2, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)))));
+  std::vector<int> cells(static_cast<std::size_t>(side * (side + 1)));
+  std::iota(cells.begin(), cells.end(), 0);
+  std::shuffle(cells.begin(), cells.end(), gen);
+  A.resize(n, n);
+  B.setZero(n, n);
+  std::uniform_int_distribution<int> flow(0, 9);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const int ci = cells[static_cast<std::size_t>(i)], cj = cells[static_cast<std::size_t>(j)];
+      A(i, j) = std::abs(ci / (side + 1) - cj / (side + 1)) + std::abs(ci % (side + 1) - cj % (side + 1));
+      if (j > i) B(i, j) = B(j, i) = flow(gen);
+    }
+}
+
+/// min over permutations p of sum_{a, a'} A_aa' B_{p(a) p(a')} (brute force, n <= 8).
+inline double qap_minimum(const coevo::Mat& A, const coevo::Mat& B) {
+  const auto n = static_cast<int>(A.rows());
+  std::vector<int> perm(static_cast<std::size_t>(n));
+  std::iota(perm.begin(), perm.end(), 0);
+  double best = std::numeric_limits<double>::infinity();
+  do {
+    double v = 0.0;
+    for (int a = 0; a < n; ++a)
+      for (int a2 = 0; a2 < n; ++a2) v += A(a, a2) * B(perm[static_cast<std::size_t>(a)], perm[static_cast<std::size_t>(a2)]);
+    best = std::min(best, v);
+  } while (std::next_permutation(perm.begin(), perm.end()));
+  return best;
+}
+
+}  // namespace coevo::test
