@@ -13,9 +13,16 @@ Y = [1 x'; x xx']-like matrices, subject to
   Y_{pq} = 0 for p != q sharing a facility, then sharing a location (gangster, n^2 (n - 1))
 m = n^3 + n + 1 (qap5: 136, qap6: 229, qap7: 358, qap8: 529).
 
-usage: scripts/qap_sdp.py N SEED OUT.dat-s      random instance (nug-like: Manhattan distances
-                                                 of grid points, integer flows 0..9)
-       scripts/qap_sdp.py --from-sdpa FILE OUT   recover A, B from an SDPLIB qap file and rebuild
+The relaxation has no strictly feasible Y: w' Y w = 0 for w = (-1, indicator of facility a) and
+w = (-1, indicator of location b), 2n - 1 independent vectors (Zhao, Karisch, Rendl, Wolkowicz
+1998). --reduced writes the facially reduced problem instead: Y = V W V' with V an orthonormal
+basis of their orthogonal complement ((n-1)^2 + 1 columns), F_i -> V' F_i V, and a linearly
+independent subset of the constraints (pivoted QR; the dropped ones are implied). Same optimal
+value, strictly feasible: a reference value another solver (CSDP) reaches accurately.
+
+usage: scripts/qap_sdp.py [--reduced] N SEED OUT.dat-s     random instance (nug-like: Manhattan
+                                                           distances of grid points, flows 0..9)
+       scripts/qap_sdp.py [--reduced] --from-sdpa FILE OUT recover A, B from an SDPLIB qap file
 """
 import itertools
 import random
@@ -102,7 +109,56 @@ def from_sdpa(path):
     return A, B
 
 
+def reduce_face(n, N, F0, F):
+    """The facially reduced problem (see the module comment), dense, numpy needed."""
+    import numpy as np
+    import scipy.linalg
+    W = []
+    for k in range(2 * n - 1):
+        w = np.zeros(N)
+        w[0] = -1.0
+        for t in range(n):
+            a, b = (k, t) if k < n else (t, k - n + 1)
+            w[1 + a * n + b] = 1.0
+        W.append(w)
+    Q = scipy.linalg.null_space(np.array(W))  # N x ((n-1)^2 + 1), orthonormal
+    def dense(d):
+        M = np.zeros((N, N))
+        for (r, s), v in d.items():
+            M[r, s] = M[s, r] = v
+        return Q.T @ M @ Q
+    R0 = dense(F0)
+    R = [(c, dense(d)) for c, d in F]
+    r = Q.shape[1]
+    iu = np.triu_indices(r)
+    cols = np.array([M[iu] * np.where(iu[0] == iu[1], 1.0, 2.0) for _, M in R]).T
+    _, Rq, piv = scipy.linalg.qr(cols, pivoting=True, mode="economic")
+    rank = int(np.sum(np.abs(np.diag(Rq)) > 1e-9 * abs(Rq[0, 0])))
+    keep = sorted(piv[:rank])
+    todict = lambda M: {(i, j): M[i, j] for i in range(r) for j in range(i, r) if abs(M[i, j]) > 1e-15}
+    return r, todict(R0), [(R[i][0], todict(R[i][1])) for i in keep]
+
+
 if __name__ == "__main__":
+    reduced = "--reduced" in sys.argv
+    if reduced:
+        sys.argv.remove("--reduced")
+    def out(A, B, path, title):
+        N, F0, F = build(A, B)
+        if reduced:
+            N, F0, F = reduce_face(len(A), N, F0, F)
+            title += ", facially reduced"
+        write(path, N, F0, F, title)
+    if len(sys.argv) == 4 and sys.argv[1] == "--from-sdpa":
+        A, B = from_sdpa(sys.argv[2])
+        out(A, B, sys.argv[3], "QAP relaxation rebuilt from " + sys.argv[2])
+    elif len(sys.argv) == 4:
+        n, seed = int(sys.argv[1]), int(sys.argv[2])
+        A, B = random_instance(n, seed)
+        out(A, B, sys.argv[3], "QAP relaxation n=%d seed=%d" % (n, seed))
+    else:
+        sys.exit(__doc__)
+    sys.exit(0)
     if len(sys.argv) == 4 and sys.argv[1] == "--from-sdpa":
         A, B = from_sdpa(sys.argv[2])
         N, F0, F = build(A, B)

@@ -293,7 +293,9 @@ const Result& Solver::solve() {
     Result r3;
     r3.info.setup_time_s = m_result.info.setup_time_s;
     e.run(st2, r3);
-    if (r3.status == Status::TimeLimit && timer.seconds() < st.time_limit_s)
+    const double cap_at = double_time + budget_s;  // (the run stops with its best iterate there)
+    if (r3.status != Status::Solved && r3.status != Status::Interrupted && timer.seconds() >= cap_at &&
+        cap_at < st.time_limit_s)
       r3.message = "its cost cap of " + fmt("%g", st.extended_endgame_cost) + " x the double runs' time (" +
                    fmt("%.3g", budget_s) + " s, Settings::extended_endgame_cost) was reached";
     runs.push_back({name + " from the returned pair", outcome(r3), r3.info.iterations});

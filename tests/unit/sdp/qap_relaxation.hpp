@@ -23,6 +23,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/QR>
+
 #include "coevo/core/types.hpp"
 #include "coevo/sdp/problem.hpp"
 
@@ -71,6 +73,57 @@ inline sdp::Problem qap_relaxation(const coevo::Mat& A, const coevo::Mat& B) {
           const double v = A(a, a2) * B(b, b2);
           if (idx(a, b) <= idx(a2, b2) && v != 0.0) p.add_entry(0, blk, idx(a, b), idx(a2, b2), -v);
         }
+  return p;
+}
+
+/// The facially reduced relaxation of qap_relaxation(A, B) (n = A.rows()): no feasible Y of the full
+/// one is positive definite, since w' Y w = 0 for w = (-1, indicator of facility a) and w = (-1,
+/// indicator of location b) (2n - 1 independent vectors; Zhao, Karisch, Rendl, Wolkowicz 1998).
+/// Y = V W V' with V an orthonormal basis of their orthogonal complement ((n-1)^2 + 1 columns),
+/// F_i -> V' F_i V, and only a linearly independent subset of the constraints (column-pivoted QR
+/// of their svec; the others are implied). Same optimal value, with a strictly feasible W: the
+/// reference for the value of the full problem (scripts/qap_sdp.py --reduced writes the same).
+inline sdp::Problem qap_relaxation_reduced(const sdp::Problem& full, int n) {
+  const int N = n * n + 1;
+  coevo::Mat Wt = coevo::Mat::Zero(N, 2 * n - 1);
+  for (int k = 0; k < 2 * n - 1; ++k) {
+    Wt(0, k) = -1.0;
+    for (int t = 0; t < n; ++t) Wt(1 + (k < n ? k * n + t : t * n + (k - n + 1)), k) = 1.0;
+  }
+  const coevo::Mat Q = Eigen::HouseholderQR<coevo::Mat>(Wt).householderQ();
+  const coevo::Mat V = Q.rightCols(N - (2 * n - 1));  // orthonormal, orthogonal to every w
+  const auto r = static_cast<int>(V.cols());
+  auto dense = [&](std::size_t i) {
+    coevo::Mat M = coevo::Mat::Zero(N, N);
+    for (const auto& e : full.F[i]) {
+      M(e.row, e.col) += e.value;
+      if (e.row != e.col) M(e.col, e.row) += e.value;
+    }
+    return coevo::Mat(V.transpose() * M * V);
+  };
+  const auto m = static_cast<int>(full.num_variables());
+  std::vector<coevo::Mat> R;
+  coevo::Mat svec(r * (r + 1) / 2, m);
+  for (int i = 0; i < m; ++i) {
+    R.push_back(dense(static_cast<std::size_t>(i + 1)));
+    int k = 0;
+    for (int a = 0; a < r; ++a)
+      for (int b = a; b < r; ++b) svec(k++, i) = (a == b ? 1.0 : 2.0) * R.back()(a, b);
+  }
+  Eigen::ColPivHouseholderQR<coevo::Mat> qr(svec);
+  qr.setThreshold(1e-9);
+  std::vector<int> keep;
+  for (Eigen::Index j = 0; j < qr.rank(); ++j) keep.push_back(qr.colsPermutation().indices()(j));
+  std::sort(keep.begin(), keep.end());
+  sdp::Problem p;
+  const auto blk = p.add_block(sdp::BlockKind::Dense, r);
+  auto put = [&](coevo::Index v, const coevo::Mat& M) {
+    for (int a = 0; a < r; ++a)
+      for (int b = a; b < r; ++b)
+        if (std::abs(M(a, b)) > 1e-14) p.add_entry(v, blk, a, b, M(a, b));
+  };
+  put(0, dense(0));
+  for (int i : keep) put(p.add_variable(full.c(i)), R[static_cast<std::size_t>(i)]);
   return p;
 }
 
