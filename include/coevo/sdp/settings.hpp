@@ -70,7 +70,7 @@ struct Settings {
   /// of the double runs before it (a time limit on the binary128 run, checked before each of its
   /// iterations, so one iteration can overrun it) and at most extended_endgame_max_iter iterations;
   /// when either ends it without a passing pair, the double answer is returned unchanged.
-  double extended_endgame_cost = 5.0;
+  double extended_endgame_cost = 4.0;
   int extended_endgame_max_iter = 6;
   int max_iter = 100;
   double time_limit_s = std::numeric_limits<double>::infinity();

@@ -1,5 +1,5 @@
 // SDPLIB's QAP relaxation (the family qap5..qap10) built from a flow and a distance matrix, for
-// the tests of tests/unit/sdp/qap_test.cpp (scripts/qap_sdp.py writes the same problem as an SDPA
+// the tests of tests/unit/sdp/qap_test.cpp and qap_slow_test.cpp (scripts/qap_sdp.py writes the same problem as an SDPA
 // file for CSDP and the benches; docs/sdp.md, "QAP above qap5").
 //
 // The structure was read off SDPLIB's qap5.dat-s and qap_relaxation() rebuilds that file exactly
@@ -17,6 +17,13 @@
 // so -(the optimal value) is a lower bound on the QAP minimum (equal to it on qap5).
 #pragma once
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+#include <utility>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -27,6 +34,7 @@
 
 #include "coevo/core/types.hpp"
 #include "coevo/sdp/problem.hpp"
+#include "coevo/sdp/sdpa_io.hpp"
 
 namespace coevo::test {
 
@@ -159,6 +167,31 @@ inline double qap_minimum(const coevo::Mat& A, const coevo::Mat& B) {
     best = std::min(best, v);
   } while (std::next_permutation(perm.begin(), perm.end()));
   return best;
+}
+
+// CSDP's two objective values on p (its primal max <F_0, Y> is (D) here), or nothing when csdp is
+// not on the PATH or printed no values.
+inline std::optional<std::pair<double, double>> csdp_objectives(const sdp::Problem& p, const std::string& tag) {
+  if (std::system("command -v csdp >/dev/null 2>&1") != 0) return std::nullopt;
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto in = dir / ("coevo_qap_" + tag + ".dat-s"), sol = dir / ("coevo_qap_" + tag + ".sol"),
+             log = dir / ("coevo_qap_" + tag + ".log");
+  sdp::write_sdpa(p, in);
+  const std::string cmd = "OMP_NUM_THREADS=1 csdp '" + in.string() + "' '" + sol.string() + "' > '" + log.string() + "' 2>&1";
+  [[maybe_unused]] const int rc = std::system(cmd.c_str());
+  std::ifstream f(log);
+  std::string line;
+  std::optional<double> pobj, dobj;
+  while (std::getline(f, line)) {
+    double v = 0.0;
+    if (std::sscanf(line.c_str(), "Primal objective value: %lf", &v) == 1) pobj = v;
+    if (std::sscanf(line.c_str(), "Dual objective value: %lf", &v) == 1) dobj = v;
+  }
+  std::filesystem::remove(in);
+  std::filesystem::remove(sol);
+  std::filesystem::remove(log);
+  if (!pobj || !dobj) return std::nullopt;
+  return std::make_pair(*pobj, *dobj);
 }
 
 }  // namespace coevo::test
