@@ -158,15 +158,3 @@ if __name__ == "__main__":
         out(A, B, sys.argv[3], "QAP relaxation n=%d seed=%d" % (n, seed))
     else:
         sys.exit(__doc__)
-    sys.exit(0)
-    if len(sys.argv) == 4 and sys.argv[1] == "--from-sdpa":
-        A, B = from_sdpa(sys.argv[2])
-        N, F0, F = build(A, B)
-        write(sys.argv[3], N, F0, F, "QAP relaxation rebuilt from " + sys.argv[2])
-    elif len(sys.argv) == 4:
-        n, seed = int(sys.argv[1]), int(sys.argv[2])
-        A, B = random_instance(n, seed)
-        N, F0, F = build(A, B)
-        write(sys.argv[3], N, F0, F, "QAP relaxation n=%d seed=%d" % (n, seed))
-    else:
-        sys.exit(__doc__)
