@@ -11,7 +11,7 @@ Y = [1 x'; x xx']-like matrices, subject to
   Y_{0,p} = Y_{p,p} (arrow), p = 1..n^2                         (n^2)
   Y_00 + sum of all entries of the n^2 block = n^2 + 1          (1)
   Y_{pq} = 0 for p != q sharing a facility, then sharing a location (gangster, n^2 (n - 1))
-m = n^3 + n + 1 (qap5: 136, qap6: 229, qap7: 358, qap8: 529).
+m = n^3 + 2n + 1 (qap5: 136, qap6: 229, qap7: 358, qap8: 529).
 
 The relaxation has no strictly feasible Y: w' Y w = 0 for w = (-1, indicator of facility a) and
 w = (-1, indicator of location b), 2n - 1 independent vectors (Zhao, Karisch, Rendl, Wolkowicz

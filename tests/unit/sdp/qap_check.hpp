@@ -21,7 +21,7 @@ inline coevo::Status qap_check_instance(int n, unsigned seed, bool budget) {
   coevo::Mat A, B;
   qap_random_instance(n, seed, A, B);
   const sdp::Problem p = qap_relaxation(A, B);
-  EXPECT_EQ(p.num_variables(), n * n * n + n + 1);
+  EXPECT_EQ(p.num_variables(), n * n * n + 2 * n + 1);
   const std::string what = "n = " + std::to_string(n) + ", seed " + std::to_string(seed);
   const double qap_min = qap_minimum(A, B);
   // the reference value: the facially reduced problem, solved by coevo and (if installed) CSDP

@@ -12,7 +12,7 @@
 //   Y_0p = Y_pp                                      p = 1..n^2 (arrow)
 //   Y_00 + <J, Ybar> = n^2 + 1
 //   Y_pq = 0 for p != q with the same facility, then for the same location (gangster)
-// m = n^3 + n + 1 (qap5: 136, qap6: 229, qap7: 358, qap8: 529). At a permutation matrix P,
+// m = n^3 + 2n + 1 (qap5: 136, qap6: 229, qap7: 358, qap8: 529). At a permutation matrix P,
 // Y = [1; vec] [1; vec]' with vec_(ab) = P_ab is feasible with -<F_0, Y> = sum A_aa' B_{p(a) p(a')},
 // so -(the optimal value) is a lower bound on the QAP minimum (equal to it on qap5).
 #pragma once

@@ -63,7 +63,7 @@ TEST(SdpQap, GeneratorRebuildsSdplibQap5) {
   coevo::Mat A, B;
   recover_flow_and_distance(q5, 5, A, B);
   const Problem g = coevo::test::qap_relaxation(A, B);
-  ASSERT_EQ(g.num_variables(), q5.num_variables());  // n^3 + n + 1 = 136
+  ASSERT_EQ(g.num_variables(), q5.num_variables());  // n^3 + 2n + 1 = 136
   EXPECT_EQ(g.c, q5.c);
   const auto eg = entries(g), eq = entries(q5);
   ASSERT_EQ(eg.size(), eq.size());
