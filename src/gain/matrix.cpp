@@ -61,16 +61,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // The data of one design: vec(K) is column-major (K(a, b) -> a + m b).
 class Design {
  public:
-  Design(const GainModel& g, double rho, const MatrixSettings& s) : g_(g), rho_(rho), s_(s) {
-    if (g.symmetric_A()) {
-      for (double sg : {1.0, -1.0}) {  // W_+- = (rho I -+ A)^{-1} B (docs/exact-design.md section 2)
-        auto W = shifted_solve(g.A(), rho, sg, g.B());
-        if (!W) validate::fail("gain::design_matrix: rho", "rho > sr(A)", std::to_string(rho));
-        W_.push_back(std::move(*W));
-      }
-    } else {
-      A_ = Mat(g.A());
-    }
+  // W_+- = (rho I -+ A)^{-1} B from the resolvent prepared once (docs/exact-design.md section 2)
+  Design(const GainModel& g, const Resolvent& res, const MatrixSettings& s) : g_(g), rho_(res.rho()), s_(s), W_(res.W()) {
+    if (g.symmetric_A() && W_.empty()) validate::fail("gain::design_matrix: rho", "rho > sr(A)", std::to_string(rho_));
+    if (!g.symmetric_A()) A_ = Mat(g.A());
   }
 
   [[nodiscard]] Index dim() const { return g_.m() * g_.p(); }
@@ -145,10 +139,20 @@ class Design {
     }
     // theta(K) <= theta_bar
     if (s_.theta == ThetaMode::Exact) {
-      const Triple t = top_triple(g_.dFdx(K));  // u' T v = sum_i (PA_i v)' K_i u_i
+      // T = dF/dx(K): top eigenpair (sigma^2, u) of T T' = [K_i' PA_i PA_j' K_j] (p x p), v = T' u / sigma;
+      // u' T v = sum_i (PA_i v)' K_i u_i with PA_i v = sum_j PA_i PA_j' K_j u_j / sigma (m-vectors)
+      Eigen::SelfAdjointEigenSolver<Mat> es(g_.theta_gram(K));
+      const Index top = g_.p() - 1;
+      Triple t;
+      t.sigma = std::sqrt(std::max(0.0, es.eigenvalues()(top)));
+      t.u = es.eigenvectors().col(top);
       Vec a = Vec::Zero(dim());
       for (Index i = 0; i < g_.N(); ++i) {
-        const Vec pv = g_.PA(i) * t.v;
+        Vec pv = Vec::Zero(m);
+        if (t.sigma > 0)
+          for (Index j = 0; j < g_.N(); ++j)
+            pv += g_.PAPA(i, j) * (K.middleCols(g_.offset(j), g_.size(j)) * t.u.segment(g_.offset(j), g_.size(j)));
+        if (t.sigma > 0) pv /= t.sigma;
         for (Index b = 0; b < g_.size(i); ++b)
           for (Index r = 0; r < m; ++r) a(idx(r, g_.offset(i) + b)) = pv(r) * t.u(g_.offset(i) + b);
       }
@@ -193,7 +197,7 @@ class Design {
   const GainModel& g_;
   double rho_;
   const MatrixSettings& s_;
-  std::vector<Mat> W_;
+  const std::vector<Mat>& W_;
   Mat A_;
 };
 
@@ -211,6 +215,8 @@ std::optional<std::string> MatrixSettings::validate() const {
   if (!(margin > 0 && margin < 0.5)) return bad("margin", margin);
   if (!(improvement_tol > 0 && improvement_tol < 1)) return bad("improvement_tol", improvement_tol);
   if (line_search_steps < 0) return bad("line_search_steps", line_search_steps);
+  if (!(screen > 0 && screen < 0.1)) return bad("screen", screen);
+  if (certify_attempts < 1) return bad("certify_attempts", certify_attempts);
   if (theta_splits.empty()) return std::string("theta_splits: empty");
   for (double f : theta_splits)
     if (!(f > 0 && std::isfinite(f))) return "theta_splits: " + std::to_string(f);
@@ -218,6 +224,8 @@ std::optional<std::string> MatrixSettings::validate() const {
   if (auto e = exact.validate()) return "exact." + *e;
   return std::nullopt;
 }
+
+std::string to_string(MatrixStart st) { return st == MatrixStart::Scalar ? "scalar" : "per_agent_closest"; }
 
 MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings& s) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -234,27 +242,40 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
   CertifySettings cs;
   cs.theta = s.theta;
   cs.exact = s.exact;
+  auto certify = [&](const Mat& K) {
+    const auto tc = std::chrono::steady_clock::now();
+    ++out.certify_calls;
+    auto c = certify_gain(g, K, rho, cs);
+    out.timing.certify_s += seconds_since(tc);
+    return c;
+  };
 
-  // the scalar start (prop:controller-omega-BMI through the per-agent certifier's diagonal)
+  // the starts: the scalar design (prop:controller-omega-BMI through the per-agent certifier's
+  // diagonal) and, by default, the per-agent closest point
+  const auto ts = std::chrono::steady_clock::now();
   PerAgentSettings ps = s.start;
   ps.theta = s.theta;
   ps.exact = s.exact;
   const PerAgentCertifier pc(g, rho, ps);
+  out.timing.resolvent_s = pc.setup_seconds();
   const auto scalar = design_max_min(pc);
+  out.certify_calls = 1;
+  out.timing.certify_s += scalar.certificate.seconds;
   out.omega_scalar = scalar.omega.size() > 0 ? scalar.omega(0) : 0.0;
   Mat Kk = g.per_agent_gain(scalar.omega);
   out.certificate = scalar.certificate;
-  out.certify_calls = 1;
   // the start must satisfy ||K_i|| <= C_cut: scale it down when C < max ||omega Kbar_i|| (r(t K) is
   // increasing in t, so a certified K stays certifiable; re-certified)
-  double kmax = 0.0;
-  for (Index i = 0; i < g.N(); ++i) kmax = std::max(kmax, top_triple(Kk.middleCols(g.offset(i), g.size(i))).sigma);
-  if (kmax > C_cut && kmax > 0.0) {
-    Kk *= C_cut / kmax;
-    out.omega_scalar *= C_cut / kmax;
-    out.certificate = certify_gain(g, Kk, rho, cs);
-    ++out.certify_calls;
-  }
+  auto fit_C = [&](Mat& K, GainCertificate& cert, double* omega) {
+    double kmax = 0.0;
+    for (Index i = 0; i < g.N(); ++i) kmax = std::max(kmax, top_triple(K.middleCols(g.offset(i), g.size(i))).sigma);
+    if (kmax > C_cut && kmax > 0.0) {
+      K *= C_cut / kmax;
+      if (omega) *omega *= C_cut / kmax;
+      cert = certify(K);
+    }
+  };
+  fit_C(Kk, out.certificate, &out.omega_scalar);
   out.distance_scalar = (Kk - Kbar).norm();
   if (!out.certificate.certified) {
     out.status = Status::NumericalError;
@@ -264,8 +285,33 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
     out.seconds = seconds_since(t0);
     return out;
   }
-  out.history.push_back(out.distance_scalar);
-  const Design d(g, rho, s);
+  out.start = MatrixStart::Scalar;
+  if (s.start_from == MatrixStart::PerAgentClosest) {
+    const auto cl = design_closest(pc);
+    ++out.certify_calls;
+    out.timing.certify_s += cl.certificate.seconds;
+    if (cl.certificate.certified) {
+      Mat K1 = g.per_agent_gain(cl.omega);
+      GainCertificate c1 = cl.certificate;
+      fit_C(K1, c1, nullptr);
+      if (c1.certified && (K1 - Kbar).norm() < out.distance_scalar) {
+        Kk = K1;
+        out.certificate = std::move(c1);
+        out.start = MatrixStart::PerAgentClosest;
+      }
+    }
+  }
+  out.distance_start = (Kk - Kbar).norm();
+  out.timing.start_s = seconds_since(ts) - out.timing.resolvent_s;
+  out.history.push_back(out.distance_start);
+  const Resolvent& res = pc.resolvent();
+  const Design d(g, res, s);
+  // the estimated ratio theta h / eta at K (h from the prepared resolvent)
+  auto ratio_estimate = [&](const Mat& K) {
+    const double e = g.eta(K);
+    if (!(e > 0.0)) return std::numeric_limits<double>::infinity();
+    return std::max(g.theta(K, s.theta), 1e-300) * res.h(K) / e;
+  };
 
   // the sign rows (fixed)
   std::vector<Vec> rows;
@@ -285,17 +331,22 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
   for (int outer = 1; outer <= s.max_outer; ++outer) {
     const double theta_k = g.theta(Kk, s.theta);
     const double eta_k = g.eta(Kk);
-    const double h_k = resolvent_gain(g, g.B() * Kk, rho);
+    const double h_k = res.h(Kk);
     const double dk = (Kk - Kbar).norm();
-    Mat best = Kk;
-    GainCertificate best_c = out.certificate;
-    double best_t = 0.0, worst = 0.0;
+    struct Candidate {
+      Mat K0, Kcp;  // the segment K_k -> K_cp
+      double t = 0.0;
+      double distance = 0.0;
+    };
+    std::vector<Candidate> cands;
+    double worst = 0.0;
     int rounds = 0;
     // the split of the budget eta_k between theta and h: theta_bar = f theta(K_k), gamma =
     // (1 - margin) eta_k / theta_bar. f = 1 keeps K_k in C_k (the monotonicity argument); the
     // other splits let the design trade theta against h (their proposals are accepted only
     // when certified and closer, like every proposal)
     for (double f : s.theta_splits) {
+      const auto tc = std::chrono::steady_clock::now();
       const double theta_bar = f * theta_k;
       const double gamma = f == 1.0 ? std::max(h_k, (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300))
                                     : (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300);
@@ -330,35 +381,55 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
         d.separate(mat_of(kc, m, p), Kk, theta_bar, eta_k, gamma, C_cut, s.cut_tol, cuts, worst);
         if (cuts.empty()) break;
       }
+      out.timing.cuts_s += seconds_since(tc);
       if (!projected) continue;
-      // acceptance by the rigorous certificate along the segment K_k -> K_cp
+      const auto tl = std::chrono::steady_clock::now();
       Mat Kcp = mat_of(kc, m, p);
       if (s.sign_constraints)  // the QP meets the sign rows to 1e-12: make them exact
         for (Index b = 0; b < p; ++b)
           for (Index a = 0; a < m; ++a) Kcp(a, b) = Kbar(a, b) >= 0.0 ? std::max(Kcp(a, b), 0.0) : std::min(Kcp(a, b), 0.0);
-      if ((Kcp - Kbar).norm() >= (best - Kbar).norm()) continue;  // no closer point on this segment's far end
-      auto try_t = [&](double tt) {
-        const Mat Kt = Kk + tt * (Kcp - Kk);
-        ++out.certify_calls;
-        auto c = certify_gain(g, Kt, rho, cs);
-        if (c.certified && (Kt - Kbar).norm() < (best - Kbar).norm()) {
-          best = Kt;
-          best_c = std::move(c);
-          best_t = tt;
-        }
-        return c.certified;
-      };
-      if (!try_t(1.0)) {
+      if ((Kcp - Kbar).norm() >= dk) continue;  // no closer point on this segment's far end
+      // the largest t with the estimated ratio <= 1 - screen (bisection; t = 0 is K_k itself)
+      auto passes = [&](double tt) { return ratio_estimate(Kk + tt * (Kcp - Kk)) <= 1.0 - s.screen; };
+      double tt = 1.0;
+      if (!passes(1.0)) {
         double lo = 0.0, hi = 1.0;
         for (int k = 0; k < s.line_search_steps; ++k) {
           const double mid = 0.5 * (lo + hi);
-          (try_t(mid) ? lo : hi) = mid;
+          (passes(mid) ? lo : hi) = mid;
+        }
+        tt = lo;
+      }
+      out.timing.line_search_s += seconds_since(tl);
+      const Mat Kt = Kk + tt * (Kcp - Kk);
+      if (tt > 0.0 && (Kt - Kbar).norm() < dk) cands.push_back({Kk, Kcp, tt, (Kt - Kbar).norm()});
+    }
+    // the rigorous certificate, closest candidate first; t shrunk after a failure
+    std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
+    Mat best = Kk;
+    GainCertificate best_c;
+    double best_t = 0.0;
+    bool accepted = false;
+    int attempts = 0;
+    for (const auto& c : cands) {
+      double tt = c.t;
+      for (int k = 0; k < 3 && attempts < s.certify_attempts && !accepted; ++k, tt *= 0.5) {
+        const Mat Kt = c.K0 + tt * (c.Kcp - c.K0);
+        if (!((Kt - Kbar).norm() < dk)) break;
+        ++attempts;
+        auto cert = certify(Kt);
+        if (cert.certified) {
+          best = Kt;
+          best_c = std::move(cert);
+          best_t = tt;
+          accepted = true;
         }
       }
+      if (accepted || attempts >= s.certify_attempts) break;
     }
     const double dn = (best - Kbar).norm();
     ++out.outer_iterations;
-    const bool progress = dn < dk * (1.0 - s.improvement_tol);
+    const bool progress = accepted && dn < dk * (1.0 - s.improvement_tol);
     if (progress) {
       Kk = best;
       out.certificate = best_c;
@@ -383,9 +454,9 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
   }
   out.status = out.certificate.certified ? status : Status::NumericalError;
   std::ostringstream os;
-  os << "matrix gain: ||K - Kbar||_F = " << out.distance << " (scalar omega = " << out.omega_scalar << ": "
-     << out.distance_scalar << "), " << out.outer_iterations << " outer steps, " << out.cuts << " cuts, "
-     << out.certify_calls << " certificates; " << out.certificate.message;
+  os << "matrix gain: ||K - Kbar||_F = " << out.distance << " (start " << to_string(out.start) << ": " << out.distance_start
+     << "; scalar omega = " << out.omega_scalar << ": " << out.distance_scalar << "), " << out.outer_iterations
+     << " outer steps, " << out.cuts << " cuts, " << out.certify_calls << " certificates; " << out.certificate.message;
   if (!note.empty()) os << "; " << note;
   out.message = os.str();
   out.seconds = seconds_since(t0);

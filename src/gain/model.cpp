@@ -71,6 +71,28 @@ GainModel::GainModel(const problem::Problem& pb, Index max_n) {
     if (c.R.size() > 0) m_R.block(offset(i), offset(i), size(i), size(i)) = c.R;
   }
   m_norm_QA = problem::Constants(m_pb).norm_QA();
+  m_PP.reserve(static_cast<std::size_t>(N * N));
+  for (Index i = 0; i < N; ++i)
+    for (Index j = 0; j < N; ++j) m_PP.push_back(m_PA[static_cast<std::size_t>(i)] * m_PA[static_cast<std::size_t>(j)].transpose());
+}
+
+double GainModel::spectral_radius_estimate() const {
+  if (m_sr < 0.0) {
+    if (m_symmetric) m_sr = dynamics::spectral_radius_symmetric(m_A);
+    else m_sr = dynamics::spectral_radius(m_A);
+  }
+  return m_sr;
+}
+
+Mat GainModel::theta_gram(const Mat& K) const {
+  check_gain(K, "gain::GainModel::theta_gram");
+  Mat TT(p(), p());
+  for (Index i = 0; i < N(); ++i) {
+    const Mat left = K.middleCols(offset(i), size(i)).transpose();
+    for (Index j = 0; j < N(); ++j)
+      TT.block(offset(i), offset(j), size(i), size(j)) = left * PAPA(i, j) * K.middleCols(offset(j), size(j));
+  }
+  return 0.5 * (TT + TT.transpose());
 }
 
 void GainModel::check_gain(const Mat& K, const char* where) const {
@@ -122,8 +144,11 @@ double GainModel::eta(const Mat& K, Vec* u) const {
 }
 
 double GainModel::theta(const Mat& K, ThetaMode mode) const {
-  if (mode == ThetaMode::Exact) return spectral_norm_dense(dFdx(K));
   check_gain(K, "gain::GainModel::theta");
+  if (mode == ThetaMode::Exact) {  // ||dF/dx(K)||^2 = lambda_max(dF/dx dF/dx')
+    Eigen::SelfAdjointEigenSolver<Mat> es(theta_gram(K), Eigen::EigenvaluesOnly);
+    return std::sqrt(std::max(0.0, es.eigenvalues()(es.eigenvalues().size() - 1)));
+  }
   double nb = 0.0;
   for (Index i = 0; i < N(); ++i) nb = std::max(nb, spectral_norm_dense(m_B * K.middleCols(offset(i), size(i))));
   return m_norm_QA * nb;

@@ -61,8 +61,8 @@ std::string to_string(PerAgentObjective o) {
 }
 
 PerAgentCertifier::PerAgentCertifier(const GainModel& model, double rho, PerAgentSettings settings)
-    : m_model(&model), m_rho(rho), m_settings(std::move(settings)) {
-  if (!std::isfinite(rho) || rho <= 0.0 || rho > 1.0) validate::fail("gain::PerAgentCertifier: rho", "a value in (0, 1]", std::to_string(rho));
+    : m_model(&model), m_rho(rho), m_settings(std::move(settings)), m_res(model, rho) {
+  const auto t0 = std::chrono::steady_clock::now();
   if (auto e = m_settings.validate()) validate::fail("gain::PerAgentSettings", "valid settings", *e);
   const GainModel& g = model;
   const Mat& Kbar = g.Kbar();
@@ -70,23 +70,18 @@ PerAgentCertifier::PerAgentCertifier(const GainModel& model, double rho, PerAgen
   if (!(lambda_min_sym(g.R()) > 0.0))
     validate::fail("gain::PerAgentCertifier: R", "every R_i positive definite (eta(0) > 0)",
                    "lambda_min(blkdiag(R_i)) = " + std::to_string(lambda_min_sym(g.R())));
-  if (g.symmetric_A()) {
-    for (double s : {1.0, -1.0}) {  // z = +1, -1 (docs/exact-design.md section 2)
-      const auto Y = shifted_solve(g.A(), rho, s, BK);
-      if (!Y) {
-        m_stable = false;
-        break;
-      }
-      m_gram.push_back(Y->transpose() * *Y);
-    }
-  } else {
+  m_stable = m_res.stable();
+  for (Index i = 0; i < g.N(); ++i) {
+    const auto Ki = Kbar.middleCols(g.offset(i), g.size(i));
+    m_KKt.push_back(Ki * Ki.transpose());
+  }
+  if (!g.symmetric_A()) {
     m_A_dense = Mat(g.A());
     Eigen::EigenSolver<Mat> es(m_A_dense, false);
     m_stable = es.eigenvalues().cwiseAbs().maxCoeff() < rho;
     m_BKbar = BK;
   }
-  const Mat T0 = g.dFdx(Kbar);
-  m_TT = T0 * T0.transpose();
+  m_TT = g.theta_gram(Kbar);  // T0 T0', T0 = dF/dx(Kbar)
   m_Phi0 = g.dFdy(Kbar) - g.R();
   m_BK_norm.resize(g.N());
   m_Kbar_norm2.resize(g.N());
@@ -95,6 +90,7 @@ PerAgentCertifier::PerAgentCertifier(const GainModel& model, double rho, PerAgen
     m_BK_norm(i) = std::sqrt(std::max(0.0, lambda_max_sym(Bi.transpose() * Bi)));
     m_Kbar_norm2(i) = Kbar.middleCols(g.offset(i), g.size(i)).squaredNorm();
   }
+  m_setup_seconds = m_res.seconds() + seconds_since(t0);
 }
 
 double PerAgentCertifier::distance(const Vec& omega) const {
@@ -102,12 +98,12 @@ double PerAgentCertifier::distance(const Vec& omega) const {
 }
 
 double PerAgentCertifier::h_of(const Vec& omega) const {
-  const Vec s = scales(*m_model, omega);
-  if (m_model->symmetric_A()) {
-    double h2 = 0.0;
-    for (const Mat& G : m_gram) h2 = std::max(h2, lambda_max_sym(s.asDiagonal() * G * s.asDiagonal()));
-    return std::sqrt(std::max(0.0, h2));
+  if (m_model->symmetric_A()) {  // ||W Kbar D||^2 = lambda_max(R Kbar D^2 Kbar' R')
+    Mat KKt = Mat::Zero(m_model->m(), m_model->m());
+    for (Index i = 0; i < m_model->N(); ++i) KKt += (omega(i) * omega(i)) * m_KKt[static_cast<std::size_t>(i)];
+    return m_res.h_from_KKt(KKt);
   }
+  const Vec s = scales(*m_model, omega);
   const Mat M = m_BKbar * s.asDiagonal();
   const auto ls = certificate::detail::kyp_level_set(m_A_dense, M, m_rho, 1e-13, 60, 1e-6);
   return ls.converged ? ls.upper : ls.h;

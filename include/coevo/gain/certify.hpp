@@ -41,6 +41,10 @@ struct GainCertificate {
   certificate::Backing backing = certificate::Backing::None;
   Mat X;           ///< eq:LMI's X (Riccati backing), lambda = 1
   double c = 0.0;  ///< theta / eta as used in the LMI (theta floored at 1e-300)
+  /// The exact designer ran on (A, B S) with S^2 >= K K' (m columns instead of p; n above
+  /// ExactSettings::riccati_max_n and p > m only): ||G(z) B K|| <= ||G(z) B S|| for every z, so
+  /// its certificate covers K (docs/gains.md section 1).
+  bool compressed = false;
   double seconds = 0.0;
 };
 
@@ -49,6 +53,37 @@ struct GainCertificate {
 [[nodiscard]] GainCertificate certify_gain(const GainModel& model, const Mat& K, double rho,
                                            const CertifySettings& settings = {});
 
+/// The resolvent of a symmetric A at one rho, prepared once for every gain K (docs/gains.md
+/// section 6): W_+- = (rho I -+ A)^{-1} B (n x m: the m columns of B, not the p of B K), their Gram
+/// matrices G_+- = W' W and square roots R'R = G (m x m). Then
+///     h_K(rho) = max_+- ||W_+- K||_2 = max_+- sqrt(lambda_max(R_+- K K' R_+-')),
+/// m x m work per K after the set-up (the two-point formula, docs/exact-design.md section 2). For a
+/// non-symmetric A nothing is prepared (h_K by the level-set iteration, dense, per K). An estimate,
+/// like every h here: returned gains are certified by certify_gain.
+class Resolvent {
+ public:
+  /// Throws coevo::invalid_input for rho outside (0, 1].
+  Resolvent(const GainModel& model, double rho);
+  /// rho I -+ A positive definite (symmetric A) or sr(A) < rho (estimate).
+  [[nodiscard]] bool stable() const { return m_stable; }
+  [[nodiscard]] double rho() const { return m_rho; }
+  [[nodiscard]] bool prepared() const { return !m_W.empty(); }
+  /// W_+ = (rho I - A)^{-1} B, W_- = (rho I + A)^{-1} B (symmetric A and stable only).
+  [[nodiscard]] const std::vector<Mat>& W() const { return m_W; }
+  /// h_K(rho) for an m x p gain K (+inf when not stable).
+  [[nodiscard]] double h(const Mat& K) const;
+  /// h for M = B K given as K K' (m x m): max_+- sqrt(lambda_max(R KK' R')) (prepared only).
+  [[nodiscard]] double h_from_KKt(const Mat& KKt) const;
+  [[nodiscard]] double seconds() const { return m_seconds; }
+
+ private:
+  const GainModel* m_model;
+  double m_rho;
+  bool m_stable = true;
+  std::vector<Mat> m_W, m_R;
+  double m_seconds = 0.0;
+};
+
 /// h_K(rho) = sup_{|z|=1} ||(rho z I - A)^{-1} M||_2 for an n x k matrix M (B K): the two-point
 /// formula for symmetric A (sparse Cholesky), the level-set iteration otherwise (dense A). +inf
 /// when rho <= sr(A).
@@ -56,10 +91,12 @@ struct GainCertificate {
 
 /// (rho I - s A)^{-1} M for a symmetric sparse A, s = +1 or -1: sparse LDLT for n <= direct_max_n
 /// (nothing when a pivot is <= 0: rho I - s A is not positive definite, rho <= sr), else
-/// Jacobi-preconditioned CG to 1e-14 relative after a Lanczos estimate of sr(A) < rho (a random
-/// graph's LDLT fills in: n = 10^4 took minutes). An estimate, like every h here: the returned
-/// gains are certified by certify_gain.
+/// Jacobi-preconditioned block CG (linalg::block_cg, one sparse product per iteration for all
+/// columns) to 1e-13 relative after checking sr(A) < rho on the estimate `sr` (NaN: a Lanczos run
+/// here; a random graph's LDLT fills in: n = 10^4 took minutes). An estimate, like every h here:
+/// the returned gains are certified by certify_gain.
 [[nodiscard]] std::optional<Mat> shifted_solve(const SpMat& A, double rho, double s, const Mat& M,
-                                               Index direct_max_n = 3000);
+                                               Index direct_max_n = 3000,
+                                               double sr = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace coevo::gain

@@ -5,8 +5,10 @@
 //                             theta(K) h_K(rho) <= eta(K)      (gain/certify.hpp).
 //
 // Method (sequential convex restriction, every iterate verified):
-//  * start: the scalar design K_0 = omega* Kbar (per-agent max-min = prop:controller-omega-BMI),
-//    certified;
+//  * start: the per-agent closest point K_0 = Kbar diag(omega) (MatrixStart::PerAgentClosest, the
+//    default, when it is certified and closer than the scalar design) or the scalar design
+//    omega* Kbar (per-agent max-min = prop:controller-omega-BMI), certified; so the result is never
+//    farther from Kbar than either start;
 //  * outer step k at a certified K_k: fix theta_bar = theta(K_k) and eta_k = eta(K_k), and let
 //        C_k = { K : signs, ||K_i|| <= C, theta(K) <= theta_bar,
 //                lambda_min(L_k(K)) >= eta_k,  h_K(rho) <= gamma_k },
@@ -21,9 +23,10 @@
 //    the top singular vectors (a cut Re(u^H G(z) B K v) <= gamma is valid for C_k since
 //    ||M|| >= Re(u^H M v) for unit u, v), the top singular pairs of K_i, dF/dx, and the bottom
 //    eigenvector of L_k;
-//  * acceptance: K(t) = K_k + t (K_cp - K_k), t = 1 or the largest t found by bisection whose
-//    rigorous certificate (certify_gain: exact eta(K), theta(K), the exact design's certificate)
-//    holds. ||K(t) - Kbar|| <= ||K_k - Kbar|| by convexity: the distance never increases, and the
+//  * acceptance: K(t) = K_k + t (K_cp - K_k), t = 1 or the largest t found by bisection on the
+//    estimated ratio theta h / eta <= 1 - screen (h from the resolvent prepared once per rho,
+//    m x m work), then the rigorous certificate (certify_gain: exact eta(K), theta(K), the exact
+//    design's certificate) at that t, t shrunk if it fails: only certified points are accepted. ||K(t) - Kbar|| <= ||K_k - Kbar|| by convexity: the distance never increases, and the
 //    scalar design is never beaten by a worse K. Stop when a step gains less than improvement_tol.
 //    Each outer step also tries the splits theta_bar = f theta(K_k) (f = 1.25, 0.8) and keeps the
 //    closest certified point of all.
@@ -48,7 +51,15 @@ struct MatrixInfo {
   double step = 0.0;      ///< accepted t
 };
 
+/// Where the sequential restriction starts.
+enum class MatrixStart {
+  Scalar,          ///< omega* Kbar (the scalar design)
+  PerAgentClosest  ///< the per-agent closest point when certified and closer, else the scalar one
+};
+[[nodiscard]] std::string to_string(MatrixStart s);
+
 struct MatrixSettings {
+  MatrixStart start_from = MatrixStart::PerAgentClosest;
   ThetaMode theta = ThetaMode::Exact;
   /// ||K_i||_2 <= C; 0 means max_i ||Kbar_i||_2 (the nominal gain satisfies it; 1 for Kbar_i = I).
   double C = 0.0;
@@ -57,7 +68,11 @@ struct MatrixSettings {
   int max_outer = 25;
   int max_cuts = 300;        ///< cutting-plane rounds per outer step
   double cut_tol = 1e-7;     ///< largest relative violation accepted at the projection
-  double margin = 1e-6;      ///< gamma_k = (1 - margin) eta_k / theta_bar
+  double margin = 1e-5;      ///< gamma_k = (1 - margin) eta_k / theta_bar
+  /// The line search accepts t when the estimated ratio is <= 1 - screen before it asks for the
+  /// rigorous certificate (which needs slack: ExactSettings::certificate_margin = 1e-6).
+  double screen = 3e-6;
+  int certify_attempts = 4;  ///< rigorous certificates per outer step (t shrunk after a failure)
   double improvement_tol = 1e-7;  ///< relative decrease of the distance below which it stops
   int line_search_steps = 20;
   /// Splits of the budget per outer step: theta_bar = f theta(K_k), gamma = (1 - margin) eta_k /
@@ -86,6 +101,18 @@ struct MatrixResult {
   int cuts = 0;
   int certify_calls = 0;
   std::vector<double> history;  ///< distance after each accepted outer step (start first)
+  MatrixStart start = MatrixStart::Scalar;  ///< the start actually used
+  double distance_start = 0.0;              ///< ||K_0 - Kbar||_F
+  /// Where the time went: the starts (per-agent certifier set-up with the resolvent, max-min,
+  /// closest), the cutting planes (separation + QP), the screened line searches, the rigorous
+  /// certificates (certify_gain, start included).
+  struct Timing {
+    double resolvent_s = 0.0;
+    double start_s = 0.0;
+    double cuts_s = 0.0;
+    double line_search_s = 0.0;
+    double certify_s = 0.0;
+  } timing;
   double seconds = 0.0;
 };
 

@@ -60,7 +60,16 @@ class GainModel {
   [[nodiscard]] Mat dFdx(const Mat& K) const;
   /// eta(K) = lambda_min(sym dF/dy(K)); *u (if given) its unit eigenvector.
   [[nodiscard]] double eta(const Mat& K, Vec* u = nullptr) const;
+  /// theta(K); Exact: sqrt(lambda_max([K_i' (PA_i PA_j') K_j]_ij)), p x p work (the m x m blocks
+  /// PA_i PA_j' are formed once), = ||dF/dx(K)||_2 without the p x n matrix.
   [[nodiscard]] double theta(const Mat& K, ThetaMode mode) const;
+  /// dF/dx(K) dF/dx(K)' = [K_i' (PA_i PA_j') K_j]_ij (p x p).
+  [[nodiscard]] Mat theta_gram(const Mat& K) const;
+  /// PA_i PA_j' (m x m), formed once.
+  [[nodiscard]] const Mat& PAPA(Index i, Index j) const { return m_PP[static_cast<std::size_t>(i * N() + j)]; }
+  /// Estimate of sr(A) (closed loop), computed on first use and kept (Lanczos for a large
+  /// symmetric A, eigenvalues otherwise): shared by every shifted solve of the designs.
+  [[nodiscard]] double spectral_radius_estimate() const;
 
   [[nodiscard]] const Mat& P(Index i) const { return m_P[static_cast<std::size_t>(i)]; }    ///< B' Q_i B
   [[nodiscard]] const Mat& PA(Index i) const { return m_PA[static_cast<std::size_t>(i)]; }  ///< B' Q_i A (m x n)
@@ -75,7 +84,8 @@ class GainModel {
   std::vector<Index> m_off;
   SpMat m_A;
   Mat m_B, m_Kbar, m_R;
-  std::vector<Mat> m_P, m_PA;
+  std::vector<Mat> m_P, m_PA, m_PP;
+  mutable double m_sr = -1.0;  // < 0: not computed yet
   double m_norm_QA = 0.0;
   bool m_symmetric = false;
 };

@@ -59,8 +59,9 @@ struct PerAgentSettings {
 };
 
 /// The certificate test for omega vectors at a fixed rho. Everything except the level-set
-/// evaluations of a non-symmetric A is p x p work per test: (rho I -+ A)^{-1} B Kbar is computed
-/// once (symmetric A).
+/// evaluations of a non-symmetric A is p x p work per test: (rho I -+ A)^{-1} B is computed once
+/// (symmetric A; gain::Resolvent) and h(D) = max_+- sqrt(lambda_max(R_+- Kbar D^2 Kbar' R_+-')) is
+/// m x m work.
 class PerAgentCertifier {
  public:
   /// Throws coevo::invalid_input for rho outside (0, 1], invalid settings, eta(Kbar D) <= 0 at
@@ -76,6 +77,10 @@ class PerAgentCertifier {
 
   [[nodiscard]] const GainModel& model() const { return *m_model; }
   [[nodiscard]] double rho() const { return m_rho; }
+  /// The resolvent at rho prepared once (W_+- = (rho I -+ A)^{-1} B), shared with design_matrix.
+  [[nodiscard]] const Resolvent& resolvent() const { return m_res; }
+  /// Set-up time (the resolvent's solves dominate).
+  [[nodiscard]] double setup_seconds() const { return m_setup_seconds; }
   [[nodiscard]] const PerAgentSettings& settings() const { return m_settings; }
   [[nodiscard]] long ratio_evaluations() const { return m_evaluations; }
   /// ||Kbar diag(omega) - Kbar||_F = sqrt(sum_i (1 - omega_i)^2 ||Kbar_i||_F^2).
@@ -87,12 +92,14 @@ class PerAgentCertifier {
   double m_rho;
   PerAgentSettings m_settings;
   bool m_stable = true;
-  std::vector<Mat> m_gram;  // symmetric A: Y' Y, Y = (rho I -+ A)^{-1} B Kbar (p x p)
+  Resolvent m_res;
+  std::vector<Mat> m_KKt;   // Kbar_i Kbar_i' (m x m): Kbar D^2 Kbar' = sum_i omega_i^2 Kbar_i Kbar_i'
   Mat m_A_dense, m_BKbar;   // general A
   Mat m_TT, m_Phi0;         // T0 T0', dF/dy(Kbar) - R
   Vec m_BK_norm;            // ||B Kbar_i|| (paper bound)
   Vec m_Kbar_norm2;         // ||Kbar_i||_F^2
   mutable long m_evaluations = 0;
+  double m_setup_seconds = 0.0;
 };
 
 enum class PerAgentObjective {
