@@ -8,8 +8,14 @@
 //   build/bench/gain_scaling --time --nF 1000 [--firms 10] [--influencers 5]
 //       the time of each design at the rho where the scalar omega* = 0.5
 //   build/bench/gain_scaling --problem examples/problems/thermal_network.json --table
+//   build/bench/gain_scaling --warm [--problem FILE]
+//       the matrix design from the scalar start and from the per-agent closest point
+//   build/bench/gain_scaling --time --nF 100000 [--cold]
+//       also with --cold: the matrix design from the scalar start
 // Without these flags it runs the Google Benchmark cases (n_F = 100, 1000).
 #include <benchmark/benchmark.h>
+
+#include <sys/resource.h>
 
 #include <cstdio>
 #include <cstring>
@@ -70,26 +76,88 @@ void table(const coevo::problem::Problem& pb) {
   }
 }
 
-void timing(const coevo::problem::Problem& pb) {
+// the matrix design started at the scalar design and at the per-agent closest point (item 2)
+void warm_start(const coevo::problem::Problem& pb) {
   const coevo::gain::GainModel g(pb);
   const double sr = spectral_radius(pb);
-  const double rho = rho_at_scalar_omega(g, sr, 0.5);
+  std::printf("problem '%s': matrix design from the scalar start / from the per-agent closest point\n", pb.name.c_str());
+  std::printf("| scalar omega* | rho | per-agent closest | scalar start: outer / certificates / ||K-Kbar||_F / s | "
+              "closest start: outer / certificates / ||K-Kbar||_F / s | both certified |\n|---|---|---|---|---|---|\n");
+  for (double w : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+    const double rho = rho_at_scalar_omega(g, sr, w);
+    coevo::gain::MatrixSettings cold;
+    cold.start_from = coevo::gain::MatrixStart::Scalar;
+    const auto a = coevo::gain::design_matrix(g, rho, cold);
+    const auto b = coevo::gain::design_matrix(g, rho);
+    std::printf("| %.1f | %.6f | %.5f | %d / %d / %.5f / %.2f | %d / %d / %.5f / %.2f | %s |\n", w, rho, b.distance_start,
+                a.outer_iterations, a.certify_calls, a.distance, a.seconds, b.outer_iterations, b.certify_calls, b.distance,
+                b.seconds, a.certificate.certified && b.certificate.certified ? "yes" : "NO");
+  }
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
+}
+
+// The scalar exact design on the sparse A: ExactDesigner on (A, B, N) when every Kbar_i = I (the
+// market: B Kbar = [B ... B]), else on (A, B Kbar, 1); theta_hat exact, eta(omega) of the game.
+void setup_scalar(coevo::certificate::ExactDesigner& d, const coevo::gain::GainModel& g) {
+  bool identity = true;
+  for (coevo::Index i = 0; i < g.N(); ++i) {
+    const auto Ki = g.Kbar().middleCols(g.offset(i), g.size(i));
+    identity = identity && Ki.rows() == Ki.cols() && Ki.isIdentity(0.0);
+  }
+  const double theta = g.theta(g.Kbar(), coevo::gain::ThetaMode::Exact);
+  auto eta = [&g](double w) { return g.eta(w * g.Kbar()); };
+  if (identity) d.setup(g.A(), g.B(), static_cast<int>(g.N()), theta, eta);
+  else d.setup(g.A(), coevo::Mat(g.B() * g.Kbar()), 1, theta, eta);
+}
+
+// time of each design at the rho where the scalar omega* = 0.5 (ExactDesigner::rho_min(0.5))
+void timing(const coevo::problem::Problem& pb, bool cold) {
   coevo::Timer t;
-  const auto lt = coevo::problem::to_light_touch(pb, {.theta_hat = coevo::problem::ThetaHat::Exact, .max_dense_n = 20000});
+  const coevo::gain::GainModel g(pb);
+  const double t_model = t.seconds();
+  t.reset();
+  coevo::certificate::ExactDesigner d0;
+  setup_scalar(d0, g);
+  const auto rm = d0.rho_min(0.5);
+  const double rho = rm.rho, t_rho = t.seconds();
+  t.reset();
   coevo::certificate::ExactDesigner d;
-  d.setup(lt.A, lt.B, static_cast<int>(lt.N), lt.theta_hat, lt.eta);
+  setup_scalar(d, g);
   const auto ex = d.solve(rho);
   const double t_exact = t.seconds();
-  t = coevo::Timer();
+  t.reset();
   const coevo::gain::PerAgentCertifier c(g, rho);
   const double t_setup = t.seconds();
   const auto mm = coevo::gain::design_max_min(c);
   const auto cl = coevo::gain::design_closest(c);
   const auto mx = coevo::gain::design_matrix(g, rho);
-  std::printf("| %ld | %ld | %.6f | %.3f (%s) | %.3f | %.3f | %.3f (%d rays) | %.3f (%d outer, %d cuts, %d certificates) | %.5f / %.5f / %.5f |\n",
-              static_cast<long>(g.n()), static_cast<long>(g.p()), rho, t_exact, ex.verified ? "verified" : "not verified",
-              t_setup, mm.seconds, cl.seconds, cl.ray_searches, mx.seconds, mx.outer_iterations, mx.cuts, mx.certify_calls,
-              mm.distance, cl.distance, mx.distance);
+  coevo::gain::MatrixResult mc;
+  if (cold) {
+    coevo::gain::MatrixSettings ms;
+    ms.start_from = coevo::gain::MatrixStart::Scalar;
+    mc = coevo::gain::design_matrix(g, rho, ms);
+  }
+  auto ratio = [&](double s) { return s / t_exact; };
+  std::printf("| %ld | %ld | %.6f | %.2f | %.2f | %.3f (omega %.4f, %s) | %.3f (x%.2f) | %.3f (x%.2f) | %.2f (x%.1f, %d rays) | "
+              "%.2f (x%.1f; %d outer, %d cuts, %d certificates; resolvent %.2f, start %.2f, cuts %.2f, line %.2f, certify %.2f) | "
+              "%.5f / %.5f / %.5f | %.0f |\n",
+              static_cast<long>(g.n()), static_cast<long>(g.p()), rho, t_model, t_rho, t_exact, ex.omega_certified,
+              ex.verified ? ("verified, " + coevo::certificate::to_string(ex.backing)).c_str() : "not verified", t_setup,
+              ratio(t_setup), mm.seconds, ratio(mm.seconds), cl.seconds, ratio(cl.seconds), cl.ray_searches, mx.seconds,
+              ratio(mx.seconds), mx.outer_iterations, mx.cuts, mx.certify_calls, mx.timing.resolvent_s, mx.timing.start_s,
+              mx.timing.cuts_s, mx.timing.line_search_s, mx.timing.certify_s, mm.distance, cl.distance, mx.distance,
+              peak_rss_mb());
+  std::printf("certified: max-min %s, closest %s, matrix %s (%s)\n", mm.certificate.certified ? "yes" : "NO",
+              cl.certificate.certified ? "yes" : "NO", mx.certificate.certified ? "yes" : "NO",
+              mx.certificate.message.c_str());
+  if (cold)
+    std::printf("matrix from the scalar start: %.2f s, %d outer, %d certificates, distance %.5f (%s)\n", mc.seconds,
+                mc.outer_iterations, mc.certify_calls, mc.distance, mc.certificate.certified ? "certified" : "NOT certified");
 }
 
 void BM_PerAgentClosest(benchmark::State& st) {
@@ -115,23 +183,27 @@ BENCHMARK(BM_MatrixGain)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 int main(int argc, char** argv) {
   long nF = 100, N = 10, m = 5;
-  bool do_table = false, do_time = false;
+  bool do_table = false, do_time = false, cold = false, warm = false;
   std::string file;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--table") do_table = true;
     else if (a == "--time") do_time = true;
+    else if (a == "--cold") cold = true;
+    else if (a == "--warm") warm = true;
     else if (a == "--nF" && i + 1 < argc) nF = std::atol(argv[++i]);
     else if (a == "--firms" && i + 1 < argc) N = std::atol(argv[++i]);
     else if (a == "--influencers" && i + 1 < argc) m = std::atol(argv[++i]);
     else if (a == "--problem" && i + 1 < argc) file = argv[++i];
   }
-  if (do_table || do_time) {
+  if (do_table || do_time || warm) {
     const auto pb = file.empty() ? market(nF, N, m) : coevo::problem::read_problem(file);
     if (do_table) table(pb);
+    if (warm) warm_start(pb);
     if (do_time) {
-      std::printf("| n | p | rho | scalar exact [s] | per-agent setup [s] | max-min [s] | closest [s] | matrix [s] | distance max-min / closest / matrix |\n");
-      timing(pb);
+      std::printf("| n_F | p | rho | model [s] | rho_min(0.5) [s] | scalar exact [s] | per-agent set-up [s] | max-min [s] | closest [s] | "
+                  "matrix [s] | distance max-min / closest / matrix | peak RSS [MB] |\n");
+      timing(pb, cold);
     }
     return 0;
   }

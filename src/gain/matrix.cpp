@@ -225,7 +225,14 @@ std::optional<std::string> MatrixSettings::validate() const {
   return std::nullopt;
 }
 
-std::string to_string(MatrixStart st) { return st == MatrixStart::Scalar ? "scalar" : "per_agent_closest"; }
+std::string to_string(MatrixStart st) {
+  switch (st) {
+    case MatrixStart::Scalar: return "scalar";
+    case MatrixStart::PerAgentClosest: return "per_agent_closest";
+    case MatrixStart::Auto: return "auto";
+  }
+  return "?";
+}
 
 MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings& s) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -285,8 +292,12 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
     out.seconds = seconds_since(t0);
     return out;
   }
-  out.start = MatrixStart::Scalar;
-  if (s.start_from == MatrixStart::PerAgentClosest) {
+  Mat K_scalar = Kk;
+  GainCertificate c_scalar = out.certificate;
+  // the per-agent closest start (certified, within C), when asked for
+  std::optional<Mat> K_closest;
+  GainCertificate c_closest;
+  if (s.start_from != MatrixStart::Scalar) {
     const auto cl = design_closest(pc);
     ++out.certify_calls;
     out.timing.certify_s += cl.certificate.seconds;
@@ -294,16 +305,14 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
       Mat K1 = g.per_agent_gain(cl.omega);
       GainCertificate c1 = cl.certificate;
       fit_C(K1, c1, nullptr);
-      if (c1.certified && (K1 - Kbar).norm() < out.distance_scalar) {
-        Kk = K1;
-        out.certificate = std::move(c1);
-        out.start = MatrixStart::PerAgentClosest;
+      if (c1.certified) {
+        out.distance_closest = (K1 - Kbar).norm();
+        K_closest = std::move(K1);
+        c_closest = std::move(c1);
       }
     }
   }
-  out.distance_start = (Kk - Kbar).norm();
   out.timing.start_s = seconds_since(ts) - out.timing.resolvent_s;
-  out.history.push_back(out.distance_start);
   const Resolvent& res = pc.resolvent();
   const Design d(g, res, s);
   // the estimated ratio theta h / eta at K (h from the prepared resolvent)
@@ -328,123 +337,157 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
   const Vec target = vec_of(Kbar);
   Status status = Status::Solved;
   std::string note;
-  for (int outer = 1; outer <= s.max_outer; ++outer) {
-    const double theta_k = g.theta(Kk, s.theta);
-    const double eta_k = g.eta(Kk);
-    const double h_k = res.h(Kk);
-    const double dk = (Kk - Kbar).norm();
-    struct Candidate {
-      Mat K0, Kcp;  // the segment K_k -> K_cp
-      double t = 0.0;
-      double distance = 0.0;
-    };
-    std::vector<Candidate> cands;
-    double worst = 0.0;
-    int rounds = 0;
-    // the split of the budget eta_k between theta and h: theta_bar = f theta(K_k), gamma =
-    // (1 - margin) eta_k / theta_bar. f = 1 keeps K_k in C_k (the monotonicity argument); the
-    // other splits let the design trade theta against h (their proposals are accepted only
-    // when certified and closer, like every proposal)
-    for (double f : s.theta_splits) {
-      const auto tc = std::chrono::steady_clock::now();
-      const double theta_bar = f * theta_k;
-      const double gamma = f == 1.0 ? std::max(h_k, (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300))
-                                    : (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300);
-      rows.resize(fixed_rows);
-      rhs.resize(fixed_rows);
-      // tangent cuts at K_k itself (for f = 1, K_k is in C_k: they cut nothing feasible)
-      std::vector<Design::Cut> cuts;
-      d.separate(Kk, Kk, theta_bar, eta_k, gamma, C_cut, -1.0, cuts, worst);
-      Vec kc = vec_of(Kk);
-      bool projected = false;
-      for (rounds = 0; rounds < s.max_cuts; ++rounds) {
-        for (auto& c : cuts) {
-          rows.push_back(std::move(c.a));
-          rhs.push_back(c.b);
+  // one sequential restriction from a certified start (Kk, cert); the history and outer steps of
+  // the run are returned through hist / outer_its
+  auto restrict = [&](Mat Kk, GainCertificate cert, std::vector<double>& hist, int& outer_its) {
+    hist.push_back((Kk - Kbar).norm());
+    for (int outer = 1; outer <= s.max_outer; ++outer) {
+      const double theta_k = g.theta(Kk, s.theta);
+      const double eta_k = g.eta(Kk);
+      const double h_k = res.h(Kk);
+      const double dk = (Kk - Kbar).norm();
+      struct Candidate {
+        Mat K0, Kcp;  // the segment K_k -> K_cp
+        double t = 0.0;
+        double distance = 0.0;
+      };
+      std::vector<Candidate> cands;
+      double worst = 0.0;
+      int rounds = 0;
+      // the split of the budget eta_k between theta and h: theta_bar = f theta(K_k), gamma =
+      // (1 - margin) eta_k / theta_bar. f = 1 keeps K_k in C_k (the monotonicity argument); the
+      // other splits let the design trade theta against h (their proposals are accepted only
+      // when certified and closer, like every proposal)
+      for (double f : s.theta_splits) {
+        const auto tc = std::chrono::steady_clock::now();
+        const double theta_bar = f * theta_k;
+        const double gamma = f == 1.0 ? std::max(h_k, (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300))
+                                      : (1.0 - s.margin) * eta_k / std::max(theta_bar, 1e-300);
+        rows.resize(fixed_rows);
+        rhs.resize(fixed_rows);
+        // tangent cuts at K_k itself (for f = 1, K_k is in C_k: they cut nothing feasible)
+        std::vector<Design::Cut> cuts;
+        d.separate(Kk, Kk, theta_bar, eta_k, gamma, C_cut, -1.0, cuts, worst);
+        Vec kc = vec_of(Kk);
+        bool projected = false;
+        for (rounds = 0; rounds < s.max_cuts; ++rounds) {
+          for (auto& c : cuts) {
+            rows.push_back(std::move(c.a));
+            rhs.push_back(c.b);
+          }
+          out.cuts += static_cast<int>(cuts.size());
+          cuts.clear();
+          std::vector<Triplet> t;
+          for (std::size_t r = 0; r < rows.size(); ++r)
+            for (Index j = 0; j < d.dim(); ++j)
+              if (rows[r](j) != 0.0) t.emplace_back(static_cast<int>(r), static_cast<int>(j), rows[r](j));
+          SpMat G(static_cast<Index>(rows.size()), d.dim());
+          G.setFromTriplets(t.begin(), t.end());
+          const gne::PolyhedralProjector proj(G, SpMat(0, d.dim()));
+          const auto pr = proj.project(target, Eigen::Map<const Vec>(rhs.data(), static_cast<Index>(rhs.size())), Vec(), 1e-12);
+          if (pr.status != Status::Solved) {
+            note = "cutting-plane projection: " + pr.message;
+            break;
+          }
+          kc = pr.y;
+          projected = true;
+          d.separate(mat_of(kc, m, p), Kk, theta_bar, eta_k, gamma, C_cut, s.cut_tol, cuts, worst);
+          if (cuts.empty()) break;
         }
-        out.cuts += static_cast<int>(cuts.size());
-        cuts.clear();
-        std::vector<Triplet> t;
-        for (std::size_t r = 0; r < rows.size(); ++r)
-          for (Index j = 0; j < d.dim(); ++j)
-            if (rows[r](j) != 0.0) t.emplace_back(static_cast<int>(r), static_cast<int>(j), rows[r](j));
-        SpMat G(static_cast<Index>(rows.size()), d.dim());
-        G.setFromTriplets(t.begin(), t.end());
-        const gne::PolyhedralProjector proj(G, SpMat(0, d.dim()));
-        const auto pr = proj.project(target, Eigen::Map<const Vec>(rhs.data(), static_cast<Index>(rhs.size())), Vec(), 1e-12);
-        if (pr.status != Status::Solved) {
-          note = "cutting-plane projection: " + pr.message;
-          break;
+        out.timing.cuts_s += seconds_since(tc);
+        if (!projected) continue;
+        const auto tl = std::chrono::steady_clock::now();
+        Mat Kcp = mat_of(kc, m, p);
+        if (s.sign_constraints)  // the QP meets the sign rows to 1e-12: make them exact
+          for (Index b = 0; b < p; ++b)
+            for (Index a = 0; a < m; ++a) Kcp(a, b) = Kbar(a, b) >= 0.0 ? std::max(Kcp(a, b), 0.0) : std::min(Kcp(a, b), 0.0);
+        if ((Kcp - Kbar).norm() >= dk) continue;  // no closer point on this segment's far end
+        // the largest t with the estimated ratio <= 1 - screen (bisection; t = 0 is K_k itself)
+        auto passes = [&](double tt) { return ratio_estimate(Kk + tt * (Kcp - Kk)) <= 1.0 - s.screen; };
+        double tt = 1.0;
+        if (!passes(1.0)) {
+          double lo = 0.0, hi = 1.0;
+          for (int k = 0; k < s.line_search_steps; ++k) {
+            const double mid = 0.5 * (lo + hi);
+            (passes(mid) ? lo : hi) = mid;
+          }
+          tt = lo;
         }
-        kc = pr.y;
-        projected = true;
-        d.separate(mat_of(kc, m, p), Kk, theta_bar, eta_k, gamma, C_cut, s.cut_tol, cuts, worst);
-        if (cuts.empty()) break;
+        out.timing.line_search_s += seconds_since(tl);
+        const Mat Kt = Kk + tt * (Kcp - Kk);
+        if (tt > 0.0 && (Kt - Kbar).norm() < dk) cands.push_back({Kk, Kcp, tt, (Kt - Kbar).norm()});
       }
-      out.timing.cuts_s += seconds_since(tc);
-      if (!projected) continue;
-      const auto tl = std::chrono::steady_clock::now();
-      Mat Kcp = mat_of(kc, m, p);
-      if (s.sign_constraints)  // the QP meets the sign rows to 1e-12: make them exact
-        for (Index b = 0; b < p; ++b)
-          for (Index a = 0; a < m; ++a) Kcp(a, b) = Kbar(a, b) >= 0.0 ? std::max(Kcp(a, b), 0.0) : std::min(Kcp(a, b), 0.0);
-      if ((Kcp - Kbar).norm() >= dk) continue;  // no closer point on this segment's far end
-      // the largest t with the estimated ratio <= 1 - screen (bisection; t = 0 is K_k itself)
-      auto passes = [&](double tt) { return ratio_estimate(Kk + tt * (Kcp - Kk)) <= 1.0 - s.screen; };
-      double tt = 1.0;
-      if (!passes(1.0)) {
-        double lo = 0.0, hi = 1.0;
-        for (int k = 0; k < s.line_search_steps; ++k) {
-          const double mid = 0.5 * (lo + hi);
-          (passes(mid) ? lo : hi) = mid;
+      // the rigorous certificate, closest candidate first; t shrunk after a failure
+      std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
+      Mat best = Kk;
+      GainCertificate best_c;
+      double best_t = 0.0;
+      bool accepted = false;
+      int attempts = 0;
+      for (const auto& c : cands) {
+        double tt = c.t;
+        for (int k = 0; k < 3 && attempts < s.certify_attempts && !accepted; ++k, tt *= 0.5) {
+          const Mat Kt = c.K0 + tt * (c.Kcp - c.K0);
+          if (!((Kt - Kbar).norm() < dk)) break;
+          ++attempts;
+          auto cert = certify(Kt);
+          if (cert.certified) {
+            best = Kt;
+            best_c = std::move(cert);
+            best_t = tt;
+            accepted = true;
+          }
         }
-        tt = lo;
+        if (accepted || attempts >= s.certify_attempts) break;
       }
-      out.timing.line_search_s += seconds_since(tl);
-      const Mat Kt = Kk + tt * (Kcp - Kk);
-      if (tt > 0.0 && (Kt - Kbar).norm() < dk) cands.push_back({Kk, Kcp, tt, (Kt - Kbar).norm()});
-    }
-    // the rigorous certificate, closest candidate first; t shrunk after a failure
-    std::sort(cands.begin(), cands.end(), [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
-    Mat best = Kk;
-    GainCertificate best_c;
-    double best_t = 0.0;
-    bool accepted = false;
-    int attempts = 0;
-    for (const auto& c : cands) {
-      double tt = c.t;
-      for (int k = 0; k < 3 && attempts < s.certify_attempts && !accepted; ++k, tt *= 0.5) {
-        const Mat Kt = c.K0 + tt * (c.Kcp - c.K0);
-        if (!((Kt - Kbar).norm() < dk)) break;
-        ++attempts;
-        auto cert = certify(Kt);
-        if (cert.certified) {
-          best = Kt;
-          best_c = std::move(cert);
-          best_t = tt;
-          accepted = true;
-        }
+      const double dn = (best - Kbar).norm();
+      ++outer_its;
+      const bool progress = accepted && dn < dk * (1.0 - s.improvement_tol);
+      if (progress) {
+        Kk = best;
+        cert = best_c;
+        hist.push_back(dn);
       }
-      if (accepted || attempts >= s.certify_attempts) break;
+      if (s.verbose)
+        log_stream(s.log) << "matrix gain outer " << outer << ": " << rounds << " cut rounds (" << out.cuts
+                          << " cuts), projection worst violation " << worst << ", step t = " << best_t
+                          << ", ||K - Kbar||_F = " << (progress ? dn : dk) << '\n';
+      if (s.callback && !s.callback(MatrixInfo{outer, out.cuts, progress ? dn : dk, best_t})) {
+        status = Status::Interrupted;
+        break;
+      }
+      if (!progress) break;
+      if (outer == s.max_outer) note = "max_outer reached";
     }
-    const double dn = (best - Kbar).norm();
-    ++out.outer_iterations;
-    const bool progress = accepted && dn < dk * (1.0 - s.improvement_tol);
-    if (progress) {
-      Kk = best;
-      out.certificate = best_c;
-      out.history.push_back(dn);
+    return std::make_pair(std::move(Kk), std::move(cert));
+  };
+  auto take = [&](std::pair<Mat, GainCertificate>&& r, MatrixStart st, double d0, std::vector<double>& hist, int its) {
+    Kk = std::move(r.first);
+    out.certificate = std::move(r.second);
+    out.start = st;
+    out.distance_start = d0;
+    out.history = hist;
+    out.outer_iterations = its;
+  };
+  {
+    const bool closest_first = s.start_from == MatrixStart::PerAgentClosest && K_closest &&
+                               out.distance_closest < out.distance_scalar;
+    std::vector<double> hist;
+    int its = 0;
+    if (closest_first) {
+      take(restrict(*K_closest, c_closest, hist, its), MatrixStart::PerAgentClosest, out.distance_closest, hist, its);
+    } else {
+      take(restrict(K_scalar, c_scalar, hist, its), MatrixStart::Scalar, out.distance_scalar, hist, its);
+      // Auto: the scalar-start result is farther than the per-agent closest point: run from it too
+      if (s.start_from == MatrixStart::Auto && K_closest && status != Status::Interrupted &&
+          out.distance_closest < (Kk - Kbar).norm()) {
+        std::vector<double> hist2;
+        int its2 = 0;
+        auto r2 = restrict(*K_closest, c_closest, hist2, its2);
+        ++out.runs;
+        if ((r2.first - Kbar).norm() < (Kk - Kbar).norm()) take(std::move(r2), MatrixStart::PerAgentClosest, out.distance_closest, hist2, its2);
+      }
     }
-    if (s.verbose)
-      log_stream(s.log) << "matrix gain outer " << outer << ": " << rounds << " cut rounds (" << out.cuts
-                        << " cuts), projection worst violation " << worst << ", step t = " << best_t
-                        << ", ||K - Kbar||_F = " << (progress ? dn : dk) << '\n';
-    if (s.callback && !s.callback(MatrixInfo{outer, out.cuts, progress ? dn : dk, best_t})) {
-      status = Status::Interrupted;
-      break;
-    }
-    if (!progress) break;
-    if (outer == s.max_outer) note = "max_outer reached";
   }
   out.K = Kk;
   out.distance = (Kk - Kbar).norm();

@@ -5,10 +5,11 @@
 //                             theta(K) h_K(rho) <= eta(K)      (gain/certify.hpp).
 //
 // Method (sequential convex restriction, every iterate verified):
-//  * start: the per-agent closest point K_0 = Kbar diag(omega) (MatrixStart::PerAgentClosest, the
-//    default, when it is certified and closer than the scalar design) or the scalar design
-//    omega* Kbar (per-agent max-min = prop:controller-omega-BMI), certified; so the result is never
-//    farther from Kbar than either start;
+//  * start: the scalar design omega* Kbar (per-agent max-min = prop:controller-omega-BMI) or the
+//    per-agent closest point Kbar diag(omega), both certified. MatrixStart::Auto (the default) runs
+//    from the scalar start and, when that result is farther from Kbar than the per-agent closest
+//    point, again from that point, and keeps the closer certified result: never farther from Kbar
+//    than the scalar design, the per-agent closest point, or the scalar-start run;
 //  * outer step k at a certified K_k: fix theta_bar = theta(K_k) and eta_k = eta(K_k), and let
 //        C_k = { K : signs, ||K_i|| <= C, theta(K) <= theta_bar,
 //                lambda_min(L_k(K)) >= eta_k,  h_K(rho) <= gamma_k },
@@ -36,6 +37,7 @@
 #pragma once
 #include <functional>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,13 +55,14 @@ struct MatrixInfo {
 
 /// Where the sequential restriction starts.
 enum class MatrixStart {
-  Scalar,          ///< omega* Kbar (the scalar design)
-  PerAgentClosest  ///< the per-agent closest point when certified and closer, else the scalar one
+  Scalar,           ///< omega* Kbar (the scalar design)
+  PerAgentClosest,  ///< the per-agent closest point when certified and closer, else the scalar one
+  Auto              ///< Scalar; then PerAgentClosest when the per-agent point is closer than that result
 };
 [[nodiscard]] std::string to_string(MatrixStart s);
 
 struct MatrixSettings {
-  MatrixStart start_from = MatrixStart::PerAgentClosest;
+  MatrixStart start_from = MatrixStart::Auto;
   ThetaMode theta = ThetaMode::Exact;
   /// ||K_i||_2 <= C; 0 means max_i ||Kbar_i||_2 (the nominal gain satisfies it; 1 for Kbar_i = I).
   double C = 0.0;
@@ -101,8 +104,10 @@ struct MatrixResult {
   int cuts = 0;
   int certify_calls = 0;
   std::vector<double> history;  ///< distance after each accepted outer step (start first)
-  MatrixStart start = MatrixStart::Scalar;  ///< the start actually used
-  double distance_start = 0.0;              ///< ||K_0 - Kbar||_F
+  MatrixStart start = MatrixStart::Scalar;  ///< the start of the returned K (Scalar or PerAgentClosest)
+  double distance_start = 0.0;              ///< ||K_0 - Kbar||_F of that start
+  double distance_closest = std::numeric_limits<double>::quiet_NaN();  ///< per-agent closest point (when computed)
+  int runs = 1;                             ///< restrictions run (Auto: 2 when the second start was tried)
   /// Where the time went: the starts (per-agent certifier set-up with the resolvent, max-min,
   /// closest), the cutting planes (separation + QP), the screened line searches, the rigorous
   /// certificates (certify_gain, start included).
