@@ -108,6 +108,7 @@ inline gjson run(const std::string& name, coevo::problem::Problem pb, const Opti
   j["rho"] = rho;
   gn::VerifySettings vs;
   vs.simulate = o.simulate;
+  vs.max_steps = 5000;  // rho near 1 (thermal network: 0.98) needs ~700 steps to eps = 1e-11
   vs.sdp = o.sdp;
   if (name == "per_agent") {
     const gn::PerAgentCertifier c(g, rho);
@@ -157,6 +158,13 @@ inline gjson run(const std::string& name, coevo::problem::Problem pb, const Opti
     j["outer_iterations"] = r.outer_iterations;
     j["cuts"] = r.cuts;
     j["history"] = r.history;
+    j["start"] = coevo::gain::to_string(r.start);
+    j["distance_start"] = r.distance_start;
+    j["distance_closest"] = detail::num(r.distance_closest);
+    j["runs"] = r.runs;
+    j["certify_calls"] = r.certify_calls;
+    j["timing"] = {{"resolvent_s", r.timing.resolvent_s}, {"start_s", r.timing.start_s}, {"cuts_s", r.timing.cuts_s},
+                   {"line_search_s", r.timing.line_search_s}, {"certify_s", r.timing.certify_s}};
     j["certificate"] = detail::certificate(r.certificate);
     j["message"] = r.message;
     j["verification"] = detail::verification(gn::verify_gain(g, r.K, rho, r.certificate, vs));

@@ -474,10 +474,13 @@ MatrixResult design_matrix(const GainModel& g, double rho, const MatrixSettings&
                                out.distance_closest < out.distance_scalar;
     std::vector<double> hist;
     int its = 0;
+    // (the run first, then take: the argument order of take(restrict(...), ..., its) is unspecified)
     if (closest_first) {
-      take(restrict(*K_closest, c_closest, hist, its), MatrixStart::PerAgentClosest, out.distance_closest, hist, its);
+      auto r1 = restrict(*K_closest, c_closest, hist, its);
+      take(std::move(r1), MatrixStart::PerAgentClosest, out.distance_closest, hist, its);
     } else {
-      take(restrict(K_scalar, c_scalar, hist, its), MatrixStart::Scalar, out.distance_scalar, hist, its);
+      auto r1 = restrict(K_scalar, c_scalar, hist, its);
+      take(std::move(r1), MatrixStart::Scalar, out.distance_scalar, hist, its);
       // Auto: the scalar-start result is farther than the per-agent closest point: run from it too
       if (s.start_from == MatrixStart::Auto && K_closest && status != Status::Interrupted &&
           out.distance_closest < (Kk - Kbar).norm()) {
