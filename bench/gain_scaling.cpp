@@ -95,6 +95,12 @@ void warm_start(const coevo::problem::Problem& pb) {
   }
 }
 
+double cpu_seconds() {  // user + system time of the process (the machine is shared: wall time inflates)
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 double peak_rss_mb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -152,6 +158,7 @@ void timing(const coevo::problem::Problem& pb, bool cold) {
               ratio(mx.seconds), mx.outer_iterations, mx.cuts, mx.certify_calls, mx.timing.resolvent_s, mx.timing.start_s,
               mx.timing.cuts_s, mx.timing.line_search_s, mx.timing.certify_s, mm.distance, cl.distance, mx.distance,
               peak_rss_mb());
+  std::printf("process CPU time %.1f s\n", cpu_seconds());
   std::printf("certified: max-min %s, closest %s, matrix %s (%s)\n", mm.certificate.certified ? "yes" : "NO",
               cl.certificate.certified ? "yes" : "NO", mx.certificate.certified ? "yes" : "NO",
               mx.certificate.message.c_str());

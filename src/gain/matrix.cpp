@@ -62,8 +62,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 class Design {
  public:
   // W_+- = (rho I -+ A)^{-1} B from the resolvent prepared once (docs/exact-design.md section 2)
-  Design(const GainModel& g, const Resolvent& res, const MatrixSettings& s) : g_(g), rho_(res.rho()), s_(s), W_(res.W()) {
-    if (g.symmetric_A() && W_.empty()) validate::fail("gain::design_matrix: rho", "rho > sr(A)", std::to_string(rho_));
+  Design(const GainModel& g, const Resolvent& res, const MatrixSettings& s) : g_(g), rho_(res.rho()), s_(s), R_(res.R()) {
+    if (g.symmetric_A() && R_.empty()) validate::fail("gain::design_matrix: rho", "rho > sr(A)", std::to_string(rho_));
     if (!g.symmetric_A()) A_ = Mat(g.A());
   }
 
@@ -96,13 +96,15 @@ class Design {
     };
     // h_K(rho) <= gamma
     if (g_.symmetric_A()) {
-      for (const Mat& W : W_) {
-        const Triple t = top_triple(W * K);
+      for (const Mat& Rw : R_) {
+        // W K = Q (R K) with Q'Q = I on the range of W: the top pair of W K is (Q u_R, v), and
+        // u' W K v = (R' u_R)' K v = sum_ab (R' u_R)_a K_ab v_b: m x p work, no n-vector
+        const Triple t = top_triple(Rw * K);
         if (t.sigma <= gamma * (1 + tol)) {
           worst = std::max(worst, (t.sigma - gamma) / gamma);
           continue;
         }
-        const Vec wu = W.transpose() * t.u;  // u' W K v = sum_ab (W'u)_a K_ab v_b
+        const Vec wu = Rw.transpose() * t.u;
         Vec a(dim());
         for (Index b = 0; b < g_.p(); ++b)
           for (Index r = 0; r < m; ++r) a(idx(r, b)) = wu(r) * t.v(b);
@@ -197,7 +199,7 @@ class Design {
   const GainModel& g_;
   double rho_;
   const MatrixSettings& s_;
-  const std::vector<Mat>& W_;
+  const std::vector<Mat>& R_;  // R'R = W'W, W_+- = (rho I -+ A)^{-1} B
   Mat A_;
 };
 

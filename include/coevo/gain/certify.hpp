@@ -70,6 +70,9 @@ class Resolvent {
   [[nodiscard]] bool prepared() const { return !m_W.empty(); }
   /// W_+ = (rho I - A)^{-1} B, W_- = (rho I + A)^{-1} B (symmetric A and stable only).
   [[nodiscard]] const std::vector<Mat>& W() const { return m_W; }
+  /// R_+- (m x m) with R'R = W'W: ||W K|| = ||R K|| and, for the top singular pair (u_R, v) of
+  /// R K, the pair of W K is (W R^+ u_R, v) with W' u = R' u_R (the cut of design_matrix).
+  [[nodiscard]] const std::vector<Mat>& R() const { return m_R; }
   /// h_K(rho) for an m x p gain K (+inf when not stable).
   [[nodiscard]] double h(const Mat& K) const;
   /// h for M = B K given as K K' (m x m): max_+- sqrt(lambda_max(R KK' R')) (prepared only).
