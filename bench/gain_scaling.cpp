@@ -121,49 +121,58 @@ void setup_scalar(coevo::certificate::ExactDesigner& d, const coevo::gain::GainM
   else d.setup(g.A(), coevo::Mat(g.B() * g.Kbar()), 1, theta, eta);
 }
 
-// time of each design at the rho where the scalar omega* = 0.5 (ExactDesigner::rho_min(0.5))
+// time of each design at the rho where the scalar omega* = 0.5 (ExactDesigner::rho_min(0.5)), as
+// process CPU seconds (the machine is shared: wall time is inflated by the other processes)
 void timing(const coevo::problem::Problem& pb, bool cold) {
-  coevo::Timer t;
+  double c0 = cpu_seconds();
+  auto lap = [&c0]() {
+    const double c = cpu_seconds(), d = c - c0;
+    c0 = c;
+    return d;
+  };
   const coevo::gain::GainModel g(pb);
-  const double t_model = t.seconds();
-  t.reset();
+  const double t_model = lap();
   coevo::certificate::ExactDesigner d0;
   setup_scalar(d0, g);
   const auto rm = d0.rho_min(0.5);
-  const double rho = rm.rho, t_rho = t.seconds();
-  t.reset();
+  const double rho = rm.rho, t_rho = lap();
+  (void)g.spectral_radius_estimate();  // the model's one Lanczos run (shared by every resolvent)
+  const double t_lanczos = lap();
   coevo::certificate::ExactDesigner d;
   setup_scalar(d, g);
   const auto ex = d.solve(rho);
-  const double t_exact = t.seconds();
-  t.reset();
+  const double t_exact = lap();
   const coevo::gain::PerAgentCertifier c(g, rho);
-  const double t_setup = t.seconds();
+  const double t_setup = lap();
   const auto mm = coevo::gain::design_max_min(c);
+  const double t_mm = lap();
   const auto cl = coevo::gain::design_closest(c);
+  const double t_cl = lap();
   const auto mx = coevo::gain::design_matrix(g, rho);
+  const double t_mx = lap();
   coevo::gain::MatrixResult mc;
+  double t_mc = 0.0;
   if (cold) {
     coevo::gain::MatrixSettings ms;
     ms.start_from = coevo::gain::MatrixStart::Scalar;
     mc = coevo::gain::design_matrix(g, rho, ms);
+    t_mc = lap();
   }
   auto ratio = [&](double s) { return s / t_exact; };
-  std::printf("| %ld | %ld | %.6f | %.2f | %.2f | %.3f (omega %.4f, %s) | %.3f (x%.2f) | %.3f (x%.2f) | %.2f (x%.1f, %d rays) | "
-              "%.2f (x%.1f; %d outer, %d cuts, %d certificates; resolvent %.2f, start %.2f, cuts %.2f, line %.2f, certify %.2f) | "
+  std::printf("| %ld | %ld | %.6f | %.2f | %.2f | %.2f | %.3f (omega %.4f, %s) | %.3f (x%.2f) | %.3f (x%.2f) | %.2f (x%.1f, %d rays) | "
+              "%.2f (x%.1f; start %s, %d run(s), %d outer, %d cuts, %d certificates; wall: resolvent %.2f, starts %.2f, cuts %.2f, line %.2f, certify %.2f) | "
               "%.5f / %.5f / %.5f | %.0f |\n",
-              static_cast<long>(g.n()), static_cast<long>(g.p()), rho, t_model, t_rho, t_exact, ex.omega_certified,
+              static_cast<long>(g.n()), static_cast<long>(g.p()), rho, t_model, t_rho, t_lanczos, t_exact, ex.omega_certified,
               ex.verified ? ("verified, " + coevo::certificate::to_string(ex.backing)).c_str() : "not verified", t_setup,
-              ratio(t_setup), mm.seconds, ratio(mm.seconds), cl.seconds, ratio(cl.seconds), cl.ray_searches, mx.seconds,
-              ratio(mx.seconds), mx.outer_iterations, mx.cuts, mx.certify_calls, mx.timing.resolvent_s, mx.timing.start_s,
-              mx.timing.cuts_s, mx.timing.line_search_s, mx.timing.certify_s, mm.distance, cl.distance, mx.distance,
-              peak_rss_mb());
-  std::printf("process CPU time %.1f s\n", cpu_seconds());
+              ratio(t_setup), t_mm, ratio(t_mm), t_cl, ratio(t_cl), cl.ray_searches, t_mx, ratio(t_mx),
+              coevo::gain::to_string(mx.start).c_str(), mx.runs, mx.outer_iterations, mx.cuts, mx.certify_calls,
+              mx.timing.resolvent_s, mx.timing.start_s, mx.timing.cuts_s, mx.timing.line_search_s, mx.timing.certify_s,
+              mm.distance, cl.distance, mx.distance, peak_rss_mb());
   std::printf("certified: max-min %s, closest %s, matrix %s (%s)\n", mm.certificate.certified ? "yes" : "NO",
               cl.certificate.certified ? "yes" : "NO", mx.certificate.certified ? "yes" : "NO",
               mx.certificate.message.c_str());
   if (cold)
-    std::printf("matrix from the scalar start: %.2f s, %d outer, %d certificates, distance %.5f (%s)\n", mc.seconds,
+    std::printf("matrix from the scalar start: %.2f CPU s, %d outer, %d certificates, distance %.5f (%s)\n", t_mc,
                 mc.outer_iterations, mc.certify_calls, mc.distance, mc.certificate.certified ? "certified" : "NOT certified");
 }
 
@@ -208,8 +217,8 @@ int main(int argc, char** argv) {
     if (do_table) table(pb);
     if (warm) warm_start(pb);
     if (do_time) {
-      std::printf("| n_F | p | rho | model [s] | rho_min(0.5) [s] | scalar exact [s] | per-agent set-up [s] | max-min [s] | closest [s] | "
-                  "matrix [s] | distance max-min / closest / matrix | peak RSS [MB] |\n");
+      std::printf("| n_F | p | rho | model [CPU s] | rho_min(0.5) | Lanczos sr(A) | scalar exact | per-agent set-up | max-min | closest | "
+                  "matrix | distance max-min / closest / matrix | peak RSS [MB] |\n");
       timing(pb, cold);
     }
     return 0;

@@ -15,6 +15,13 @@ if(COEVO_BUILD_EXAMPLES)
                      "-DDIR=${_dir}" -DSIMULATED=ON -P "${_chk}")
     set_tests_properties(coevo_design_cli_gain_${stem} PROPERTIES LABELS integration TIMEOUT 300)
   endforeach()
+  # a non-Schur A (sr = 1.2): the gain methods pre-stabilize it with H (docs/gains.md section 4);
+  # --no-simulate: the tool's own run of the open loop would diverge
+  add_test(NAME coevo_design_cli_gain_not_schur
+           COMMAND ${CMAKE_COMMAND}
+                   "-DCMD=$<TARGET_FILE:coevo-design>|${PROJECT_SOURCE_DIR}/tests/integration/design/unstable.json|--methods|per_agent,matrix|--json|--quiet|--no-simulate"
+                   -DSIMULATED=OFF -DPRESTABILIZED=ON -P "${_chk}")
+  set_tests_properties(coevo_design_cli_gain_not_schur PROPERTIES LABELS integration TIMEOUT 300)
   # the market (coevo-market's gain methods run no simulation: docs/gains.md section 7)
   set(_dir "${CMAKE_CURRENT_BINARY_DIR}/gain_market")
   add_test(NAME coevo_market_cli_gain

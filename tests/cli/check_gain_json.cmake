@@ -1,4 +1,4 @@
-# cmake -DCMD="tool|arg|..." [-DDIR=out-dir] [-DSIMULATED=ON] -P check_gain_json.cmake
+# cmake -DCMD="tool|arg|..." [-DDIR=out-dir] [-DSIMULATED=ON] [-DPRESTABILIZED=ON] -P check_gain_json.cmake
 # Runs the tool (exit 0 expected), parses its --json output and checks the gain designs:
 #  * one "per_agent" and one "matrix" object in "gain_designs", status "ok", certified;
 #  * per_agent: the max_min, closest and max_weighted designs certified, verification_closest run
@@ -6,6 +6,7 @@
 #  * matrix: K present, certified, its verification likewise;
 #  * distances to the nominal gain: matrix <= per-agent closest <= scalar (no tolerance: the
 #    designs guarantee it by construction, docs/gains.md sections 2-3);
+#  * with PRESTABILIZED: both designs report the LQR pre-stabilizer (sr(A) >= 1, sr(A + B H) < rho);
 #  * with DIR: for N = 2, 3 the region CSV (header omega_1,...; rows of numbers in [0, 1]) and
 #    the gnuplot script exist and parse.
 string(REPLACE "|" ";" _cmd "${CMD}")
@@ -178,5 +179,18 @@ if(DEFINED DIR)
   elseif(NOT no_csv)
     message(FATAL_ERROR "N = ${N}: a region CSV was written although only N = 2, 3 have one")
   endif()
+endif()
+# a non-Schur A: both designs were pre-stabilized (docs/gains.md section 4)
+if(PRESTABILIZED)
+  foreach(d IN ITEMS "${pa}" "${mx}")
+    get_or_fail(_ps "${d}" prestabilizer status)
+    if(NOT _ps STREQUAL "solved")
+      message(FATAL_ERROR "prestabilizer status '${_ps}' (expected solved)")
+    endif()
+    get_or_fail(_before "${d}" prestabilizer spectral_radius_before)
+    get_or_fail(_after "${d}" prestabilizer spectral_radius_after)
+    expect_le(1 "${_before}" "the problem's A is not Schur")
+    expect_le("${_after}" "${rho}" "sr(A + B H) < rho")
+  endforeach()
 endif()
 message(STATUS "gain designs: rho ${rho}, ||K - Kbar||_F scalar ${d_scalar}, per-agent closest ${d_closest}, matrix ${d_matrix}")

@@ -111,6 +111,48 @@ TEST(MatrixGain, ExportedSdpaIsSolvedByCsdp) {
   std::filesystem::remove_all(dir);
 }
 
+// issue 20's "checked by an independent SDP solve with coevo-sdp": the SDP of eq:LMI at the
+// returned K, exported as SDPA, solved by the coevo-sdp tool (a separate process reading the file:
+// exit 0, "optimal"); with csdp present, both report the same primal objective (1e-6 relative).
+TEST(MatrixGain, ExportedSdpaIsSolvedByTheCoevoSdpTool) {
+#ifndef COEVO_SDP_TOOL
+  GTEST_SKIP() << "built without the examples (COEVO_BUILD_EXAMPLES=OFF): no coevo-sdp tool";
+#else
+  const double rho = 0.85;
+  const auto pb = hard_problem(5, 2, {2, 2}, 41, true, rho);
+  const gain::GainModel g(pb);
+  const auto r = gain::design_matrix(g, rho);
+  ASSERT_TRUE(r.certificate.certified) << r.message;
+  const auto dir = std::filesystem::temp_directory_path() / ("coevo_gain_sdp_tool_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  gain::VerifySettings vs;
+  vs.sdpa_path = (dir / "matrix_gain.dat-s").string();
+  vs.simulate = false;
+  const auto v = gain::verify_gain(g, r.K, rho, r.certificate, vs);
+  ASSERT_TRUE(v.sdp_verified) << v.message;
+  const std::string out = (dir / "coevo_sdp.json").string();
+  const std::string cmd = std::string("'") + COEVO_SDP_TOOL + "' '" + vs.sdpa_path + "' --json > '" + out + "' 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  std::ifstream in(out);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"optimal\""), std::string::npos) << text;
+  if (have_csdp()) {
+    const std::string c2 = "csdp '" + vs.sdpa_path + "' '" + (dir / "sol.txt").string() + "' > '" + (dir / "log.txt").string() + "' 2>&1";
+    ASSERT_EQ(std::system(c2.c_str()), 0);
+    std::ifstream log(dir / "log.txt");
+    const std::string lt((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    const auto pc = lt.find("Primal objective value:");
+    const auto pj = text.find("\"primal_objective\":");
+    ASSERT_NE(pc, std::string::npos) << lt;
+    ASSERT_NE(pj, std::string::npos) << text;
+    const double obj_csdp = std::strtod(lt.c_str() + pc + 23, nullptr);
+    const double obj_tool = std::strtod(text.c_str() + pj + 19, nullptr);
+    EXPECT_NEAR(obj_tool, obj_csdp, 1e-6 * std::max(1.0, std::abs(obj_csdp))) << text << "\n" << lt;
+  }
+  std::filesystem::remove_all(dir);
+#endif
+}
+
 TEST(MatrixGain, NormBoundBelowTheNominalIsHonoured) {
   const double rho = 0.85;
   const auto pb = hard_problem(5, 2, {2, 1}, 51, true, rho);
