@@ -5,8 +5,11 @@
 //                             theta(K) h_K(rho) <= eta(K)      (gain/certify.hpp).
 //
 // Method (sequential convex restriction, every iterate verified):
-//  * start: the scalar design K_0 = omega* Kbar (per-agent max-min = prop:controller-omega-BMI),
-//    certified;
+//  * start: the scalar design omega* Kbar (per-agent max-min = prop:controller-omega-BMI) or the
+//    per-agent closest point Kbar diag(omega), both certified. MatrixStart::Auto (the default) runs
+//    from the scalar start and, when that result is farther from Kbar than the per-agent closest
+//    point, again from that point, and keeps the closer certified result: never farther from Kbar
+//    than the scalar design, the per-agent closest point, or the scalar-start run;
 //  * outer step k at a certified K_k: fix theta_bar = theta(K_k) and eta_k = eta(K_k), and let
 //        C_k = { K : signs, ||K_i|| <= C, theta(K) <= theta_bar,
 //                lambda_min(L_k(K)) >= eta_k,  h_K(rho) <= gamma_k },
@@ -21,9 +24,10 @@
 //    the top singular vectors (a cut Re(u^H G(z) B K v) <= gamma is valid for C_k since
 //    ||M|| >= Re(u^H M v) for unit u, v), the top singular pairs of K_i, dF/dx, and the bottom
 //    eigenvector of L_k;
-//  * acceptance: K(t) = K_k + t (K_cp - K_k), t = 1 or the largest t found by bisection whose
-//    rigorous certificate (certify_gain: exact eta(K), theta(K), the exact design's certificate)
-//    holds. ||K(t) - Kbar|| <= ||K_k - Kbar|| by convexity: the distance never increases, and the
+//  * acceptance: K(t) = K_k + t (K_cp - K_k), t = 1 or the largest t found by bisection on the
+//    estimated ratio theta h / eta <= 1 - screen (h from the resolvent prepared once per rho,
+//    m x m work), then the rigorous certificate (certify_gain: exact eta(K), theta(K), the exact
+//    design's certificate) at that t, t shrunk if it fails: only certified points are accepted. ||K(t) - Kbar|| <= ||K_k - Kbar|| by convexity: the distance never increases, and the
 //    scalar design is never beaten by a worse K. Stop when a step gains less than improvement_tol.
 //    Each outer step also tries the splits theta_bar = f theta(K_k) (f = 1.25, 0.8) and keeps the
 //    closest certified point of all.
@@ -33,6 +37,7 @@
 #pragma once
 #include <functional>
 #include <iosfwd>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,7 +53,16 @@ struct MatrixInfo {
   double step = 0.0;      ///< accepted t
 };
 
+/// Where the sequential restriction starts.
+enum class MatrixStart {
+  Scalar,           ///< omega* Kbar (the scalar design)
+  PerAgentClosest,  ///< the per-agent closest point when certified and closer, else the scalar one
+  Auto              ///< Scalar; then PerAgentClosest when the per-agent point is closer than that result
+};
+[[nodiscard]] std::string to_string(MatrixStart s);
+
 struct MatrixSettings {
+  MatrixStart start_from = MatrixStart::Auto;
   ThetaMode theta = ThetaMode::Exact;
   /// ||K_i||_2 <= C; 0 means max_i ||Kbar_i||_2 (the nominal gain satisfies it; 1 for Kbar_i = I).
   double C = 0.0;
@@ -57,7 +71,11 @@ struct MatrixSettings {
   int max_outer = 25;
   int max_cuts = 300;        ///< cutting-plane rounds per outer step
   double cut_tol = 1e-7;     ///< largest relative violation accepted at the projection
-  double margin = 1e-6;      ///< gamma_k = (1 - margin) eta_k / theta_bar
+  double margin = 1e-5;      ///< gamma_k = (1 - margin) eta_k / theta_bar
+  /// The line search accepts t when the estimated ratio is <= 1 - screen before it asks for the
+  /// rigorous certificate (which needs slack: ExactSettings::certificate_margin = 1e-6).
+  double screen = 3e-6;
+  int certify_attempts = 4;  ///< rigorous certificates per outer step (t shrunk after a failure)
   double improvement_tol = 1e-7;  ///< relative decrease of the distance below which it stops
   int line_search_steps = 20;
   /// Splits of the budget per outer step: theta_bar = f theta(K_k), gamma = (1 - margin) eta_k /
@@ -86,6 +104,20 @@ struct MatrixResult {
   int cuts = 0;
   int certify_calls = 0;
   std::vector<double> history;  ///< distance after each accepted outer step (start first)
+  MatrixStart start = MatrixStart::Scalar;  ///< the start of the returned K (Scalar or PerAgentClosest)
+  double distance_start = 0.0;              ///< ||K_0 - Kbar||_F of that start
+  double distance_closest = std::numeric_limits<double>::quiet_NaN();  ///< per-agent closest point (when computed)
+  int runs = 1;                             ///< restrictions run (Auto: 2 when the second start was tried)
+  /// Where the time went: the starts (per-agent certifier set-up with the resolvent, max-min,
+  /// closest), the cutting planes (separation + QP), the screened line searches, the rigorous
+  /// certificates (certify_gain, start included).
+  struct Timing {
+    double resolvent_s = 0.0;
+    double start_s = 0.0;
+    double cuts_s = 0.0;
+    double line_search_s = 0.0;
+    double certify_s = 0.0;
+  } timing;
   double seconds = 0.0;
 };
 
