@@ -13,9 +13,36 @@
 #include "coevo/core/validate.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "coevo/linalg/lanczos_ends.hpp"
+#include "coevo/linalg/sparse_symmetric.hpp"
 #include "common.hpp"
 
 namespace coevo::certificate {
+
+namespace {
+
+/// lambda_min and lambda_max of the symmetric tau_L: dense below the spectral threshold, else one
+/// Lanczos run for both ends (linalg::lanczos_ends). The tolerances are those the old separate
+/// runs met: lambda_max (delta_1) to 1e-12 c, c a Gershgorin bound of tau_L, and lambda_min (it
+/// sets ||A_F|| = alpha - lambda_min, hence theta_hat) to 1e-12 (|alpha| + c). Falls back to
+/// dynamics::symmetric_extreme_eigenvalues (thick-restart runs) if the single run does not settle.
+dynamics::SymmetricSpectrum tau_L_spectrum(const SpMat& tau_L, double alpha) {
+  const dynamics::SpectralSettings s;
+  if (tau_L.rows() <= std::max<Index>(s.dense_threshold, 3)) return dynamics::symmetric_extreme_eigenvalues(Mat(tau_L));
+  Vec rowsum = Vec::Zero(tau_L.rows());
+  for (int k = 0; k < tau_L.outerSize(); ++k)
+    for (SpMat::InnerIterator it(tau_L, k); it; ++it) rowsum(it.row()) += std::abs(it.value());
+  const double c = rowsum.maxCoeff();
+  if (c == 0.0) return {0.0, 0.0};
+  const auto r = linalg::lanczos_ends(tau_L, s.eps_rel * (std::abs(alpha) + c), s.eps_rel * c, 20000);
+  if (r.converged) return {r.lambda_min, r.lambda_max};
+  return dynamics::symmetric_extreme_eigenvalues(tau_L, s);
+}
+
+/// tau_L == tau_L^T: the exact one-pass proof first, else the tolerance check.
+bool symmetric(const SpMat& tau_L) { return linalg::exactly_symmetric(tau_L) || dynamics::is_symmetric(tau_L); }
+
+}  // namespace
 
 NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   inst.validate();
@@ -24,13 +51,28 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   SpMat I(inst.n_F, inst.n_F);
   I.setIdentity();
   p.tau_L = SpMat(inst.alpha * I - inst.A_F);  // A_F = alpha I - tau L_F
+  p.tau_L.makeCompressed();
   p.B_F = inst.B_F;
   p.N = inst.N;
-  auto constants = detail::market_constants(inst);
-  p.theta_hat = constants.theta_hat;
-  p.norm_A_F = constants.norm_A_F;
-  p.eta = std::move(constants.eta);
-  p.constants_source = std::move(constants.source);
+  if (!symmetric(p.tau_L)) {  // not a network instance: the general constants (validate() rejects it later)
+    auto constants = detail::market_constants(inst);
+    p.theta_hat = constants.theta_hat;
+    p.norm_A_F = constants.norm_A_F;
+    p.eta = std::move(constants.eta);
+    p.constants_source = std::move(constants.source);
+    return p;
+  }
+  // One spectral computation for everything: the eigenvalues of A_F = alpha I - tau_L are
+  // alpha - those of tau_L, so ||A_F|| (theta_hat, sr(A_F)) and delta_1 come from tau_L's two ends
+  const auto sp = tau_L_spectrum(p.tau_L, p.alpha);
+  p.tau_L_lambda_min = sp.lambda_min;
+  p.tau_L_lambda_max = sp.lambda_max;
+  p.norm_A_F = std::max(std::abs(p.alpha - sp.lambda_min), std::abs(p.alpha - sp.lambda_max));
+  p.norm_B_F = dynamics::spectral_norm(inst.B_F);
+  p.theta_hat = dynamics::theta_hat(inst, p.norm_A_F);  // prop:controller-omega-BMI
+  p.eta = dynamics::eta_function(inst);
+  p.constants_source =
+      "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I";
   return p;
 }
 
@@ -39,7 +81,7 @@ void NetworkProblem::validate() const {
   validate::finite(tau_L, "NetworkProblem::tau_L");
   validate::finite(B_F, "NetworkProblem::B_F");
   validate::nonempty(tau_L, "NetworkProblem::tau_L");
-  if (!dynamics::is_symmetric(tau_L))
+  if (!symmetric(tau_L))
     validate::fail("NetworkProblem::tau_L", "a symmetric matrix (tau L_F)", "an asymmetric one");
   if (B_F.rows() != tau_L.rows() || B_F.cols() < 1)
     throw invalid_input("NetworkProblem::B_F must be " + std::to_string(tau_L.rows()) + " x m, got " +
@@ -53,12 +95,17 @@ void NetworkProblem::validate() const {
 NetworkDeltas network_deltas(const NetworkProblem& p) {
   p.validate();
   NetworkDeltas d;
-  d.delta1 = dynamics::spectral_radius_symmetric(p.tau_L);  // sigma_max of a symmetric matrix
+  // sigma_max of a symmetric matrix: from from()'s one Lanczos run when it made it
+  if (std::isfinite(p.tau_L_lambda_min) && std::isfinite(p.tau_L_lambda_max))
+    d.delta1 = std::max(std::abs(p.tau_L_lambda_min), std::abs(p.tau_L_lambda_max));
+  else
+    d.delta1 = dynamics::spectral_radius_symmetric(p.tau_L);
   // A_F = alpha I - tau_L, tau_L >= 0 (grounded Laplacian), alpha <= 1: every eigenvalue of A_F
   // lies in [alpha - delta1, alpha], so A_F is Schur iff delta1 - alpha < 1 (prop:stab).
   if (!(d.delta1 - p.alpha < 1.0))
     validate::schur_radius(d.delta1 - p.alpha, "NetworkProblem::A_F = alpha I - tau_L");
-  d.delta2 = std::sqrt(static_cast<double>(p.N)) * dynamics::spectral_norm(p.B_F);  // ||[B ... B]||
+  const double norm_B = std::isfinite(p.norm_B_F) ? p.norm_B_F : dynamics::spectral_norm(p.B_F);
+  d.delta2 = std::sqrt(static_cast<double>(p.N)) * norm_B;  // ||[B ... B]||
   return d;
 }
 
@@ -261,14 +308,35 @@ ReducedCheck check_reduced(const ReducedCertificate& c, double alpha, double the
   return ck;
 }
 
+namespace {
+
+void check_deltas(const NetworkDeltas& d) {
+  if (!(d.delta1 >= 0.0) || !(d.delta2 >= 0.0) || !std::isfinite(d.delta1) || !std::isfinite(d.delta2))
+    throw invalid_input("certify_reduced: deltas: expected finite values >= 0, found delta1 = " +
+                        std::to_string(d.delta1) + ", delta2 = " + std::to_string(d.delta2));
+}
+
+/// certify_reduced after the checks of p, d and settings, which depend on neither omega nor rho:
+/// the searches make them once, not once per solve (p.validate() reads all of tau_L).
+ReducedCertificate certify_reduced_checked(const NetworkProblem& p, const NetworkDeltas& d, double omega, double rho,
+                                           ReducedVariant variant, const Settings& settings);
+
+}  // namespace
+
 ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas& d, double omega, double rho,
                                    ReducedVariant variant, const Settings& settings) {
   p.validate();
   detail::check_settings(settings);
   check_point(p, omega, rho, "certify_reduced");
-  if (!(d.delta1 >= 0.0) || !(d.delta2 >= 0.0) || !std::isfinite(d.delta1) || !std::isfinite(d.delta2))
-    throw invalid_input("certify_reduced: deltas: expected finite values >= 0, found delta1 = " +
-                        std::to_string(d.delta1) + ", delta2 = " + std::to_string(d.delta2));
+  check_deltas(d);
+  return certify_reduced_checked(p, d, omega, rho, variant, settings);
+}
+
+namespace {
+
+ReducedCertificate certify_reduced_checked(const NetworkProblem& p, const NetworkDeltas& d, double omega, double rho,
+                                           ReducedVariant variant, const Settings& settings) {
+  check_point(p, omega, rho, "certify_reduced");
   Timer timer;
   const double eta = p.eta(omega);
   const double c = p.theta_hat / eta, a = p.alpha;
@@ -349,6 +417,8 @@ ReducedCertificate certify_reduced(const NetworkProblem& p, const NetworkDeltas&
   return rc;
 }
 
+}  // namespace
+
 SProcedureCheck check_lifted(const NetworkProblem& p, const ReducedCertificate& c, double rel_tol) {
   const Index n = p.n(), nu = p.B_F.cols() * p.N, np = n + nu;
   const Mat X = c.chi * Mat::Identity(n, n);
@@ -374,12 +444,15 @@ SProcedureCheck check_lifted(const NetworkProblem& p, const ReducedCertificate& 
 ReducedOmegaResult reduced_largest_omega(const NetworkProblem& p, const NetworkDeltas& d, double rho,
                                          ReducedVariant variant, const Settings& settings, double tol) {
   Timer timer;
+  p.validate();
+  detail::check_settings(settings);
+  check_deltas(d);
   ReducedOmegaResult r;
   r.rho = rho;
   std::optional<ReducedCertificate> best;
   auto feasible = [&](double omega, double rh) {
     ++r.lmi_solves;
-    auto c = certify_reduced(p, d, omega, rh, variant, settings);
+    auto c = certify_reduced_checked(p, d, omega, rh, variant, settings);
     if (!c.verified) return false;
     best = std::move(c);
     return true;
@@ -399,12 +472,14 @@ ReducedDesign reduced_design(const NetworkProblem& p, double epsilon, double var
   Timer timer;
   const auto rhos = algorithm2_rho_grid(epsilon, varsigma);
   const auto omegas = algorithm2_omega_grid(epsilon, varsigma);
-  const auto d = network_deltas(p);
+  const auto d = network_deltas(p);  // validates p
+  detail::check_settings(settings);
+  check_deltas(d);
   ReducedDesign r;
   std::optional<ReducedCertificate> best;
   auto feasible = [&](double omega, double rho) {
     ++r.lmi_solves;
-    auto c = certify_reduced(p, d, omega, rho, ReducedVariant::Derived, settings);
+    auto c = certify_reduced_checked(p, d, omega, rho, ReducedVariant::Derived, settings);
     if (!c.verified) return false;
     best = std::move(c);
     return true;
@@ -417,7 +492,7 @@ ReducedDesign reduced_design(const NetworkProblem& p, double epsilon, double var
     r.omega = s.omega;
     if (!best || best->omega != r.omega || best->rho != r.rho) {
       ++r.lmi_solves;
-      best = certify_reduced(p, d, r.omega, r.rho, ReducedVariant::Derived, settings);
+      best = certify_reduced_checked(p, d, r.omega, r.rho, ReducedVariant::Derived, settings);
     }
     r.certificate = *best;
   }

@@ -30,6 +30,13 @@ struct NetworkProblem {
   std::string constants_source = "given";
   /// ||A_F||_2 (= its spectral radius: A_F is symmetric) when from() computed it for theta_hat, else NaN
   double norm_A_F = std::numeric_limits<double>::quiet_NaN();
+  /// What from() computed along with norm_A_F, else NaN: the extreme eigenvalues of tau_L (one
+  /// Lanczos run gives them both, and ||A_F|| = max |alpha - lambda|) and ||B_F||_2.
+  /// network_deltas uses them instead of new spectral computations; set them to NaN (or build
+  /// the problem by hand) after changing tau_L or B_F.
+  double tau_L_lambda_min = std::numeric_limits<double>::quiet_NaN();
+  double tau_L_lambda_max = std::numeric_limits<double>::quiet_NaN();
+  double norm_B_F = std::numeric_limits<double>::quiet_NaN();
 
   static NetworkProblem from(const dynamics::MarketInstance& inst);
   [[nodiscard]] Index n() const { return tau_L.rows(); }
@@ -38,7 +45,8 @@ struct NetworkProblem {
 };
 
 /// delta_max,1 = sigma_max(tau L_F) (symmetric: its spectral radius) and delta_max,2 =
-/// sigma_max(Bbar_F) = sqrt(N) ||B_F||_2, by Lanczos (Spectra) above a few hundred nodes.
+/// sigma_max(Bbar_F) = sqrt(N) ||B_F||_2: from what NetworkProblem::from computed when present
+/// (tau_L_lambda_min/max, norm_B_F), else by Lanczos above a few hundred nodes.
 struct NetworkDeltas {
   double delta1 = 0.0;
   double delta2 = 0.0;
