@@ -2,6 +2,7 @@
 // (include/coevo/certificate/network.hpp).
 #include "coevo/certificate/network.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -39,6 +40,29 @@ dynamics::SymmetricSpectrum tau_L_spectrum(const SpMat& tau_L, double alpha) {
   return dynamics::symmetric_extreme_eigenvalues(tau_L, s);
 }
 
+/// alpha I - A_F, compressed: when every diagonal entry of A_F is stored, a copy of A_F with its
+/// values negated and alpha added on the diagonal (the values of the sparse sum, bit for bit:
+/// 0 - a = -a and alpha - a_ii), without the sparse sum's merge of two patterns.
+SpMat tau_L_of(const SpMat& A_F, double alpha) {
+  SpMat L = A_F;
+  L.makeCompressed();
+  std::vector<int> diag_pos(static_cast<std::size_t>(L.cols()), -1);
+  for (int j = 0; j < L.outerSize(); ++j)
+    for (int k = L.outerIndexPtr()[j]; k < L.outerIndexPtr()[j + 1]; ++k)
+      if (L.innerIndexPtr()[k] == j) diag_pos[static_cast<std::size_t>(j)] = k;
+  if (L.rows() != L.cols() || std::find(diag_pos.begin(), diag_pos.end(), -1) != diag_pos.end()) {
+    SpMat I(A_F.rows(), A_F.cols());
+    I.setIdentity();
+    L = SpMat(alpha * I - A_F);
+    L.makeCompressed();
+    return L;
+  }
+  double* v = L.valuePtr();
+  for (Index k = 0; k < L.nonZeros(); ++k) v[k] = -v[k];
+  for (int j = 0; j < L.outerSize(); ++j) v[diag_pos[static_cast<std::size_t>(j)]] += alpha;  // alpha + (-a_jj)
+  return L;
+}
+
 /// tau_L == tau_L^T: the exact one-pass proof first, else the tolerance check.
 bool symmetric(const SpMat& tau_L) { return linalg::exactly_symmetric(tau_L) || dynamics::is_symmetric(tau_L); }
 
@@ -48,10 +72,7 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   inst.validate();
   NetworkProblem p;
   p.alpha = inst.alpha;
-  SpMat I(inst.n_F, inst.n_F);
-  I.setIdentity();
-  p.tau_L = SpMat(inst.alpha * I - inst.A_F);  // A_F = alpha I - tau L_F
-  p.tau_L.makeCompressed();
+  p.tau_L = tau_L_of(inst.A_F, inst.alpha);  // A_F = alpha I - tau L_F
   p.B_F = inst.B_F;
   p.N = inst.N;
   if (!symmetric(p.tau_L)) {  // not a network instance: the general constants (validate() rejects it later)
@@ -69,7 +90,8 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   p.tau_L_lambda_max = sp.lambda_max;
   p.norm_A_F = std::max(std::abs(p.alpha - sp.lambda_min), std::abs(p.alpha - sp.lambda_max));
   p.norm_B_F = dynamics::spectral_norm(inst.B_F);
-  p.theta_hat = dynamics::theta_hat(inst, p.norm_A_F);  // prop:controller-omega-BMI
+  // prop:controller-omega-BMI: theta_hat = ||q|| ||A_F|| ||B_F|| (dynamics::theta_hat's product)
+  p.theta_hat = inst.q.norm() * p.norm_A_F * p.norm_B_F;
   p.eta = dynamics::eta_function(inst);
   p.constants_source =
       "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I";

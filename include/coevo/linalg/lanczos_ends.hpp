@@ -88,12 +88,17 @@ inline LanczosEnds lanczos_ends(const SpMat& A, double tol_min, double tol_max, 
   const ShiftedSymmetric op(A, 0.0, 1.0);  // the row-wise product (A symmetric)
   double bprev = 0.0, lmin_old = std::numeric_limits<double>::quiet_NaN(), lmax_old = lmin_old;
   for (int k = 0; k < kmax; ++k) {
-    op.apply_raw(v.data(), w.data(), 1, nullptr);
+    double a = 0.0;
+    op.apply_raw(v.data(), w.data(), 1, &a);  // w = A v and a = v' w in one pass
     ++out.iterations;
-    const double a = v.dot(w);
-    w -= a * v + bprev * vprev;
+    double ss = 0.0;  // w -= a v + bprev vprev and ||w||^2 in one pass
+    for (Index i = 0; i < n; ++i) {
+      const double wi = w(i) - (a * v(i) + bprev * vprev(i));
+      w(i) = wi;
+      ss += wi * wi;
+    }
     alpha.push_back(a);
-    const double b = w.norm();
+    const double b = std::sqrt(ss);
     const int kk = k + 1;
     const double scale_ab = std::max(std::abs(a), bprev);
     const bool invariant = b <= 1e-14 * std::max(scale_ab, std::numeric_limits<double>::min());
@@ -124,8 +129,11 @@ inline LanczosEnds lanczos_ends(const SpMat& A, double tol_min, double tol_max, 
       }
     }
     beta.push_back(b);
-    vprev.swap(v);
-    v = w / b;
+    const double binv = 1.0 / b;
+    for (Index i = 0; i < n; ++i) {  // vprev = v, v = w / b in one pass
+      vprev(i) = v(i);
+      v(i) = w(i) * binv;
+    }
     bprev = b;
   }
   return out;

@@ -28,16 +28,74 @@ inline std::vector<Index> state_dependent_rows(const gne::SharedConstraints& S) 
   return rows;
 }
 
+/// The state-dependent rows of C with equal columns merged: column j of C[rows, :] is column
+/// group[j] of Cu, so C[rows, :] y = Cu s with s_g = sum of y_j over the columns j of group g. In
+/// the market game the rows are +-B K with K_i = omega I for every firm: the N columns of one
+/// influencer are equal, and Cu has nnz(C) / N entries. Built once per run (O(nnz(C))).
+struct MergedRows {
+  SpMat Cu;                 ///< rows.size() x groups
+  std::vector<Index> group;  ///< group of each column of C
+};
+
+inline MergedRows merge_equal_columns(const gne::SharedConstraints& S, const std::vector<Index>& rows) {
+  MergedRows m;
+  const Index p = S.C.cols();
+  m.group.assign(static_cast<std::size_t>(p), -1);
+  if (rows.empty()) return m;
+  std::vector<Index> local(static_cast<std::size_t>(S.rows()), -1);  // row of C -> row of Cu
+  for (std::size_t k = 0; k < rows.size(); ++k) local[static_cast<std::size_t>(rows[k])] = static_cast<Index>(k);
+  // column a equals column b on `rows` (entries in storage order, explicit zeros skipped)
+  auto next = [&](SpMat::InnerIterator& it) {
+    while (it && (local[static_cast<std::size_t>(it.row())] < 0 || it.value() == 0.0)) ++it;
+  };
+  auto equal = [&](Index a, Index b) {
+    SpMat::InnerIterator ia(S.C, static_cast<int>(a)), ib(S.C, static_cast<int>(b));
+    for (next(ia), next(ib); ia && ib; ++ia, ++ib, next(ia), next(ib))
+      if (ia.row() != ib.row() || ia.value() != ib.value()) return false;
+    return !ia && !ib;
+  };
+  std::vector<Index> reps;  // first column of each group
+  for (Index j = 0; j < p; ++j) {
+    Index g = -1;
+    for (std::size_t r = 0; r < reps.size() && g < 0; ++r)
+      if (equal(reps[r], j)) g = static_cast<Index>(r);
+    if (g < 0) {
+      g = static_cast<Index>(reps.size());
+      reps.push_back(j);
+    }
+    m.group[static_cast<std::size_t>(j)] = g;
+  }
+  // Cu column by column (the local rows increase with the rows of C: sorted storage)
+  m.Cu.resize(static_cast<Index>(rows.size()), static_cast<Index>(reps.size()));
+  Index total = 0;
+  for (Index j : reps) total += S.C.col(j).nonZeros();
+  m.Cu.reserve(total);
+  for (std::size_t g = 0; g < reps.size(); ++g) {
+    m.Cu.startVec(static_cast<Index>(g));
+    SpMat::InnerIterator it(S.C, static_cast<int>(reps[g]));
+    for (next(it); it; ++it, next(it))
+      m.Cu.insertBack(local[static_cast<std::size_t>(it.row())], static_cast<Index>(g)) = it.value();
+  }
+  m.Cu.finalize();
+  return m;
+}
+
+/// A state-dependent row with slack <= tol (1 + |d + E x|) at (y, x): C y through the merged
+/// columns (one pass over nnz(C) / N entries instead of nnz(C)).
 template <typename Real>
-bool any_active(const gne::SharedConstraints& S, const std::vector<Index>& rows, const VecX<Real>& y,
-                const VecX<Real>& x, double tol) {
+bool any_active(const gne::SharedConstraints& S, const std::vector<Index>& rows, const MergedRows& merged,
+                const VecX<Real>& y, const VecX<Real>& x, double tol) {
   using std::abs;
   if (rows.empty()) return false;
   VecX<Real> rhs;
   S.rhs(x, rhs);
-  const VecX<Real> slack = rhs - S.C.template cast<Real>() * y;
-  for (Index r : rows)
-    if (slack(r) <= static_cast<Real>(tol) * (1 + abs(rhs(r)))) return true;
+  VecX<Real> s = VecX<Real>::Zero(merged.Cu.cols());
+  for (Index j = 0; j < y.size(); ++j) s(merged.group[static_cast<std::size_t>(j)]) += y(j);
+  const VecX<Real> Cy = merged.Cu.template cast<Real>() * s;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Index r = rows[k];
+    if (rhs(r) - Cy(static_cast<Index>(k)) <= static_cast<Real>(tol) * (1 + abs(rhs(r)))) return true;
+  }
   return false;
 }
 
@@ -73,6 +131,7 @@ auto CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & -> const Res
   Result& R = m_result;
   const gne::SharedConstraints& S = m_game.shared_constraints();
   const std::vector<Index> dep_rows = detail::state_dependent_rows(S);
+  const detail::MergedRows merged = detail::merge_equal_columns(S, dep_rows);
 
   Vec x = x0;
   Vec y = y0;
@@ -100,20 +159,21 @@ auto CoEvolution<Game, Solver>::run(const Vec& x0, const Vec& y0) & -> const Res
       return R;
     }
     y = g.y;
-    rec.state_constraint_active = detail::any_active(S, dep_rows, y, x, m_settings.active_tol);
+    rec.state_constraint_active = detail::any_active(S, dep_rows, merged, y, x, m_settings.active_tol);
     if (rec.state_constraint_active && !R.state_constraint_active) {
       R.state_constraint_active = true;
       R.first_active_step = k;
     }
     // paper alg:two_layer, control deployment: x_{k+1} = A x_k + B K y_k
     const Vec x_next = m_game.next_state(y, x);
-    rec.step_norm = static_cast<double>((x_next - x).norm());
+    const Real step_norm = (x_next - x).norm();
+    rec.step_norm = static_cast<double>(step_norm);
     xs.push_back(x);
     if (m_settings.record_trajectory) {
       rec.x = x;
       rec.y = y;
     }
-    const bool done = (x_next - x).norm() <= static_cast<Real>(m_settings.eps);
+    const bool done = step_norm <= static_cast<Real>(m_settings.eps);
     if (m_settings.verbose)
       log_stream(m_settings.log) << "step " << k << "  ||x_{k+1} - x_k|| " << rec.step_norm << "  GNE "
                                  << coevo::to_string(rec.gne_status) << " in " << rec.gne_iterations
