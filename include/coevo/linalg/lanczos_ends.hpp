@@ -14,7 +14,6 @@
 
 #include "coevo/core/types.hpp"
 #include "coevo/linalg/lanczos.hpp"
-#include "coevo/linalg/sparse_symmetric.hpp"
 
 namespace coevo::linalg {
 
@@ -85,11 +84,10 @@ inline LanczosEnds lanczos_ends(const SpMat& A, double tol_min, double tol_max, 
   alpha.reserve(static_cast<std::size_t>(std::min(kmax, 4096)));
   beta.reserve(alpha.capacity());
   Vec v = detail::lanczos_start(n), vprev = Vec::Zero(n), w(n);
-  const ShiftedSymmetric op(A, 0.0, 1.0);  // the row-wise product (A symmetric)
   double bprev = 0.0, lmin_old = std::numeric_limits<double>::quiet_NaN(), lmax_old = lmin_old;
   for (int k = 0; k < kmax; ++k) {
-    double a = 0.0;
-    op.apply_raw(v.data(), w.data(), 1, &a);  // w = A v and a = v' w in one pass
+    w.noalias() = A * v;  // Eigen's column-wise product: faster for one vector than the row kernel
+    const double a = v.dot(w);
     ++out.iterations;
     double ss = 0.0;  // w -= a v + bprev vprev and ||w||^2 in one pass
     for (Index i = 0; i < n; ++i) {

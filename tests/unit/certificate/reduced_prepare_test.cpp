@@ -1,0 +1,80 @@
+// The reduced method's set-up (NetworkProblem::from + network_deltas, issue 18): one Lanczos run
+// of tau_L for ||A_F||, sr(A_F) and delta_1, checked against dense eigensolvers and against the
+// separate spectral computations it replaces.
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <limits>
+
+#include "coevo/certificate/network.hpp"
+#include "coevo/dynamics/case_study.hpp"
+#include "coevo/dynamics/spectral.hpp"
+#include "instances.hpp"
+
+namespace {
+
+using coevo::Mat;
+namespace cert = coevo::certificate;
+namespace dyn = coevo::dynamics;
+
+// n_F = 400 is above the dense threshold (300): from() takes the Lanczos route
+const auto& instance() {
+  static const auto inst = coevo::test::tiny_market(5, 400, 3, 4);
+  return inst;
+}
+
+TEST(ReducedPrepare, TauLIsAlphaIMinusAFBitForBit) {
+  const auto& inst = instance();
+  const auto p = cert::NetworkProblem::from(inst);
+  const Mat expected = inst.alpha * Mat::Identity(inst.n_F, inst.n_F) - inst.A_F_dense();
+  EXPECT_EQ((Mat(p.tau_L) - expected).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(p.tau_L.nonZeros(), inst.A_F.nonZeros());
+}
+
+TEST(ReducedPrepare, OneRunGivesTheDenseSpectrumOfTauLAndTheNormOfAF) {
+  const auto& inst = instance();
+  const auto p = cert::NetworkProblem::from(inst);
+  const Mat tauL = inst.alpha * Mat::Identity(inst.n_F, inst.n_F) - inst.A_F_dense();
+  const auto ev = Eigen::SelfAdjointEigenSolver<Mat>(tauL, Eigen::EigenvaluesOnly).eigenvalues();
+  const double scale = ev.cwiseAbs().maxCoeff();
+  EXPECT_NEAR(p.tau_L_lambda_min, ev(0), 1e-11 * scale);
+  EXPECT_NEAR(p.tau_L_lambda_max, ev(ev.size() - 1), 1e-11 * scale);
+  const double normA = Eigen::JacobiSVD<Mat>(inst.A_F_dense()).singularValues()(0);
+  EXPECT_NEAR(p.norm_A_F, normA, 1e-12 * normA);
+  const double normB = Eigen::JacobiSVD<Mat>(inst.B_F_dense()).singularValues()(0);
+  EXPECT_NEAR(p.norm_B_F, normB, 1e-12 * normB);
+  const double theta = dyn::theta_hat(inst);  // its own spectral computation of ||A_F||
+  EXPECT_NEAR(p.theta_hat, theta, 1e-12 * theta);
+}
+
+TEST(ReducedPrepare, DeltasFromTheSetUpMatchTheSeparateComputations) {
+  const auto& inst = instance();
+  const auto p = cert::NetworkProblem::from(inst);
+  auto q = p;  // the same problem without what from() computed along: network_deltas recomputes
+  q.tau_L_lambda_min = q.tau_L_lambda_max = q.norm_B_F = std::numeric_limits<double>::quiet_NaN();
+  const auto d = cert::network_deltas(p), e = cert::network_deltas(q);
+  EXPECT_NEAR(d.delta1, e.delta1, 1e-11 * e.delta1);
+  EXPECT_NEAR(d.delta2, e.delta2, 1e-12 * e.delta2);
+  EXPECT_NEAR(d.delta1, dyn::spectral_radius_symmetric(p.tau_L), 1e-11 * e.delta1);
+  // the same certified omega, at a rho inside the reduced condition's reach
+  const double rho = std::min(1.0, p.alpha + d.delta1 + 0.05);
+  const auto a = cert::reduced_largest_omega(p, d, rho), b = cert::reduced_largest_omega(q, e, rho);
+  EXPECT_EQ(a.certified, b.certified);
+  EXPECT_NEAR(a.omega, b.omega, 1e-10);
+}
+
+TEST(ReducedPrepare, HandBuiltProblemsStillComputeTheirDeltas) {
+  cert::NetworkProblem p;  // no cached spectrum: network_deltas computes delta_1 itself
+  p.alpha = 0.75;
+  p.tau_L = (0.5 * Mat::Identity(3, 3)).sparseView();
+  p.B_F = Mat::Ones(3, 1).sparseView();
+  p.N = 2;
+  p.theta_hat = 0.1;
+  p.eta = [](double) { return 1.0; };
+  const auto d = cert::network_deltas(p);
+  EXPECT_NEAR(d.delta1, 0.5, 1e-14);
+  EXPECT_NEAR(d.delta2, std::sqrt(2.0) * std::sqrt(3.0), 1e-14);
+}
+
+}  // namespace
