@@ -1,4 +1,4 @@
-coevo_add_gtest(coevo_coevolution_tests SOURCES coevolution_test.cpp long_double_test.cpp LABELS unit)
+coevo_add_gtest(coevo_coevolution_tests SOURCES coevolution_test.cpp long_double_test.cpp merged_rows_test.cpp LABELS unit)
 
 # Concept misuse must fail to compile, for the concept's reason (issue 15 item 2): a target kept
 # out of `all`, built by the test through a script that checks the compiler output.

@@ -1,0 +1,87 @@
+// The loop's check of the state-dependent rows (coevolution/detail/coevolution_impl.hpp): C y
+// through the merged equal columns of C equals the plain product, and any_active gives the same
+// verdict as the slack computed with the dense rows.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "coevo/coevolution/coevolution.hpp"
+#include "coevo/coevolution/market_game.hpp"
+#include "coevo/dynamics/market_generator.hpp"
+
+namespace {
+
+using coevo::Index;
+using coevo::Mat;
+using coevo::Vec;
+namespace co = coevo::coevolution;
+
+coevo::dynamics::MarketInstance market() {
+  coevo::dynamics::MarketSettings s;
+  s.N = 3;
+  s.m = 4;
+  s.n_F = 30;
+  s.num_edges = 60;
+  s.seed = 17;
+  return coevo::dynamics::generate_market(s);
+}
+
+Vec random_vec(Index n, double lo, double hi, unsigned seed) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
+  Vec v(n);
+  for (Index i = 0; i < n; ++i) v(i) = u(g);
+  return v;
+}
+
+TEST(MergedRows, EqualColumnsOfTheStateBoundsMergeAndGiveTheSameProduct) {
+  const auto inst = market();
+  const auto game = co::make_market_game(inst, 0.7);
+  const auto& S = game.shared_constraints();
+  const auto rows = co::detail::state_dependent_rows(S);
+  ASSERT_EQ(static_cast<Index>(rows.size()), 2 * inst.n_F);  // 0 <= x+ <= xmax: 2 n_F rows
+  const auto merged = co::detail::merge_equal_columns(S, rows);
+  // +-B K with K_i = omega I: the N columns of one influencer are equal
+  EXPECT_LE(merged.Cu.cols(), inst.m);
+  EXPECT_EQ(merged.Cu.rows(), static_cast<Index>(rows.size()));
+  const Mat C = Mat(S.C);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const Vec y = random_vec(game.dimension(), -1.0, 2.0, seed);
+    Vec s = Vec::Zero(merged.Cu.cols());
+    for (Index j = 0; j < y.size(); ++j) s(merged.group[static_cast<std::size_t>(j)]) += y(j);
+    const Vec fast = merged.Cu * s;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const double plain = C.row(rows[k]).dot(y);
+      EXPECT_NEAR(fast(static_cast<Index>(k)), plain, 1e-13 * (1.0 + std::abs(plain)));
+    }
+  }
+}
+
+TEST(MergedRows, AnyActiveAgreesWithTheDenseSlack) {
+  const auto inst = market();
+  const auto game = co::make_market_game(inst, 0.7);
+  const auto& S = game.shared_constraints();
+  const auto rows = co::detail::state_dependent_rows(S);
+  const auto merged = co::detail::merge_equal_columns(S, rows);
+  const Mat C = Mat(S.C), E = Mat(S.E);
+  int active = 0, inactive = 0;
+  // y of the size that moves B K y across the bounds: some draws bind a next-state bound, some not
+  const Vec C1 = C * Vec::Ones(game.dimension());
+  double c1 = 0.0;
+  for (Index r : rows) c1 = std::max(c1, std::abs(C1(r)));
+  const double unit = inst.xmax.maxCoeff() / c1;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const Vec x = random_vec(inst.n_F, 0.0, 0.5 * inst.xmax.minCoeff(), seed);
+    const Vec y = random_vec(game.dimension(), 0.0, 0.1 * seed * unit, 100 + seed);
+    const Vec slack = S.d + E * x - C * y;
+    bool expected = false;
+    for (Index r : rows) expected = expected || slack(r) <= 1e-7 * (1 + std::abs(S.d(r) + E.row(r).dot(x)));
+    EXPECT_EQ(co::detail::any_active(S, rows, merged, y, x, 1e-7), expected) << "seed " << seed;
+    (expected ? active : inactive) += 1;
+
+  }
+  EXPECT_GT(active, 0);
+  EXPECT_GT(inactive, 0);
+}
+
+}  // namespace
