@@ -37,15 +37,21 @@ TEST(ReducedPrepare, OneRunGivesTheDenseSpectrumOfTauLAndTheNormOfAF) {
   const auto p = cert::NetworkProblem::from(inst);
   const Mat tauL = inst.alpha * Mat::Identity(inst.n_F, inst.n_F) - inst.A_F_dense();
   const auto ev = Eigen::SelfAdjointEigenSolver<Mat>(tauL, Eigen::EigenvaluesOnly).eigenvalues();
-  const double scale = ev.cwiseAbs().maxCoeff();
-  EXPECT_NEAR(p.tau_L_lambda_min, ev(0), 1e-11 * scale);
-  EXPECT_NEAR(p.tau_L_lambda_max, ev(ev.size() - 1), 1e-11 * scale);
+  // the run's guarantees (residual tolerances, Weyl): lambda_max to 1e-12 c, lambda_min to
+  // 1e-12 (alpha + c), c = the Gershgorin bound of tau_L; plus rounding
+  const double c = tauL.cwiseAbs().rowwise().sum().maxCoeff();
+  EXPECT_NEAR(p.tau_L_lambda_min, ev(0), 1e-12 * (inst.alpha + c) + 1e-15);
+  EXPECT_NEAR(p.tau_L_lambda_max, ev(ev.size() - 1), 1e-12 * c + 1e-15);
+  // ||A_F|| = max |alpha - lambda(tau_L)|: within lambda_min's guarantee of the dense SVD
   const double normA = Eigen::JacobiSVD<Mat>(inst.A_F_dense()).singularValues()(0);
-  EXPECT_NEAR(p.norm_A_F, normA, 1e-12 * normA);
+  const double tolA = 1e-12 * (inst.alpha + c) + 1e-15;
+  EXPECT_NEAR(p.norm_A_F, normA, tolA);
   const double normB = Eigen::JacobiSVD<Mat>(inst.B_F_dense()).singularValues()(0);
-  EXPECT_NEAR(p.norm_B_F, normB, 1e-12 * normB);
-  const double theta = dyn::theta_hat(inst);  // its own spectral computation of ||A_F||
-  EXPECT_NEAR(p.theta_hat, theta, 1e-12 * theta);
+  EXPECT_NEAR(p.norm_B_F, normB, 1e-13 * normB);
+  // prop:controller-omega-BMI with the dense norms, and dynamics::theta_hat (its own Lanczos run)
+  const double theta = inst.q.norm() * normA * normB;
+  EXPECT_NEAR(p.theta_hat, theta, (tolA / normA + 1e-13) * theta);
+  EXPECT_NEAR(p.theta_hat, dyn::theta_hat(inst), 1e-11 * theta);
 }
 
 TEST(ReducedPrepare, DeltasFromTheSetUpMatchTheSeparateComputations) {
