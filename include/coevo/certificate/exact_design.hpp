@@ -15,7 +15,18 @@
 //   auto r = d.solve(0.9);                               // omega*(0.9), certificate, timings
 //   auto f = d.frontier(50);                             // the (omega, rho) frontier
 //   auto m = d.rho_min(1.0);                             // smallest rho with omega = 1
+//
+// The designer is a template on its scalar S: ExactDesigner = BasicExactDesigner<double>, and
+// BasicExactDesigner<long double> runs the dense path (dense A: two-point Cholesky solves, level
+// sets, sweeps, omega*, the Riccati/LMI certificate (a) and the frequency bound (b), with the
+// rounding allowances of S) in extended precision. The sparse path (CHOLMOD, block CG and the
+// Lanczos runs with their AVX2 row kernels, coevo/linalg/) is double only by nature: the sparse
+// setup() exists for S = double only. rho_min and frontier bracket rho in double
+// (certificate/search.hpp) with h(rho) evaluated in S. Both scalars are compiled in libcoevo
+// (src/certificate/exact_design_*.cpp); the definitions are in detail/exact_design_impl.hpp, for
+// users who want another scalar.
 #pragma once
+#include <concepts>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -23,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "coevo/core/scalar_types.hpp"
 #include "coevo/core/status.hpp"
 #include "coevo/core/types.hpp"
 
@@ -32,7 +44,9 @@ namespace coevo::certificate {
 /// standing:strong_monotonicity). Must be positive on [0, 1]. The design assumes
 /// omega^2 / eta(omega) is increasing on [0, 1] (true when eta is concave in omega^2, as
 /// lambda_min of omega^2 S + D is; checked on a grid, see ExactSettings::monotonicity_checks).
-using EtaFunction = std::function<double(double)>;
+template <typename S>
+using BasicEtaFunction = std::function<S(S)>;
+using EtaFunction = BasicEtaFunction<double>;
 
 /// A constant eta (c = theta_hat / eta does not depend on omega).
 inline EtaFunction constant_eta(double eta) {
@@ -135,17 +149,18 @@ struct ExactSettings {
 /// certified Gershgorin enclosure); for a sparse A the Lanczos estimates (spectral_radius,
 /// lambda_max, lambda_min) are computed on demand: by spectral(), rho_min(), frontier(), or when a
 /// certificate or the Schur check needs more than Gershgorin proves (docs/exact-design.md section 5).
-struct SpectralInfo {
-  double spectral_radius = std::numeric_limits<double>::quiet_NaN();  ///< estimate (dense: eig)
-  double lambda_max = std::numeric_limits<double>::quiet_NaN();       ///< symmetric A only
-  double lambda_min = std::numeric_limits<double>::quiet_NaN();       ///< symmetric A only
+template <typename S>
+struct BasicSpectralInfo {
+  S spectral_radius = std::numeric_limits<S>::quiet_NaN();  ///< estimate (dense: eig)
+  S lambda_max = std::numeric_limits<S>::quiet_NaN();       ///< symmetric A only
+  S lambda_min = std::numeric_limits<S>::quiet_NaN();       ///< symmetric A only
   /// The estimates above are set (dense A: always; sparse A: once the Lanczos run was needed).
   bool estimated = false;
   /// Certified enclosure of the spectrum of a symmetric A: lambda_min_lower <= lambda_min(A) and
   /// lambda_max(A) <= lambda_max_upper (Gershgorin discs with the rounding allowance of their
   /// sums). ||A||_2 <= max(|lambda_min_lower|, |lambda_max_upper|). NaN for non-symmetric A.
-  double lambda_min_lower = std::numeric_limits<double>::quiet_NaN();
-  double lambda_max_upper = std::numeric_limits<double>::quiet_NaN();
+  S lambda_min_lower = std::numeric_limits<S>::quiet_NaN();
+  S lambda_max_upper = std::numeric_limits<S>::quiet_NaN();
   bool symmetric = false;
   bool nonnegative = false;  ///< A >= 0 entrywise (then sr = lambda_max for symmetric A)
   bool metzler = false;      ///< off-diagonal of A >= 0
@@ -153,46 +168,50 @@ struct SpectralInfo {
   double seconds = 0.0;          ///< setup (symmetry, enclosure, method choice, eta checks)
   double lanczos_seconds = 0.0;  ///< the on-demand Lanczos run (sparse A), 0 if not run
 };
+using SpectralInfo = BasicSpectralInfo<double>;
 
 /// One evaluation of h(rho).
-struct HEvaluation {
-  double rho = 0.0;
-  double h = std::numeric_limits<double>::quiet_NaN();  ///< +inf when rho <= spectral radius
-  double h_lower = std::numeric_limits<double>::quiet_NaN();  ///< bracket (level set / sweep)
-  double h_upper = std::numeric_limits<double>::quiet_NaN();
+template <typename S>
+struct BasicHEvaluation {
+  S rho = 0;
+  S h = std::numeric_limits<S>::quiet_NaN();        ///< +inf when rho <= spectral radius
+  S h_lower = std::numeric_limits<S>::quiet_NaN();  ///< bracket (level set / sweep)
+  S h_upper = std::numeric_limits<S>::quiet_NaN();
   HMethod method = HMethod::Auto;
   SolveMethod solve_method = SolveMethod::Auto;
   bool stable = false;         ///< rho > spectral radius was established by the solves
   int iterations = 0;          ///< level-set iterations, sweep evaluations or CG iterations
-  double residual = 0.0;       ///< largest relative residual of the solves (two-point)
-  double residual_abs = 0.0;   ///< largest ||B - (rho I -+ A) Y||_F (two-point)
+  S residual = 0;              ///< largest relative residual of the solves (two-point)
+  S residual_abs = 0;          ///< largest ||B - (rho I -+ A) Y||_F (two-point)
   double predicted_fill = 0.0; ///< CHOLMOD predicted nnz(L) (0 if not analyzed)
   double seconds = 0.0;
 };
+using HEvaluation = BasicHEvaluation<double>;
 
-struct ExactResult {
+template <typename S>
+struct BasicExactResult {
   Status status = Status::Unsolved;
   std::string message;
-  double rho = 0.0;
-  double omega = 0.0;  ///< omega*(rho): largest omega in [0, 1] with the frequency condition
-  double h = std::numeric_limits<double>::quiet_NaN();
+  S rho = 0;
+  S omega = 0;  ///< omega*(rho): largest omega in [0, 1] with the frequency condition
+  S h = std::numeric_limits<S>::quiet_NaN();
   /// omega backed by the certificate (<= omega; omega itself when omega* = 1 with slack).
-  double omega_certified = 0.0;
+  S omega_certified = 0;
   Backing backing = Backing::None;
   bool verified = false;
   /// (a): X of eq:LMI_test (lambda = 1) and the largest eigenvalue of the assembled LMI matrix.
-  Mat X;
-  double lambda = 1.0;
-  double lmi_max_eigenvalue = std::numeric_limits<double>::quiet_NaN();
+  MatX<S> X;
+  S lambda = 1;
+  S lmi_max_eigenvalue = std::numeric_limits<S>::quiet_NaN();
   /// (a): the rate at which the DARE was solved: rho itself, or rho' < rho when the X of rho
   /// could not be proven and a better-centred X (extra state-block slack (rho^2 - rho'^2) X) was.
-  double riccati_rho = std::numeric_limits<double>::quiet_NaN();
+  S riccati_rho = std::numeric_limits<S>::quiet_NaN();
   /// (b): certified upper bounds.
-  double spectral_radius_upper = std::numeric_limits<double>::quiet_NaN();
-  double h_upper = std::numeric_limits<double>::quiet_NaN();
+  S spectral_radius_upper = std::numeric_limits<S>::quiet_NaN();
+  S h_upper = std::numeric_limits<S>::quiet_NaN();
   std::string spectral_bound_method;
-  HEvaluation h_eval;
-  SpectralInfo spectral;
+  BasicHEvaluation<S> h_eval;
+  BasicSpectralInfo<S> spectral;
   struct Info {
     int omega_iterations = 0;
     double spectral_s = 0.0;     ///< setup: symmetry, extreme eigenvalues
@@ -202,29 +221,35 @@ struct ExactResult {
     double total_s = 0.0;
   } info;
 };
+using ExactResult = BasicExactResult<double>;
 
-struct RhoMinResult {
+template <typename S>
+struct BasicRhoMinResult {
   Status status = Status::Unsolved;
   std::string message;
-  double omega = 1.0;
-  double rho = std::numeric_limits<double>::quiet_NaN();  ///< smallest rho with the condition
-  double h = std::numeric_limits<double>::quiet_NaN();    ///< h(rho) at the returned rho
+  S omega = 1;
+  S rho = std::numeric_limits<S>::quiet_NaN();  ///< smallest rho with the condition
+  S h = std::numeric_limits<S>::quiet_NaN();    ///< h(rho) at the returned rho
   bool at_spectral_radius = false;  ///< condition holds for all rho > sr (infimum, not attained)
   int iterations = 0;               ///< h evaluations
   double seconds = 0.0;
 };
+using RhoMinResult = BasicRhoMinResult<double>;
 
-struct FrontierPoint {
-  double rho = 0.0;
-  double omega = 0.0;
-  double h = 0.0;
+template <typename S>
+struct BasicFrontierPoint {
+  S rho = 0;
+  S omega = 0;
+  S h = 0;
 };
+using FrontierPoint = BasicFrontierPoint<double>;
 
-struct FrontierResult {
+template <typename S>
+struct BasicFrontierResult {
   Status status = Status::Unsolved;
   std::string message;
-  std::vector<FrontierPoint> points;  ///< increasing rho; omega*(rho) nondecreasing
-  double rho_min_at_omega_1 = std::numeric_limits<double>::quiet_NaN();
+  std::vector<BasicFrontierPoint<S>> points;  ///< increasing rho; omega*(rho) nondecreasing
+  S rho_min_at_omega_1 = std::numeric_limits<S>::quiet_NaN();
   int h_evaluations = 0;
   /// Block Lanczos quadrature (ExactSettings::krylov_frontier): block steps taken (0 if not
   /// used) and the largest relative difference to the explicit solves at the checked points.
@@ -242,66 +267,79 @@ struct FrontierResult {
   } timing;
   double seconds = 0.0;
 };
+using FrontierResult = BasicFrontierResult<double>;
 
-/// The exact design for one network (A, B, N) and one game (theta_hat, eta).
-class ExactDesigner {
+namespace detail {
+template <typename S>
+struct ExactEngine;  // the implementation object (detail/exact_engine.hpp)
+}  // namespace detail
+
+/// The exact design for one network (A, B, N) and one game (theta_hat, eta), in scalar S.
+template <typename S>
+class BasicExactDesigner {
  public:
-  explicit ExactDesigner(ExactSettings settings = {});
-  ~ExactDesigner();
-  ExactDesigner(ExactDesigner&&) noexcept;
-  ExactDesigner& operator=(ExactDesigner&&) noexcept;
-  ExactDesigner(const ExactDesigner&) = delete;
-  ExactDesigner& operator=(const ExactDesigner&) = delete;
+  using Scalar = S;
+  using Matrix = MatX<S>;
+  using Eta = BasicEtaFunction<S>;
+
+  explicit BasicExactDesigner(ExactSettings settings = {});
+  ~BasicExactDesigner();
+  BasicExactDesigner(BasicExactDesigner&&) noexcept;
+  BasicExactDesigner& operator=(BasicExactDesigner&&) noexcept;
+  BasicExactDesigner(const BasicExactDesigner&) = delete;
+  BasicExactDesigner& operator=(const BasicExactDesigner&) = delete;
 
   /// Validates (throws coevo::invalid_input), computes spectral information, analyzes patterns.
   /// A: n x n, B: n x m (follower input matrix), N >= 1 copies in Bbar, theta_hat > 0.
-  void setup(const Mat& A, const Mat& B, int N, double theta_hat, EtaFunction eta);
-  void setup(const SpMat& A, const Mat& B, int N, double theta_hat, EtaFunction eta);
+  /// A sparse A is for S = double only (CHOLMOD, block CG, Lanczos).
+  void setup(const Matrix& A, const Matrix& B, int N, S theta_hat, Eta eta);
+  void setup(const SpMat& A, const Mat& B, int N, double theta_hat, EtaFunction eta)
+    requires std::same_as<S, double>;
   /// The same with theta_hat given as a function of ||A||_2 (e.g. ||q|| ||A|| ||B||,
   /// prop:controller-omega-BMI), evaluated once set-up knows ||A||_2: for symmetric A the Lanczos
   /// (sparse) or eigenvalue (dense) estimate max(|lambda_min|, |lambda_max|) of spectral(), so the
   /// caller needs no spectral-norm run of its own; for non-symmetric dense A a dense SVD.
-  void setup(const Mat& A, const Mat& B, int N, const std::function<double(double)>& theta_hat_of_norm_A,
-             EtaFunction eta);
+  void setup(const Matrix& A, const Matrix& B, int N, const std::function<S(S)>& theta_hat_of_norm_A, Eta eta);
   void setup(const SpMat& A, const Mat& B, int N, const std::function<double(double)>& theta_hat_of_norm_A,
-             EtaFunction eta);
+             EtaFunction eta)
+    requires std::same_as<S, double>;
   /// theta_hat in use (given to setup / set_game, or computed from ||A||_2).
-  [[nodiscard]] double theta_hat() const;
+  [[nodiscard]] S theta_hat() const;
   /// ||A||_2 as used by the setup overload above (runs the Lanczos estimate on demand).
-  [[nodiscard]] double norm_A() const;
+  [[nodiscard]] S norm_A() const;
 
   /// h(rho) = sup_{|z|=1} ||(rho z I - A)^{-1} Bbar||_2 (+inf when rho <= spectral radius).
-  [[nodiscard]] HEvaluation h(double rho);
+  [[nodiscard]] BasicHEvaluation<S> h(S rho);
   /// omega*(rho) = largest omega in [0, 1] with theta_hat omega^2 h(rho) <= eta(omega), from a
   /// given h value (no solves).
-  [[nodiscard]] double omega_star_from_h(double h_value, int* iterations = nullptr) const;
+  [[nodiscard]] S omega_star_from_h(S h_value, int* iterations = nullptr) const;
   /// omega*(rho) with its certificate (ExactSettings::certify).
-  [[nodiscard]] ExactResult solve(double rho);
+  [[nodiscard]] BasicExactResult<S> solve(S rho);
   /// Smallest rho > spectral radius with theta_hat omega^2 h(rho) <= eta(omega).
-  [[nodiscard]] RhoMinResult rho_min(double omega = 1.0);
+  [[nodiscard]] BasicRhoMinResult<S> rho_min(S omega = 1);
   /// omega*(rho) at the given rho values (sorted on output).
-  [[nodiscard]] FrontierResult frontier(std::vector<double> rhos);
+  [[nodiscard]] BasicFrontierResult<S> frontier(std::vector<S> rhos);
   /// `points` rho values between the spectral radius and rho_min(1), denser near the spectral
   /// radius (rho - sr geometric), plus rho_min(1) itself.
-  [[nodiscard]] FrontierResult frontier(int points);
+  [[nodiscard]] BasicFrontierResult<S> frontier(int points);
 
   /// Spectral information; for a sparse A the first call runs the Lanczos estimates if nothing
   /// needed them yet (so this may take one Lanczos run; the object stays logically const).
-  [[nodiscard]] const SpectralInfo& spectral() const;
+  [[nodiscard]] const BasicSpectralInfo<S>& spectral() const;
   /// The spectral information known so far without running Lanczos: always the symmetry flags and
   /// the certified enclosure [lambda_min_lower, lambda_max_upper]; the estimates only if
   /// `estimated`.
-  [[nodiscard]] const SpectralInfo& spectral_known() const;
+  [[nodiscard]] const BasicSpectralInfo<S>& spectral_known() const;
   /// Replaces theta_hat and eta (game constants) keeping everything computed from (A, B, N):
   /// e.g. setup with a provisional theta_hat, read ||A|| from spectral(), then set the real one.
   /// Validates as setup() does; forgets nothing that depends on A only.
-  void set_game(double theta_hat, EtaFunction eta);
+  void set_game(S theta_hat, Eta eta);
   [[nodiscard]] const ExactSettings& settings() const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> m_impl;
+  std::unique_ptr<detail::ExactEngine<S>> m_impl;
 };
+using ExactDesigner = BasicExactDesigner<double>;
 
 /// One-shot: omega*(rho) for (A, B, N, theta_hat, eta) with its certificate.
 [[nodiscard]] ExactResult exact_design(const Mat& A, const Mat& B, int N, double theta_hat,
@@ -325,5 +363,8 @@ class ExactDesigner {
                                       double lambda, double c, double omega, double rho,
                                       double* max_eig = nullptr, double tol = 0.0,
                                       double safety = 1.0);
+
+extern template class BasicExactDesigner<double>;
+extern template class BasicExactDesigner<long double>;
 
 }  // namespace coevo::certificate

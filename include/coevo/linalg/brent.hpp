@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace coevo::linalg {
 
@@ -11,22 +12,24 @@ namespace coevo::linalg {
 /// usually has them already); stops when the bracket is narrower than `width_tol` or after
 /// `max_iter` evaluations of f. On return *iterations (if given) is the number of evaluations and
 /// *other_end (if given) the other end of the final bracket, f(result) f(*other_end) <= 0.
-template <typename F>
-[[nodiscard]] double brent(F&& f, double a, double b, double fa, double fb, double width_tol, int max_iter,
-                           int* iterations = nullptr, double* other_end = nullptr);
+/// T is the scalar of a (double, long double, ...).
+template <typename F, typename T>
+[[nodiscard]] T brent(F&& f, T a, std::type_identity_t<T> b, std::type_identity_t<T> fa, std::type_identity_t<T> fb,
+                      std::type_identity_t<T> width_tol, int max_iter, int* iterations = nullptr,
+                      std::type_identity_t<T>* other_end = nullptr);
 
 // ---------------------------------------------------------------------------------------------
 
-template <typename F>
-double brent(F&& f, double a, double b, double fa, double fb, double width_tol, int max_iter, int* iterations,
-             double* other_end) {
+template <typename F, typename T>
+T brent(F&& f, T a, std::type_identity_t<T> b, std::type_identity_t<T> fa, std::type_identity_t<T> fb,
+        std::type_identity_t<T> width_tol, int max_iter, int* iterations, std::type_identity_t<T>* other_end) {
   // Written from the description in Brent (1973), ch. 4.
   int it = 0;
   if (other_end != nullptr) *other_end = a;
   if (iterations != nullptr) *iterations = 0;
-  if (fa == 0.0) return a;
-  if (fb == 0.0) return b;
-  double c = a, fc = fa, d = b - a, e = d;
+  if (fa == T(0)) return a;
+  if (fb == T(0)) return b;
+  T c = a, fc = fa, d = b - a, e = d;
   for (; it < max_iter; ++it) {
     if ((fb > 0) == (fc > 0)) {
       c = a;
@@ -41,24 +44,24 @@ double brent(F&& f, double a, double b, double fa, double fb, double width_tol, 
       fb = fc;
       fc = fa;
     }
-    const double tol1 = 2.0 * std::numeric_limits<double>::epsilon() * std::abs(b) + 0.5 * width_tol;
-    const double xm = 0.5 * (c - b);
-    if (std::abs(xm) <= tol1 || fb == 0.0) break;
+    const T tol1 = T(2) * std::numeric_limits<T>::epsilon() * std::abs(b) + T(0.5) * width_tol;
+    const T xm = T(0.5) * (c - b);
+    if (std::abs(xm) <= tol1 || fb == T(0)) break;
     if (std::abs(e) >= tol1 && std::abs(fa) > std::abs(fb)) {
-      double p, q, r;
-      const double s = fb / fa;
+      T p, q, r;
+      const T s = fb / fa;
       if (a == c) {
-        p = 2.0 * xm * s;
-        q = 1.0 - s;
+        p = T(2) * xm * s;
+        q = T(1) - s;
       } else {
         q = fa / fc;
         r = fb / fc;
-        p = s * (2.0 * xm * q * (q - r) - (b - a) * (r - 1.0));
-        q = (q - 1.0) * (r - 1.0) * (s - 1.0);
+        p = s * (T(2) * xm * q * (q - r) - (b - a) * (r - T(1)));
+        q = (q - T(1)) * (r - T(1)) * (s - T(1));
       }
-      if (p > 0) q = -q;
+      if (p > T(0)) q = -q;
       p = std::abs(p);
-      if (2.0 * p < std::min(3.0 * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
+      if (T(2) * p < std::min(T(3) * xm * q - std::abs(tol1 * q), std::abs(e * q))) {
         e = d;
         d = p / q;
       } else {
@@ -71,7 +74,7 @@ double brent(F&& f, double a, double b, double fa, double fb, double width_tol, 
     }
     a = b;
     fa = fb;
-    b += std::abs(d) > tol1 ? d : (xm > 0 ? tol1 : -tol1);
+    b += std::abs(d) > tol1 ? d : (xm > T(0) ? tol1 : -tol1);
     fb = f(b);
   }
   if (iterations != nullptr) *iterations = it;
