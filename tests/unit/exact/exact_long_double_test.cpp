@@ -96,7 +96,9 @@ TEST_F(ExactLongDouble, OmegaStarHAndRhoMinAgreeWithDouble) {
     EXPECT_LE(rel(rl.omega, rd.omega), 1e-12L);
     if (rl.omega < 1) ++interior;
     // The long double omega* is a root of theta omega^2 h = eta(omega) (or 1 with slack).
-    if (rl.omega < 1) EXPECT_LE(rel(static_cast<LD>(theta) * rl.omega * rl.omega * rl.h, eta_ld(rl.omega)), 1e-15L);
+    if (rl.omega < 1) {
+      EXPECT_LE(rel(static_cast<LD>(theta) * rl.omega * rl.omega * rl.h, eta_ld(rl.omega)), 1e-15L);
+    }
   }
   EXPECT_GE(interior, 3);  // the comparison is not only at omega* = 1
   for (double w : {1.0, 0.5}) {
@@ -136,9 +138,10 @@ TEST_F(ExactLongDouble, RiccatiCertificateHoldsInLongDoubleAndIndependently) {
     EXPECT_TRUE(chk.holds()) << "lambda_max(M) = " << chk.lambda_max_M << ", allowance " << chk.allowance;
     // a larger omega than omega* must fail the rigorous check
     const LD w_bad = std::min(LD(1), r.omega * LD(1.01));
-    if (r.omega < 1)
+    if (r.omega < 1) {
       EXPECT_FALSE(cc::detail::kyp_check_lmi_test<LD>(A.cast<LD>(), B.cast<LD>(), N, r.X, 1,
                                                       static_cast<LD>(theta) / eta_ld(w_bad), w_bad, rho));
+    }
   }
 }
 
