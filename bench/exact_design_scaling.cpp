@@ -166,6 +166,7 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
   std::printf("  -> backing %s, verified %d, h %.15g <= h_upper %.15g, sr_upper %.15g (%s)\n",
               cc::to_string(r.backing).c_str(), r.verified ? 1 : 0, r.h, r.h_upper,
               r.spectral_radius_upper, r.spectral_bound_method.c_str());
+  std::printf("  -> full digits: omega* %.17g h %.17g omega_certified %.17g\n", r.omega, r.h, r.omega_certified);
   std::printf("one omega*(rho) total (setup + solve) %.3f s; with the ||A_F|| for theta_hat %.3f s\n",
               t_setup + t_solve, t_setup + t_norm + t_solve);
   if (frontier_points > 0) {
@@ -175,6 +176,7 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
     std::printf("frontier (%d pts) %8.3f s   peak RSS %8.1f MB  (%d h evaluations, rho_min(1) = %.12g)\n",
                 frontier_points, t_front, peak_rss_mb(), f.h_evaluations, f.rho_min_at_omega_1);
     std::printf("  -> %s\n", f.message.c_str());
+    std::printf("  -> full digits: rho_min(1) %.17g\n", f.rho_min_at_omega_1);
     std::printf("  time split: Lanczos (sr) %.3f s, block Lanczos quadrature %.3f s, explicit solves %.3f s, "
                 "omega roots %.3f s, rest %.3f s\n",
                 f.timing.spectral_s, f.timing.krylov_s, f.timing.solves_s, f.timing.omega_s,
