@@ -63,6 +63,9 @@ TEST_P(ReferenceInstance, OmegaHAndRhoMinMatchReference) {
       // or, where that X holds only within riccati_lmi_margin (rho a hair above the spectral
       // radius: medium_n50's first row, rho - sr = 5e-4), the rigorous frequency bound
       EXPECT_TRUE(r.verified) << r.message;
+      // a certified result's message says so, and only so (it used to end "; not certified")
+      EXPECT_NE(r.message.find("; certified ("), std::string::npos) << r.message;
+      EXPECT_EQ(r.message.find("not certified"), std::string::npos) << r.message;
       EXPECT_TRUE(r.backing == cc::Backing::RiccatiLmi || r.backing == cc::Backing::FrequencyBound) << r.message;
       if (r.backing == cc::Backing::RiccatiLmi) {
         // eq:LMI_test rebuilt here with Eigen alone (theta_hat matches the reference above)

@@ -229,7 +229,7 @@ BasicExactResult<S> BasicExactDesigner<S>::solve(S rho) {
     if (ok) msg << "; certified (" << to_string(r.backing) << ") for omega <= " << r.omega_certified;
     if (ok && r.backing == Backing::RiccatiLmi && r.riccati_rho < rho)
       msg << " (X from the DARE at rho' = " << r.riccati_rho << ": the X of rho holds only within rounding)";
-    else msg << "; not certified";
+    if (!ok) msg << "; not certified";
   }
   r.message = msg.str();
   r.info.total_s = total.seconds() + r.info.spectral_s;
