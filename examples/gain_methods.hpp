@@ -2,13 +2,16 @@
 // and coevo-market --methods:
 //   per_agent  per-agent omegas K_i = omega_i Kbar_i: max-min (= the scalar design), closest to
 //              the nominal gain, max sum omega_i; the certified region for N = 2, 3 (CSV + gnuplot);
-//   matrix     the matrix gain of eq:control_opt (min ||K - Kbar||_F, signs, ||K_i|| <= C).
+//   matrix     the matrix gain of eq:control_opt (min ||K - Kbar||_F, signs, ||K_i|| <= C); with
+//              --out the entries of K, Kbar and K - Kbar (CSV i,j,value) and a heat-map gnuplot.
 // Each returns one JSON object; a non-Schur A gets the LQR pre-stabilizer H first (reported).
 // Kept out of the method registry on purpose (it is being moved; these need the general problem).
 #pragma once
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <ostream>
 #include <sstream>
 #include <string>
 
@@ -30,7 +33,7 @@ inline constexpr const char* kHelp =
 
 struct Options {
   double rho = 0.0;       ///< 0: the first rho of the 0.01 grid where the diagonal certifies omega >= 0.01
-  std::string out;        ///< region CSV / gnuplot / PNG here (empty: none)
+  std::string out;        ///< region / matrix CSV, gnuplot, PNG here (empty: none)
   bool plots = true;      ///< run gnuplot when present
   bool simulate = true;   ///< verify_gain's co-evolution run (state-dependent rows void th:stability's cover)
   bool sdp = true;        ///< verify_gain's SDP (n <= 80)
@@ -73,6 +76,41 @@ inline double grid_rho(const coevo::gain::GainModel& g, double sr) {
     if (c.ray(coevo::Vec::Ones(g.N())) >= 0.01) return rho;
   }
   return 0.0;
+}
+
+// the entries of M as CSV "i,j,value" (1-based, row-major: one scan line per row of M)
+inline void write_entries_csv(const coevo::Mat& M, std::ostream& out) {
+  out << "i,j,value\n";
+  out.precision(17);
+  for (coevo::Index i = 0; i < M.rows(); ++i)
+    for (coevo::Index j = 0; j < M.cols(); ++j) out << i + 1 << ',' << j + 1 << ',' << M(i, j) << '\n';
+}
+
+// K, Kbar and K - Kbar side by side as heat maps (x = column j, y = row i, row 1 on top), each on a
+// colour range symmetric about 0 (white) at its largest |entry|
+inline std::string matrix_gnuplot_script(const coevo::Mat& K, const coevo::Mat& Kbar, double rho) {
+  std::ostringstream g;
+  g << "set terminal pngcairo size 1500,520\nset output 'gain_matrix.png'\nset datafile separator ','\n"
+    << "set xrange [0.5:" << K.cols() + 0.5 << "]\nset yrange [" << K.rows() + 0.5 << ":0.5]\n"
+    << "set xlabel 'j'\nset ylabel 'i'\nset palette defined (-1 'blue', 0 'white', 1 'red')\n"
+    << "set multiplot layout 1,3 title 'matrix gain at rho = " << rho << "'\n";
+  g.precision(17);
+  const char* files[] = {"gain_matrix_K.csv", "gain_matrix_K_nominal.csv", "gain_matrix_K_minus_K_nominal.csv"};
+  const char* titles[] = {"K", "K_{nominal}", "K - K_{nominal}"};
+  const double amax[] = {K.cwiseAbs().maxCoeff(), Kbar.cwiseAbs().maxCoeff(), (K - Kbar).cwiseAbs().maxCoeff()};
+  for (int k = 0; k < 3; ++k) {
+    const double a = amax[k] > 0 ? amax[k] : 1.0;
+    g << "set cbrange [" << -a << ":" << a << "]\nset title '" << titles[k] << "'\n"
+      << "plot '" << files[k] << "' using 2:1:3 skip 1 with image notitle\n";
+  }
+  g << "unset multiplot\n";
+  return g.str();
+}
+
+inline void run_gnuplot(const std::filesystem::path& dir, const std::string& stem, const Options& o) {
+  if (!o.plots || std::system("command -v gnuplot > /dev/null 2>&1") != 0) return;
+  const std::string cmd = "cd '" + dir.string() + "' && gnuplot " + stem + ".gp > " + stem + ".log 2>&1";
+  if (std::system(cmd.c_str()) != 0) o.log("gnuplot failed on " + stem + ".gp (see " + stem + ".log)");
 }
 
 }  // namespace detail
@@ -137,10 +175,7 @@ inline gjson run(const std::string& name, coevo::problem::Problem pb, const Opti
       gn::write_region_csv(reg, g.N(), pts, f);
       f.close();
       coevo::cli::open_output(dir / "gain_region.gp") << gn::region_gnuplot_script(g.N(), "gain_region.csv", "gain_region.png", rho);
-      if (o.plots && std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
-        const std::string cmd = "cd '" + dir.string() + "' && gnuplot gain_region.gp > gain_region.log 2>&1";
-        if (std::system(cmd.c_str()) != 0) o.log("gnuplot failed on gain_region.gp (see gain_region.log)");
-      }
+      detail::run_gnuplot(dir, "gain_region", o);
       j["region_csv"] = (dir / "gain_region.csv").string();
     }
     std::ostringstream os;
@@ -168,6 +203,27 @@ inline gjson run(const std::string& name, coevo::problem::Problem pb, const Opti
     j["certificate"] = detail::certificate(r.certificate);
     j["message"] = r.message;
     j["verification"] = detail::verification(gn::verify_gain(g, r.K, rho, r.certificate, vs));
+    if (!o.out.empty()) {
+      const std::filesystem::path dir(o.out);
+      const coevo::Mat* mats[] = {&r.K, &g.Kbar()};
+      const char* names[] = {"gain_matrix_K.csv", "gain_matrix_K_nominal.csv"};
+      for (int k = 0; k < 2; ++k) {
+        auto f = coevo::cli::open_output(dir / names[k]);
+        detail::write_entries_csv(*mats[k], f);
+      }
+      {
+        auto f = coevo::cli::open_output(dir / "gain_matrix_K_minus_K_nominal.csv");
+        detail::write_entries_csv(r.K - g.Kbar(), f);
+      }
+      {
+        auto f = coevo::cli::open_output(dir / "gain_matrix.gp");
+        f << detail::matrix_gnuplot_script(r.K, g.Kbar(), rho);
+      }
+      detail::run_gnuplot(dir, "gain_matrix", o);
+      j["matrix_csv"] = {{"K", (dir / names[0]).string()}, {"K_nominal", (dir / names[1]).string()},
+                         {"difference", (dir / "gain_matrix_K_minus_K_nominal.csv").string()}};
+      j["matrix_gnuplot"] = (dir / "gain_matrix.gp").string();
+    }
     std::ostringstream os;
     os << "matrix at rho " << rho << ": ||K - Kbar||_F = " << r.distance << " (scalar " << r.distance_scalar << ")";
     j["summary"] = os.str();
