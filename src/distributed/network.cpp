@@ -321,6 +321,7 @@ DistributedMarket distribute(const dynamics::MarketInstance& inst, MPI_Comm comm
 }
 
 DistributedMarket generate_market(const dynamics::MarketSettings& s, MPI_Comm comm) {
+  if (s.generator == dynamics::Generator::Counter) return generate_counter_market(s, comm);
   // The generator's stream is sequential (random_connected_graph, then the samples and the
   // firms): each rank replays it whole and keeps its rows, so the instance is the same for any P.
   const dynamics::MarketInstance inst = dynamics::generate_market(s);

@@ -75,6 +75,97 @@ MarketInstance build(const MarketSettings& s, Index n_F, std::vector<std::pair<I
   return inst;
 }
 
+// The counter generator's graph (market_generator.hpp, counter (1)): draws, then rounds of
+// duplicate resolution (the smallest k keeps a repeated pair). Sorted pairs a < b.
+std::vector<std::pair<Index, Index>> counter_edges(const counter::Draws& d, Index num_edges) {
+  struct Cand {
+    std::uint64_t key;
+    Index k;
+    std::uint64_t attempt;
+  };
+  const auto n = static_cast<std::uint64_t>(d.n_F());
+  auto cand = [&](Index k, std::uint64_t t) {
+    const counter::EdgeDraw e = d.edge(k, t);
+    return Cand{static_cast<std::uint64_t>(e.a) * n + static_cast<std::uint64_t>(e.b), k, e.attempt};
+  };
+  std::vector<Cand> all;
+  all.reserve(static_cast<std::size_t>(num_edges));
+  for (Index k = 0; k < num_edges; ++k) all.push_back(cand(k, 0));
+  auto by_key = [](const Cand& x, const Cand& y) { return x.key != y.key ? x.key < y.key : x.k < y.k; };
+  for (;;) {
+    std::sort(all.begin(), all.end(), by_key);
+    // in each run of equal pairs the first (smallest k) stays, the later ones move on
+    std::vector<std::size_t> losers;
+    for (std::size_t i = 1; i < all.size(); ++i)
+      if (all[i].key == all[i - 1].key) losers.push_back(i);
+    if (losers.empty()) break;
+    for (std::size_t i : losers) all[i] = cand(all[i].k, all[i].attempt + 1);
+  }
+  std::vector<std::pair<Index, Index>> edges;
+  edges.reserve(all.size());
+  for (const Cand& c : all) edges.emplace_back(static_cast<Index>(c.key / n), static_cast<Index>(c.key % n));
+  return edges;
+}
+
+// An instance of the counter generator from its (sorted, duplicate-free) follower graph.
+MarketInstance build_counter(const MarketSettings& s, const counter::Draws& d,
+                             std::vector<std::pair<Index, Index>> edges) {
+  MarketInstance inst;
+  const Index n_F = d.n_F();
+  inst.N = s.N;
+  inst.m = s.m;
+  inst.n_F = n_F;
+  inst.alpha = s.alpha;
+  inst.seed = s.seed;
+  inst.tau_rule = to_string(s.tau_rule);
+  inst.edges = std::move(edges);
+  // (2) influencers' followers
+  std::vector<Triplet> w;
+  for (Index h = 0; h < s.m; ++h) {
+    inst.influencer_type.emplace_back(d.type_name(h));
+    for (Index f = 0; f < n_F; ++f)
+      if (d.follows(f, h)) w.emplace_back(static_cast<int>(f), static_cast<int>(h), d.weight(h));
+  }
+  inst.W_FI = SpMat(n_F, s.m);
+  inst.W_FI.setFromTriplets(w.begin(), w.end());
+  // (3), (4)
+  d.firms(inst);
+  inst.budget = inst.p.cwiseProduct(inst.upsilon).cwiseProduct(inst.varrho);
+  inst.xbar.resize(s.N, n_F);
+  for (Index i = 0; i < s.N; ++i) inst.xbar.row(i).setConstant(inst.p(i) / static_cast<double>(n_F));
+  inst.xmax = Vec::Constant(n_F, inst.xbar.col(0).sum());
+  const Network net = network_of(inst);
+  if (!net.connected()) throw invalid_input("generate_market: the follower graph is not connected (prop:stab needs a connected graph)");
+  const double lmax = symmetric_lambda_max(s.tau_rule == TauRule::Full ? net.laplacian() : net.follower_laplacian());
+  if (!(lmax > 0)) throw invalid_input("generate_market: the Laplacian has no positive eigenvalue");
+  inst.tau = s.tau_factor / counter::round_lambda(lmax);  // paper sec:case_study: tau = 1.75 / lambda_max(L)
+  // A_F = alpha I - tau L_F, B_F = tau W_FI (eq:LTI_network), entry by entry as on P ranks
+  std::vector<Index> degree(static_cast<std::size_t>(n_F), 0);
+  for (const auto& [a, b] : inst.edges) {
+    ++degree[static_cast<std::size_t>(a)];
+    ++degree[static_cast<std::size_t>(b)];
+  }
+  std::vector<Triplet> t;
+  t.reserve(2 * inst.edges.size() + static_cast<std::size_t>(n_F));
+  double gersh = 0.0;
+  for (Index f = 0; f < n_F; ++f) {
+    const double dw = d.diag_weight(f, degree[static_cast<std::size_t>(f)]);
+    t.emplace_back(static_cast<int>(f), static_cast<int>(f), inst.alpha - inst.tau * dw);
+    gersh = std::max(gersh, dw + static_cast<double>(degree[static_cast<std::size_t>(f)]));
+  }
+  for (const auto& [a, b] : inst.edges) {
+    t.emplace_back(static_cast<int>(a), static_cast<int>(b), inst.tau);
+    t.emplace_back(static_cast<int>(b), static_cast<int>(a), inst.tau);
+  }
+  inst.A_F = SpMat(n_F, n_F);
+  inst.A_F.setFromTriplets(t.begin(), t.end());
+  for (Triplet& x : w) x = Triplet(x.row(), x.col(), inst.tau * x.value());
+  inst.B_F = SpMat(n_F, s.m);
+  inst.B_F.setFromTriplets(w.begin(), w.end());
+  counter::require_gershgorin_schur(inst.alpha, inst.tau, gersh);
+  return inst;
+}
+
 }  // namespace
 
 std::optional<std::string> MarketSettings::validate() const {
@@ -94,6 +185,10 @@ std::optional<std::string> MarketSettings::validate() const {
 
 MarketInstance generate_market(const MarketSettings& s) {
   if (auto err = s.validate()) throw invalid_input("MarketSettings: " + *err);
+  if (s.generator == Generator::Counter) {
+    const counter::Draws d(s);
+    return build_counter(s, d, counter_edges(d, s.num_edges));
+  }
   Rng rng(s.seed);
   auto edges = random_connected_graph(s.n_F, s.num_edges, rng);  // (1)
   return build(s, s.n_F, std::move(edges), rng);
@@ -109,8 +204,22 @@ MarketInstance generate_market(const MarketSettings& s,
   if (auto err = t.validate()) throw invalid_input("MarketSettings: " + *err);
   std::vector<std::pair<Index, Index>> edges;
   for (auto [i, j] : follower_edges) edges.emplace_back(std::min(i, j), std::max(i, j));
+  if (s.generator == Generator::Counter) {
+    std::sort(edges.begin(), edges.end());
+    if (std::adjacent_find(edges.begin(), edges.end()) != edges.end())
+      throw invalid_input("generate_market: the follower graph has a repeated edge");
+    return build_counter(t, counter::Draws(t), std::move(edges));
+  }
   Rng rng(s.seed);
   return build(t, n_F, std::move(edges), rng);
+}
+
+std::string to_string(Generator g) { return g == Generator::Counter ? "counter" : "stream"; }
+
+Generator generator_from_string(const std::string& s) {
+  if (s == "stream") return Generator::Stream;
+  if (s == "counter") return Generator::Counter;
+  throw invalid_input("generator: expected 'stream' or 'counter', got '" + s + "'");
 }
 
 MarketInstance default_instance() { return generate_market(MarketSettings{}); }
@@ -149,3 +258,81 @@ void rebuild_dynamics(MarketInstance& inst, const Network& net) {
 }  // namespace
 
 }  // namespace coevo::dynamics
+
+namespace coevo::dynamics::counter {
+
+Draws::Draws(const MarketSettings& s)
+    : m_s(s), m_n(s.n_F), m_rng(s.seed), m_labels(m_rng, kLabelStream, s.n_F) {
+  for (Index h = 0; h < s.m; ++h) m_sigma.emplace_back(m_rng, kInfluencerStream + static_cast<std::uint64_t>(h), s.n_F);
+}
+
+EdgeDraw Draws::edge(Index k, std::uint64_t t) const {
+  const auto uk = static_cast<std::uint64_t>(k);
+  if (k < m_n - 1) {  // spanning tree: node perm(k + 1) joined to a uniformly chosen earlier one
+    const Index a = m_labels(k + 1), b = m_labels(m_rng.below(k + 1, kTreeStream, uk));
+    return {std::min(a, b), std::max(a, b), 0};
+  }
+  for (;; ++t) {  // extra edge: a uniform pair, loops skipped
+    const Index a = m_rng.below(m_n, kExtraStream, uk, 2 * t), b = m_rng.below(m_n, kExtraStream, uk, 2 * t + 1);
+    if (a != b) return {std::min(a, b), std::max(a, b), t};
+  }
+}
+
+bool Draws::follows(Index f, Index h) const {
+  return m_sigma[static_cast<std::size_t>(h)](f) < follower_count(h);
+}
+
+Index Draws::follower_count(Index h) const {
+  return std::max<Index>(1, m_n / kTypes[static_cast<std::size_t>(h % 4)].divisor);
+}
+
+double Draws::weight(Index h) const { return kTypes[static_cast<std::size_t>(h % 4)].weight; }
+
+const char* Draws::type_name(Index h) const { return kTypes[static_cast<std::size_t>(h % 4)].name; }
+
+double Draws::diag_weight(Index f, Index degree) const {
+  double dw = static_cast<double>(degree);
+  for (Index h = 0; h < m_s.m; ++h)
+    if (follows(f, h)) dw += weight(h);
+  return dw;
+}
+
+void Draws::firms(MarketInstance& inst) const {
+  const Index N = m_s.N;
+  inst.r.resize(N);
+  inst.q.resize(N);
+  inst.p.resize(N);
+  inst.upsilon.resize(N);
+  inst.varrho.resize(N);
+  for (Index i = 0; i < N; ++i) {
+    const auto ui = static_cast<std::uint64_t>(i);
+    inst.r(i) = m_rng.uniform(1.0, 2.0, kFirmStream, ui, 0);                                // R_i ~ U(1,2) I_m
+    inst.q(i) = m_rng.uniform(0.001, 0.1, kFirmStream, ui, 1);                              // Q_i ~ U(0.001,0.1) I
+    inst.p(i) = m_rng.uniform(50.0, 500.0, kFirmStream, ui, 2) * static_cast<double>(m_n);  // p_i ~ U(50,500) n_F
+    inst.upsilon(i) = m_rng.uniform(1.8, 2.25, kFirmStream, ui, 3);
+    inst.varrho(i) = m_rng.uniform(0.02, 0.08, kFirmStream, ui, 4);
+  }
+  inst.iota.resize(m_s.m);
+  for (Index j = 0; j < m_s.m; ++j) inst.iota(j) = m_rng.uniform(400.0, 2000.0, kIotaStream, static_cast<std::uint64_t>(j));
+}
+
+double round_lambda(double lambda) {
+  if (!(std::isfinite(lambda) && lambda > 0)) return lambda;
+  int e = 0;
+  const double mant = std::frexp(lambda, &e);  // lambda = mant 2^e, mant in [0.5, 1)
+  return std::ldexp(std::nearbyint(std::ldexp(mant, 30)), e - 30);
+}
+
+void require_gershgorin_schur(double alpha, double tau, double row_sum_bound) {
+  // prop:stab: the spectrum of A_F = alpha I - tau L_F lies in [alpha - tau lambda_max(L_F), alpha]
+  // and lambda_max(L_F) <= max_f sum_g |L_F(f, g)| (Gershgorin, with a rounding allowance)
+  const double g = row_sum_bound * (1.0 + 1e-12);
+  if (std::max(std::abs(alpha), std::abs(alpha - tau * g)) <= 1.0 - 1e-9) return;
+  std::ostringstream os;
+  os.precision(17);
+  os << "counter generator: A_F is not proven Schur by Gershgorin (alpha = " << alpha << ", tau = " << tau
+     << ", max row sum of |L_F| = " << row_sum_bound << "); use a smaller tau_factor or the stream generator";
+  throw invalid_input(os.str());
+}
+
+}  // namespace coevo::dynamics::counter

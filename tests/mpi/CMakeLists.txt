@@ -4,7 +4,8 @@
 if(NOT COEVO_HAS_PETSC)
   return()
 endif()
-add_executable(coevo_mpi_tests main.cpp network_test.cpp exact_design_test.cpp coevolution_test.cpp)
+add_executable(coevo_mpi_tests main.cpp network_test.cpp exact_design_test.cpp coevolution_test.cpp
+                               counter_generator_test.cpp)
 target_link_libraries(coevo_mpi_tests PRIVATE coevo::petsc coevo_test_support GTest::gtest)
 coevo_set_warnings(coevo_mpi_tests)
 # Running as root (containers, CI) needs OpenMPI's two opt-ins; --oversubscribe for P > cores.

@@ -9,11 +9,13 @@
 //   scatter(&A, &B) / nullptrs   only the root holds them; MPI_Scatterv sends each rank its rows;
 //   load(file_A, file_B)         PETSc binary files (MatLoad; written by save, any P);
 //   read_edge_lists(parts, ...)  partitioned edge lists (one file per part, any number of parts);
-//   generate_market(settings)    the influencer-market generator, replayed on every rank: the
-//                                same instance for every P and bit-identical to the one-process
-//                                dynamics::generate_market with the same seed (its random stream is
-//                                sequential, so each rank draws the whole instance and keeps its
-//                                rows: generation time and peak memory do not shrink with P).
+//   generate_market(settings)    the influencer-market generator, the same instance for every P
+//                                and bit-identical to the one-process dynamics::generate_market
+//                                with the same settings. Generator::Stream (the default) is
+//                                sequential: each rank replays the whole stream and keeps its rows
+//                                (generation time and peak memory do not shrink with P).
+//                                Generator::Counter: each rank draws only its block of edge
+//                                indices and its rows (O((n_F + |E|) / P) per rank, two exchanges).
 #pragma once
 #include <string>
 #include <vector>
@@ -111,9 +113,12 @@ struct DistributedMarket {
 /// Only `root` holds the instance (the others pass nullptr).
 [[nodiscard]] DistributedMarket scatter_market(const dynamics::MarketInstance* inst,
                                                MPI_Comm comm = PETSC_COMM_WORLD, int root = 0);
-/// The generator replayed on every rank (see the file comment): identical to
-/// dynamics::generate_market(s) for every P.
+/// The generator (see the file comment): identical to dynamics::generate_market(s) for every P;
+/// s.generator == Generator::Counter draws each rank's part only (generate_counter_market).
 [[nodiscard]] DistributedMarket generate_market(const dynamics::MarketSettings& s, MPI_Comm comm = PETSC_COMM_WORLD);
+/// The counter generator on the ranks of comm (whatever s.generator says).
+[[nodiscard]] DistributedMarket generate_counter_market(const dynamics::MarketSettings& s,
+                                                        MPI_Comm comm = PETSC_COMM_WORLD);
 
 /// Partitioned edge lists: part files, each line `i j [w]` (0-based nodes of the whole graph,
 /// followers 0..n_F-1, influencers n_F..n_F+m-1, weight 1 when omitted; `#` starts a comment).
