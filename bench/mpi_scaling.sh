@@ -4,6 +4,8 @@
 #   bash bench/mpi_scaling.sh BUILD_DIR [n_F] [|E|] [ranks...]
 # e.g. bash bench/mpi_scaling.sh build 1000000 4000000 1 2
 # Needs COEVO_WITH_PETSC=ON. Prints one line per P (and keeps the JSON in $OUT, default /tmp).
+# GENERATOR=counter (default; each rank draws its own rows) or stream (every rank replays the
+# one-process stream); STEPS (default 100) co-evolution steps, TOL (default 1e-9) their stop test.
 set -euo pipefail
 build=${1:?build directory}
 n=${2:-1000000}
@@ -12,17 +14,21 @@ shift $(( $# < 3 ? $# : 3 )) || true
 ranks=("$@")
 [ ${#ranks[@]} -eq 0 ] && ranks=(1 2)
 out=${OUT:-/tmp}
+gen=${GENERATOR:-counter}
+steps=${STEPS:-100}
+tol=${TOL:-1e-9}
 tool="$build/examples/coevo-market-mpi"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 for P in "${ranks[@]}"; do
-  json="$out/mpi_scaling_n${n}_P${P}.json"
+  json="$out/mpi_scaling_${gen}_n${n}_P${P}.json"
   /usr/bin/time -v mpiexec -n "$P" --oversubscribe --bind-to none "$tool" --followers "$n" --edges "$e" \
-      --firms 10 --influencers 10 --rho 0.8 --max-steps 100 --json --quiet > "$json" 2> "$json.time"
+      --firms 10 --influencers 10 --rho 0.8 --generator "$gen" --max-steps "$steps" --tol "$tol" --json --quiet \
+      -log_view :"$json.log" > "$json" 2> "$json.time" || [ $? -eq 2 ]  # 2: not converged in STEPS
   python3 - "$json" "$P" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1])); P = sys.argv[2]
 s = d["simulation"]
-print(f"P={P} n_F={d['instance']['n_F']} generation {d['instance']['seconds']:.2f} s, design set-up "
+print(f"P={P} n_F={d['instance']['n_F']} {d['instance']['generator']} generation {d['instance']['seconds']:.2f} s, design set-up "
       f"{d['spectral']['setup_seconds']:.2f} s (SLEPc {d['spectral']['eps_seconds']:.2f} s), omega*(0.8) "
       f"{d['design']['seconds']:.3f} s ({d['design']['cg_iterations']} CG it.), co-evolution {s['steps']} steps "
       f"{s['seconds_per_step']*1e3:.1f} ms/step, total {d['seconds']:.1f} s, peak RSS/rank "

@@ -33,6 +33,7 @@ struct Options {
   double alpha = 0.75, tau_factor = 1.75;
   std::string tau_rule = "full";
   std::string generation = "replay";
+  std::string generator = "stream";
   std::optional<double> rho;
   bool rho_min = false;
   int frontier = 0;
@@ -94,6 +95,7 @@ int run(const Options& o, const MPI_Comm comm) {
     s.tau_factor = o.tau_factor;
     s.tau_rule = coevo::dynamics::tau_rule_from_string(o.tau_rule);
     s.seed = o.seed;
+    s.generator = coevo::dynamics::generator_from_string(o.generator);
     if (o.generation == "replay") {
       market = cd::generate_market(s, comm);
     } else {  // root: rank 0 generates, the others receive their rows
@@ -116,7 +118,8 @@ int run(const Options& o, const MPI_Comm comm) {
   const double gen_s = tg.seconds();
   out["instance"] = {{"N", market.N}, {"m", market.m}, {"n_F", market.net.n()}, {"nnz_A", market.net.nnz_A()},
                      {"alpha", market.alpha}, {"tau", market.tau}, {"seed", market.seed},
-                     {"generation", o.instance.empty() ? o.generation : "file"}, {"seconds", gen_s}};
+                     {"generation", o.instance.empty() ? o.generation : "file"},
+                     {"generator", o.instance.empty() ? o.generator : "file"}, {"seconds", gen_s}};
   progress("instance ready: n_F = " + std::to_string(market.net.n()) + ", nnz(A_F) = " +
            std::to_string(static_cast<long long>(market.net.nnz_A())) + " on " + std::to_string(P) + " ranks (" +
            std::to_string(gen_s) + " s)");
@@ -230,7 +233,12 @@ int main(int argc, char** argv) {
   app.add_option("--tau-rule", o.tau_rule, "full or follower")->capture_default_str();
   app.add_option("--tau-factor", o.tau_factor, "tau = factor / lambda_max")->capture_default_str();
   app.add_option("--generation", o.generation,
-                 "replay (every rank draws the instance, keeps its rows) or root (rank 0 draws, scatters)")
+                 "replay (every rank generates, keeps its rows; with --generator counter only its rows) or root "
+                 "(rank 0 draws, scatters)")
+      ->capture_default_str();
+  app.add_option("--generator", o.generator,
+                 "stream (every rank replays the one-process stream) or counter (each rank draws its own rows: "
+                 "the same instance as coevo-market --generator counter)")
       ->capture_default_str();
   app.add_option("--rho", o.rho, "omega*(rho) with its certificate");
   app.add_flag("--rho-min", o.rho_min, "rho_min(omega = 1)");

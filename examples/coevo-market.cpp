@@ -54,7 +54,8 @@ constexpr std::string_view kTool = "coevo-market";
 
 struct Options {
   std::string max_memory;
-  std::string instance, graph, methods = "exact,reduced", out, save_instance, save_problem, tau_rule = "full", gne_method = "st";
+  std::string instance, graph, methods = "exact,reduced", out, save_instance, save_problem, tau_rule = "full", gne_method = "st",
+              generator = "stream";
   std::uint64_t seed = 2024;
   Index firms = 10, influencers = 5, followers = 100, edges = 582;
   double alpha = 0.75, tau_factor = 1.75, tol = 1e-10, omega = -1.0, rho = -1.0;
@@ -151,6 +152,7 @@ dyn::MarketInstance load(const Options& o) {
   s.tau_factor = o.tau_factor;
   s.tau_rule = dyn::tau_rule_from_string(o.tau_rule);
   s.seed = o.seed;
+  s.generator = dyn::generator_from_string(o.generator);
   if (!o.graph.empty()) {
     std::vector<std::pair<Index, Index>> e;
     for (const auto& x : dyn::read_edge_list(o.graph)) e.emplace_back(x.i, x.j);
@@ -277,6 +279,10 @@ int main(int argc, char** argv) {
   app.add_option("--followers", o.followers, "n_F, number of followers")->capture_default_str();
   app.add_option("--edges", o.edges, "|E|, follower-follower edges")->capture_default_str();
   app.add_option("--alpha", o.alpha, "susceptibility to persuasion")->capture_default_str();
+  app.add_option("--generator", o.generator,
+                 "stream (the reference instances) or counter (random numbers by index: the same instance as "
+                 "coevo-market-mpi --generator counter on any number of ranks)")
+      ->capture_default_str();
   app.add_option("--tau-rule", o.tau_rule, "full (lambda_max of the whole graph's Laplacian) or follower (L_F)")
       ->capture_default_str();
   app.add_option("--tau-factor", o.tau_factor, "tau = factor / lambda_max")->capture_default_str();
