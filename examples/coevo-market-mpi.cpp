@@ -201,6 +201,10 @@ int run(const Options& o, const MPI_Comm comm) {
   std::vector<double> all(static_cast<std::size_t>(P));
   MPI_Gather(&rss, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, 0, comm);
   out["peak_rss_bytes_per_rank"] = all;
+  const double ghosts = static_cast<double>(market.net.ghost_entries());
+  std::vector<double> all_ghosts(static_cast<std::size_t>(P));
+  MPI_Gather(&ghosts, 1, MPI_DOUBLE, all_ghosts.data(), 1, MPI_DOUBLE, 0, comm);
+  out["ghost_entries_per_rank"] = all_ghosts;
   out["seconds"] = total.seconds();
   const std::string status = converged ? "ok" : "not_converged";
   out["status"] = status;

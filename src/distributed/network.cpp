@@ -251,6 +251,14 @@ void DistributedNetwork::finish() {
   MPI_Allreduce(&my_max, &gmax, 1, MPI_LONG_LONG, MPI_MAX, m_comm);
   MPI_Allreduce(&my_nnz, &m_nnz_A, 1, MPI_DOUBLE, MPI_SUM, m_comm);
   m_max_row_terms = static_cast<Index>(gmax);
+  PMat Ad = nullptr, Ao = nullptr;
+  const PetscInt* colmap = nullptr;
+  PetscInt ghost_rows = 0, ghosts = 0;
+  if (size(m_comm) > 1) {
+    check(MatMPIAIJGetSeqAIJ(m_A.get(), &Ad, &Ao, &colmap), "MatMPIAIJGetSeqAIJ");
+    check(MatGetSize(Ao, &ghost_rows, &ghosts), "MatGetSize");
+  }
+  m_ghosts = static_cast<Index>(ghosts);
 }
 
 namespace {

@@ -79,6 +79,8 @@ class DistributedNetwork {
   [[nodiscard]] Index max_row_terms() const { return m_max_row_terms; }
   /// Stored entries of A and B, over all ranks.
   [[nodiscard]] double nnz_A() const { return m_nnz_A; }
+  /// Ghost entries of this rank: the columns of A outside its rows (values received per MatMult).
+  [[nodiscard]] Index ghost_entries() const { return m_ghosts; }
 
   /// A and B gathered on every rank (tests and small instances only: n x n sparse per rank).
   [[nodiscard]] SpMat gather_A() const;
@@ -93,6 +95,7 @@ class DistributedNetwork {
   coevo::Mat m_B_local;
   Index m_max_row_terms = 0;
   double m_nnz_A = 0.0;
+  Index m_ghosts = 0;
 };
 
 /// The influencer market distributed: the network plus, for this rank's followers, the targets
