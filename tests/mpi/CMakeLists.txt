@@ -28,6 +28,14 @@ if(COEVO_BUILD_EXAMPLES)  # the tool is defined later (examples/)
                    --followers 300 --edges 1200 --rho 0.8 --rho-min --frontier 4 --max-steps 300 --json --quiet)
   set_tests_properties(mpi.tool_np2 PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 300 PROCESSORS 2
                        PASS_REGULAR_EXPRESSION "\"backing\":\"frequency-bound\".*\"status\":\"ok\"")
+  # the counter generator: coevo-market and coevo-market-mpi on 1 and 3 ranks, the same instance
+  foreach(P IN ITEMS 1 3)
+    add_test(NAME mpi.counter_tools_np${P}
+             COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/counter_tools_test.sh $<TARGET_FILE:coevo-market>
+                     $<TARGET_FILE:coevo-market-mpi> ${COEVO_MPIEXEC} ${P})
+    set_tests_properties(mpi.counter_tools_np${P} PROPERTIES LABELS mpi ENVIRONMENT "${_mpi_env}" TIMEOUT 300
+                         PROCESSORS 2)
+  endforeach()
   add_test(NAME mpi.tool_bad_input
            COMMAND ${COEVO_MPIEXEC} -n 2 --oversubscribe --bind-to none $<TARGET_FILE:coevo-market-mpi>
                    --followers 10 --edges 3 --json --quiet)
