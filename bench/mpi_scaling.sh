@@ -22,7 +22,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 for P in "${ranks[@]}"; do
   json="$out/mpi_scaling_${gen}_n${n}_P${P}.json"
   /usr/bin/time -v mpiexec -n "$P" --oversubscribe --bind-to none "$tool" --followers "$n" --edges "$e" \
-      --firms 10 --influencers 10 --rho 0.8 --generator "$gen" --max-steps "$steps" --tol "$tol" --json --quiet \
+      --firms 10 --influencers 10 --rho 0.8 --generator "$gen" --max-steps "$steps" --tol "$tol" --time-products 50 --json --quiet \
       -log_view :"$json.log" > "$json" 2> "$json.time" || [ $? -eq 2 ]  # 2: not converged in STEPS
   python3 - "$json" "$P" <<'PY'
 import json, sys

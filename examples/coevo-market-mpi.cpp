@@ -45,6 +45,7 @@ struct Options {
   std::string pc = "jacobi";
   double cg_tol = 1e-12;
   std::string save_matrices;
+  int time_products = 0;
   bool json_out = false, quiet = false;
 };
 
@@ -129,6 +130,26 @@ int run(const Options& o, const MPI_Comm comm) {
     } catch (const cd::petsc_error& e) {
       throw coevo::cli::io_error(std::string("--save-matrices: ") + e.what());
     }
+  }
+  // ---- the kernels of the weak-scaling model (docs/distributed.md): K products with A_F, K
+  // reductions (VecDot) and K VecAXPY, each timed between barriers
+  if (o.time_products > 0) {
+    const cd::VecHandle x = cd::state_vector(market.net, 1.0), y = cd::state_vector(market.net, 0.0);
+    auto timed = [&](auto&& op) {
+      MPI_Barrier(comm);
+      coevo::Timer t;
+      for (int k = 0; k < o.time_products; ++k) op();
+      MPI_Barrier(comm);
+      return t.seconds() / o.time_products;
+    };
+    PetscScalar dot = 0;
+    const double t_mv = timed([&] { cd::check(MatMult(market.net.A(), x.get(), y.get()), "MatMult"); });
+    const double t_dot = timed([&] { cd::check(VecDot(x.get(), y.get(), &dot), "VecDot"); });
+    const double t_axpy = timed([&] { cd::check(VecAXPY(y.get(), 1e-3, x.get()), "VecAXPY"); });
+    out["kernels"] = {{"count", o.time_products}, {"matmult_seconds", t_mv}, {"dot_seconds", t_dot},
+                      {"axpy_seconds", t_axpy}};
+    progress("kernels: MatMult " + std::to_string(t_mv * 1e3) + " ms, VecDot " + std::to_string(t_dot * 1e3) +
+             " ms, VecAXPY " + std::to_string(t_axpy * 1e3) + " ms");
   }
   // ---- the design
   const bool design = o.rho || o.rho_min || o.frontier > 0;
@@ -255,6 +276,9 @@ int main(int argc, char** argv) {
   app.add_option("--pc", o.pc, "KSP preconditioner of the design's solves: jacobi, gamg, none")->capture_default_str();
   app.add_option("--cg-tol", o.cg_tol, "relative residual of the design's CG solves")->capture_default_str();
   app.add_option("--save-matrices", o.save_matrices, "write PREFIX.A.petsc and PREFIX.B.petsc (PETSc binary)");
+  app.add_option("--time-products", o.time_products,
+                 "time K products with A_F, K VecDot and K VecAXPY (the weak-scaling model's kernels)")
+      ->capture_default_str();
   app.add_flag("--json", o.json_out, "print one JSON object on stdout (rank 0)");
   app.add_flag("--quiet", o.quiet, "no progress on stderr");
   try {
