@@ -33,6 +33,7 @@ struct Options {
   double alpha = 0.75, tau_factor = 1.75;
   std::string tau_rule = "full";
   std::string generation = "replay";
+  std::string generator = "stream";
   std::optional<double> rho;
   bool rho_min = false;
   int frontier = 0;
@@ -44,6 +45,7 @@ struct Options {
   std::string pc = "jacobi";
   double cg_tol = 1e-12;
   std::string save_matrices;
+  int time_products = 0;
   bool json_out = false, quiet = false;
 };
 
@@ -94,6 +96,7 @@ int run(const Options& o, const MPI_Comm comm) {
     s.tau_factor = o.tau_factor;
     s.tau_rule = coevo::dynamics::tau_rule_from_string(o.tau_rule);
     s.seed = o.seed;
+    s.generator = coevo::dynamics::generator_from_string(o.generator);
     if (o.generation == "replay") {
       market = cd::generate_market(s, comm);
     } else {  // root: rank 0 generates, the others receive their rows
@@ -116,7 +119,8 @@ int run(const Options& o, const MPI_Comm comm) {
   const double gen_s = tg.seconds();
   out["instance"] = {{"N", market.N}, {"m", market.m}, {"n_F", market.net.n()}, {"nnz_A", market.net.nnz_A()},
                      {"alpha", market.alpha}, {"tau", market.tau}, {"seed", market.seed},
-                     {"generation", o.instance.empty() ? o.generation : "file"}, {"seconds", gen_s}};
+                     {"generation", o.instance.empty() ? o.generation : "file"},
+                     {"generator", o.instance.empty() ? o.generator : "file"}, {"seconds", gen_s}};
   progress("instance ready: n_F = " + std::to_string(market.net.n()) + ", nnz(A_F) = " +
            std::to_string(static_cast<long long>(market.net.nnz_A())) + " on " + std::to_string(P) + " ranks (" +
            std::to_string(gen_s) + " s)");
@@ -126,6 +130,26 @@ int run(const Options& o, const MPI_Comm comm) {
     } catch (const cd::petsc_error& e) {
       throw coevo::cli::io_error(std::string("--save-matrices: ") + e.what());
     }
+  }
+  // ---- the kernels of the weak-scaling model (docs/distributed.md): K products with A_F, K
+  // reductions (VecDot) and K VecAXPY, each timed between barriers
+  if (o.time_products > 0) {
+    const cd::VecHandle x = cd::state_vector(market.net, 1.0), y = cd::state_vector(market.net, 0.0);
+    auto timed = [&](auto&& op) {
+      MPI_Barrier(comm);
+      coevo::Timer t;
+      for (int k = 0; k < o.time_products; ++k) op();
+      MPI_Barrier(comm);
+      return t.seconds() / o.time_products;
+    };
+    PetscScalar dot = 0;
+    const double t_mv = timed([&] { cd::check(MatMult(market.net.A(), x.get(), y.get()), "MatMult"); });
+    const double t_dot = timed([&] { cd::check(VecDot(x.get(), y.get(), &dot), "VecDot"); });
+    const double t_axpy = timed([&] { cd::check(VecAXPY(y.get(), 1e-3, x.get()), "VecAXPY"); });
+    out["kernels"] = {{"count", o.time_products}, {"matmult_seconds", t_mv}, {"dot_seconds", t_dot},
+                      {"axpy_seconds", t_axpy}};
+    progress("kernels: MatMult " + std::to_string(t_mv * 1e3) + " ms, VecDot " + std::to_string(t_dot * 1e3) +
+             " ms, VecAXPY " + std::to_string(t_axpy * 1e3) + " ms");
   }
   // ---- the design
   const bool design = o.rho || o.rho_min || o.frontier > 0;
@@ -198,6 +222,10 @@ int run(const Options& o, const MPI_Comm comm) {
   std::vector<double> all(static_cast<std::size_t>(P));
   MPI_Gather(&rss, 1, MPI_DOUBLE, all.data(), 1, MPI_DOUBLE, 0, comm);
   out["peak_rss_bytes_per_rank"] = all;
+  const double ghosts = static_cast<double>(market.net.ghost_entries());
+  std::vector<double> all_ghosts(static_cast<std::size_t>(P));
+  MPI_Gather(&ghosts, 1, MPI_DOUBLE, all_ghosts.data(), 1, MPI_DOUBLE, 0, comm);
+  out["ghost_entries_per_rank"] = all_ghosts;
   out["seconds"] = total.seconds();
   const std::string status = converged ? "ok" : "not_converged";
   out["status"] = status;
@@ -230,7 +258,12 @@ int main(int argc, char** argv) {
   app.add_option("--tau-rule", o.tau_rule, "full or follower")->capture_default_str();
   app.add_option("--tau-factor", o.tau_factor, "tau = factor / lambda_max")->capture_default_str();
   app.add_option("--generation", o.generation,
-                 "replay (every rank draws the instance, keeps its rows) or root (rank 0 draws, scatters)")
+                 "replay (every rank generates, keeps its rows; with --generator counter only its rows) or root "
+                 "(rank 0 draws, scatters)")
+      ->capture_default_str();
+  app.add_option("--generator", o.generator,
+                 "stream (every rank replays the one-process stream) or counter (each rank draws its own rows: "
+                 "the same instance as coevo-market --generator counter)")
       ->capture_default_str();
   app.add_option("--rho", o.rho, "omega*(rho) with its certificate");
   app.add_flag("--rho-min", o.rho_min, "rho_min(omega = 1)");
@@ -243,6 +276,9 @@ int main(int argc, char** argv) {
   app.add_option("--pc", o.pc, "KSP preconditioner of the design's solves: jacobi, gamg, none")->capture_default_str();
   app.add_option("--cg-tol", o.cg_tol, "relative residual of the design's CG solves")->capture_default_str();
   app.add_option("--save-matrices", o.save_matrices, "write PREFIX.A.petsc and PREFIX.B.petsc (PETSc binary)");
+  app.add_option("--time-products", o.time_products,
+                 "time K products with A_F, K VecDot and K VecAXPY (the weak-scaling model's kernels)")
+      ->capture_default_str();
   app.add_flag("--json", o.json_out, "print one JSON object on stdout (rank 0)");
   app.add_flag("--quiet", o.quiet, "no progress on stderr");
   try {
