@@ -65,8 +65,16 @@ TEST(MatrixGain, RandomInstancesAreFeasibleAndNoWorseThanTheScalarDesign) {
         const auto c = gain::certify_gain(g, r.K, rho, cs);
         EXPECT_TRUE(c.certified) << c.message;
         EXPECT_LE(c.ratio, 1.0);
-        const auto v = gain::verify_gain(g, r.K, rho, r.certificate);
+        // eq:control_opt as printed at the returned K, solved by the in-house SDP and, where it is
+        // installed, by csdp on the same SDP (each of the 12 instances, not one)
+        gain::VerifySettings vs;
+        vs.csdp = have_csdp();
+        const auto v = gain::verify_gain(g, r.K, rho, r.certificate, vs);
         EXPECT_TRUE(v.sdp_verified) << v.message;
+        if (vs.csdp) {
+          EXPECT_TRUE(v.csdp_run) << v.message;
+          EXPECT_TRUE(v.csdp_verified) << v.csdp_message;
+        }
         EXPECT_LT(v.mi_lambda_max, 0.0) << v.message;
         EXPECT_GT(v.X_lambda_min, 0.0);
         EXPECT_TRUE(v.X_cholesky);
