@@ -26,8 +26,8 @@ constexpr std::array<InfluencerType, 4> kTypes{{{"small", 10, 1.2},
                                                 {"rising", 2, 7.5},
                                                 {"macro", 1, 12.0}}};
 
-MarketInstance build(const MarketSettings& s, Index n_F, std::vector<std::pair<Index, Index>> edges,
-                     Rng& rng) {
+// The fields both generators set the same way: sizes, alpha, seed, tau rule and the follower graph.
+MarketInstance instance_header(const MarketSettings& s, Index n_F, std::vector<std::pair<Index, Index>> edges) {
   MarketInstance inst;
   inst.N = s.N;
   inst.m = s.m;
@@ -36,6 +36,12 @@ MarketInstance build(const MarketSettings& s, Index n_F, std::vector<std::pair<I
   inst.seed = s.seed;
   inst.tau_rule = to_string(s.tau_rule);
   inst.edges = std::move(edges);
+  return inst;
+}
+
+MarketInstance build(const MarketSettings& s, Index n_F, std::vector<std::pair<Index, Index>> edges,
+                     Rng& rng) {
+  MarketInstance inst = instance_header(s, n_F, std::move(edges));
   // (2) influencers' followers
   std::vector<Triplet> w;
   for (Index h = 0; h < s.m; ++h) {
@@ -110,15 +116,8 @@ std::vector<std::pair<Index, Index>> counter_edges(const counter::Draws& d, Inde
 // An instance of the counter generator from its (sorted, duplicate-free) follower graph.
 MarketInstance build_counter(const MarketSettings& s, const counter::Draws& d,
                              std::vector<std::pair<Index, Index>> edges) {
-  MarketInstance inst;
   const Index n_F = d.n_F();
-  inst.N = s.N;
-  inst.m = s.m;
-  inst.n_F = n_F;
-  inst.alpha = s.alpha;
-  inst.seed = s.seed;
-  inst.tau_rule = to_string(s.tau_rule);
-  inst.edges = std::move(edges);
+  MarketInstance inst = instance_header(s, n_F, std::move(edges));
   // (2) influencers' followers
   std::vector<Triplet> w;
   for (Index h = 0; h < s.m; ++h) {
