@@ -241,3 +241,31 @@ TEST(MpiNetwork, PartitionRenumbersRowsConsistently) {
   }
   EXPECT_THROW((void)cd::partition(cd::generate_market(s), "metis"), coevo::invalid_input);
 }
+
+// A graph of P disconnected rings with shuffled labels: a partition into the rings has no ghosts.
+TEST(MpiNetwork, PartitionFindsTheComponents) {
+  const int P = cd::size();
+  const Index per = 120, n = per * P;
+  std::vector<Index> label(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) label[static_cast<std::size_t>(i)] = (i * 7919) % n;  // gcd(7919, n) = 1
+  std::vector<coevo::Triplet> t;
+  for (Index c = 0; c < P; ++c)
+    for (Index k = 0; k < per; ++k) {
+      const Index i = label[static_cast<std::size_t>(c * per + k)];
+      const Index j = label[static_cast<std::size_t>(c * per + (k + 1) % per)];
+      t.emplace_back(i, j, 0.1);
+      t.emplace_back(j, i, 0.1);
+      t.emplace_back(i, i, 0.5);
+    }
+  SpMat A(n, n), B(n, 1);
+  A.setFromTriplets(t.begin(), t.end());
+  for (Index i = 0; i < n; ++i) B.insert(i, 0) = 1.0;
+  auto net = cd::DistributedNetwork::from_local_copy(A, B);
+  const long long before = total_ghosts(net);
+  const auto part = cd::partition(std::move(net), "auto");
+  const long long after = total_ghosts(part);
+  if (P > 1 && part.renumbered()) {
+    EXPECT_GT(before, 0);
+    EXPECT_EQ(after, 0);
+  }
+}
