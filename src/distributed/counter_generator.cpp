@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <sstream>
+#include <string>
 
 #include "coevo/core/errors.hpp"
 #include "coevo/distributed/network.hpp"
@@ -251,7 +253,14 @@ DistributedMarket generate_counter_market(const dynamics::MarketSettings& s, MPI
   const double tau = s.tau_factor / dynamics::counter::round_lambda(lambda);
   double gmax = 0.0;
   MPI_Allreduce(&gersh, &gmax, 1, MPI_DOUBLE, MPI_MAX, comm);
-  dynamics::counter::require_gershgorin_schur(s.alpha, tau, gmax);
+  // prop:stab by Gershgorin; when it does not prove A_F Schur, the Collatz-Wielandt bound on
+  // rho(|A_F|) (DistributedNetwork::perron_bound, rigorous) decides once A_F is built
+  std::string gershgorin_failed;
+  try {
+    dynamics::counter::require_gershgorin_schur(s.alpha, tau, gmax);
+  } catch (const invalid_input& e) {
+    gershgorin_failed = e.what();  // the same on every rank (gmax, tau are)
+  }
   // A_F = alpha I - tau L_F, B_F = tau W_FI (eq:LTI_network), entry by entry as on one process
   LocalRows a = rows_with([&](Index f) { return s.alpha - tau * dw(f); }, tau);
   std::vector<std::uint64_t>().swap(incident);
@@ -266,6 +275,16 @@ DistributedMarket generate_counter_market(const dynamics::MarketSettings& s, MPI
   }
   DistributedMarket out_market;
   out_market.net = DistributedNetwork::from_local_rows(comm, n, m, std::move(a), std::move(b));
+  if (!gershgorin_failed.empty()) {
+    const double target = 1.0 - 1e-9;  // the Gershgorin test's margin
+    const double cw = out_market.net.perron_bound(target);
+    if (!(cw < target)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << gershgorin_failed << "; the Collatz-Wielandt bound rho(|A_F|) <= " << cw << " does not prove it either";
+      throw invalid_input(os.str());
+    }
+  }
   // (3), (4) and the derived data, as dynamics::generate_market computes them
   dynamics::MarketInstance firms;
   d.firms(firms);

@@ -7,8 +7,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include "coevo/certificate/detail/rho_min.hpp"
 #include "coevo/core/errors.hpp"
@@ -30,9 +32,87 @@ std::optional<std::string> DistributedExactSettings::validate() const {
     os << "certificate_margin must lie in [0, 1), got " << certificate_margin;
   else if (!(eps_tol > 0 && eps_tol < 1)) os << "eps_tol must lie in (0, 1), got " << eps_tol;
   else if (eps_max_iter < 1) os << "eps_max_iter must be >= 1, got " << eps_max_iter;
+  else if (eigen != "lanczos" && eigen != "slepc") os << "eigen must be lanczos or slepc, got '" << eigen << "'";
   else return std::nullopt;
   return os.str();
 }
+
+namespace {
+
+/// True iff every stored entry A(i, j) has a stored A(j, i) == A(i, j) (then A = A^T exactly).
+/// Local columns are looked up in this rank's rows (MatGetRow: sorted global columns); each
+/// entry in another rank's column goes to that rank as (j, i, value) (one MPI_Alltoallv), which
+/// finds it in its rows; equal counts make the matching a bijection. Collective.
+bool mirrored_entries(PMat A, MPI_Comm comm) {
+  const int P = size(comm), me = rank(comm);
+  const PetscInt* ranges = nullptr;
+  check(MatGetOwnershipRanges(A, &ranges), "MatGetOwnershipRanges");
+  const PetscInt lo = ranges[me], hi = ranges[me + 1];
+  const auto nl = static_cast<std::size_t>(hi - lo);
+  std::vector<std::size_t> ptr(nl + 1, 0);
+  std::vector<PetscInt> col;
+  std::vector<double> val;
+  for (PetscInt i = lo; i < hi; ++i) {
+    PetscInt nc = 0;
+    const PetscInt* c = nullptr;
+    const PetscScalar* v = nullptr;
+    check(MatGetRow(A, i, &nc, &c, &v), "MatGetRow");
+    col.insert(col.end(), c, c + nc);
+    val.insert(val.end(), v, v + nc);
+    check(MatRestoreRow(A, i, &nc, &c, &v), "MatRestoreRow");
+    ptr[static_cast<std::size_t>(i - lo) + 1] = col.size();
+  }
+  auto find = [&](PetscInt r, PetscInt c, double v) {  // row r (owned) has (r, c) == v
+    const auto b = col.begin() + static_cast<std::ptrdiff_t>(ptr[static_cast<std::size_t>(r - lo)]);
+    const auto e = col.begin() + static_cast<std::ptrdiff_t>(ptr[static_cast<std::size_t>(r - lo) + 1]);
+    const auto it = std::lower_bound(b, e, c);
+    return it != e && *it == c && val[static_cast<std::size_t>(it - col.begin())] == v;
+  };
+  struct Entry {
+    PetscInt r, c;
+    double v;
+  };
+  std::vector<std::vector<Entry>> out(static_cast<std::size_t>(P));
+  bool ok = true;
+  long long remote = 0;
+  for (PetscInt i = lo; i < hi && ok; ++i)
+    for (std::size_t k = ptr[static_cast<std::size_t>(i - lo)]; k < ptr[static_cast<std::size_t>(i - lo) + 1]; ++k) {
+      const PetscInt j = col[k];
+      if (j >= lo && j < hi) {
+        if (!find(j, i, val[k])) ok = false;
+      } else {
+        const int q = static_cast<int>(std::upper_bound(ranges, ranges + P + 1, j) - ranges) - 1;
+        out[static_cast<std::size_t>(q)].push_back({j, i, val[k]});
+        ++remote;
+      }
+    }
+  std::vector<int> scount(static_cast<std::size_t>(P)), rcount(static_cast<std::size_t>(P)), sdis(static_cast<std::size_t>(P)),
+      rdis(static_cast<std::size_t>(P));
+  std::vector<Entry> sbuf;
+  for (int q = 0; q < P; ++q) {
+    sdis[static_cast<std::size_t>(q)] = static_cast<int>(sbuf.size() * sizeof(Entry));
+    scount[static_cast<std::size_t>(q)] = static_cast<int>(out[static_cast<std::size_t>(q)].size() * sizeof(Entry));
+    sbuf.insert(sbuf.end(), out[static_cast<std::size_t>(q)].begin(), out[static_cast<std::size_t>(q)].end());
+    out[static_cast<std::size_t>(q)] = {};
+  }
+  MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, comm);
+  std::size_t rbytes = 0;
+  for (int q = 0; q < P; ++q) {
+    rdis[static_cast<std::size_t>(q)] = static_cast<int>(rbytes);
+    rbytes += static_cast<std::size_t>(rcount[static_cast<std::size_t>(q)]);
+  }
+  std::vector<Entry> rbuf(rbytes / sizeof(Entry));
+  MPI_Alltoallv(sbuf.data(), scount.data(), sdis.data(), MPI_BYTE, rbuf.data(), rcount.data(), rdis.data(), MPI_BYTE,
+                comm);
+  ok = ok && static_cast<long long>(rbuf.size()) == remote;
+  for (std::size_t k = 0; k < rbuf.size() && ok; ++k)
+    if (!(rbuf[k].r >= lo && rbuf[k].r < hi) || !find(rbuf[k].r, rbuf[k].c, rbuf[k].v)) ok = false;
+  int mine = ok ? 1 : 0, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_MIN, comm);
+  return all != 0;
+}
+
+}  // namespace
 
 coevo::Mat gram(const DistributedNetwork& net) {
   const coevo::Mat& Bl = net.B_local();
@@ -81,21 +161,29 @@ void DistributedDesigner::setup(const DistributedNetwork& net, int N, const std:
   d.spec = SpectralInfo{};
   d.last_rho = d.explicit_rho = d.explicit_h = kNaN;
   for (auto& sd : d.side) sd = Impl::Side{};
-  // Exact symmetry: max |A - A^T| = 0 (a difference of doubles is 0 iff they are equal).
-  // (PETSc 3.18's MatIsSymmetric on MPIAIJ crashes when a rank owns no row.)
+  // Exact symmetry: every stored entry has its mirror with an equal value (mirrored_entries, one
+  // exchange of the entries in other ranks' columns); when it says no (e.g. an explicit zero
+  // without its mirror), max |A - A^T| = 0 decides (a difference of doubles is 0 iff they are equal), which costs a
+  // matrix with the union pattern. (PETSc 3.18's MatIsSymmetric on MPIAIJ crashes when a rank
+  // owns no row.)
   double asym = 0.0;
-  {
+  if (EventScope e(events().symmetry); !mirrored_entries(net.A(), net.comm())) {
     MatHandle At;
     check(MatTranspose(net.A(), MAT_INITIAL_MATRIX, At.out()), "MatTranspose");
-    check(MatAXPY(At.get(), -1.0, net.A(), DIFFERENT_NONZERO_PATTERN), "MatAXPY");
-    PetscReal nrm = 0;
-    check(MatNorm(At.get(), NORM_INFINITY, &nrm), "MatNorm");
-    asym = nrm;
+    {
+      check(MatAXPY(At.get(), -1.0, net.A(), DIFFERENT_NONZERO_PATTERN), "MatAXPY");
+      PetscReal nrm = 0;
+      check(MatNorm(At.get(), NORM_INFINITY, &nrm), "MatNorm");
+      asym = nrm;
+    }
   }
   if (!(asym == 0.0))
     throw invalid_input("DistributedDesigner::setup: A must be exactly symmetric (n = " + std::to_string(net.n()) + ")");
   d.spec.symmetric = true;
-  d.scan();
+  {
+    EventScope e(events().scan);
+    d.scan();
+  }
   // Theorem th:stability: Gershgorin proves Schur when its interval lies in (-1, 1); otherwise
   // the SLEPc estimate decides
   if (!(std::max(std::abs(d.gersh_lo), std::abs(d.gersh_hi)) < 1.0)) {

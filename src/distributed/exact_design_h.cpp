@@ -1,6 +1,8 @@
 // The distributed designer's h(rho), spectrum and frequency certificate (docs/distributed.md,
 // docs/exact-design.md); the public methods are in exact_design.cpp.
+#include <cstdint>
 #include <sstream>
+#include <utility>
 
 #include "exact_design_impl.hpp"
 #include "coevo/core/errors.hpp"
@@ -47,15 +49,106 @@ void DistributedDesigner::Impl::scan() {
   plus_dominated = gersh_lo >= 0.0;
 }
 
+namespace {
+
+/// A start-vector entry from the original row index (the same vector for every P and partition):
+/// splitmix64 of the index mapped to [-1, 1).
+double start_entry(std::uint64_t i) {
+  std::uint64_t z = i + 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+}
+
+}  // namespace
+
+bool DistributedDesigner::Impl::lanczos(bool need_max, bool need_min, double vals[2], int& steps) {
+  // Symmetric Lanczos without reorthogonalisation (three vectors, one product and two reductions
+  // per step), one run for both ends. Loss of orthogonality only adds copies of converged Ritz
+  // values (Paige); a Ritz value theta_j with beta_k |s_kj| <= eps_tol |theta_j| has an eigenvalue
+  // of A within that distance, the same residual test as SLEPc's EPS_CONV_REL.
+  // Start: a Metzler A has a Perron eigenvector >= 0 for lambda_max, so a positive vector (1) has
+  // a large component along it; a pseudo-random vector for lambda_min.
+  const RowRange rr = net->rows();
+  const auto& orig = net->original_rows();
+  VecHandle v, vp, w;
+  check(MatCreateVecs(net->A(), v.out(), w.out()), "MatCreateVecs");
+  check(VecDuplicate(v.get(), vp.out()), "VecDuplicate");
+  {
+    PetscScalar* x = nullptr;
+    check(VecGetArray(v.get(), &x), "VecGetArray");
+    const bool ones = need_max && spec.metzler;
+    for (Index k = 0; k < rr.size(); ++k) {
+      const auto gi = static_cast<std::uint64_t>(orig.empty() ? rr.begin + k : orig[static_cast<std::size_t>(k)]);
+      x[k] = (ones ? 1.0 : 0.0) + (need_min || !ones ? start_entry(gi) : 0.0);
+    }
+    check(VecRestoreArray(v.get(), &x), "VecRestoreArray");
+  }
+  PetscReal nv = 0;
+  check(VecNormalize(v.get(), &nv), "VecNormalize");
+  if (!(nv > 0)) return false;
+  check(VecSet(vp.get(), 0.0), "VecSet");
+  std::vector<double> alpha, beta;  // T = tridiag(beta, alpha, beta)
+  const double anorm = std::max(std::abs(gersh_lo), std::abs(gersh_hi));
+  steps = 0;
+  for (int k = 0; k < s.eps_max_iter; ++k) {
+    check(MatMult(net->A(), v.get(), w.get()), "MatMult");
+    ++steps;
+    if (k > 0) check(VecAXPY(w.get(), -beta.back(), vp.get()), "VecAXPY");
+    PetscScalar a = 0;
+    check(VecDot(w.get(), v.get(), &a), "VecDot");
+    check(VecAXPY(w.get(), -a, v.get()), "VecAXPY");
+    PetscReal bn = 0;
+    check(VecNorm(w.get(), NORM_2, &bn), "VecNorm");
+    alpha.push_back(a);
+    const bool invariant = !(bn > 64.0 * kU * anorm);  // breakdown: an invariant Krylov subspace
+    const int kk = k + 1;
+    if (invariant || kk % 4 == 0 || kk == s.eps_max_iter) {
+      Eigen::Map<const coevo::Vec> d(alpha.data(), kk);
+      Eigen::Map<const coevo::Vec> e(beta.data(), kk - 1);
+      Eigen::SelfAdjointEigenSolver<coevo::Mat> es;
+      es.computeFromTridiagonal(d, e, Eigen::ComputeEigenvectors);
+      if (es.info() != Eigen::Success) return false;
+      const double bk = invariant ? 0.0 : bn;
+      auto converged = [&](Index j) {
+        const double th = es.eigenvalues()(j);
+        return bk * std::abs(es.eigenvectors()(kk - 1, j)) <= s.eps_tol * std::abs(th);
+      };
+      const bool ok_max = !need_max || converged(kk - 1), ok_min = !need_min || converged(0);
+      if (ok_max && ok_min) {
+        vals[0] = need_max ? es.eigenvalues()(kk - 1) : kNaN;
+        vals[1] = need_min ? es.eigenvalues()(0) : kNaN;
+        // a pseudo-random start at breakdown may have missed an end: only the positive start for a
+        // Metzler lambda_max is safe there (a positive eigenvector's eigenvalue is lambda_max)
+        return !invariant || (need_max && spec.metzler && !need_min) || kk == static_cast<int>(n());
+      }
+      if (invariant) return false;
+    }
+    beta.push_back(bn);
+    check(VecScale(w.get(), 1.0 / bn), "VecScale");
+    // (vp, v, w) <- (v, w, vp)
+    std::swap(vp, v);
+    std::swap(v, w);
+  }
+  return false;
+}
+
 void DistributedDesigner::Impl::ensure_spectrum() {
   if (spec.estimated) return;
   Timer t;
   double vals[2] = {kNaN, kNaN};
   int its_total = 0;
   // Gershgorin proves the sign of the spectrum (lambda_min >= 0, or lambda_max <= 0): then the
-  // spectral radius is the other end and only that one EPS run is needed (the other stays NaN)
+  // spectral radius is the other end and only that one is needed (the other stays NaN)
   const bool need_max = !(gersh_hi <= 0.0), need_min = !(gersh_lo >= 0.0);
-  for (int k = 0; k < 2; ++k) {
+  bool done = false;
+  if (s.eigen == "lanczos") {
+    EventScope e(events().lanczos);
+    done = lanczos(need_max, need_min, vals, its_total);
+    if (!done) vals[0] = vals[1] = kNaN;
+  }
+  for (int k = 0; k < 2 && !done; ++k) {
     if ((k == 0 && !need_max) || (k == 1 && !need_min)) continue;
     Handle<EPS, EPSDestroy> eps;
     check(EPSCreate(comm(), eps.out()), "EPSCreate");
@@ -213,7 +306,10 @@ HEvaluation DistributedDesigner::Impl::h(double rho) {
       return e;
     }
   }
-  two_point(rho, e);
+  {
+    EventScope ev(events().h);
+    two_point(rho, e);
+  }
   e.seconds = t.seconds();
   explicit_rho = rho;
   explicit_h = e.h;
@@ -263,6 +359,7 @@ bool DistributedDesigner::Impl::prove_lambda_max_below(double s_try) {
 }
 
 bool DistributedDesigner::Impl::frequency_certificate(double rho, ExactResult& r) {
+  EventScope ev(events().certificate);
   if (!(last_rho == rho)) {
     HEvaluation e;
     two_point(rho, e);

@@ -34,6 +34,37 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kU = linalg::kUnitRoundoff;
 using linalg::gamma_k;
 
+/// PETSc log events of the designer's own steps (-log_view): symmetry check, Gershgorin scan,
+/// Lanczos, h(rho), certificate.
+struct Events {
+  PetscLogEvent symmetry = 0, scan = 0, lanczos = 0, h = 0, certificate = 0;
+};
+inline const Events& events() {
+  static const Events e = [] {
+    Events ev;
+    PetscClassId id = 0;
+    PetscClassIdRegister("coevo design", &id);
+    PetscLogEventRegister("CoevoSymmetry", id, &ev.symmetry);
+    PetscLogEventRegister("CoevoScan", id, &ev.scan);
+    PetscLogEventRegister("CoevoLanczos", id, &ev.lanczos);
+    PetscLogEventRegister("CoevoH", id, &ev.h);
+    PetscLogEventRegister("CoevoCertificate", id, &ev.certificate);
+    return ev;
+  }();
+  return e;
+}
+/// Begins a log event here, ends it at scope exit.
+class EventScope {
+ public:
+  explicit EventScope(PetscLogEvent e) : m_e(e) { PetscLogEventBegin(m_e, 0, 0, 0, 0); }
+  ~EventScope() { PetscLogEventEnd(m_e, 0, 0, 0, 0); }
+  EventScope(const EventScope&) = delete;
+  EventScope& operator=(const EventScope&) = delete;
+
+ private:
+  PetscLogEvent m_e;
+};
+
 /// Largest eigenvalue of the symmetric positive semidefinite G (0 for an empty G), clipped at 0.
 inline double lambda_max_psd(const coevo::Mat& G) { return std::max(0.0, linalg::lambda_max_sym(G)); }
 
@@ -76,6 +107,7 @@ struct DistributedDesigner::Impl {
 
   void scan();
   void ensure_spectrum();
+  bool lanczos(bool need_max, bool need_min, double vals[2], int& steps);
   void set_scalar();
   void two_point(double rho, HEvaluation& e);
   HEvaluation h(double rho);

@@ -4,9 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <utility>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/linalg/rounding.hpp"
 
 namespace coevo::distributed {
 namespace {
@@ -259,6 +262,39 @@ void DistributedNetwork::finish() {
     check(MatGetSize(Ao, &ghost_rows, &ghosts), "MatGetSize");
   }
   m_ghosts = static_cast<Index>(ghosts);
+}
+
+double DistributedNetwork::perron_bound(double target, int max_steps) const {
+  // Collatz-Wielandt: for x > 0, rho(|A|) <= max_i (|A| x)_i / x_i, and rho(A) <= rho(|A|).
+  // fl(|A| x)_i sums at most max_row_terms nonnegative terms: the exact sum is at most
+  // fl / (1 - gamma_k); with the quotient's rounding, one factor 1 + gamma_{k+2} covers both.
+  const double inflate = 1.0 + linalg::gamma_k(static_cast<double>(m_max_row_terms) + 2.0);
+  VecHandle x, y;
+  check(MatCreateVecs(m_absA.get(), x.out(), y.out()), "MatCreateVecs");
+  check(VecSet(x.get(), 1.0), "VecSet");
+  double best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= max_steps; ++k) {
+    check(MatMult(m_absA.get(), x.get(), y.get()), "MatMult");
+    const PetscScalar* xa = nullptr;
+    const PetscScalar* ya = nullptr;
+    check(VecGetArrayRead(x.get(), &xa), "VecGetArrayRead");
+    check(VecGetArrayRead(y.get(), &ya), "VecGetArrayRead");
+    double local = 0.0;
+    for (Index i = 0; i < m_rows.size(); ++i) local = std::max(local, ya[i] / xa[i]);
+    check(VecRestoreArrayRead(y.get(), &ya), "VecRestoreArrayRead");
+    check(VecRestoreArrayRead(x.get(), &xa), "VecRestoreArrayRead");
+    double global = 0.0;
+    MPI_Allreduce(&local, &global, 1, MPI_DOUBLE, MPI_MAX, m_comm);
+    best = std::min(best, global * inflate);
+    if (best < target || k == max_steps) break;
+    // x <- (|A| + I) x / max: stays > 0 (>= x / max), the Perron vector of |A| in the limit
+    check(VecAXPY(y.get(), 1.0, x.get()), "VecAXPY");
+    PetscReal mx = 0;
+    check(VecMax(y.get(), nullptr, &mx), "VecMax");
+    check(VecScale(y.get(), 1.0 / mx), "VecScale");
+    std::swap(x, y);
+  }
+  return best;
 }
 
 namespace {

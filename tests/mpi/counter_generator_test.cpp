@@ -5,6 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <string>
+
+#include <Eigen/Dense>
 
 #include "coevo/core/errors.hpp"
 #include "coevo/distributed/network.hpp"
@@ -167,5 +170,36 @@ TEST(MpiCounterGenerator, PermutationIsABijection) {
       EXPECT_EQ(seen[static_cast<std::size_t>(y)], 0);
       seen[static_cast<std::size_t>(y)] = 1;
     }
+  }
+}
+
+TEST(MpiCounterGenerator, CollatzWielandtProvesSchurWhereGershgorinDoesNot) {
+  // tau = tau_factor / lambda_max(L_F): Gershgorin's row sums of |A_F| pass 1 for tau_factor
+  // near 1 + alpha, the spectrum does not; the generator then proves rho(A_F) < 1 by the
+  // Collatz-Wielandt bound on |A_F|. Independent check: dense eigenvalues of A_F and |A_F|.
+  auto s = counter_settings(300, 4, 7);
+  s.tau_rule = dyn::TauRule::Follower;
+  int accepted_past_gershgorin = 0;
+  for (const double factor : {1.0, 1.2, 1.4}) {
+    s.tau_factor = factor;
+    const cd::DistributedMarket dm = cd::generate_market(s);
+    const coevo::Mat A(dm.net.gather_A());
+    const double gersh = A.cwiseAbs().rowwise().sum().maxCoeff();
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> es(A, Eigen::EigenvaluesOnly), ea(A.cwiseAbs(), Eigen::EigenvaluesOnly);
+    const double rho = es.eigenvalues().cwiseAbs().maxCoeff(), rho_abs = ea.eigenvalues().maxCoeff();
+    EXPECT_LT(rho, 1.0) << factor;
+    EXPECT_LT(rho_abs, 1.0) << factor;
+    const double cw = dm.net.perron_bound(0.0, 400);  // target 0: all 400 steps, the best bound
+    EXPECT_GE(cw, rho_abs * (1 - 1e-14)) << factor;   // an upper bound on rho(|A_F|) ...
+    EXPECT_LE(cw, gersh * (1 + 1e-12)) << factor;     // ... never above Gershgorin (x = 1)
+    if (gersh > 1.0) ++accepted_past_gershgorin;
+  }
+  EXPECT_GE(accepted_past_gershgorin, 1);  // the fallback was needed at least once
+  s.tau_factor = 1.9;  // lambda_min(A_F) ~ 0.75 - 1.9 < -1: not Schur, refused with both bounds named
+  try {
+    (void)cd::generate_market(s);
+    ADD_FAILURE() << "tau_factor 1.9 accepted";
+  } catch (const coevo::invalid_input& e) {
+    EXPECT_NE(std::string(e.what()).find("Collatz-Wielandt"), std::string::npos) << e.what();
   }
 }

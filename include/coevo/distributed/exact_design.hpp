@@ -36,8 +36,11 @@ struct DistributedExactSettings {
   int monotonicity_checks = 16;
   bool certify = true;       ///< solve(): the frequency-bound certificate (b)
   double certificate_margin = 1e-6;
-  double eps_tol = 1e-13;    ///< SLEPc EPS tolerance for lambda_max(A), lambda_min(A)
-  int eps_max_iter = 3000;
+  double eps_tol = 1e-13;    ///< relative residual of the lambda_max(A), lambda_min(A) estimates
+  int eps_max_iter = 3000;   ///< Lanczos steps, or SLEPc EPS restarts
+  /// "lanczos": one plain Lanczos run for both ends (SLEPc when it does not converge), "slepc":
+  /// SLEPc Krylov-Schur per end (command-line -eps_* options apply)
+  std::string eigen = "lanczos";
   bool verbose = false;
   std::ostream* log = nullptr;  ///< standard output when null, rank 0 only
   std::function<bool(const certificate::HEvaluation&)> callback;

@@ -93,6 +93,12 @@ class DistributedNetwork {
   [[nodiscard]] VecHandle to_original(PVec v) const;
   [[nodiscard]] VecHandle from_original(PVec v) const;
 
+  /// Collective: a rigorous upper bound on rho(|A|) >= rho(A), the Collatz-Wielandt bound
+  /// max_i (|A| x)_i / x_i for x > 0 (rounded up), x from power steps with |A| + I from x = 1
+  /// (Gershgorin's max row sum is x = 1). Stops at the first bound below `target` or after
+  /// `max_steps` steps; returns the smallest bound seen.
+  [[nodiscard]] double perron_bound(double target, int max_steps = 200) const;
+
   /// A and B gathered on every rank (tests and small instances only: n x n sparse per rank).
   [[nodiscard]] SpMat gather_A() const;
   [[nodiscard]] SpMat gather_B() const;
