@@ -212,3 +212,41 @@ TEST(MpiExact, BadInputIsRejected) {
   EXPECT_THROW(d.setup(net, 2, 1.0, cc::constant_eta(1.0)), coevo::invalid_input);
   EXPECT_THROW(d.solve(0.9), coevo::invalid_input);  // not set up
 }
+
+TEST(MpiExact, LanczosFindsBothEndsOfAnIndefiniteSpectrum) {
+  // A symmetric A with both signs off the diagonal and a spectrum around 0 (not Metzler, no sign
+  // proven by Gershgorin): one Lanczos run for lambda_max and lambda_min, against dense
+  // eigenvalues and against SLEPc's Krylov-Schur (eigen = "slepc").
+  const Index n = 240;
+  std::vector<coevo::Triplet> t;
+  for (Index i = 0; i < n; ++i) {
+    const double sgn = (i % 3 == 0) ? -1.0 : 1.0;
+    t.emplace_back(i, i, 0.2 * std::sin(0.7 * static_cast<double>(i)));
+    for (const Index j : {(i + 1) % n, (i + 17) % n}) {
+      t.emplace_back(i, j, 0.12 * sgn);
+      t.emplace_back(j, i, 0.12 * sgn);
+    }
+  }
+  coevo::SpMat A(n, n), B(n, 2);
+  A.setFromTriplets(t.begin(), t.end());
+  for (Index i = 0; i < n; ++i) B.insert(i, i % 2) = 1.0;
+  const auto net = cd::DistributedNetwork::from_local_copy(A, B);
+  Eigen::SelfAdjointEigenSolver<coevo::Mat> es{coevo::Mat(A), Eigen::EigenvaluesOnly};
+  const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(n - 1);
+  ASSERT_LT(lmin, 0.0);
+  ASSERT_GT(lmax, 0.0);
+  for (const std::string eigen : {"lanczos", "slepc"}) {
+    cd::DistributedExactSettings s;
+    s.eigen = eigen;
+    cd::DistributedDesigner d(s);
+    d.setup(net, 3, 1.0, cc::constant_eta(1.0));
+    const auto& sp = d.spectral();
+    EXPECT_LE(rel(sp.lambda_max, lmax), 1e-12) << eigen;
+    EXPECT_LE(rel(sp.lambda_min, lmin), 1e-12) << eigen;
+    EXPECT_LE(rel(sp.spectral_radius, std::max(-lmin, lmax)), 1e-12) << eigen;
+    EXPECT_GT(sp.lanczos_iterations, 0) << eigen;
+  }
+  cd::DistributedExactSettings bad;
+  bad.eigen = "arnoldi";
+  EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+}
