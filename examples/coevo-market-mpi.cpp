@@ -44,6 +44,7 @@ struct Options {
   int max_steps = 1000;
   std::string pc = "jacobi";
   double cg_tol = 1e-12;
+  std::string h_solver = "ksp", eigen = "lanczos";
   std::string save_matrices, save_instance, load_instance;
   std::string partition = "none";
   int time_products = 0;
@@ -188,6 +189,8 @@ int run(const Options& o, const MPI_Comm comm) {
     cd::DistributedExactSettings ds;
     ds.pc = o.pc;
     ds.cg_tol = o.cg_tol;
+    ds.h_solver = o.h_solver;
+    ds.eigen = o.eigen;
     cd::DistributedDesigner d(ds);
     coevo::Timer ts;
     const auto red = cd::reduced_instance(market);
@@ -305,6 +308,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-steps", o.max_steps, "maximum co-evolution steps")->capture_default_str();
   app.add_option("--pc", o.pc, "KSP preconditioner of the design's solves: jacobi, gamg, none")->capture_default_str();
   app.add_option("--cg-tol", o.cg_tol, "relative residual of the design's CG solves")->capture_default_str();
+  app.add_option("--h-solver", o.h_solver, "the design's solves: ksp (per column) or block-cg")->capture_default_str();
+  app.add_option("--eigen", o.eigen, "extreme eigenvalues of A_F: lanczos (one run, SLEPc fallback) or slepc")
+      ->capture_default_str();
   app.add_option("--save-matrices", o.save_matrices, "write PREFIX.A.petsc and PREFIX.B.petsc (PETSc binary)");
   app.add_option("--save-instance", o.save_instance,
                  "write the whole market as PREFIX.market, PREFIX.{A,B,x}.petsc (readable with --load-instance, any P)");

@@ -25,6 +25,8 @@ std::optional<std::string> DistributedExactSettings::validate() const {
   if (!(cg_tol > 0 && cg_tol < 1)) os << "cg_tol must lie in (0, 1), got " << cg_tol;
   else if (cg_max_iter < 1) os << "cg_max_iter must be >= 1, got " << cg_max_iter;
   else if (pc != "jacobi" && pc != "gamg" && pc != "none") os << "pc must be jacobi, gamg or none, got '" << pc << "'";
+  else if (h_solver != "ksp" && h_solver != "block-cg") os << "h_solver must be ksp or block-cg, got '" << h_solver << "'";
+  else if (h_solver == "block-cg" && pc == "gamg") os << "h_solver block-cg takes pc jacobi or none, not gamg";
   else if (!(root_tol > 0 && root_tol < 1)) os << "root_tol must lie in (0, 1), got " << root_tol;
   else if (root_max_iter < 1) os << "root_max_iter must be >= 1, got " << root_max_iter;
   else if (monotonicity_checks < 0) os << "monotonicity_checks must be >= 0, got " << monotonicity_checks;

@@ -213,6 +213,19 @@ void DistributedDesigner::Impl::two_point(double rho, HEvaluation& e) {
         sd.y.push_back(std::move(v));
       }
     }
+    if (s.h_solver == "block-cg") {
+      const int got = block_cg(k, rho, e);  // 1 solved, 0 lost rank (sd.y = its iterate), -1 indefinite
+      if (got < 0) {
+        ok = false;
+        break;
+      }
+      if (got > 0) {
+        rel = std::max(rel, sd.res_fro / bn);
+        absr = std::max(absr, sd.res_fro);
+        worst = std::max(worst, std::sqrt(lambda_max_psd(sd.gram)));
+        continue;
+      }
+    }
     VecHandle r, t, ay;
     check(VecDuplicate(b[0].get(), r.out()), "VecDuplicate");
     check(VecDuplicate(b[0].get(), t.out()), "VecDuplicate");
@@ -277,13 +290,156 @@ void DistributedDesigner::Impl::two_point(double rho, HEvaluation& e) {
     e.stable = false;
     e.h = e.h_lower = e.h_upper = kInf;
     last_rho = kNaN;
-    for (auto& sd : side) sd.y.clear();  // no warm start from an indefinite run
+    for (auto& sd : side) {  // no warm start from an indefinite run
+      sd.y.clear();
+      sd.y_local.resize(0, 0);
+    }
     return;
   }
   e.stable = true;
   e.h = std::sqrt(static_cast<double>(N)) * worst;  // ||M Bbar|| = sqrt(N) ||M B||
   e.h_lower = e.h_upper = e.h;
   last_rho = rho;
+}
+
+int DistributedDesigner::Impl::block_cg(int k, double rho, HEvaluation& e) {
+  // Block CG (O'Leary) for P Y = B, P = rho I -+ A (the current operator), Jacobi-preconditioned:
+  //   Z = D^{-1} R, S = Z + S beta, Q = P S (one MatMatMult, MPIAIJ x MPIDense: A read once for
+  //   the m columns), alpha = (S^T Q)^{-1} (Z^T R), Y += S alpha, R -= Q alpha,
+  //   beta = (Z^T R)_old^{-1} (Z^T R)_new;
+  // the m x m products and the column norms in one MPI_Allreduce per reduction point. Stops when
+  // every ||r_j|| <= cg_tol ||b_j|| (as the KSP path). S^T Q with a negative eigenvalue: P is
+  // indefinite (-1); S^T Q near singular (columns converged or dependent): 0, and the per-column
+  // KSP continues from the iterate.
+  Side& sd = side[k];
+  const Index nl = net->rows().size(), mm = m();
+  const coevo::Mat& Bl = net->B_local();
+  auto allreduce = [&](coevo::Mat& M) {
+    coevo::Mat out(M.rows(), M.cols());
+    MPI_Allreduce(M.data(), out.data(), static_cast<int>(M.size()), MPI_DOUBLE, MPI_SUM, comm());
+    M = std::move(out);
+  };
+  MatHandle S, Q;
+  check(MatCreateDense(comm(), static_cast<PetscInt>(nl), PETSC_DECIDE, static_cast<PetscInt>(n()),
+                       static_cast<PetscInt>(mm), nullptr, S.out()),
+        "MatCreateDense");
+  bool have_q = false;
+  auto product = [&](const coevo::Mat& X, PMat M, MatHandle& out, bool& have) -> coevo::Mat {
+    PetscScalar* a = nullptr;
+    PetscInt lda = 0;
+    check(MatDenseGetLDA(S.get(), &lda), "MatDenseGetLDA");
+    check(MatDenseGetArray(S.get(), &a), "MatDenseGetArray");
+    for (Index j = 0; j < mm; ++j)
+      Eigen::Map<coevo::Vec>(a + j * lda, nl) = X.col(j);
+    check(MatDenseRestoreArray(S.get(), &a), "MatDenseRestoreArray");
+    if (have) {
+      ::Mat c = out.get();
+      check(MatMatMult(M, S.get(), MAT_REUSE_MATRIX, PETSC_DEFAULT, &c), "MatMatMult");
+    } else {
+      check(MatMatMult(M, S.get(), MAT_INITIAL_MATRIX, PETSC_DEFAULT, out.out()), "MatMatMult");
+    }
+    have = true;
+    const PetscScalar* q = nullptr;
+    PetscInt ldq = 0;
+    check(MatDenseGetLDA(out.get(), &ldq), "MatDenseGetLDA");
+    check(MatDenseGetArrayRead(out.get(), &q), "MatDenseGetArrayRead");
+    coevo::Mat Y(nl, mm);
+    for (Index j = 0; j < mm; ++j) Y.col(j) = Eigen::Map<const coevo::Vec>(q + j * ldq, nl);
+    check(MatDenseRestoreArrayRead(out.get(), &q), "MatDenseRestoreArrayRead");
+    return Y;
+  };
+  coevo::Vec dinv = coevo::Vec::Ones(nl);
+  if (s.pc == "jacobi") {
+    VecHandle dg;
+    check(MatCreateVecs(P.get(), dg.out(), nullptr), "MatCreateVecs");
+    check(MatGetDiagonal(P.get(), dg.get()), "MatGetDiagonal");
+    const PetscScalar* d = nullptr;
+    check(VecGetArrayRead(dg.get(), &d), "VecGetArrayRead");
+    int bad = 0, anybad = 0;
+    for (Index i = 0; i < nl; ++i) {
+      if (!(d[i] > 0)) bad = 1;
+      else dinv(i) = 1.0 / d[i];
+    }
+    check(VecRestoreArrayRead(dg.get(), &d), "VecRestoreArrayRead");
+    MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, comm());
+    if (anybad) return -1;  // a diagonal entry <= 0: P is not positive definite
+  }
+  coevo::Mat X = (sd.y_local.rows() == nl && sd.y_local.cols() == mm) ? sd.y_local : coevo::Mat::Zero(nl, mm);
+  coevo::Mat bn2 = Bl.colwise().squaredNorm();
+  allreduce(bn2);
+  coevo::Mat R = Bl - product(X, P.get(), Q, have_q);
+  coevo::Mat Z, Sl, ZR_old;
+  auto to_columns = [&] {  // the iterate into sd.y for the per-column KSP
+    for (Index j = 0; j < mm; ++j) {
+      PetscScalar* a = nullptr;
+      check(VecGetArray(sd.y[static_cast<std::size_t>(j)].get(), &a), "VecGetArray");
+      Eigen::Map<coevo::Vec>(a, nl) = X.col(j);
+      check(VecRestoreArray(sd.y[static_cast<std::size_t>(j)].get(), &a), "VecRestoreArray");
+    }
+  };
+  const double tol2 = s.cg_tol * s.cg_tol;
+  bool converged = false;
+  for (int it = 0; it <= s.cg_max_iter; ++it) {
+    Z = dinv.asDiagonal() * R;
+    coevo::Mat red(mm, mm + 1);  // [Z^T R, column norms of R]
+    red.leftCols(mm) = Z.transpose() * R;
+    red.col(mm) = R.colwise().squaredNorm().transpose();
+    allreduce(red);
+    converged = true;
+    for (Index j = 0; j < mm; ++j)
+      if (!(red(j, mm) <= tol2 * bn2(0, j))) converged = false;
+    if (converged || it == s.cg_max_iter) break;
+    const coevo::Mat ZR = 0.5 * (red.leftCols(mm) + red.leftCols(mm).transpose());
+    if (it == 0) {
+      Sl = Z;
+    } else {
+      Eigen::LDLT<coevo::Mat> f(ZR_old);
+      if (f.info() != Eigen::Success) {
+        to_columns();
+        return 0;
+      }
+      Sl = Z + Sl * f.solve(ZR);
+    }
+    const coevo::Mat Ql = product(Sl, P.get(), Q, have_q);
+    coevo::Mat SQ = Sl.transpose() * Ql;
+    allreduce(SQ);
+    SQ = 0.5 * (SQ + SQ.transpose()).eval();
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> es(SQ, Eigen::EigenvaluesOnly);
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff(), low = es.eigenvalues()(0);
+    if (low < -1e3 * kU * top) return -1;  // negative curvature: P is indefinite
+    if (!(low > 1e-12 * top)) {             // S has lost rank: deflation by the per-column KSP
+      to_columns();
+      return 0;
+    }
+    const coevo::Mat alpha = SQ.llt().solve(ZR);
+    X += Sl * alpha;
+    R -= Ql * alpha;
+    ZR_old = ZR;
+    e.iterations += static_cast<int>(mm);
+  }
+  if (!converged) {
+    to_columns();
+    return 0;  // the per-column KSP reports its own reason
+  }
+  // the true residual R = B - P Y and its allowance gamma_{k+3} (|B| + rho |Y| + |A| |Y|), one
+  // product each (as the per-column path, column by column)
+  const coevo::Mat Rt = Bl - product(X, P.get(), Q, have_q);
+  MatHandle Q2;
+  bool have_q2 = false;
+  const coevo::Mat absX = X.cwiseAbs();
+  const coevo::Mat ay = product(absX, net->abs_A(), Q2, have_q2) + std::abs(rho) * absX + Bl.cwiseAbs();
+  coevo::Mat sums(1, 3);
+  sums << Rt.squaredNorm(), ay.squaredNorm(), 0.0;
+  coevo::Mat G = X.transpose() * X;
+  allreduce(sums);
+  allreduce(G);
+  sd.gram = 0.5 * (G + G.transpose());
+  sd.y_fro2 = sd.gram.trace();
+  sd.res_fro = std::sqrt(sums(0, 0));
+  sd.res_err = gamma_k(static_cast<double>(net->max_row_terms()) + 3.0) * std::sqrt(sums(0, 1));
+  sd.valid = true;
+  sd.y_local = std::move(X);
+  return 1;
 }
 
 HEvaluation DistributedDesigner::Impl::h(double rho) {
@@ -365,9 +521,9 @@ bool DistributedDesigner::Impl::frequency_certificate(double rho, ExactResult& r
     two_point(rho, e);
     if (!e.stable) return false;
   }
-  const Side sm = {{}, side[0].gram, side[0].y_fro2, side[0].res_fro, side[0].res_err, side[0].valid};
+  const Side sm = {{}, {}, side[0].gram, side[0].y_fro2, side[0].res_fro, side[0].res_err, side[0].valid};
   const Side sp = plus_dominated ? Side{}
-                                 : Side{{}, side[1].gram, side[1].y_fro2, side[1].res_fro, side[1].res_err, side[1].valid};
+                                 : Side{{}, {}, side[1].gram, side[1].y_fro2, side[1].res_fro, side[1].res_err, side[1].valid};
   // rigorous spectral enclosure: Gershgorin, tightened for a Metzler A by the M-matrix test
   double lmax_upper = gersh_hi, lmin_lower = gersh_lo;
   std::string how_max = "Gershgorin", how_min = "Gershgorin";

@@ -90,6 +90,7 @@ struct DistributedDesigner::Impl {
   double b_fro = 0.0;
   struct Side {
     std::vector<VecHandle> y;
+    coevo::Mat y_local;  // block CG: this rank's rows of Y (warm start)
     coevo::Mat gram;
     double y_fro2 = 0.0;
     double res_fro = 0.0, res_err = 0.0;
@@ -110,6 +111,10 @@ struct DistributedDesigner::Impl {
   bool lanczos(bool need_max, bool need_min, double vals[2], int& steps);
   void set_scalar();
   void two_point(double rho, HEvaluation& e);
+  /// Block CG for (rho I -+ A) Y = B on side k: 1 solved (the side's Gram, residual and
+  /// allowance set), 0 when the block Gram matrix loses rank (the caller runs the per-column KSP
+  /// from sd.y, set to the block iterate), -1 when P is indefinite.
+  int block_cg(int k, double rho, HEvaluation& e);
   HEvaluation h(double rho);
   bool prove_lambda_max_below(double s_try);
   bool frequency_certificate(double rho, ExactResult& r);

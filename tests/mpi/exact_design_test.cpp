@@ -250,3 +250,45 @@ TEST(MpiExact, LanczosFindsBothEndsOfAnIndefiniteSpectrum) {
   bad.eigen = "arnoldi";
   EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
 }
+
+TEST(MpiExact, BlockCgMatchesPerColumnKsp) {
+  // h_solver = "block-cg" against the per-column KSP path (and against the one-process designer)
+  // on the same instance: h, omega*, the certificate, rho_min; near the spectral radius (many
+  // iterations), far from it, and below it (+inf). Counts: the block path's products.
+  Pair p;
+  set_up(p, 1500, 2024);
+  const coevo::dynamics::MarketInstance red = cd::reduced_instance(p.market);
+  cd::DistributedExactSettings bs;
+  bs.cg_tol = 1e-14;
+  bs.h_solver = "block-cg";
+  cd::DistributedDesigner blk(bs);
+  blk.setup(p.market.net, static_cast<int>(p.market.N),
+            [red](double nA) { return coevo::dynamics::theta_hat(red, nA); }, coevo::dynamics::eta_function(red));
+  const double sr = p.dist.spectral().spectral_radius;
+  for (double rho : {sr + 1e-5, sr + 1e-3, sr + 0.05, 0.99}) {
+    const cc::ExactResult a = p.dist.solve(rho);
+    const cc::ExactResult b = blk.solve(rho);
+    const cc::ExactResult c = p.one.solve(rho);
+    ASSERT_EQ(b.status, coevo::Status::Solved) << b.message;
+    EXPECT_LE(rel(b.h, a.h), 1e-10) << rho;
+    EXPECT_LE(rel(b.h, c.h), 1e-10) << rho;
+    EXPECT_LE(rel(b.omega, a.omega), 1e-10) << rho;
+    EXPECT_EQ(b.verified, a.verified) << a.message << " | " << b.message;
+    if (a.verified) {
+      EXPECT_GE(b.h_upper, b.h);
+      EXPECT_LE(rel(b.h_upper, a.h_upper), 1e-8) << rho;
+      EXPECT_LE(rel(b.omega_certified, a.omega_certified), 1e-8) << rho;
+    }
+    EXPECT_GT(b.h_eval.iterations, 0);
+  }
+  EXPECT_FALSE(blk.h(0.5 * sr).h < std::numeric_limits<double>::infinity());
+  const auto ra = p.dist.rho_min(1.0), rb = blk.rho_min(1.0);
+  ASSERT_EQ(rb.status, coevo::Status::Solved) << rb.message;
+  EXPECT_LE(rel(rb.rho, ra.rho), 1e-10);
+  cd::DistributedExactSettings bad = bs;
+  bad.pc = "gamg";
+  EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+  bad.pc = "jacobi";
+  bad.h_solver = "pipelined";
+  EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+}

@@ -31,6 +31,10 @@ struct DistributedExactSettings {
   double cg_tol = 1e-12;     ///< KSP relative residual per column, ||r_j|| <= cg_tol ||b_j||
   int cg_max_iter = 20000;
   std::string pc = "jacobi";  ///< "jacobi", "gamg" or "none"
+  /// h(rho)'s solves: "ksp" (one PETSc CG per column of B) or "block-cg" (block CG over the m
+  /// columns: one MatMatMult per iteration, m x m reductions; per-column KSP from its iterate when
+  /// the block Gram matrix loses rank; Jacobi or no preconditioner, not GAMG)
+  std::string h_solver = "ksp";
   double root_tol = 1e-15;   ///< rho_min: relative tolerance on rho (as ExactSettings::root_tol)
   int root_max_iter = 200;
   int monotonicity_checks = 16;
