@@ -303,14 +303,13 @@ void DistributedDesigner::Impl::two_point(double rho, HEvaluation& e) {
 }
 
 int DistributedDesigner::Impl::block_cg(int k, double rho, HEvaluation& e) {
-  // Block CG (O'Leary) for P Y = B, P = rho I -+ A (the current operator), Jacobi-preconditioned:
-  //   Z = D^{-1} R, S = Z + S beta, Q = P S (one MatMatMult, MPIAIJ x MPIDense: A read once for
-  //   the m columns), alpha = (S^T Q)^{-1} (Z^T R), Y += S alpha, R -= Q alpha,
-  //   beta = (Z^T R)_old^{-1} (Z^T R)_new;
-  // the m x m products and the column norms in one MPI_Allreduce per reduction point. Stops when
-  // every ||r_j|| <= cg_tol ||b_j|| (as the KSP path). S^T Q with a negative eigenvalue: P is
-  // indefinite (-1); S^T Q near singular (columns converged or dependent): 0, and the per-column
-  // KSP continues from the iterate.
+  // Breakdown-free block CG (Ji and Li) for P Y = B, P = rho I -+ A (the current operator),
+  // Jacobi-preconditioned: Z = D^{-1} R, S = orth(Z - S (S^T Q)^{-1} Q^T Z) (rank-revealing, so
+  // dependent or converged columns drop out), Q = P S (one MatMatMult, MPIAIJ x MPIDense),
+  // alpha = (S^T Q)^{-1} S^T R, Y += S alpha, R -= Q alpha; three MPI_Allreduce of m x m blocks
+  // per iteration. Stops when every ||r_j|| <= cg_tol ||b_j|| (as the KSP path). S^T Q with a
+  // negative eigenvalue: P is indefinite (-1); singular S^T Q or no progress: 0, and the
+  // per-column KSP continues from the iterate.
   Side& sd = side[k];
   const Index nl = net->rows().size(), mm = m();
   const coevo::Mat& Bl = net->B_local();
@@ -368,8 +367,9 @@ int DistributedDesigner::Impl::block_cg(int k, double rho, HEvaluation& e) {
   coevo::Mat bn2 = Bl.colwise().squaredNorm();
   allreduce(bn2);
   coevo::Mat R = Bl - product(X, P.get(), Q, have_q);
-  coevo::Mat Z, Sl, ZR_old;
+  coevo::Mat Z, Sl, Ql, SQ;
   auto to_columns = [&] {  // the iterate into sd.y for the per-column KSP
+    if (auto* o = out()) *o << "block CG: the block lost rank, per-column KSP from its iterate\n";
     for (Index j = 0; j < mm; ++j) {
       PetscScalar* a = nullptr;
       check(VecGetArray(sd.y[static_cast<std::size_t>(j)].get(), &a), "VecGetArray");
@@ -381,41 +381,53 @@ int DistributedDesigner::Impl::block_cg(int k, double rho, HEvaluation& e) {
   bool converged = false;
   for (int it = 0; it <= s.cg_max_iter; ++it) {
     Z = dinv.asDiagonal() * R;
-    coevo::Mat red(mm, mm + 1);  // [Z^T R, column norms of R]
-    red.leftCols(mm) = Z.transpose() * R;
-    red.col(mm) = R.colwise().squaredNorm().transpose();
+    const Index kp = Sl.cols();  // the previous search block's width (0 at the start)
+    coevo::Mat red(kp + 1, mm);   // [Q^T Z; column norms of R]
+    if (kp > 0) red.topRows(kp) = Ql.transpose() * Z;
+    red.row(kp) = R.colwise().squaredNorm();
     allreduce(red);
     converged = true;
     for (Index j = 0; j < mm; ++j)
-      if (!(red(j, mm) <= tol2 * bn2(0, j))) converged = false;
+      if (!(red(kp, j) <= tol2 * bn2(0, j))) converged = false;
     if (converged || it == s.cg_max_iter) break;
-    const coevo::Mat ZR = 0.5 * (red.leftCols(mm) + red.leftCols(mm).transpose());
-    if (it == 0) {
-      Sl = Z;
-    } else {
-      Eigen::LDLT<coevo::Mat> f(ZR_old);
-      if (f.info() != Eigen::Success) {
-        to_columns();
-        return 0;
-      }
-      Sl = Z + Sl * f.solve(ZR);
-    }
-    const coevo::Mat Ql = product(Sl, P.get(), Q, have_q);
-    coevo::Mat SQ = Sl.transpose() * Ql;
-    allreduce(SQ);
-    SQ = 0.5 * (SQ + SQ.transpose()).eval();
-    Eigen::SelfAdjointEigenSolver<coevo::Mat> es(SQ, Eigen::EigenvaluesOnly);
-    const double top = es.eigenvalues().cwiseAbs().maxCoeff(), low = es.eigenvalues()(0);
-    if (low < -1e3 * kU * top) return -1;  // negative curvature: P is indefinite
-    if (!(low > 1e-12 * top)) {             // S has lost rank: deflation by the per-column KSP
+    // W = Z - S (S^T Q)^{-1} Q^T Z (P-conjugate to the previous block), then orth(W): the
+    // eigenvectors of W^T W above 1e-12 of its largest eigenvalue (rank-revealing: dependent
+    // columns of B, converged columns drop out; breakdown-free block CG)
+    coevo::Mat W = Z;
+    if (kp > 0) W -= Sl * SQ.llt().solve(red.topRows(kp));
+    coevo::Mat G = W.transpose() * W;
+    allreduce(G);
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> eg(0.5 * (G + G.transpose()));
+    const double gmax = eg.eigenvalues()(mm - 1);
+    Index keep = 0;
+    for (Index j = 0; j < mm; ++j)
+      if (eg.eigenvalues()(j) > 1e-12 * gmax) ++keep;
+    if (!(gmax > 0) || keep == 0) {
       to_columns();
       return 0;
     }
-    const coevo::Mat alpha = SQ.llt().solve(ZR);
+    const coevo::Mat V = eg.eigenvectors().rightCols(keep) *
+                         eg.eigenvalues().tail(keep).cwiseSqrt().cwiseInverse().asDiagonal();
+    Sl = W * V;  // nl x keep, orthonormal columns
+    coevo::Mat Spad = coevo::Mat::Zero(nl, mm);
+    Spad.leftCols(keep) = Sl;
+    Ql = product(Spad, P.get(), Q, have_q).leftCols(keep);
+    coevo::Mat red2(keep, keep + mm);  // [S^T Q, S^T R]
+    red2.leftCols(keep) = Sl.transpose() * Ql;
+    red2.rightCols(mm) = Sl.transpose() * R;
+    allreduce(red2);
+    SQ = 0.5 * (red2.leftCols(keep) + red2.leftCols(keep).transpose());
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> es(SQ, Eigen::EigenvaluesOnly);
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff(), low = es.eigenvalues()(0);
+    if (low < -1e3 * kU * top) return -1;  // negative curvature: P is indefinite
+    if (!(low > 1e-13 * top)) {             // S^T P S singular to working precision
+      to_columns();
+      return 0;
+    }
+    const coevo::Mat alpha = SQ.llt().solve(red2.rightCols(mm));
     X += Sl * alpha;
     R -= Ql * alpha;
-    ZR_old = ZR;
-    e.iterations += static_cast<int>(mm);
+    e.iterations += static_cast<int>(keep);
   }
   if (!converged) {
     to_columns();

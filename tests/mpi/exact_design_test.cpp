@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include <sstream>
+
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/distributed/exact_design.hpp"
@@ -291,4 +293,46 @@ TEST(MpiExact, BlockCgMatchesPerColumnKsp) {
   bad.pc = "jacobi";
   bad.h_solver = "pipelined";
   EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+}
+
+TEST(MpiExact, BlockCgDeflatesDependentColumns) {
+  // B with an exactly dependent column (b2 = 2 b0, as influencers with the same followers give)
+  // and a zero column: the block's Gram matrix is singular from the first step, the rank-revealing
+  // orth() drops those directions; h against dense Cholesky solves and a dense SVD.
+  const auto inst = coevo::dynamics::generate_market(settings(150, 4));
+  const coevo::SpMat& A = inst.A_F;
+  coevo::Mat Bd(inst.n_F, 4);
+  const coevo::Mat B0 = inst.B_F_dense();
+  Bd.col(0) = B0.col(0);
+  Bd.col(1) = B0.col(1);
+  Bd.col(2) = 2.0 * B0.col(0);
+  Bd.col(3).setZero();
+  const coevo::SpMat B = Bd.sparseView();
+  const auto net = cd::DistributedNetwork::from_local_copy(A, B);
+  cd::DistributedExactSettings s;
+  s.h_solver = "block-cg";
+  s.cg_tol = 1e-14;
+  std::ostringstream log;
+  s.verbose = true;
+  s.log = &log;
+  cd::DistributedDesigner d(s);
+  d.setup(net, 3, 1.0, cc::constant_eta(1.0));
+  const coevo::Mat Ad(A);
+  Eigen::SelfAdjointEigenSolver<coevo::Mat> es(Ad, Eigen::EigenvaluesOnly);
+  const double sr = std::max(std::abs(es.eigenvalues()(0)), std::abs(es.eigenvalues()(Ad.rows() - 1)));
+  for (double rho : {sr + 1e-4, sr + 0.05}) {
+    double worst = 0.0;
+    for (double sign : {-1.0, 1.0}) {
+      coevo::Mat P = sign * Ad;
+      P.diagonal().array() += rho;
+      worst = std::max(worst, Eigen::JacobiSVD<coevo::Mat>(P.llt().solve(Bd)).singularValues()(0));
+    }
+    const auto e = d.h(rho);
+    EXPECT_TRUE(e.stable);
+    EXPECT_LE(rel(e.h, std::sqrt(3.0) * worst), 1e-10) << rho;
+    const auto r = d.solve(rho);
+    EXPECT_TRUE(r.verified) << r.message;
+    EXPECT_GE(r.h_upper, r.h);
+  }
+  EXPECT_EQ(log.str().find("lost rank"), std::string::npos) << log.str();  // no per-column fallback
 }
