@@ -54,6 +54,10 @@ bool mirrored_entries(PMat A, MPI_Comm comm) {
   std::vector<std::size_t> ptr(nl + 1, 0);
   std::vector<PetscInt> col;
   std::vector<double> val;
+  MatInfo info;
+  check(MatGetInfo(A, MAT_LOCAL, &info), "MatGetInfo");
+  col.reserve(static_cast<std::size_t>(info.nz_used));
+  val.reserve(static_cast<std::size_t>(info.nz_used));
   for (PetscInt i = lo; i < hi; ++i) {
     PetscInt nc = 0;
     const PetscInt* c = nullptr;
