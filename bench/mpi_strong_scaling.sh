@@ -3,7 +3,7 @@
 # docs/distributed.md). Generates the instance once (counter generator, P = 2, written with
 # coevo-market-mpi --save-instance: PETSc binary + exact text header), then, REPEATS times and
 # interleaved (P=1 design, P=2 design, P=1 steps, P=2 steps), loads it and times
-#   design: the exact design's set-up (SLEPc extreme eigenvalues, Gershgorin, theta_hat) and one
+#   design: the exact design's set-up (symmetry, Gershgorin, Lanczos extreme eigenvalues, theta_hat) and one
 #           omega*(rho) with its frequency-bound certificate (--no-simulate), and
 #   steps:  STEPS co-evolution steps at omega = 1 (no design),
 # each as reported by the tool (the loading is not counted). Prints each run, then the medians
