@@ -1,6 +1,8 @@
 // The distributed designer's h(rho), spectrum and frequency certificate (docs/distributed.md,
 // docs/exact-design.md); the public methods are in exact_design.cpp.
+#include <cstdint>
 #include <sstream>
+#include <utility>
 
 #include "exact_design_impl.hpp"
 #include "coevo/core/errors.hpp"
@@ -47,15 +49,106 @@ void DistributedDesigner::Impl::scan() {
   plus_dominated = gersh_lo >= 0.0;
 }
 
+namespace {
+
+/// A start-vector entry from the original row index (the same vector for every P and partition):
+/// splitmix64 of the index mapped to [-1, 1).
+double start_entry(std::uint64_t i) {
+  std::uint64_t z = i + 0x9E3779B97F4A7C15ULL;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-52 - 1.0;
+}
+
+}  // namespace
+
+bool DistributedDesigner::Impl::lanczos(bool need_max, bool need_min, double vals[2], int& steps) {
+  // Symmetric Lanczos without reorthogonalisation (three vectors, one product and two reductions
+  // per step), one run for both ends. Loss of orthogonality only adds copies of converged Ritz
+  // values (Paige); a Ritz value theta_j with beta_k |s_kj| <= eps_tol |theta_j| has an eigenvalue
+  // of A within that distance, the same residual test as SLEPc's EPS_CONV_REL.
+  // Start: a Metzler A has a Perron eigenvector >= 0 for lambda_max, so a positive vector (1) has
+  // a large component along it; a pseudo-random vector for lambda_min.
+  const RowRange rr = net->rows();
+  const auto& orig = net->original_rows();
+  VecHandle v, vp, w;
+  check(MatCreateVecs(net->A(), v.out(), w.out()), "MatCreateVecs");
+  check(VecDuplicate(v.get(), vp.out()), "VecDuplicate");
+  {
+    PetscScalar* x = nullptr;
+    check(VecGetArray(v.get(), &x), "VecGetArray");
+    const bool ones = need_max && spec.metzler;
+    for (Index k = 0; k < rr.size(); ++k) {
+      const auto gi = static_cast<std::uint64_t>(orig.empty() ? rr.begin + k : orig[static_cast<std::size_t>(k)]);
+      x[k] = (ones ? 1.0 : 0.0) + (need_min || !ones ? start_entry(gi) : 0.0);
+    }
+    check(VecRestoreArray(v.get(), &x), "VecRestoreArray");
+  }
+  PetscReal nv = 0;
+  check(VecNormalize(v.get(), &nv), "VecNormalize");
+  if (!(nv > 0)) return false;
+  check(VecSet(vp.get(), 0.0), "VecSet");
+  std::vector<double> alpha, beta;  // T = tridiag(beta, alpha, beta)
+  const double anorm = std::max(std::abs(gersh_lo), std::abs(gersh_hi));
+  steps = 0;
+  for (int k = 0; k < s.eps_max_iter; ++k) {
+    check(MatMult(net->A(), v.get(), w.get()), "MatMult");
+    ++steps;
+    if (k > 0) check(VecAXPY(w.get(), -beta.back(), vp.get()), "VecAXPY");
+    PetscScalar a = 0;
+    check(VecDot(w.get(), v.get(), &a), "VecDot");
+    check(VecAXPY(w.get(), -a, v.get()), "VecAXPY");
+    PetscReal bn = 0;
+    check(VecNorm(w.get(), NORM_2, &bn), "VecNorm");
+    alpha.push_back(a);
+    const bool invariant = !(bn > 64.0 * kU * anorm);  // breakdown: an invariant Krylov subspace
+    const int kk = k + 1;
+    if (invariant || kk % 4 == 0 || kk == s.eps_max_iter) {
+      Eigen::Map<const coevo::Vec> d(alpha.data(), kk);
+      Eigen::Map<const coevo::Vec> e(beta.data(), kk - 1);
+      Eigen::SelfAdjointEigenSolver<coevo::Mat> es;
+      es.computeFromTridiagonal(d, e, Eigen::ComputeEigenvectors);
+      if (es.info() != Eigen::Success) return false;
+      const double bk = invariant ? 0.0 : bn;
+      auto converged = [&](Index j) {
+        const double th = es.eigenvalues()(j);
+        return bk * std::abs(es.eigenvectors()(kk - 1, j)) <= s.eps_tol * std::abs(th);
+      };
+      const bool ok_max = !need_max || converged(kk - 1), ok_min = !need_min || converged(0);
+      if (ok_max && ok_min) {
+        vals[0] = need_max ? es.eigenvalues()(kk - 1) : kNaN;
+        vals[1] = need_min ? es.eigenvalues()(0) : kNaN;
+        // a pseudo-random start at breakdown may have missed an end: only the positive start for a
+        // Metzler lambda_max is safe there (a positive eigenvector's eigenvalue is lambda_max)
+        return !invariant || (need_max && spec.metzler && !need_min) || kk == static_cast<int>(n());
+      }
+      if (invariant) return false;
+    }
+    beta.push_back(bn);
+    check(VecScale(w.get(), 1.0 / bn), "VecScale");
+    // (vp, v, w) <- (v, w, vp)
+    std::swap(vp, v);
+    std::swap(v, w);
+  }
+  return false;
+}
+
 void DistributedDesigner::Impl::ensure_spectrum() {
   if (spec.estimated) return;
   Timer t;
   double vals[2] = {kNaN, kNaN};
   int its_total = 0;
   // Gershgorin proves the sign of the spectrum (lambda_min >= 0, or lambda_max <= 0): then the
-  // spectral radius is the other end and only that one EPS run is needed (the other stays NaN)
+  // spectral radius is the other end and only that one is needed (the other stays NaN)
   const bool need_max = !(gersh_hi <= 0.0), need_min = !(gersh_lo >= 0.0);
-  for (int k = 0; k < 2; ++k) {
+  bool done = false;
+  if (s.eigen == "lanczos") {
+    EventScope e(events().lanczos);
+    done = lanczos(need_max, need_min, vals, its_total);
+    if (!done) vals[0] = vals[1] = kNaN;
+  }
+  for (int k = 0; k < 2 && !done; ++k) {
     if ((k == 0 && !need_max) || (k == 1 && !need_min)) continue;
     Handle<EPS, EPSDestroy> eps;
     check(EPSCreate(comm(), eps.out()), "EPSCreate");
@@ -118,6 +211,19 @@ void DistributedDesigner::Impl::two_point(double rho, HEvaluation& e) {
         check(VecDuplicate(b[0].get(), v.out()), "VecDuplicate");
         check(VecSet(v.get(), 0.0), "VecSet");
         sd.y.push_back(std::move(v));
+      }
+    }
+    if (s.h_solver == "block-cg") {
+      const int got = block_cg(k, rho, e);  // 1 solved, 0 lost rank (sd.y = its iterate), -1 indefinite
+      if (got < 0) {
+        ok = false;
+        break;
+      }
+      if (got > 0) {
+        rel = std::max(rel, sd.res_fro / bn);
+        absr = std::max(absr, sd.res_fro);
+        worst = std::max(worst, std::sqrt(lambda_max_psd(sd.gram)));
+        continue;
       }
     }
     VecHandle r, t, ay;
@@ -184,13 +290,168 @@ void DistributedDesigner::Impl::two_point(double rho, HEvaluation& e) {
     e.stable = false;
     e.h = e.h_lower = e.h_upper = kInf;
     last_rho = kNaN;
-    for (auto& sd : side) sd.y.clear();  // no warm start from an indefinite run
+    for (auto& sd : side) {  // no warm start from an indefinite run
+      sd.y.clear();
+      sd.y_local.resize(0, 0);
+    }
     return;
   }
   e.stable = true;
   e.h = std::sqrt(static_cast<double>(N)) * worst;  // ||M Bbar|| = sqrt(N) ||M B||
   e.h_lower = e.h_upper = e.h;
   last_rho = rho;
+}
+
+int DistributedDesigner::Impl::block_cg(int k, double rho, HEvaluation& e) {
+  // Breakdown-free block CG (Ji and Li) for P Y = B, P = rho I -+ A (the current operator),
+  // Jacobi-preconditioned: Z = D^{-1} R, S = orth(Z - S (S^T Q)^{-1} Q^T Z) (rank-revealing, so
+  // dependent or converged columns drop out), Q = P S (one MatMatMult, MPIAIJ x MPIDense),
+  // alpha = (S^T Q)^{-1} S^T R, Y += S alpha, R -= Q alpha; three MPI_Allreduce of m x m blocks
+  // per iteration. Stops when every ||r_j|| <= cg_tol ||b_j|| (as the KSP path). S^T Q with a
+  // negative eigenvalue: P is indefinite (-1); singular S^T Q or no progress: 0, and the
+  // per-column KSP continues from the iterate.
+  Side& sd = side[k];
+  const Index nl = net->rows().size(), mm = m();
+  const coevo::Mat& Bl = net->B_local();
+  auto allreduce = [&](coevo::Mat& M) {
+    coevo::Mat out(M.rows(), M.cols());
+    MPI_Allreduce(M.data(), out.data(), static_cast<int>(M.size()), MPI_DOUBLE, MPI_SUM, comm());
+    M = std::move(out);
+  };
+  MatHandle S, Q;
+  check(MatCreateDense(comm(), static_cast<PetscInt>(nl), PETSC_DECIDE, static_cast<PetscInt>(n()),
+                       static_cast<PetscInt>(mm), nullptr, S.out()),
+        "MatCreateDense");
+  bool have_q = false;
+  auto product = [&](const coevo::Mat& X, PMat M, MatHandle& out, bool& have) -> coevo::Mat {
+    PetscScalar* a = nullptr;
+    PetscInt lda = 0;
+    check(MatDenseGetLDA(S.get(), &lda), "MatDenseGetLDA");
+    check(MatDenseGetArray(S.get(), &a), "MatDenseGetArray");
+    for (Index j = 0; j < mm; ++j)
+      Eigen::Map<coevo::Vec>(a + j * lda, nl) = X.col(j);
+    check(MatDenseRestoreArray(S.get(), &a), "MatDenseRestoreArray");
+    if (have) {
+      ::Mat c = out.get();
+      check(MatMatMult(M, S.get(), MAT_REUSE_MATRIX, PETSC_DEFAULT, &c), "MatMatMult");
+    } else {
+      check(MatMatMult(M, S.get(), MAT_INITIAL_MATRIX, PETSC_DEFAULT, out.out()), "MatMatMult");
+    }
+    have = true;
+    const PetscScalar* q = nullptr;
+    PetscInt ldq = 0;
+    check(MatDenseGetLDA(out.get(), &ldq), "MatDenseGetLDA");
+    check(MatDenseGetArrayRead(out.get(), &q), "MatDenseGetArrayRead");
+    coevo::Mat Y(nl, mm);
+    for (Index j = 0; j < mm; ++j) Y.col(j) = Eigen::Map<const coevo::Vec>(q + j * ldq, nl);
+    check(MatDenseRestoreArrayRead(out.get(), &q), "MatDenseRestoreArrayRead");
+    return Y;
+  };
+  coevo::Vec dinv = coevo::Vec::Ones(nl);
+  if (s.pc == "jacobi") {
+    VecHandle dg;
+    check(MatCreateVecs(P.get(), dg.out(), nullptr), "MatCreateVecs");
+    check(MatGetDiagonal(P.get(), dg.get()), "MatGetDiagonal");
+    const PetscScalar* d = nullptr;
+    check(VecGetArrayRead(dg.get(), &d), "VecGetArrayRead");
+    int bad = 0, anybad = 0;
+    for (Index i = 0; i < nl; ++i) {
+      if (!(d[i] > 0)) bad = 1;
+      else dinv(i) = 1.0 / d[i];
+    }
+    check(VecRestoreArrayRead(dg.get(), &d), "VecRestoreArrayRead");
+    MPI_Allreduce(&bad, &anybad, 1, MPI_INT, MPI_MAX, comm());
+    if (anybad) return -1;  // a diagonal entry <= 0: P is not positive definite
+  }
+  coevo::Mat X = (sd.y_local.rows() == nl && sd.y_local.cols() == mm) ? sd.y_local : coevo::Mat::Zero(nl, mm);
+  coevo::Mat bn2 = Bl.colwise().squaredNorm();
+  allreduce(bn2);
+  coevo::Mat R = Bl - product(X, P.get(), Q, have_q);
+  coevo::Mat Z, Sl, Ql, SQ;
+  auto to_columns = [&] {  // the iterate into sd.y for the per-column KSP
+    if (auto* o = out()) *o << "block CG: the block lost rank, per-column KSP from its iterate\n";
+    for (Index j = 0; j < mm; ++j) {
+      PetscScalar* a = nullptr;
+      check(VecGetArray(sd.y[static_cast<std::size_t>(j)].get(), &a), "VecGetArray");
+      Eigen::Map<coevo::Vec>(a, nl) = X.col(j);
+      check(VecRestoreArray(sd.y[static_cast<std::size_t>(j)].get(), &a), "VecRestoreArray");
+    }
+  };
+  const double tol2 = s.cg_tol * s.cg_tol;
+  bool converged = false;
+  for (int it = 0; it <= s.cg_max_iter; ++it) {
+    Z = dinv.asDiagonal() * R;
+    const Index kp = Sl.cols();  // the previous search block's width (0 at the start)
+    coevo::Mat red(kp + 1, mm);   // [Q^T Z; column norms of R]
+    if (kp > 0) red.topRows(kp) = Ql.transpose() * Z;
+    red.row(kp) = R.colwise().squaredNorm();
+    allreduce(red);
+    converged = true;
+    for (Index j = 0; j < mm; ++j)
+      if (!(red(kp, j) <= tol2 * bn2(0, j))) converged = false;
+    if (converged || it == s.cg_max_iter) break;
+    // W = Z - S (S^T Q)^{-1} Q^T Z (P-conjugate to the previous block), then orth(W): the
+    // eigenvectors of W^T W above 1e-12 of its largest eigenvalue (rank-revealing: dependent
+    // columns of B, converged columns drop out; breakdown-free block CG)
+    coevo::Mat W = Z;
+    if (kp > 0) W -= Sl * SQ.llt().solve(red.topRows(kp));
+    coevo::Mat G = W.transpose() * W;
+    allreduce(G);
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> eg(0.5 * (G + G.transpose()));
+    const double gmax = eg.eigenvalues()(mm - 1);
+    Index keep = 0;
+    for (Index j = 0; j < mm; ++j)
+      if (eg.eigenvalues()(j) > 1e-12 * gmax) ++keep;
+    if (!(gmax > 0) || keep == 0) {
+      to_columns();
+      return 0;
+    }
+    const coevo::Mat V = eg.eigenvectors().rightCols(keep) *
+                         eg.eigenvalues().tail(keep).cwiseSqrt().cwiseInverse().asDiagonal();
+    Sl = W * V;  // nl x keep, orthonormal columns
+    coevo::Mat Spad = coevo::Mat::Zero(nl, mm);
+    Spad.leftCols(keep) = Sl;
+    Ql = product(Spad, P.get(), Q, have_q).leftCols(keep);
+    coevo::Mat red2(keep, keep + mm);  // [S^T Q, S^T R]
+    red2.leftCols(keep) = Sl.transpose() * Ql;
+    red2.rightCols(mm) = Sl.transpose() * R;
+    allreduce(red2);
+    SQ = 0.5 * (red2.leftCols(keep) + red2.leftCols(keep).transpose());
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> es(SQ, Eigen::EigenvaluesOnly);
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff(), low = es.eigenvalues()(0);
+    if (low < -1e3 * kU * top) return -1;  // negative curvature: P is indefinite
+    if (!(low > 1e-13 * top)) {             // S^T P S singular to working precision
+      to_columns();
+      return 0;
+    }
+    const coevo::Mat alpha = SQ.llt().solve(red2.rightCols(mm));
+    X += Sl * alpha;
+    R -= Ql * alpha;
+    e.iterations += static_cast<int>(keep);
+  }
+  if (!converged) {
+    to_columns();
+    return 0;  // the per-column KSP reports its own reason
+  }
+  // the true residual R = B - P Y and its allowance gamma_{k+3} (|B| + rho |Y| + |A| |Y|), one
+  // product each (as the per-column path, column by column)
+  const coevo::Mat Rt = Bl - product(X, P.get(), Q, have_q);
+  MatHandle Q2;
+  bool have_q2 = false;
+  const coevo::Mat absX = X.cwiseAbs();
+  const coevo::Mat ay = product(absX, net->abs_A(), Q2, have_q2) + std::abs(rho) * absX + Bl.cwiseAbs();
+  coevo::Mat sums(1, 3);
+  sums << Rt.squaredNorm(), ay.squaredNorm(), 0.0;
+  coevo::Mat G = X.transpose() * X;
+  allreduce(sums);
+  allreduce(G);
+  sd.gram = 0.5 * (G + G.transpose());
+  sd.y_fro2 = sd.gram.trace();
+  sd.res_fro = std::sqrt(sums(0, 0));
+  sd.res_err = gamma_k(static_cast<double>(net->max_row_terms()) + 3.0) * std::sqrt(sums(0, 1));
+  sd.valid = true;
+  sd.y_local = std::move(X);
+  return 1;
 }
 
 HEvaluation DistributedDesigner::Impl::h(double rho) {
@@ -213,7 +474,10 @@ HEvaluation DistributedDesigner::Impl::h(double rho) {
       return e;
     }
   }
-  two_point(rho, e);
+  {
+    EventScope ev(events().h);
+    two_point(rho, e);
+  }
   e.seconds = t.seconds();
   explicit_rho = rho;
   explicit_h = e.h;
@@ -263,14 +527,15 @@ bool DistributedDesigner::Impl::prove_lambda_max_below(double s_try) {
 }
 
 bool DistributedDesigner::Impl::frequency_certificate(double rho, ExactResult& r) {
+  EventScope ev(events().certificate);
   if (!(last_rho == rho)) {
     HEvaluation e;
     two_point(rho, e);
     if (!e.stable) return false;
   }
-  const Side sm = {{}, side[0].gram, side[0].y_fro2, side[0].res_fro, side[0].res_err, side[0].valid};
+  const Side sm = {{}, {}, side[0].gram, side[0].y_fro2, side[0].res_fro, side[0].res_err, side[0].valid};
   const Side sp = plus_dominated ? Side{}
-                                 : Side{{}, side[1].gram, side[1].y_fro2, side[1].res_fro, side[1].res_err, side[1].valid};
+                                 : Side{{}, {}, side[1].gram, side[1].y_fro2, side[1].res_fro, side[1].res_err, side[1].valid};
   // rigorous spectral enclosure: Gershgorin, tightened for a Metzler A by the M-matrix test
   double lmax_upper = gersh_hi, lmin_lower = gersh_lo;
   std::string how_max = "Gershgorin", how_min = "Gershgorin";

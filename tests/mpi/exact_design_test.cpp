@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 
+#include <sstream>
+
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/distributed/exact_design.hpp"
@@ -211,4 +213,126 @@ TEST(MpiExact, BadInputIsRejected) {
   cd::DistributedDesigner d;
   EXPECT_THROW(d.setup(net, 2, 1.0, cc::constant_eta(1.0)), coevo::invalid_input);
   EXPECT_THROW(d.solve(0.9), coevo::invalid_input);  // not set up
+}
+
+TEST(MpiExact, LanczosFindsBothEndsOfAnIndefiniteSpectrum) {
+  // A symmetric A with both signs off the diagonal and a spectrum around 0 (not Metzler, no sign
+  // proven by Gershgorin): one Lanczos run for lambda_max and lambda_min, against dense
+  // eigenvalues and against SLEPc's Krylov-Schur (eigen = "slepc").
+  const Index n = 240;
+  std::vector<coevo::Triplet> t;
+  for (Index i = 0; i < n; ++i) {
+    const double sgn = (i % 3 == 0) ? -1.0 : 1.0;
+    t.emplace_back(i, i, 0.2 * std::sin(0.7 * static_cast<double>(i)));
+    for (const Index j : {(i + 1) % n, (i + 17) % n}) {
+      t.emplace_back(i, j, 0.12 * sgn);
+      t.emplace_back(j, i, 0.12 * sgn);
+    }
+  }
+  coevo::SpMat A(n, n), B(n, 2);
+  A.setFromTriplets(t.begin(), t.end());
+  for (Index i = 0; i < n; ++i) B.insert(i, i % 2) = 1.0;
+  const auto net = cd::DistributedNetwork::from_local_copy(A, B);
+  Eigen::SelfAdjointEigenSolver<coevo::Mat> es{coevo::Mat(A), Eigen::EigenvaluesOnly};
+  const double lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(n - 1);
+  ASSERT_LT(lmin, 0.0);
+  ASSERT_GT(lmax, 0.0);
+  for (const std::string eigen : {"lanczos", "slepc"}) {
+    cd::DistributedExactSettings s;
+    s.eigen = eigen;
+    cd::DistributedDesigner d(s);
+    d.setup(net, 3, 1.0, cc::constant_eta(1.0));
+    const auto& sp = d.spectral();
+    EXPECT_LE(rel(sp.lambda_max, lmax), 1e-12) << eigen;
+    EXPECT_LE(rel(sp.lambda_min, lmin), 1e-12) << eigen;
+    EXPECT_LE(rel(sp.spectral_radius, std::max(-lmin, lmax)), 1e-12) << eigen;
+    EXPECT_GT(sp.lanczos_iterations, 0) << eigen;
+  }
+  cd::DistributedExactSettings bad;
+  bad.eigen = "arnoldi";
+  EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+}
+
+TEST(MpiExact, BlockCgMatchesPerColumnKsp) {
+  // h_solver = "block-cg" against the per-column KSP path (and against the one-process designer)
+  // on the same instance: h, omega*, the certificate, rho_min; near the spectral radius (many
+  // iterations), far from it, and below it (+inf). Counts: the block path's products.
+  Pair p;
+  set_up(p, 1500, 2024);
+  const coevo::dynamics::MarketInstance red = cd::reduced_instance(p.market);
+  cd::DistributedExactSettings bs;
+  bs.cg_tol = 1e-14;
+  bs.h_solver = "block-cg";
+  cd::DistributedDesigner blk(bs);
+  blk.setup(p.market.net, static_cast<int>(p.market.N),
+            [red](double nA) { return coevo::dynamics::theta_hat(red, nA); }, coevo::dynamics::eta_function(red));
+  const double sr = p.dist.spectral().spectral_radius;
+  for (double rho : {sr + 1e-5, sr + 1e-3, sr + 0.05, 0.99}) {
+    const cc::ExactResult a = p.dist.solve(rho);
+    const cc::ExactResult b = blk.solve(rho);
+    const cc::ExactResult c = p.one.solve(rho);
+    ASSERT_EQ(b.status, coevo::Status::Solved) << b.message;
+    EXPECT_LE(rel(b.h, a.h), 1e-10) << rho;
+    EXPECT_LE(rel(b.h, c.h), 1e-10) << rho;
+    EXPECT_LE(rel(b.omega, a.omega), 1e-10) << rho;
+    EXPECT_EQ(b.verified, a.verified) << a.message << " | " << b.message;
+    if (a.verified) {
+      EXPECT_GE(b.h_upper, b.h);
+      EXPECT_LE(rel(b.h_upper, a.h_upper), 1e-8) << rho;
+      EXPECT_LE(rel(b.omega_certified, a.omega_certified), 1e-8) << rho;
+    }
+    EXPECT_GT(b.h_eval.iterations, 0);
+  }
+  EXPECT_FALSE(blk.h(0.5 * sr).h < std::numeric_limits<double>::infinity());
+  const auto ra = p.dist.rho_min(1.0), rb = blk.rho_min(1.0);
+  ASSERT_EQ(rb.status, coevo::Status::Solved) << rb.message;
+  EXPECT_LE(rel(rb.rho, ra.rho), 1e-10);
+  cd::DistributedExactSettings bad = bs;
+  bad.pc = "gamg";
+  EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+  bad.pc = "jacobi";
+  bad.h_solver = "pipelined";
+  EXPECT_THROW(cd::DistributedDesigner{bad}, coevo::invalid_input);
+}
+
+TEST(MpiExact, BlockCgDeflatesDependentColumns) {
+  // B with an exactly dependent column (b2 = 2 b0, as influencers with the same followers give)
+  // and a zero column: the block's Gram matrix is singular from the first step, the rank-revealing
+  // orth() drops those directions; h against dense Cholesky solves and a dense SVD.
+  const auto inst = coevo::dynamics::generate_market(settings(150, 4));
+  const coevo::SpMat& A = inst.A_F;
+  coevo::Mat Bd(inst.n_F, 4);
+  const coevo::Mat B0 = inst.B_F_dense();
+  Bd.col(0) = B0.col(0);
+  Bd.col(1) = B0.col(1);
+  Bd.col(2) = 2.0 * B0.col(0);
+  Bd.col(3).setZero();
+  const coevo::SpMat B = Bd.sparseView();
+  const auto net = cd::DistributedNetwork::from_local_copy(A, B);
+  cd::DistributedExactSettings s;
+  s.h_solver = "block-cg";
+  s.cg_tol = 1e-14;
+  std::ostringstream log;
+  s.verbose = true;
+  s.log = &log;
+  cd::DistributedDesigner d(s);
+  d.setup(net, 3, 1.0, cc::constant_eta(1.0));
+  const coevo::Mat Ad(A);
+  Eigen::SelfAdjointEigenSolver<coevo::Mat> es(Ad, Eigen::EigenvaluesOnly);
+  const double sr = std::max(std::abs(es.eigenvalues()(0)), std::abs(es.eigenvalues()(Ad.rows() - 1)));
+  for (double rho : {sr + 1e-4, sr + 0.05}) {
+    double worst = 0.0;
+    for (double sign : {-1.0, 1.0}) {
+      coevo::Mat P = sign * Ad;
+      P.diagonal().array() += rho;
+      worst = std::max(worst, Eigen::JacobiSVD<coevo::Mat>(P.llt().solve(Bd)).singularValues()(0));
+    }
+    const auto e = d.h(rho);
+    EXPECT_TRUE(e.stable);
+    EXPECT_LE(rel(e.h, std::sqrt(3.0) * worst), 1e-10) << rho;
+    const auto r = d.solve(rho);
+    EXPECT_TRUE(r.verified) << r.message;
+    EXPECT_GE(r.h_upper, r.h);
+  }
+  EXPECT_EQ(log.str().find("lost rank"), std::string::npos) << log.str();  // no per-column fallback
 }

@@ -31,13 +31,20 @@ struct DistributedExactSettings {
   double cg_tol = 1e-12;     ///< KSP relative residual per column, ||r_j|| <= cg_tol ||b_j||
   int cg_max_iter = 20000;
   std::string pc = "jacobi";  ///< "jacobi", "gamg" or "none"
+  /// h(rho)'s solves: "ksp" (one PETSc CG per column of B) or "block-cg" (block CG over the m
+  /// columns: one MatMatMult per iteration, m x m reductions; per-column KSP from its iterate when
+  /// the block Gram matrix loses rank; Jacobi or no preconditioner, not GAMG)
+  std::string h_solver = "ksp";
   double root_tol = 1e-15;   ///< rho_min: relative tolerance on rho (as ExactSettings::root_tol)
   int root_max_iter = 200;
   int monotonicity_checks = 16;
   bool certify = true;       ///< solve(): the frequency-bound certificate (b)
   double certificate_margin = 1e-6;
-  double eps_tol = 1e-13;    ///< SLEPc EPS tolerance for lambda_max(A), lambda_min(A)
-  int eps_max_iter = 3000;
+  double eps_tol = 1e-13;    ///< relative residual of the lambda_max(A), lambda_min(A) estimates
+  int eps_max_iter = 3000;   ///< Lanczos steps, or SLEPc EPS restarts
+  /// "lanczos": one plain Lanczos run for both ends (SLEPc when it does not converge), "slepc":
+  /// SLEPc Krylov-Schur per end (command-line -eps_* options apply)
+  std::string eigen = "lanczos";
   bool verbose = false;
   std::ostream* log = nullptr;  ///< standard output when null, rank 0 only
   std::function<bool(const certificate::HEvaluation&)> callback;
