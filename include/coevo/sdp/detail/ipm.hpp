@@ -201,6 +201,9 @@ struct IpmPolicy {
   double sigma_floor_merit = 0.0;
   bool accept_rounded = false;       ///< Solved only through a rounded pair that passes check_solution
   double accept_margin = 1e-2;       ///< accept_rounded: stop at the first passing iterate with merit <= this
+  /// accept_rounded: Y's cone test also asks the Cholesky factorisation of the rounded Y to succeed
+  /// (false: SolutionCheck::Y_psd_within_rounding alone; X's Cholesky is always asked).
+  bool cholesky_of_rounded_Y = true;
   int stall_window = 10;             ///< stop after this many iterations without 10% progress
   double step_shrink = 0.7;          ///< factor on a step whose iterate fails its Cholesky ...
   int step_tries = 10;               ///< ... at most this many times
@@ -232,6 +235,7 @@ struct IpmPolicy {
     p.sigma_floor = 0.3;
     p.sigma_floor_merit = 100.0;
     p.accept_rounded = true;
+    p.cholesky_of_rounded_Y = false;
     p.stall_window = 15;
     p.step_shrink = 0.5;
     p.step_tries = 30;
@@ -414,9 +418,10 @@ struct Ipm {
   void run(const Settings& st, Result& res);  // the method from the default start
   void initial_point(Scalar& alpha, Scalar& beta);  // sets x, X, Y; returns CSDP's alpha, beta
   // IpmPolicy::accept_rounded: the current iterate rounded to double and checked on `original`
-  // (check_solution at the tolerances of st, lambda_min(Y) >= 0, Cholesky of the rounded X and Y).
+  // (check_solution at the tolerances of st, SolutionCheck::Y_psd_within_rounding, Cholesky of the
+  // rounded X, and of the rounded Y unless IpmPolicy::cholesky_of_rounded_Y is off).
   // Returns whether it passed (then `out` holds it, Solved, residuals from the check); *indefinite
-  // tells whether the rounded X or Y is not positive definite.
+  // tells whether the rounded X or Y failed its cone test.
   bool rounded_pair_passes(const Settings& st, Result& out, bool* indefinite) const;
   // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
   // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate

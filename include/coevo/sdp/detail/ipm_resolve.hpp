@@ -30,24 +30,31 @@ bool Ipm<Scalar>::rounded_pair_passes(const Settings& st, Result& out, bool* ind
   to_double_blocks(X, Xd);
   to_double_blocks(Y, Yd);
   const SolutionCheck chk = check_solution(original, xd, Yd, &Xd);
-  const bool pd_X = blocks_positive_definite(spec, Xd), pd_Y = blocks_positive_definite(spec, Yd);
-  *indefinite = !pd_X || !pd_Y || !chk.Y_psd_within_rounding;
+  const bool pd_X = blocks_positive_definite(spec, Xd);
+  // Y's Cholesky is computed for the log also when the policy does not ask it.
+  const bool ask_pd_Y = policy.cholesky_of_rounded_Y;
+  const bool pd_Y = ask_pd_Y || st.verbose ? blocks_positive_definite(spec, Yd) : true;
+  *indefinite = !pd_X || (ask_pd_Y && !pd_Y) || !chk.Y_psd_within_rounding;
   auto meets_tolerances = [&](const SolutionCheck& c) {
     return c.slack_residual <= st.eps_feas && c.dual_equation_residual <= st.eps_feas && c.rel_gap <= st.eps_gap &&
            c.primal_cone_violation <= st.eps_feas;
   };
-  // Y's cone test: Cholesky of the rounded Y succeeds (Y + E is positive definite for a backward
-  // error E of size about n u ||Y||) and every computed lambda_min is >= -n u ||Y_k||_F (the
-  // eigensolver's own error bound): a smaller negative value is the rounding of a Y that is singular
-  // at the optimum, not a negative direction (SolutionCheck::Y_psd_within_rounding).
+  // Y's cone test: every computed lambda_min is >= -n u ||Y_k||_F (the eigensolver's own error
+  // bound: a smaller negative value is the rounding of a Y that is singular at the optimum, not a
+  // negative direction; SolutionCheck::Y_psd_within_rounding) and, unless the policy says
+  // otherwise, the Cholesky of the rounded Y succeeds. The re-solve does not ask the Cholesky: where
+  // lambda_min(Y) / ||Y|| is below u its success is a coin toss of the rounding (near_dependent_8,
+  // quad iteration 68: lambda_min +7.6e-11 at ||Y||_F = 2.4e6, allowance 2.1e-9, Cholesky fails;
+  // docs/sdp.md "Which iterate the re-solve returns"). X's Cholesky is asked as in the old
+  // re-solve (it ends hinf1's and scaled_1e3's re-solves, see there).
   const bool pass = meets_tolerances(chk) && !*indefinite;
   if (st.verbose) {
-    char line[200];
+    char line[240];
     std::snprintf(line, sizeof line,
-                  "    (rounded to double: rel-gap %.2e, p-infeas %.2e, d-infeas %.2e, X %s, Y %s, "
+                  "    (rounded to double: rel-gap %.2e, p-infeas %.2e, d-infeas %.2e, X %s, Y %s%s, "
                   "lambda_min(Y) %.2e)\n",
                   chk.rel_gap, chk.slack_residual, chk.dual_equation_residual, pd_X ? "PD" : "not PD",
-                  pd_Y ? "PD" : "not PD", chk.min_lambda_Y);
+                  pd_Y ? "PD" : "not PD", ask_pd_Y ? "" : " (Cholesky not asked)", chk.min_lambda_Y);
     coevo::log_stream(st.log) << line;
   }
   if (!pass) return false;
