@@ -204,6 +204,13 @@ struct IpmPolicy {
   /// accept_rounded: Y's cone test also asks the Cholesky factorisation of the rounded Y to succeed
   /// (false: SolutionCheck::Y_psd_within_rounding alone; X's Cholesky is always asked).
   bool cholesky_of_rounded_Y = true;
+  /// accept_rounded: once a pair has passed the old re-solve's test as well (computed lambda_min(Y)
+  /// >= 0, Cholesky of the rounded X and Y), only such pairs are kept and the first later iterate
+  /// that fails that sign test ends the run with the last one; before that, a pair that passes only
+  /// with Y's rounding allowance is kept as without this flag. On the same rounded pairs this
+  /// returns the old re-solve's iterate wherever the old one passed a pair before any pair passed
+  /// only with the allowance (docs/sdp.md "Which iterate the re-solve returns").
+  bool strict_pass_first = false;
   int stall_window = 10;             ///< stop after this many iterations without 10% progress
   double step_shrink = 0.7;          ///< factor on a step whose iterate fails its Cholesky ...
   int step_tries = 10;               ///< ... at most this many times
@@ -221,6 +228,12 @@ struct IpmPolicy {
   bool refine_direction = true;        ///< refine dx against the true residual <F_i, dY> - rd (direction())
   bool progress_against_best = true;   ///< stall window: progress = 10% below the best merit so far;
                                        ///< false: 10% below the merit of the last progress
+  /// false: sigma = (mu_aff / mu)^3 from mu and mu_aff rounded to double, target sigma mu in double;
+  /// true: the ratio in Scalar, the target Scalar(sigma) mu in Scalar (the old binary128 loop). In
+  /// double the target's rounding moves a binary128 iterate by ~1e-16 relative in one step, so the
+  /// re-solve's iterates agreed with the old ones only to double precision (docs/sdp.md "Which
+  /// iterate the re-solve returns").
+  bool centring_in_scalar = false;
   /// run() stops (with its best iterate, work_capped set) before an iteration that would take the
   /// counted work (Ipm::work) above this: the endgame's cost cap, Settings::extended_endgame_cost.
   double work_limit = std::numeric_limits<double>::infinity();
@@ -236,6 +249,7 @@ struct IpmPolicy {
     p.sigma_floor_merit = 100.0;
     p.accept_rounded = true;
     p.cholesky_of_rounded_Y = false;
+    p.strict_pass_first = true;
     p.stall_window = 15;
     p.step_shrink = 0.5;
     p.step_tries = 30;
@@ -248,6 +262,7 @@ struct IpmPolicy {
     p.centre_on_residual_lag = false;
     p.refine_direction = false;
     p.progress_against_best = false;
+    p.centring_in_scalar = true;
     return p;
   }
   /// The extended-precision endgame of Solver::solve() (Settings::extended_endgame, Ipm<binary128>):
@@ -422,7 +437,9 @@ struct Ipm {
   // rounded X, and of the rounded Y unless IpmPolicy::cholesky_of_rounded_Y is off).
   // Returns whether it passed (then `out` holds it, Solved, residuals from the check); *indefinite
   // tells whether the rounded X or Y failed its cone test.
-  bool rounded_pair_passes(const Settings& st, Result& out, bool* indefinite) const;
+  // *sign_indefinite (if given): the rounded X or Y fails its Cholesky or the computed lambda_min(Y)
+  // is negative (the old re-solve's test).
+  bool rounded_pair_passes(const Settings& st, Result& out, bool* indefinite, bool* sign_indefinite = nullptr) const;
   // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
   // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate
   // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.

@@ -24,17 +24,18 @@ inline bool blocks_positive_definite(const std::vector<BlockSpec>& spec, const B
 
 // Independent check of the double rounding (tests the rounded pair, not the loop that made it).
 template <class Scalar>
-bool Ipm<Scalar>::rounded_pair_passes(const Settings& st, Result& out, bool* indefinite) const {
+bool Ipm<Scalar>::rounded_pair_passes(const Settings& st, Result& out, bool* indefinite, bool* sign_indefinite) const {
   coevo::Vec xd = x.template cast<double>();
   sdp::BlockMatrix Xd, Yd;
   to_double_blocks(X, Xd);
   to_double_blocks(Y, Yd);
   const SolutionCheck chk = check_solution(original, xd, Yd, &Xd);
   const bool pd_X = blocks_positive_definite(spec, Xd);
-  // Y's Cholesky is computed for the log also when the policy does not ask it.
+  // Y's Cholesky is computed also when the policy does not ask it (the log, *sign_indefinite).
   const bool ask_pd_Y = policy.cholesky_of_rounded_Y;
-  const bool pd_Y = ask_pd_Y || st.verbose ? blocks_positive_definite(spec, Yd) : true;
+  const bool pd_Y = blocks_positive_definite(spec, Yd);
   *indefinite = !pd_X || (ask_pd_Y && !pd_Y) || !chk.Y_psd_within_rounding;
+  if (sign_indefinite) *sign_indefinite = !pd_X || !pd_Y || !(chk.min_lambda_Y >= 0.0);
   auto meets_tolerances = [&](const SolutionCheck& c) {
     return c.slack_residual <= st.eps_feas && c.dual_equation_residual <= st.eps_feas && c.rel_gap <= st.eps_gap &&
            c.primal_cone_violation <= st.eps_feas;

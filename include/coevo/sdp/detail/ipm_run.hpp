@@ -53,6 +53,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
   // IpmPolicy::accept_rounded: the last iterate whose rounded pair passed the check.
   Result candidate;
   bool have_candidate = false;
+  bool have_strict = false;  // IpmPolicy::strict_pass_first: a candidate passed the old sign test
   int candidate_it = 0;
   Status stop = Status::Unsolved;
   std::string why;
@@ -162,6 +163,12 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     const double pobj = w.c.dot(w.x);
     const double dobj = w.f0_dot(w.Y);
     const double mu = xy / n;
+    // IpmPolicy::centring_in_scalar: mu = <X, Y> / n in Scalar, for sigma and the target sigma mu.
+    Scalar mu_s = 0.0;
+    if (w.policy.centring_in_scalar) {
+      for (std::size_t k = 0; k < w.spec.size(); ++k) mu_s += w.X.blocks[k].cwiseProduct(w.Y.blocks[k]).sum();
+      mu_s /= n;
+    }
     IterationInfo ii;
     ii.iteration = w.first_iteration + it;
     if (it == 0) {
@@ -220,7 +227,33 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       // Checkpoint (re-solve): the iterate counts only through its pair rounded to double. The
       // first passing one with margin (accept_margin: 100x) here ends the run; an iterate that rounds to an
       // indefinite X or Y after a passing one ends it with that one.
-      if (merit <= 1.0) {
+      if (merit <= 1.0 && w.policy.strict_pass_first) {
+        // IpmPolicy::strict_pass_first: once a pair passed the old re-solve's sign test too
+        // (computed lambda_min(Y) >= 0, Cholesky of X and Y), the old rule: only such pairs are kept,
+        // and the first later iterate failing the sign test ends the run. Before that a pair that
+        // passes with Y's rounding allowance only is kept, and the rule above applies to it.
+        bool indefinite = false, sign_indefinite = false;
+        Result trial;
+        const bool passes = w.rounded_pair_passes(st, trial, &indefinite, &sign_indefinite);
+        const bool strict = passes && !sign_indefinite;
+        if (strict || (passes && !have_strict)) {
+          candidate = std::move(trial);
+          have_candidate = true;
+          have_strict = have_strict || strict;
+          candidate_it = it;
+          if (merit <= w.policy.accept_margin) {
+            stop = Status::Solved;
+            why = "tolerances met in " + std::string(ScalarTraits<Scalar>::name) + " with " +
+                  fmt("%g", 1.0 / w.policy.accept_margin) + "x margin and by the rounded pair";
+            break;
+          }
+        } else if (have_strict ? sign_indefinite : (have_candidate && indefinite)) {
+          stop = Status::Solved;
+          why = have_strict ? "the next iterate rounds to an X or Y that fails its Cholesky or has a negative computed eigenvalue"
+                            : "the next iterate rounds to an indefinite X or Y";
+          break;
+        }
+      } else if (merit <= 1.0) {
         bool indefinite = false;
         if (w.rounded_pair_passes(st, candidate, &indefinite)) {
           have_candidate = true;
@@ -382,10 +415,20 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     const double ap_a = std::min(1.0, static_cast<double>(w.max_step(w.lltX, w.X, w.dXa)));
     const double ad_a = std::min(1.0, static_cast<double>(w.max_step(w.lltY, w.Y, w.dYa)));
     double xy_a = 0.0;
-    for (std::size_t k = 0; k < w.spec.size(); ++k)
-      xy_a += (w.X.blocks[k] + static_cast<Scalar>(ap_a) * w.dXa.blocks[k]).cwiseProduct(w.Y.blocks[k] + static_cast<Scalar>(ad_a) * w.dYa.blocks[k]).sum();
-    const double mu_a = std::max(0.0, static_cast<double>(xy_a / n));
-    sigma = std::clamp(std::pow(mu_a / mu, 3.0), 0.0, 1.0);
+    Scalar xy_a_s = 0.0;
+    for (std::size_t k = 0; k < w.spec.size(); ++k) {
+      const Scalar t = (w.X.blocks[k] + static_cast<Scalar>(ap_a) * w.dXa.blocks[k]).cwiseProduct(w.Y.blocks[k] + static_cast<Scalar>(ad_a) * w.dYa.blocks[k]).sum();
+      xy_a += t;
+      xy_a_s += t;
+    }
+    if (w.policy.centring_in_scalar) {
+      // Mehrotra's sigma = (mu_aff / mu)^3 with the ratio taken in Scalar (as the old binary128 loop)
+      const double r = mu_s > 0.0 ? static_cast<double>(xy_a_s / n / mu_s) : 0.0;
+      sigma = std::clamp(r * r * r, 0.0, 1.0);
+    } else {
+      const double mu_a = std::max(0.0, static_cast<double>(xy_a / n));
+      sigma = std::clamp(std::pow(mu_a / mu, 3.0), 0.0, 1.0);
+    }
     // Balance: once the gap is ahead of the infeasibilities, do not shrink mu further (the Schur
     // matrix's conditioning grows like 1/mu and would stall the residuals); keep mu and let the
     // Newton step reduce the residuals by (1 - alpha).
@@ -405,7 +448,8 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       if (merit <= w.policy.sigma_floor_merit) sigma = std::max(sigma, w.policy.sigma_floor);
     }
     // Corrector.
-    w.direction(sigma * mu, true, w.dx, w.dX, w.dY);
+    w.direction(w.policy.centring_in_scalar ? static_cast<Scalar>(sigma) * mu_s : static_cast<Scalar>(sigma * mu), true,
+                w.dx, w.dX, w.dY);
     const double ap_max = w.max_step(w.lltX, w.X, w.dX);
     const double ad_max = w.max_step(w.lltY, w.Y, w.dY);
     // Fraction to the boundary: step_to_boundary, raised towards 1 when the predictor could go

@@ -27,9 +27,12 @@ struct QuadOutcome {
 /// Ipm<S> with IpmPolicy::resolve() on p from X0 = start_X I, Y0 = start_Y I, x0 = 0 (HKM,
 /// Mehrotra predictor-corrector, the Schur kernels of Solver's run, all in S). Every iterate whose
 /// residuals in S meet the tolerances is rounded to double and checked independently
-/// (check_solution at the tolerances with lambda_min(Y) >= 0, Cholesky of the rounded X and Y);
-/// the first that also meets them with 100x margin in S ends the run, and otherwise the last one
-/// that passed is returned. A run that fails after its iterates outgrew the start tenfold is
+/// (check_solution at the tolerances, Cholesky of the rounded X, Y positive semidefinite within
+/// its eigenvalues' rounding, SolutionCheck::Y_psd_within_rounding). Among the passing pairs those
+/// that also pass the old sign test (computed lambda_min(Y) >= 0, Cholesky of the rounded Y) come
+/// first (IpmPolicy::strict_pass_first): the first of them with 100x margin in S ends the run, the
+/// first later iterate that fails the sign test ends it with the last one; otherwise the last
+/// passing pair is returned. A run that fails after its iterates outgrew the start tenfold is
 /// repeated (at most twice) from ten times the size reached.
 /// st.max_iter bounds the iterations of all runs together; the log and st.callback number them
 /// from first_iteration and time them from elapsed_s (both: where an earlier run stopped).
