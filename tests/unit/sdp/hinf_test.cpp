@@ -146,10 +146,11 @@ TEST(SdpHinf, IllPosedInstancesEndOptimalInTheReferenceBracket) {
                 << ", c'x = " << c.primal_objective << ", bracket [" << br.lo << ", " << br.hi << "], "
                 << r.info.iterations << " iterations\n";
     }
-  // 4 of the 9 need the embedding (generic seed 3 passes in the binary128 re-solve since its Y test
+  // 3 of the 9 need the embedding (generic seed 3 passes in the binary128 re-solve since its Y test
   // allows the eigensolver's rounding, SolutionCheck::Y_psd_within_rounding; facial reduction is refused
-  // there: the face may miss an optimum at infinity).
-  EXPECT_GE(rescued, 4) << "the class must exercise the embedding";
+  // there: the face may miss an optimum at infinity; generic seed 2 since the re-solve's Y test is
+  // that bound without Y's Cholesky, session 11, docs/sdp.md "Which iterate the re-solve returns").
+  EXPECT_GE(rescued, 3) << "the class must exercise the embedding";
 }
 
 // The embedding on its own (detail::hsd_in), on problems with a closed-form answer: min x s.t.
