@@ -13,6 +13,9 @@
 #     `git archive f0a9c6b` there (Release, target coevo-sdp only) when it does not exist yet;
 #   AFTER_BINARY: default build/examples/coevo-sdp (build it first);
 #   DIR: extra directories of .dat-s files (e.g. SDPs written by coevo-design or bench/lmi_design).
+# AFTER_FLAGS: extra coevo-sdp flags for the after binary only, e.g.
+#   AFTER_FLAGS="--facial-reduction off --no-self-dual-embedding" isolates the refactor from the
+#   fallbacks issue 17 added after f0a9c6b (facial reduction, the self-dual embedding).
 # Single-threaded; each problem is run once per binary, alternating. Exit status 1 when the verdict
 # fails.
 set -euo pipefail
@@ -44,13 +47,15 @@ else
   echo "note: $rel not built, the reliability SDPs are skipped" >&2
 fi
 
-python3 - "$before" "$after" "sdplib=$root/../shared/sdplib" "reliability=$dump" "$@" <<'PY'
+AFTER_FLAGS="${AFTER_FLAGS:-}" python3 - "$before" "$after" "sdplib=$root/../shared/sdplib" "reliability=$dump" "$@" <<'PY'
 import glob, json, math, os, subprocess, sys, time
 before, after, dirs = sys.argv[1], sys.argv[2], sys.argv[3:]
 
-def run(binary, f):
+after_flags = os.environ.get("AFTER_FLAGS", "").split()
+
+def run(binary, f, flags=()):
     t = time.perf_counter()
-    p = subprocess.run([binary, "--json", f], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    p = subprocess.run([binary, "--json", *flags, f], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     t = time.perf_counter() - t
     try:
         return t, json.loads(p.stdout.strip().splitlines()[-1])
@@ -73,7 +78,7 @@ ok, ratios, bad = True, [], []
 for setname, f in files:
     name = os.path.basename(f)[:-len(".dat-s")]
     tb, jb = run(before, f)
-    ta, ja = run(after, f)
+    ta, ja = run(after, f, after_flags)
     dp = rel(jb["primal_objective"], ja["primal_objective"])
     dd = rel(jb["dual_objective"], ja["dual_objective"])
     same = jb["status"] == ja["status"] and abs(jb["iterations"] - ja["iterations"]) <= 1 and dp <= 1e-10 and dd <= 1e-10

@@ -38,13 +38,21 @@ int main(int argc, char** argv) {
   double tol = 1e-8;
   int max_iter = 100;
   double time_limit = 0.0;
-  bool quiet = false, json = false;
+  bool quiet = false, json = false, no_self_dual = false;
+  std::string facial_reduction = "auto";
   app.add_option("FILE", file, "problem in SDPA sparse format (.dat-s)")->required();
   app.add_option("--tol", tol, "relative gap, feasibility and certificate tolerance (default 1e-8)");
   app.add_option("--max-iter", max_iter, "iteration limit (default 100)");
   app.add_option("--time-limit", time_limit, "wall-clock limit in seconds, > 0 (default none)");
   app.add_flag("--quiet", quiet, "no iteration log");
   app.add_flag("--json", json, "print exactly one JSON object on stdout (implies --quiet)");
+  app.add_option("--facial-reduction", facial_reduction,
+                 "auto (default): reduce to a face when the runs end without an answer and an exposing\n"
+                 "vector is found; off: never (sdp::Settings::facial_reduction)")
+      ->check(CLI::IsMember({"auto", "off"}));
+  app.add_flag("--no-self-dual-embedding", no_self_dual,
+               "do not fall back to the binary128 homogeneous self-dual embedding when every other run\n"
+               "failed (sdp::Settings::hsd_on_failure = false)");
   app.add_option("--write-solution", solution_out,
                  "write x, X and Y in CSDP's solution layout to this file");
   try {
@@ -67,6 +75,9 @@ int main(int argc, char** argv) {
       return fail("bad_input", "--time-limit: expected a finite number of seconds > 0, found " + std::to_string(time_limit));
     settings.time_limit_s = time_limit;
   }
+  settings.facial_reduction =
+      facial_reduction == "off" ? coevo::sdp::FacialReduction::Off : coevo::sdp::FacialReduction::Auto;
+  settings.hsd_on_failure = !no_self_dual;
   settings.verbose = !quiet && !json;
   settings.log = &std::cout;
   if (auto bad = settings.validate()) return fail("bad_input", "invalid option: " + *bad);

@@ -103,6 +103,11 @@ if(COEVO_BUILD_EXAMPLES)
                       --time-limit -1 "${_corpus}/sdpa/tiny.dat-s")
   coevo_cli_json_test(cli_sdp_zero_time_limit 10 bad_input "--time-limit: expected" ${_sdp} --json
                       --time-limit 0 "${_corpus}/sdpa/tiny.dat-s")
+  # the fallbacks can be switched off from the command line (issue 16's before/after table uses it)
+  coevo_cli_json_test(cli_sdp_bad_facial_reduction 10 bad_input "--facial-reduction" ${_sdp} --json
+                      --facial-reduction maybe "${_corpus}/sdpa/tiny.dat-s")
+  coevo_cli_json_test(cli_sdp_fallbacks_off 0 optimal "" ${_sdp} --json --facial-reduction off
+                      --no-self-dual-embedding "${_corpus}/sdpa/sdplib_dialect.dat-s")
   # item 11: the docs' exit-code tables are the ones --help prints (examples/cli_common.hpp)
   set(_help "${CMAKE_CURRENT_SOURCE_DIR}/check_help_table.cmake")
   foreach(pair "sdp;coevo-sdp;tools.md" "gne;coevo-gne;gne.md" "market;coevo-market;coevolution.md"
