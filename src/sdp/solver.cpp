@@ -213,6 +213,20 @@ const Result& Solver::solve() {
   // A restart that fails again after outgrowing its own start tenfold is restarted in turn from
   // the size it reached (at most kMaxRestarts in all: planted pairs 1e8 times the data scale
   // outgrow CSDP's start only ~30x before the first run stalls).
+  // A fallback run's pair that passed the check (the binary128 re-solve, the self-dual embedding)
+  // becomes the answer: the run is listed, the counts and times set, the message composed.
+  auto accept_fallback = [&](const std::string& name, const std::string& why, int iterations,
+                             Result& r) -> const Result& {
+    runs.push_back({name, "passed the check", iterations});
+    returned = runs.size() - 1;
+    r.info.iterations = total_iterations();
+    r.info.setup_time_s = m_result.info.setup_time_s;
+    r.info.solve_time_s = timer.seconds();
+    r.message = "optimal (" + name + ", its rounded pair checked at the tolerances: " + why + "; double run: " +
+                m_result.message + ")" + runs_note();
+    m_result = std::move(r);
+    return m_result;
+  };
   constexpr double kRestartGrowth = 10.0;
   constexpr int kMaxRestarts = 3;
   double merit_best = std::numeric_limits<double>::quiet_NaN();  // checked merit of m_result, once needed
@@ -268,35 +282,10 @@ const Result& Solver::solve() {
   if (st.facial_reduction == FacialReduction::Auto && timer.seconds() < st.time_limit_s &&
       (m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
        m_result.status == Status::NumericalError)) {
+    // (the answer is accepted inside solve_on_face, by its rule on the original data; every
+    // auxiliary and reduced run is counted and named)
     FacialReductionOutcome fr = solve_on_face(m_impl->original, m_result, st, timer.seconds(), total_iterations());
-    if (fr.attempted) runs.push_back({"facial reduction", outcome(fr.result), fr.iterations});
-    // Checkpoint: every feasible Y lies within face_residual_bound * tr(Y) of the face, so the
-    // face's value can miss the optimum by up to ||F_0||_F * face_residual_bound * tr(Y*). tr(Y*) is
-    // estimated by the largest trace seen (the face's Y, the runs' Y before it); a bound above the
-    // gap tolerance means the face may have cut off the optimal Y's (an optimum at infinity), and
-    // the face's answer is refused.
-    if (fr.result.status == Status::Solved && fr.result.facial_reduction.reductions > 0) {
-      const Problem& p0 = m_impl->original;
-      auto trace_of = [&](const BlockMatrix& Y) {
-        double t = 0.0;
-        if (Y.blocks.size() != p0.blocks.size()) return t;
-        for (std::size_t k = 0; k < p0.blocks.size(); ++k)
-          t += p0.blocks[k].kind == BlockKind::Dense ? Y.blocks[k].trace() : Y.blocks[k].sum();
-        return t;
-      };
-      double f0 = 0.0;
-      for (const Entry& e : p0.F[0]) f0 += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
-      f0 = std::sqrt(f0);
-      const double T = std::max(trace_of(fr.result.Y), trace_of(m_result.Y));
-      const double miss = f0 * fr.result.facial_reduction.face_residual_bound * T;
-      const double scale = 1.0 + std::abs(fr.result.info.primal_objective) + std::abs(fr.result.info.dual_objective);
-      if (!(miss <= st.eps_gap * scale)) {
-        fr.result.status = Status::NumericalError;
-        fr.why = "the face may miss the optimum: ||F_0||_F * face bound * tr(Y) = " + fmt("%.2g", miss) +
-                 " > the gap tolerance (tr(Y) up to " + fmt("%.2g", T) + " was seen: an optimum at infinity?)";
-        runs.back().outcome = "refused: the face may miss the optimum";
-      }
-    }
+    for (const auto& run : fr.runs) runs.push_back({run.what, run.outcome, run.iterations});
     if (fr.result.status == Status::Solved) {
       fr.result.message += " (the runs before: " + m_result.message + ")";
       fr.result.info.setup_time_s = m_result.info.setup_time_s;
@@ -307,13 +296,13 @@ const Result& Solver::solve() {
       m_result.message += runs_note();
       return m_result;
     }
-    if (fr.attempted) m_result.message += " (facial reduction: " + fr.why + ")";
-    if (fr.result.status == Status::Interrupted) {  // checkpoint: the callback stopped a reduced run
+    if (fr.attempted || !fr.runs.empty()) m_result.message += " (facial reduction: " + fr.why + ")";
+    m_result.info.iterations = total_iterations();
+    if (fr.result.status == Status::Interrupted) {  // checkpoint: the callback stopped a facial reduction run
       m_result.status = Status::Interrupted;
       m_result.message += runs_note();
       return m_result;
     }
-    m_result.info.iterations = total_iterations();
   }
   // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved although its Schur
   // matrix was already in long double (control-type LMIs larger than control3: the dual residual
@@ -398,18 +387,8 @@ const Result& Solver::solve() {
       detail::QuadOutcome q =
           detail::solve_in_quad_precision(m_impl->original, sx, sy, st2, m_result.info.iterations, timer.seconds());
       const std::string quad_name = std::to_string(detail::quad_mantissa_bits()) + "-bit re-solve";
-      if (q.accepted) {
-        // (q.iterations: every quad iteration made, also those after the returned one)
-        runs.push_back({quad_name, "passed the check", q.iterations});
-        returned = runs.size() - 1;
-        q.result.info.iterations = total_iterations();
-        q.result.info.setup_time_s = m_result.info.setup_time_s;
-        q.result.info.solve_time_s = timer.seconds();
-        q.result.message = "optimal (" + quad_name + ", its rounded pair checked at the tolerances: " + q.why +
-                           "; double run: " + m_result.message + ")" + runs_note();
-        m_result = std::move(q.result);
-        return m_result;
-      }
+      // (q.iterations: every quad iteration made, also those after the returned one)
+      if (q.accepted) return accept_fallback(quad_name, q.why, q.iterations, q.result);
       runs.push_back({quad_name, q.interrupted ? "stopped by the callback" : "no rounded iterate passed the check",
                       q.iterations});
       m_result.info.iterations = total_iterations();
@@ -437,17 +416,7 @@ const Result& Solver::solve() {
         coevo::log_stream(st.log) << "    (still " << coevo::to_string(s) << ": solving the homogeneous self-dual embedding in "
                                   << detail::ScalarTraits<detail::binary128>::name << ")\n";
       detail::HsdOutcome h = detail::hsd_in<detail::binary128>(m_impl->original, st2, total_iterations(), timer.seconds());
-      if (h.accepted) {
-        runs.push_back({name, "passed the check", h.iterations});
-        returned = runs.size() - 1;
-        h.result.info.iterations = total_iterations();
-        h.result.info.setup_time_s = m_result.info.setup_time_s;
-        h.result.info.solve_time_s = timer.seconds();
-        h.result.message = "optimal (" + name + ", its rounded pair checked at the tolerances: " + h.why +
-                           "; double run: " + m_result.message + ")" + runs_note();
-        m_result = std::move(h.result);
-        return m_result;
-      }
+      if (h.accepted) return accept_fallback(name, h.why, h.iterations, h.result);
       runs.push_back({name, h.interrupted ? "stopped by the callback" : "no rounded pair passed the check", h.iterations});
       m_result.info.iterations = total_iterations();
       m_result.info.solve_time_s = timer.seconds();

@@ -12,7 +12,8 @@
 //   const auto chk = coevo::sdp::verify_exposing_vector(p, y);  // independent: never use y unverified
 //   if (chk.valid) { const auto face = coevo::sdp::reduce_to_face(p, chk.V); ... }
 //
-// Solver::solve() does this itself (Settings::facial_reduction): see Result::facial_reduction.
+// Solver::solve() does this itself (Settings::facial_reduction, solve_on_face): see
+// Result::facial_reduction. The steps live in src/sdp/facial_reduction_{search,verify,reduce,solve}.cpp.
 #pragma once
 #include <optional>
 #include <string>
@@ -59,6 +60,22 @@ struct ExposingTolerances {
 /// wrong size of y or a non-finite entry.
 ExposingCheck verify_exposing_vector(const Problem& p, const Vec& y, const ExposingTolerances& tol = {});
 
+/// A bound on the trace of every feasible Y of (D), proved from the data: x_hat with
+/// S = sum x_hat_i F_i ⪰ lambda_min I, lambda_min > 0 (recomputed from the data, lowered by a rounding
+/// allowance u (m + n_max) sum |x_hat_i| ||F_i||_F), gives lambda_min tr Y <= <S, Y> = c'x_hat for
+/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense, up to ~2e7 svec
+/// entries). `valid` is false when no positive definite combination was found: (D)'s feasible set
+/// may then be unbounded (an optimum at infinity cannot be excluded).
+struct TraceBound {
+  bool valid = false;
+  std::string why;          ///< why there is no bound (empty when valid)
+  double bound = 0.0;       ///< max(0, c'x_hat) / lambda_min
+  double lambda_min = 0.0;  ///< of S, after the rounding allowance
+  double c_dot_x = 0.0;     ///< c'x_hat
+  Vec x;                    ///< x_hat
+};
+TraceBound dual_trace_bound(const Problem& p);
+
 /// Looks for an exposing vector of p from the data alone: Permenter and Parrilo's auxiliary problem
 /// {y : Z(y) = sum y_i F_i ⪰ 0, c^T y = 0, tr Z(y) = 1} (c^T y = 0 and tr Z = 1 eliminated through
 /// two pivots of few entries, so its F_j stay sparse) solved by Solver with `settings` (facial
@@ -66,7 +83,15 @@ ExposingCheck verify_exposing_vector(const Problem& p, const Vec& y, const Expos
 /// it at most the time of the runs before it, >= 0.2 s). An interior-point iterate lies near the relative interior of
 /// that set, so its Z has the largest rank. Nothing when the auxiliary problem is infeasible (a
 /// strictly feasible Y exists) or its answer does not pass verify_exposing_vector.
+/// find_exposing_vector ignores settings.callback; search_exposing_vector passes it to the auxiliary
+/// run and says how many iterations that run made (Solver::solve() counts them in Info::iterations).
 std::optional<Vec> find_exposing_vector(const Problem& p, const Settings& settings = {});
+struct ExposingSearch {
+  std::optional<Vec> y;              ///< a verified exposing vector, or nothing
+  int iterations = 0;                ///< iterations of the auxiliary run (0 when none was needed)
+  Status status = Status::Unsolved;  ///< the auxiliary run's status (Unsolved when none ran)
+};
+ExposingSearch search_exposing_vector(const Problem& p, const Settings& settings = {});
 
 /// The problem restricted to the face {Y = V W V'} (V per block, from ExposingCheck::V: a block
 /// with r_k = n_k is copied unchanged, one with r_k = 0 dropped; a diagonal block's V must select
@@ -90,15 +115,23 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V);
 /// What Solver::solve() does when Settings::facial_reduction is Auto and its runs ended without an
 /// optimal pair (AlmostSolved, Stalled, NumericalError): up to Settings::facial_reduction_max rounds
 /// of (find_exposing_vector on the latest Y, verify_exposing_vector, reduce_to_face, solve the reduced
-/// problem); an answer is returned only when the reduced run is optimal and the lifted pair passes
-/// the checks of FacialReductionRecord, among them face_residual_bound <= eps_feas. The callback
-/// sees the reduced runs' iterations numbered on from first_iteration. `attempted` is false when no
-/// candidate was verified.
+/// problem); an answer is returned only when the reduced run is optimal and the lifted answer passes
+/// the acceptance rule on the original data (FacialReductionRecord, docs/sdp.md "Acceptance of the
+/// face's answer"): a proved trace bound, value_miss_bound <= eps_gap (1 + |c'x| + |<F_0, Y>|), no
+/// dual-feasible Y of `failed` above c'x + that bound, face_residual_bound <= eps_feas, and the
+/// checks of the lifted Y and of the reduced pair. The callback sees the auxiliary and the reduced
+/// runs' iterations numbered on from first_iteration. `attempted` is false when no reduced problem
+/// was solved.
 struct FacialReductionOutcome {
+  struct Run {
+    std::string what, outcome;
+    int iterations = 0;
+  };
   bool attempted = false;  ///< a verified exposing vector was found and a reduced problem solved
   Result result;           ///< Status::Solved with the record filled, or the failure's status
   std::string why;         ///< one line on what happened
-  int iterations = 0;      ///< iterations of the reduced runs
+  int iterations = 0;      ///< iterations of every run below (auxiliary and reduced)
+  std::vector<Run> runs;   ///< the auxiliary and reduced runs, in order
 };
 FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, const Settings& settings,
                                      double elapsed_s, int first_iteration = 0);

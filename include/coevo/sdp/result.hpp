@@ -33,7 +33,11 @@ struct Info {
 ///     not ⪰ 0 ((P)'s optimum is not attained; X + t Z is, for t large enough, at the same c^T x);
 ///     Result::X is that original slack, recomputed from x;
 ///   * weak duality on the face: every feasible Y of (D) lies in the face (up to face_residual_bound)
-///     and has <F_0, Y> <= c^T x, so [<F_0, Y>, c^T x] brackets the optimal value of (D).
+///     and has <F_0, Y> <= c^T x, so [<F_0, Y>, c^T x] brackets the optimal value of (D);
+///   * the acceptance rule (facial_reduction.hpp, solve_on_face): every feasible Y has
+///     tr Y <= trace_bound (proved) and mass <= off_face_mass_bound off the face (proved); to first
+///     order in the certificate's error the value can miss the optimum by value_miss_bound, which
+///     was <= eps_gap (1 + |c'x| + |<F_0, Y>|).
 struct FacialReductionRecord {
   int reductions = 0;                ///< number of verified exposing vectors used (0: not applied)
   std::vector<Index> original_dims;  ///< block sizes of the original problem
@@ -48,6 +52,13 @@ struct FacialReductionRecord {
   double implied_residual = 0.0;     ///< worst inconsistency of a dropped (implied) constraint
   double reduced_primal_cone_violation = 0.0;  ///< of V'XV, as in SolutionCheck
   double reduced_rel_gap = 0.0;                ///< of the reduced pair
+  double reduced_slack_residual = 0.0;         ///< of the reduced pair
+  double trace_bound = 0.0;          ///< proved bound on tr Y over (D)'s feasible set (dual_trace_bound)
+  double off_face_mass_bound = 0.0;  ///< proved bound on <I - VV', Y> over (D)'s feasible set
+  double face_angle_bound = 0.0;     ///< angle to the exact face, to first order in the certificate's error
+  double value_miss_bound = 0.0;     ///< (a + 2 angle ||B|| + angle^2 ||X||) trace_bound, see the rule
+  int auxiliary_iterations = 0;      ///< iterations of the auxiliary problems (counted in Info::iterations)
+  int reduced_iterations = 0;        ///< iterations of the reduced runs (counted in Info::iterations)
 };
 
 /// Status::Solved is "optimal". Statuses used: Solved, AlmostSolved, PrimalInfeasible,

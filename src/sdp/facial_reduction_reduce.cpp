@@ -1,0 +1,184 @@
+// Facial reduction, step 3: the problem restricted to a verified face, and the lift of its answer
+// (include/coevo/sdp/facial_reduction.hpp, docs/sdp.md "Facial reduction"): F_i -> V'F_iV, a
+// linearly independent subset of the constraints, every dropped one checked implied.
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "coevo/core/errors.hpp"
+#include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/facial_reduction.hpp"
+
+namespace coevo::sdp {
+
+using detail::fr::block_of_matrix;
+using detail::fr::congruence_of_entries;
+using detail::fr::fmt;
+using detail::fr::frob_of;
+using detail::fr::is_dense;
+using detail::fr::kMaxDenseEntries;
+
+BlockMatrix ReducedProblem::lift(const std::vector<BlockSpec>& original_blocks, const BlockMatrix& W) const {
+  BlockMatrix Y = BlockMatrix::zeros(original_blocks);
+  for (std::size_t k = 0; k < original_blocks.size(); ++k) {
+    const int b = block_of[k];
+    if (b < 0) continue;
+    const Mat& Wb = W.blocks[static_cast<std::size_t>(b)];
+    if (original_blocks[k].kind == BlockKind::Dense)
+      Y.blocks[k] = V[k] * Wb * V[k].transpose();
+    else
+      Y.blocks[k] = V[k] * Wb;  // a selection: scatters the entries
+  }
+  return Y;
+}
+
+Vec ReducedProblem::lift_x(Index m, const Vec& x_reduced) const {
+  Vec x = Vec::Zero(m);
+  for (std::size_t l = 0; l < kept.size(); ++l) x(kept[l]) = x_reduced(static_cast<Index>(l));
+  return x;
+}
+
+ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
+  p.validate();
+  const std::size_t K = p.blocks.size();
+  if (V.size() != K)
+    throw invalid_input("reduce_to_face: V has " + std::to_string(V.size()) + " blocks, the problem has " +
+                        std::to_string(K));
+  ReducedProblem rp;
+  rp.V.resize(K);
+  rp.block_of.assign(K, -1);
+  std::vector<bool> identity(K, false);
+  for (std::size_t k = 0; k < K; ++k) {
+    const Index n = p.blocks[k].size;
+    if (V[k].rows() != n || V[k].cols() > n || !V[k].allFinite())
+      throw invalid_input("reduce_to_face: V of block " + std::to_string(k) + " is " + std::to_string(V[k].rows()) + "x" +
+                          std::to_string(V[k].cols()) + " or not finite (block size " + std::to_string(n) + ")");
+    const Index r = V[k].cols();
+    if ((Mat(V[k].transpose() * V[k]) - Mat::Identity(r, r)).norm() > 1e-10 * (1.0 + static_cast<double>(r)))
+      throw invalid_input("reduce_to_face: V of block " + std::to_string(k) + " is not orthonormal");
+    if (!is_dense(p, k))
+      for (Index j = 0; j < r; ++j)
+        if ((V[k].col(j).array().abs() > 1e-12).count() != 1)
+          throw invalid_input("reduce_to_face: V of diagonal block " + std::to_string(k) + " does not select entries");
+    identity[k] = r == n;
+    rp.V[k] = identity[k] ? Mat(Mat::Identity(n, n)) : V[k];
+    if (r > 0) {
+      rp.block_of[k] = static_cast<int>(rp.problem.blocks.size());
+      rp.problem.blocks.push_back({p.blocks[k].kind, r});
+    }
+  }
+  if (rp.problem.blocks.empty()) {
+    rp.why = "the face is {0}: every block is forced to zero";
+    return rp;
+  }
+  const Index m = p.num_variables();
+  Index D = 0;  // svec length of the reduced space
+  for (const auto& b : rp.problem.blocks) D += b.kind == BlockKind::Dense ? b.size * (b.size + 1) / 2 : b.size;
+  if (static_cast<double>(D) * static_cast<double>(m) > kMaxDenseEntries) {
+    rp.why = "the reduced problem is too large for the dense reduction (" + std::to_string(D) + " x " +
+             std::to_string(m) + ")";
+    return rp;
+  }
+  // V' F_i V per kept block, and its isometric svec
+  std::vector<std::vector<Mat>> G(static_cast<std::size_t>(m + 1), std::vector<Mat>(K));
+  Mat S = Mat::Zero(D, m);
+  for (Index i = 0; i <= m; ++i) {
+    const auto fi = static_cast<std::size_t>(i);
+    Index row = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      if (rp.block_of[k] < 0) continue;
+      Mat& g = G[fi][k];
+      if (is_dense(p, k))
+        g = identity[k] ? block_of_matrix(p, fi, k) : congruence_of_entries(p, fi, k, rp.V[k]);
+      else
+        g = rp.V[k].transpose() * block_of_matrix(p, fi, k);  // the selected entries
+      if (i == 0) continue;
+      if (is_dense(p, k)) {
+        for (Index b = 0; b < g.rows(); ++b)
+          for (Index a = 0; a <= b; ++a) S(row++, i - 1) = (a == b ? 1.0 : std::sqrt(2.0)) * g(a, b);
+      } else {
+        for (Index j = 0; j < g.rows(); ++j) S(row++, i - 1) = g(j, 0);
+      }
+    }
+  }
+  // independent constraints: column-pivoted QR of the normalised svec columns
+  Vec cn(m);
+  for (Index i = 0; i < m; ++i) {
+    const double orig = frob_of(p, static_cast<std::size_t>(i + 1));
+    cn(i) = S.col(i).norm();
+    if (!(cn(i) > 1e-12 * orig)) cn(i) = 0.0;  // reduced to zero (up to rounding)
+    if (cn(i) > 0.0) S.col(i) /= cn(i);
+    else S.col(i).setZero();
+  }
+  Eigen::ColPivHouseholderQR<Mat> qr(S);
+  qr.setThreshold(1e-10);
+  const Index rank = qr.rank();
+  std::vector<bool> is_kept(static_cast<std::size_t>(m), false);
+  for (Index j = 0; j < rank; ++j) is_kept[static_cast<std::size_t>(qr.colsPermutation().indices()(j))] = true;
+  for (Index i = 0; i < m; ++i)
+    if (is_kept[static_cast<std::size_t>(i)]) rp.kept.push_back(i);
+  if (rp.kept.empty()) {
+    rp.why = "no constraint is left on the face";
+    return rp;
+  }
+  // every dropped constraint must be implied: s_j = sum_l alpha_l s_l and c_j = sum_l alpha_l c_l (scaled)
+  const auto r = static_cast<Index>(rp.kept.size());
+  Mat Sk(D, r);
+  Vec ck(r);
+  for (Index l = 0; l < r; ++l) {
+    Sk.col(l) = S.col(rp.kept[static_cast<std::size_t>(l)]);
+    ck(l) = p.c(rp.kept[static_cast<std::size_t>(l)]) / cn(rp.kept[static_cast<std::size_t>(l)]);
+  }
+  const Eigen::HouseholderQR<Mat> qk(Sk);
+  const double cscale = p.c.cwiseAbs().maxCoeff();
+  for (Index j = 0; j < m; ++j) {
+    if (is_kept[static_cast<std::size_t>(j)]) continue;
+    double pred = 0.0, size = 0.0, resid = 0.0;
+    if (cn(j) > 0.0) {
+      const Vec alpha = qk.solve(Vec(S.col(j)));
+      resid = (Sk * alpha - S.col(j)).norm();
+      pred = cn(j) * alpha.dot(ck);
+      size = cn(j) * alpha.cwiseAbs().dot(ck.cwiseAbs());
+    }
+    const double off = std::abs(p.c(j) - pred) / (std::abs(p.c(j)) + size + cscale + 1e-300);
+    rp.implied_residual = std::max(rp.implied_residual, off);
+    if (resid > 1e-8 || off > 1e-8) {
+      rp.why = "constraint " + std::to_string(j + 1) + " is linearly dependent on the others on the face but its c_" +
+               std::to_string(j + 1) + " is not implied (relative mismatch " + fmt("%.3g", off) +
+               "): (D) would be infeasible on the face";
+      return rp;
+    }
+  }
+  // the reduced problem (entries below 1e-14 of the matrix's largest are rounding noise of V'F_iV)
+  rp.problem.resize_variables(r);
+  auto put = [&](Index target, std::size_t fi) {
+    double big = 0.0;
+    for (std::size_t k = 0; k < K; ++k)
+      if (rp.block_of[k] >= 0 && G[fi][k].size() > 0) big = std::max(big, G[fi][k].cwiseAbs().maxCoeff());
+    for (std::size_t k = 0; k < K; ++k) {
+      const int b = rp.block_of[k];
+      if (b < 0) continue;
+      const Mat& g = G[fi][k];
+      const bool dense = is_dense(p, k);
+      for (Index col = 0; col < g.rows(); ++col)
+        for (Index row = 0; row <= col; ++row) {
+          if (!dense && row != col) continue;
+          const double v = dense ? g(row, col) : g(col, 0);
+          if (std::abs(v) > 1e-14 * big)
+            rp.problem.F[static_cast<std::size_t>(target)].push_back({b, row, col, v});
+        }
+    }
+  };
+  put(0, 0);
+  for (Index l = 0; l < r; ++l) {
+    rp.problem.c(l) = p.c(rp.kept[static_cast<std::size_t>(l)]);
+    put(l + 1, static_cast<std::size_t>(rp.kept[static_cast<std::size_t>(l)] + 1));
+  }
+  rp.problem.validate();
+  rp.valid = true;
+  return rp;
+}
+
+}  // namespace coevo::sdp
