@@ -33,6 +33,32 @@ py::dict iteration_dict(const sdp::IterationInfo& it) {
   return d;
 }
 
+/// Result::facial_reduction as a dict (None when the answer did not come through facial reduction).
+py::object facial_reduction_dict(const sdp::FacialReductionRecord& r) {
+  if (r.reductions == 0) return py::none();
+  py::dict d;
+  d["reductions"] = r.reductions;
+  d["original_dims"] = r.original_dims;
+  d["face_dims"] = r.face_dims;
+  d["V"] = r.V;
+  d["exposing_y"] = r.exposing_y;
+  d["certificate_lambda_min"] = r.certificate_lambda_min;
+  d["certificate_c_dot_y"] = r.certificate_c_dot_y;
+  d["face_residual_bound"] = r.face_residual_bound;
+  d["constraints_kept"] = r.constraints_kept;
+  d["implied_residual"] = r.implied_residual;
+  d["reduced_primal_cone_violation"] = r.reduced_primal_cone_violation;
+  d["reduced_rel_gap"] = r.reduced_rel_gap;
+  d["reduced_slack_residual"] = r.reduced_slack_residual;
+  d["trace_bound"] = r.trace_bound;
+  d["off_face_mass_bound"] = r.off_face_mass_bound;
+  d["face_angle_bound"] = r.face_angle_bound;
+  d["value_miss_bound"] = r.value_miss_bound;
+  d["auxiliary_iterations"] = r.auxiliary_iterations;
+  d["reduced_iterations"] = r.reduced_iterations;
+  return std::move(d);
+}
+
 /// One block of one F_i from a dense or sparse matrix (dense block; upper triangle, symmetric
 /// required) or a vector (diagonal block).
 void add_block(sdp::Problem& p, Index i, Index k, const py::handle& obj) {
@@ -137,6 +163,12 @@ void bind_sdp(py::module_& m) {
       },
       py::arg("path"), "Reads an SDPA sparse (.dat-s) file (ParseError naming the line).");
 
+  py::enum_<sdp::FacialReduction>(m, "FacialReduction",
+                                  "Settings.facial_reduction: Auto (default) runs facial reduction when the runs end "
+                                  "without an optimal pair; Off never (docs/sdp.md \"Facial reduction\").")
+      .value("Auto", sdp::FacialReduction::Auto)
+      .value("Off", sdp::FacialReduction::Off);
+
   auto st =
       py::class_<sdp::Settings>(m, "Settings", "Settings of the interior-point SDP solver (docs/sdp.md).");
   kw_init(st);
@@ -149,6 +181,8 @@ void bind_sdp(py::module_& m) {
       .def_readwrite("rescale_on_failure", &sdp::Settings::rescale_on_failure)
       .def_readwrite("restart_on_growth", &sdp::Settings::restart_on_growth)
       .def_readwrite("quad_precision_on_failure", &sdp::Settings::quad_precision_on_failure)
+      .def_readwrite("facial_reduction", &sdp::Settings::facial_reduction)
+      .def_readwrite("facial_reduction_max", &sdp::Settings::facial_reduction_max)
       .def_readwrite("max_iter", &sdp::Settings::max_iter)
       .def_readwrite("time_limit_s", &sdp::Settings::time_limit_s)
       .def_readwrite("verbose", &sdp::Settings::verbose);
@@ -182,6 +216,12 @@ void bind_sdp(py::module_& m) {
                              [](const SdpResult& s) { return s.r.info.dual_infeasibility; })
       .def_property_readonly("time_s",
                              [](const SdpResult& s) { return s.r.info.setup_time_s + s.r.info.solve_time_s; })
+      .def_property_readonly(
+          "facial_reduction", [](const SdpResult& s) { return facial_reduction_dict(s.r.facial_reduction); },
+          "None, or when the answer came through facial reduction a dict of Result::facial_reduction\n"
+          "(include/coevo/sdp/result.hpp): reductions, original_dims, face_dims, V, exposing_y, the\n"
+          "certificate numbers and the acceptance bounds (trace_bound, off_face_mass_bound,\n"
+          "face_angle_bound, value_miss_bound), auxiliary_iterations and reduced_iterations.")
       .def("__repr__", [](const SdpResult& s) {
         return "<coevo.sdp.Result " + std::string(sdp::status_code(s.r.status)) + ", " +
                std::to_string(s.r.info.iterations) + " iterations>";

@@ -148,6 +148,7 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
         out.runs.back().outcome = "optimal on the face, refused on the original data";
         out.result = std::move(r);
         out.result.status = Status::NumericalError;
+        out.result.facial_reduction = std::move(rec);  // (the refused face's numbers)
         return out;
       }
       std::string dims;

@@ -128,7 +128,9 @@ struct FacialReductionOutcome {
     int iterations = 0;
   };
   bool attempted = false;  ///< a verified exposing vector was found and a reduced problem solved
-  Result result;           ///< Status::Solved with the record filled, or the failure's status
+  /// Status::Solved with the record filled, or the failure's status (NumericalError, the reduced
+  /// run's pair and the refused face's record when the acceptance rule refused the lifted answer)
+  Result result;
   std::string why;         ///< one line on what happened
   int iterations = 0;      ///< iterations of every run below (auxiliary and reduced)
   std::vector<Run> runs;   ///< the auxiliary and reduced runs, in order

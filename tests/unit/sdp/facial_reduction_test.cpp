@@ -1,7 +1,8 @@
 // Facial reduction (include/coevo/sdp/facial_reduction.hpp): a hand-made problem whose face and
 // value are known in closed form, refused certificates, a problem without a face left untouched,
-// and the QAP relaxations of qap6/qap7 size (no strictly feasible Y) ending optimal at the
-// defaults against the facially reduced reference of qap_relaxation.hpp.
+// the QAP relaxations of qap6/qap7 size (no strictly feasible Y) ending optimal at the defaults
+// against the facially reduced reference of qap_relaxation.hpp, the trace bound of the acceptance
+// rule, and the ill-posed hinf instance whose face's answer the rule must refuse.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -15,6 +16,7 @@
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 #include "coevo/sdp/solver.hpp"
+#include "hinf_generator.hpp"
 #include "qap_relaxation.hpp"
 
 namespace {
@@ -163,7 +165,13 @@ void qap_through_facial_reduction(int n, unsigned seed) {
   const auto rr = coevo::sdp::solve(coevo::test::qap_relaxation_reduced(p, n));
   ASSERT_EQ(rr.status, Status::Solved) << what << " (reference): " << rr.message;
   const double ref = rr.info.dual_objective;
-  const auto r = coevo::sdp::solve(p);
+  Settings st;
+  int last = -1;
+  st.callback = [&](const coevo::sdp::IterationInfo& ii) {
+    last = std::max(last, ii.iteration);
+    return true;
+  };
+  const auto r = coevo::sdp::solve(p, st);
   std::cout << std::setprecision(10) << "[ info ] QAP " << what << ": " << coevo::to_string(r.status) << ", "
             << r.info.iterations << " iterations, " << r.info.solve_time_s << " s, <F_0,Y> = " << r.info.dual_objective
             << ", c'x = " << r.info.primal_objective << ", reference " << ref << " (off by "
@@ -181,6 +189,20 @@ void qap_through_facial_reduction(int n, unsigned seed) {
   EXPECT_GE(fr.certificate_lambda_min, -1e-9);
   EXPECT_LE(fr.certificate_c_dot_y, 1e-9);
   EXPECT_LE(fr.face_residual_bound, 1e-8);
+  // the acceptance rule: every feasible Y of this relaxation has trace n + 1 (the returned one too),
+  // so the proved bound is n + 1 at best; the value's miss below the gap tolerance
+  EXPECT_NEAR(r.Y.blocks[0].trace(), n + 1.0, 1e-8 * (n + 1)) << what;
+  EXPECT_GE(fr.trace_bound, (n + 1) * (1 - 1e-9)) << what;
+  EXPECT_LE(fr.trace_bound, (n + 1) * (1 + 1e-6)) << what;
+  EXPECT_LE(fr.value_miss_bound, 1e-8 * (1 + std::abs(r.info.primal_objective) + std::abs(r.info.dual_objective))) << what;
+  EXPECT_LE(fr.off_face_mass_bound, 1e-6) << what;
+  // every iteration counted (the auxiliary problem's and the reduced run's among them) and named
+  EXPECT_GT(fr.auxiliary_iterations, 0) << what;
+  EXPECT_GT(fr.reduced_iterations, 0) << what;
+  EXPECT_EQ(r.info.iterations, last) << what << ": " << r.message;
+  EXPECT_GE(r.info.iterations, fr.auxiliary_iterations + fr.reduced_iterations) << what;
+  EXPECT_NE(r.message.find("facial reduction 1: auxiliary problem"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("facial reduction 1: reduced problem"), std::string::npos) << r.message;
   // the record's claims, recomputed: Y feasible for (D), V'XV ⪰ 0, every w' Y w = 0
   const auto c = coevo::sdp::check_solution(p, r.x, r.Y);
   EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
@@ -204,6 +226,76 @@ TEST(SdpFacialReduction, QapOfQap6SizeEndsOptimalAtTheDefaults) {
 
 TEST(SdpFacialReduction, QapOfQap7SizeEndsOptimalAtTheDefaults) {
   for (unsigned seed : {1u, 2u}) qap_through_facial_reduction(7, seed);
+}
+
+// dual_trace_bound on closed forms: the hand-made problem has tr Y = 1 as a constraint (bound 1,
+// x_hat = (0, 1)); a problem whose (D) leaves Y_22 free has no bound; the recomputed combination
+// is as positive definite as the bound claims.
+TEST(SdpFacialReduction, TraceBoundIsProvedFromTheData) {
+  const Problem p = forced_null_vector();
+  const auto tb = coevo::sdp::dual_trace_bound(p);
+  ASSERT_TRUE(tb.valid) << tb.why;
+  EXPECT_NEAR(tb.bound, 1.0, 1e-12);
+  EXPECT_NEAR(tb.lambda_min, 1.0, 1e-12);
+  const auto S = coevo::sdp::primal_slack(p, tb.x, false);
+  EXPECT_GE(coevo::sdp::lambda_min(p.blocks, S), tb.lambda_min);
+  EXPECT_NEAR(tb.c_dot_x, p.c.dot(tb.x), 1e-15);
+  // (D): max <F_0, Y> s.t. Y_11 = 1: Y_22 is unbounded, no combination of F_1 = e_1 e_1' is ≻ 0
+  Problem q;
+  const auto b = q.add_block(BlockKind::Dense, 2);
+  q.add_entry(q.add_variable(1.0), b, 0, 0, 1.0);
+  q.add_entry(0, b, 0, 1, 1.0);
+  const auto tq = coevo::sdp::dual_trace_bound(q);
+  EXPECT_FALSE(tq.valid);
+  EXPECT_NE(tq.why.find("unbounded"), std::string::npos) << tq.why;
+}
+
+// The generated ill-posed hinf LMI (generic plant, seed 3; the integrator's counterexample of
+// session 10): its verified certificate has lambda_min/lambda_max ~ -6.6e-11 and the face's
+// "optimal" value is ~6e-8, far from the value the bounded versions approach. The acceptance rule
+// refuses it (the lifted slack's part across the face is huge, so the value's miss bound is far
+// above the gap tolerance), and the default solve is not answered from the face: it ends optimal
+// within the bounded versions' values (the bracket of hinf_test.cpp: U(1e6) <= p* + ...).
+TEST(SdpFacialReduction, IllPosedHinfFaceIsRefusedByTheAcceptanceRule) {
+  const coevo::test::HinfOptions o;  // generic
+  const Problem p = coevo::test::hinf_problem(3, o);
+  Settings off;
+  off.facial_reduction = coevo::sdp::FacialReduction::Off;
+  off.extended_endgame = false;
+  off.quad_precision_on_failure = false;
+  off.hsd_on_failure = false;
+  off.rescale_on_failure = false;
+  const auto first = coevo::sdp::solve(p, off);
+  ASSERT_NE(first.status, Status::Solved) << first.message;
+  const auto fr = coevo::sdp::solve_on_face(p, first, Settings{}, first.info.solve_time_s, first.info.iterations);
+  ASSERT_TRUE(fr.attempted) << fr.why;
+  EXPECT_EQ(fr.result.status, Status::NumericalError) << fr.why;
+  EXPECT_NE(fr.why.find("refused"), std::string::npos) << fr.why;
+  EXPECT_NE(fr.why.find("value miss"), std::string::npos) << fr.why;
+  const auto& rec = fr.result.facial_reduction;
+  ASSERT_EQ(rec.reductions, 1);
+  EXPECT_GT(rec.trace_bound, 0.0);  // (D)'s feasible set is bounded here: the miss bound decides
+  const double face_value = fr.result.info.primal_objective;  // the reduced run's c'x
+  EXPECT_GT(rec.value_miss_bound, 1e-8 * (1 + std::abs(face_value)));
+  // every run named, the auxiliary problem's iterations counted
+  ASSERT_EQ(fr.runs.size(), 2u);
+  EXPECT_NE(fr.runs[0].what.find("auxiliary problem"), std::string::npos);
+  EXPECT_EQ(fr.iterations, fr.runs[0].iterations + fr.runs[1].iterations);
+  EXPECT_EQ(fr.iterations, rec.auxiliary_iterations + rec.reduced_iterations);
+  // the reference: the bounded version (|x_i| <= 1e6, a strictly feasible dual) gives an upper
+  // bound U of p* that is within 1e-4 of it (hinf_test.cpp's bracket); the face's value is not
+  const auto rb = coevo::sdp::solve(coevo::test::hinf_problem(3, o, 1e6));
+  ASSERT_EQ(rb.status, Status::Solved) << rb.message;
+  const double U = rb.info.primal_objective;
+  EXPECT_GT(std::abs(face_value - U), 0.1) << "the refused face's value was wrong";
+  const auto r = coevo::sdp::solve(p);
+  EXPECT_EQ(r.status, Status::Solved) << r.message;
+  EXPECT_EQ(r.facial_reduction.reductions, 0) << r.message;
+  EXPECT_NE(r.message.find("refused on the original data"), std::string::npos) << r.message;
+  EXPECT_NEAR(r.info.primal_objective, U, 1e-4 * (1 + std::abs(U))) << r.message;
+  const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+  EXPECT_LE(c.primal_cone_violation, 1e-8);
+  EXPECT_LE(c.rel_gap, 1e-8);
 }
 
 }  // namespace
