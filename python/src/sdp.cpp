@@ -56,7 +56,7 @@ py::object facial_reduction_dict(const sdp::FacialReductionRecord& r) {
   d["value_miss_bound"] = r.value_miss_bound;
   d["auxiliary_iterations"] = r.auxiliary_iterations;
   d["reduced_iterations"] = r.reduced_iterations;
-  return std::move(d);
+  return d;
 }
 
 /// One block of one F_i from a dense or sparse matrix (dense block; upper triangle, symmetric

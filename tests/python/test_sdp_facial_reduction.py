@@ -52,7 +52,8 @@ def test_qap6_ends_optimal_through_facial_reduction(tmp_path):
     assert 0 <= fr["off_face_mass_bound"] <= 1e-8 and 0 <= fr["face_angle_bound"] <= 1e-8
     # every iteration counted, the auxiliary problem's too, and the runs named
     assert fr["auxiliary_iterations"] > 0 and fr["reduced_iterations"] > 0
-    assert r.iterations == len(seen) == seen[-1]
+    # (each run reports its start as its iteration 0, numbered on from the runs before)
+    assert seen[-1] == r.iterations and sorted(set(seen)) == list(range(r.iterations + 1))
     assert "auxiliary problem" in r.message and "reduced problem" in r.message
 
 
