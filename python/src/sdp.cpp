@@ -36,27 +36,17 @@ py::dict iteration_dict(const sdp::IterationInfo& it) {
 /// Result::facial_reduction as a dict (None when the answer did not come through facial reduction).
 py::object facial_reduction_dict(const sdp::FacialReductionRecord& r) {
   if (r.reductions == 0) return py::none();
-  py::dict d;
-  d["reductions"] = r.reductions;
-  d["original_dims"] = r.original_dims;
-  d["face_dims"] = r.face_dims;
-  d["V"] = r.V;
-  d["exposing_y"] = r.exposing_y;
-  d["certificate_lambda_min"] = r.certificate_lambda_min;
-  d["certificate_c_dot_y"] = r.certificate_c_dot_y;
-  d["face_residual_bound"] = r.face_residual_bound;
-  d["constraints_kept"] = r.constraints_kept;
-  d["implied_residual"] = r.implied_residual;
-  d["reduced_primal_cone_violation"] = r.reduced_primal_cone_violation;
-  d["reduced_rel_gap"] = r.reduced_rel_gap;
-  d["reduced_slack_residual"] = r.reduced_slack_residual;
-  d["trace_bound"] = r.trace_bound;
-  d["off_face_mass_bound"] = r.off_face_mass_bound;
-  d["face_angle_bound"] = r.face_angle_bound;
-  d["value_miss_bound"] = r.value_miss_bound;
-  d["auxiliary_iterations"] = r.auxiliary_iterations;
-  d["reduced_iterations"] = r.reduced_iterations;
-  return d;
+  using namespace pybind11::literals;
+  return py::dict("reductions"_a = r.reductions, "original_dims"_a = r.original_dims, "face_dims"_a = r.face_dims,
+                  "V"_a = r.V, "exposing_y"_a = r.exposing_y,
+                  "certificate_lambda_min"_a = r.certificate_lambda_min,
+                  "certificate_c_dot_y"_a = r.certificate_c_dot_y, "face_residual_bound"_a = r.face_residual_bound,
+                  "constraints_kept"_a = r.constraints_kept, "implied_residual"_a = r.implied_residual,
+                  "reduced_primal_cone_violation"_a = r.reduced_primal_cone_violation,
+                  "reduced_rel_gap"_a = r.reduced_rel_gap, "reduced_slack_residual"_a = r.reduced_slack_residual,
+                  "trace_bound"_a = r.trace_bound, "off_face_mass_bound"_a = r.off_face_mass_bound,
+                  "face_angle_bound"_a = r.face_angle_bound, "value_miss_bound"_a = r.value_miss_bound,
+                  "auxiliary_iterations"_a = r.auxiliary_iterations, "reduced_iterations"_a = r.reduced_iterations);
 }
 
 /// One block of one F_i from a dense or sparse matrix (dense block; upper triangle, symmetric

@@ -162,17 +162,17 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
                     std::to_string(cur.num_variables()) + "; " + acc.checked + "; certificate lambda_min/lambda_max " +
                     fmt("%.2g", rec.certificate_lambda_min) + ", |c'y| " + fmt("%.2g", rec.certificate_c_dot_y) +
                     "; reduced run: " + r.message + ")";
-      res.x = std::move(x);
-      res.X = primal_slack(p, res.x);  // the original slack: ⪰ 0 on the face only (FacialReductionRecord)
-      res.Y = Y;
-      res.info = r.info;
+      res.info = r.info;  // the objectives and the gap on the original data, the rest from the reduced run
       res.info.iterations = out.iterations;
+      res.info.facial_reductions = rec.reductions;
+      res.info.primal_infeasibility = rec.reduced_slack_residual;  // of the reduced (P): X is ⪰ 0 on the face only
+      res.info.dual_infeasibility = full.dual_equation_residual;
+      res.x = std::move(x);
+      res.X = primal_slack(p, res.x);  // the original slack (FacialReductionRecord)
+      res.Y = Y;
       res.info.primal_objective = full.primal_objective;
       res.info.dual_objective = full.dual_objective;
       res.info.rel_gap = full.rel_gap;
-      res.info.primal_infeasibility = rec.reduced_slack_residual;
-      res.info.dual_infeasibility = full.dual_equation_residual;
-      res.info.facial_reductions = rec.reductions;
       res.facial_reduction = std::move(rec);
       out.result = std::move(res);
       out.why = "optimal on the face";
