@@ -114,12 +114,12 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V);
 
 /// What Solver::solve() does when Settings::facial_reduction is Auto and its runs ended without an
 /// optimal pair (AlmostSolved, Stalled, NumericalError): up to Settings::facial_reduction_max rounds
-/// of (find_exposing_vector on the latest Y, verify_exposing_vector, reduce_to_face, solve the reduced
-/// problem); an answer is returned only when the reduced run is optimal and the lifted answer passes
-/// the acceptance rule on the original data (FacialReductionRecord, docs/sdp.md "Acceptance of the
-/// face's answer"): a proved trace bound, value_miss_bound <= eps_gap (1 + |c'x| + |<F_0, Y>|), no
-/// dual-feasible Y of `failed` above c'x + that bound, face_residual_bound <= eps_feas, and the
-/// checks of the lifted Y and of the reduced pair. The callback sees the auxiliary and the reduced
+/// of (search_exposing_vector on the problem reduced so far, verify_exposing_vector, reduce_to_face,
+/// solve the reduced problem); an answer is returned only when the reduced run is optimal and the
+/// lifted answer passes the acceptance rule on the original data (FacialReductionRecord, docs/sdp.md
+/// "Acceptance of the face's answer"): a proved trace bound (dual_trace_bound), value_miss_bound <=
+/// eps_gap (1 + |c'x| + |<F_0, Y>|), face_residual_bound <= eps_feas, and the checks of the lifted Y
+/// and of the reduced pair. `failed` supplies the status returned when nothing is found. The callback sees the auxiliary and the reduced
 /// runs' iterations numbered on from first_iteration. `attempted` is false when no reduced problem
 /// was solved.
 struct FacialReductionOutcome {
