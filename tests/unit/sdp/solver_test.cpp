@@ -343,8 +343,8 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
       };
       const auto r = coevo::sdp::solve(kp.p, no_quad);
       EXPECT_EQ(r.info.iterations, last) << what << ": " << r.message;
-      if (r.message.find("[runs:") == std::string::npos) {
-        EXPECT_EQ(r.info.iterations, r1.info.iterations) << what;  // no restart: the same single run
+      if (r.message.find(") restart from a") == std::string::npos) {  // (a run list may name facial reduction only)
+        EXPECT_EQ(r.info.iterations, r1.info.iterations) << what;  // no restart: the same runs
         continue;
       }
       ++restarted;
@@ -355,7 +355,9 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
       for (auto at = r.message.find(" restart from a"); at != std::string::npos;
            at = r.message.find(" restart from a", at + 1))
         ++run_count;
-      if (r.message.find(") facial reduction: ") != std::string::npos) ++run_count;  // (its reduced run)
+      for (auto at = r.message.find(") facial reduction "); at != std::string::npos;
+           at = r.message.find(") facial reduction ", at + 1))
+        ++run_count;  // (its auxiliary and reduced runs)
       EXPECT_EQ(calls, r.info.iterations + run_count) << what << ": iterates 0..k of each run";
       // The returned pair is never worse, by the independent check, than the first run's alone.
       EXPECT_LE(worst_checked_error(kp.p, r), worst_checked_error(kp.p, r1)) << what << ": " << r.message;
