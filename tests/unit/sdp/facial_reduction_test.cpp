@@ -176,7 +176,11 @@ void qap_through_facial_reduction(int n, unsigned seed) {
             << r.info.iterations << " iterations, " << r.info.solve_time_s << " s, <F_0,Y> = " << r.info.dual_objective
             << ", c'x = " << r.info.primal_objective << ", reference " << ref << " (off by "
             << std::abs(r.info.dual_objective - ref) / std::abs(ref) << "), reductions " << r.facial_reduction.reductions
-            << "\n";
+            << std::setprecision(2) << "; acceptance: trace bound " << r.facial_reduction.trace_bound << ", off-face mass "
+            << r.facial_reduction.off_face_mass_bound << ", angle " << r.facial_reduction.face_angle_bound << ", value miss "
+            << r.facial_reduction.value_miss_bound << " (tolerance "
+            << 1e-8 * (1 + std::abs(r.info.primal_objective) + std::abs(r.info.dual_objective)) << "); iterations: auxiliary "
+            << r.facial_reduction.auxiliary_iterations << ", reduced " << r.facial_reduction.reduced_iterations << "\n";
   ASSERT_EQ(r.status, Status::Solved) << what << ": " << r.message;
   EXPECT_LE(r.info.rel_gap, 1e-8) << what;
   EXPECT_NEAR(r.info.dual_objective, ref, 1e-7 * std::abs(ref)) << what;
@@ -277,6 +281,9 @@ TEST(SdpFacialReduction, IllPosedHinfFaceIsRefusedByTheAcceptanceRule) {
   EXPECT_GT(rec.trace_bound, 0.0);  // (D)'s feasible set is bounded here: the miss bound decides
   const double face_value = fr.result.info.primal_objective;  // the reduced run's c'x
   EXPECT_GT(rec.value_miss_bound, 1e-8 * (1 + std::abs(face_value)));
+  std::cout << "[ info ] hinf generic seed 3, refused face: c'x = " << face_value << ", trace bound " << rec.trace_bound
+            << ", off-face mass " << rec.off_face_mass_bound << ", angle " << rec.face_angle_bound << ", value miss "
+            << rec.value_miss_bound << "\n";
   // every run named, the auxiliary problem's iterations counted
   ASSERT_EQ(fr.runs.size(), 2u);
   EXPECT_NE(fr.runs[0].what.find("auxiliary problem"), std::string::npos);
