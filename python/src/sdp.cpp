@@ -33,6 +33,22 @@ py::dict iteration_dict(const sdp::IterationInfo& it) {
   return d;
 }
 
+/// Result::facial_reduction as a dict (None when the answer did not come through facial reduction).
+py::object facial_reduction_dict(const sdp::FacialReductionRecord& r) {
+  if (r.reductions == 0) return py::none();
+  using namespace pybind11::literals;
+  return py::dict("reductions"_a = r.reductions, "original_dims"_a = r.original_dims, "face_dims"_a = r.face_dims,
+                  "V"_a = r.V, "exposing_y"_a = r.exposing_y,
+                  "certificate_lambda_min"_a = r.certificate_lambda_min,
+                  "certificate_c_dot_y"_a = r.certificate_c_dot_y, "face_residual_bound"_a = r.face_residual_bound,
+                  "constraints_kept"_a = r.constraints_kept, "implied_residual"_a = r.implied_residual,
+                  "reduced_primal_cone_violation"_a = r.reduced_primal_cone_violation,
+                  "reduced_rel_gap"_a = r.reduced_rel_gap, "reduced_slack_residual"_a = r.reduced_slack_residual,
+                  "trace_bound"_a = r.trace_bound, "off_face_mass_bound"_a = r.off_face_mass_bound,
+                  "face_angle_bound"_a = r.face_angle_bound, "value_miss_bound"_a = r.value_miss_bound,
+                  "auxiliary_iterations"_a = r.auxiliary_iterations, "reduced_iterations"_a = r.reduced_iterations);
+}
+
 /// One block of one F_i from a dense or sparse matrix (dense block; upper triangle, symmetric
 /// required) or a vector (diagonal block).
 void add_block(sdp::Problem& p, Index i, Index k, const py::handle& obj) {
@@ -137,6 +153,12 @@ void bind_sdp(py::module_& m) {
       },
       py::arg("path"), "Reads an SDPA sparse (.dat-s) file (ParseError naming the line).");
 
+  py::enum_<sdp::FacialReduction>(m, "FacialReduction",
+                                  "Settings.facial_reduction: Auto (default) runs facial reduction when the runs end "
+                                  "without an optimal pair; Off never (docs/sdp.md \"Facial reduction\").")
+      .value("Auto", sdp::FacialReduction::Auto)
+      .value("Off", sdp::FacialReduction::Off);
+
   auto st =
       py::class_<sdp::Settings>(m, "Settings", "Settings of the interior-point SDP solver (docs/sdp.md).");
   kw_init(st);
@@ -149,6 +171,8 @@ void bind_sdp(py::module_& m) {
       .def_readwrite("rescale_on_failure", &sdp::Settings::rescale_on_failure)
       .def_readwrite("restart_on_growth", &sdp::Settings::restart_on_growth)
       .def_readwrite("quad_precision_on_failure", &sdp::Settings::quad_precision_on_failure)
+      .def_readwrite("facial_reduction", &sdp::Settings::facial_reduction)
+      .def_readwrite("facial_reduction_max", &sdp::Settings::facial_reduction_max)
       .def_readwrite("max_iter", &sdp::Settings::max_iter)
       .def_readwrite("time_limit_s", &sdp::Settings::time_limit_s)
       .def_readwrite("verbose", &sdp::Settings::verbose);
@@ -182,6 +206,12 @@ void bind_sdp(py::module_& m) {
                              [](const SdpResult& s) { return s.r.info.dual_infeasibility; })
       .def_property_readonly("time_s",
                              [](const SdpResult& s) { return s.r.info.setup_time_s + s.r.info.solve_time_s; })
+      .def_property_readonly(
+          "facial_reduction", [](const SdpResult& s) { return facial_reduction_dict(s.r.facial_reduction); },
+          "None, or when the answer came through facial reduction a dict of Result::facial_reduction\n"
+          "(include/coevo/sdp/result.hpp): reductions, original_dims, face_dims, V, exposing_y, the\n"
+          "certificate numbers and the acceptance bounds (trace_bound, off_face_mass_bound,\n"
+          "face_angle_bound, value_miss_bound), auxiliary_iterations and reduced_iterations.")
       .def("__repr__", [](const SdpResult& s) {
         return "<coevo.sdp.Result " + std::string(sdp::status_code(s.r.status)) + ", " +
                std::to_string(s.r.info.iterations) + " iterations>";
