@@ -10,6 +10,7 @@
 #include "coevo/certificate/network.hpp"
 #include "coevo/certificate/methods.hpp"
 #include "coevo/dynamics/case_study.hpp"
+#include "common.hpp"
 
 namespace coevo::certificate {
 
@@ -72,13 +73,14 @@ PreparedMethod full_prepare_general(const LightTouchProblem& lt) {
 // th:decomposition: start.lmi2 + the condition derived from end.lmi2 (docs/certificates.md). What
 // depends only on the instance is computed once here: theta_hat (one ||A_F||_2, which is also the
 // spectral radius of the symmetric A_F that design() starts its grid at), eta's eigenvalues of
-// B^T B, and delta_1, delta_2 (two more Lanczos runs at large n_F).
+// B^T B, and delta_1, delta_2 (from the same Lanczos run of tau_L and ||B_F||), validated once.
 PreparedMethod reduced_prepare(const dynamics::MarketInstance& inst) {
-  auto net = std::make_shared<const NetworkProblem>(NetworkProblem::from(inst));
-  const auto deltas = network_deltas(*net);
+  auto prepared = detail::prepare_network(inst);
+  auto net = std::make_shared<const NetworkProblem>(std::move(prepared.problem));
+  const auto deltas = prepared.deltas;
   PreparedMethod p;
   p.largest_omega = [net, deltas](double rho) {
-    const auto r = reduced_largest_omega(*net, deltas, rho);
+    const auto r = detail::reduced_largest_omega_validated(*net, deltas, rho);
     const bool ok = r.certified && r.certificate.verified;
     std::string message = r.certificate.message;
     if (!ok) {

@@ -7,6 +7,7 @@
 
 #include "coevo/certificate/light_touch.hpp"
 #include "coevo/certificate/lmi_certificate.hpp"
+#include "coevo/certificate/network.hpp"
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/spectral.hpp"
@@ -43,5 +44,20 @@ inline MarketConstants market_constants(const dynamics::MarketInstance& inst) {
   return {dynamics::theta_hat(inst, norm_A_F), norm_A_F, dynamics::eta_function(inst),
           "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I"};
 }
+
+/// th:decomposition's set-up for one instance, validated once: NetworkProblem::from(inst) (one
+/// Lanczos run of tau_L for ||A_F||, sr(A_F) and delta_1; ||B_F|| and eta's eigenvalues of B^T B),
+/// its validate() without a second symmetry test of tau_L (from() proved it), and network_deltas.
+struct PreparedNetwork {
+  NetworkProblem problem;
+  NetworkDeltas deltas;
+};
+PreparedNetwork prepare_network(const dynamics::MarketInstance& inst);
+
+/// reduced_largest_omega on a problem already validated (p.validate() reads all of tau_L: ~16
+/// products with A_F at 10^6, which the prepared method pays once, not at every rho).
+ReducedOmegaResult reduced_largest_omega_validated(const NetworkProblem& p, const NetworkDeltas& d, double rho,
+                                                   ReducedVariant variant = ReducedVariant::Derived,
+                                                   const Settings& settings = {}, double tol = 1e-6);
 
 }  // namespace coevo::certificate::detail

@@ -66,6 +66,55 @@ SpMat tau_L_of(const SpMat& A_F, double alpha) {
 /// tau_L == tau_L^T: the exact one-pass proof first, else the tolerance check.
 bool symmetric(const SpMat& tau_L) { return linalg::exactly_symmetric(tau_L) || dynamics::is_symmetric(tau_L); }
 
+/// ||B||_2 = sqrt(lambda_max(B^T B)) for a tall sparse B (n x m, m small), the m x m Gram matrix
+/// from the m (m + 1) / 2 sparse column dot products (merges of the columns' row lists: ~m/2
+/// passes over B's entries, where the sparse product B^T B costs ~10 products with A_F at 10^6)
+double norm_by_gram(const SpMat& B) {
+  const Index m = B.cols();
+  if (B.rows() == 0 || m == 0) return 0.0;
+  if (m > B.rows()) return dynamics::spectral_norm(B);  // wide: the other Gram matrix is smaller
+  Mat G(m, m);
+  for (Index j = 0; j < m; ++j)
+    for (Index k = 0; k <= j; ++k) G(j, k) = G(k, j) = B.col(j).dot(B.col(k));
+  const double lmax = Eigen::SelfAdjointEigenSolver<Mat>(G, Eigen::EigenvaluesOnly).eigenvalues()(m - 1);
+  return std::sqrt(std::max(0.0, lmax));
+}
+
+/// NetworkProblem::validate(), with the symmetry test of tau_L (one pass over its entries, ~11
+/// products with A_F at 10^6) only when the caller has not proven it already.
+void validate_problem(const NetworkProblem& p, bool test_symmetry) {
+  validate::square(p.tau_L, "NetworkProblem::tau_L");
+  validate::finite(p.tau_L, "NetworkProblem::tau_L");
+  validate::finite(p.B_F, "NetworkProblem::B_F");
+  validate::nonempty(p.tau_L, "NetworkProblem::tau_L");
+  if (test_symmetry && !symmetric(p.tau_L))
+    validate::fail("NetworkProblem::tau_L", "a symmetric matrix (tau L_F)", "an asymmetric one");
+  if (p.B_F.rows() != p.tau_L.rows() || p.B_F.cols() < 1)
+    throw invalid_input("NetworkProblem::B_F must be " + std::to_string(p.tau_L.rows()) + " x m, got " +
+                        std::to_string(p.B_F.rows()) + " x " + std::to_string(p.B_F.cols()));
+  if (p.N < 1) validate::fail("NetworkProblem::N", ">= 1 firm", std::to_string(p.N));
+  validate::finite(p.alpha, "NetworkProblem::alpha");
+  validate::at_least(p.theta_hat, 0.0, "NetworkProblem::theta_hat");
+  if (!p.eta) throw invalid_input("NetworkProblem::eta is empty (expected a callable eta(omega) > 0)");
+}
+
+/// network_deltas after p.validate()
+NetworkDeltas deltas_of(const NetworkProblem& p) {
+  NetworkDeltas d;
+  // sigma_max of a symmetric matrix: from from()'s one Lanczos run when it made it
+  if (std::isfinite(p.tau_L_lambda_min) && std::isfinite(p.tau_L_lambda_max))
+    d.delta1 = std::max(std::abs(p.tau_L_lambda_min), std::abs(p.tau_L_lambda_max));
+  else
+    d.delta1 = dynamics::spectral_radius_symmetric(p.tau_L);
+  // A_F = alpha I - tau_L, tau_L >= 0 (grounded Laplacian), alpha <= 1: every eigenvalue of A_F
+  // lies in [alpha - delta1, alpha], so A_F is Schur iff delta1 - alpha < 1 (prop:stab).
+  if (!(d.delta1 - p.alpha < 1.0))
+    validate::schur_radius(d.delta1 - p.alpha, "NetworkProblem::A_F = alpha I - tau_L");
+  const double norm_B = std::isfinite(p.norm_B_F) ? p.norm_B_F : dynamics::spectral_norm(p.B_F);
+  d.delta2 = std::sqrt(static_cast<double>(p.N)) * norm_B;  // ||[B ... B]||
+  return d;
+}
+
 }  // namespace
 
 NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
@@ -89,7 +138,7 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   p.tau_L_lambda_min = sp.lambda_min;
   p.tau_L_lambda_max = sp.lambda_max;
   p.norm_A_F = std::max(std::abs(p.alpha - sp.lambda_min), std::abs(p.alpha - sp.lambda_max));
-  p.norm_B_F = dynamics::spectral_norm(inst.B_F);
+  p.norm_B_F = norm_by_gram(inst.B_F);
   // prop:controller-omega-BMI: theta_hat = ||q|| ||A_F|| ||B_F|| (dynamics::theta_hat's product)
   p.theta_hat = inst.q.norm() * p.norm_A_F * p.norm_B_F;
   p.eta = dynamics::eta_function(inst);
@@ -98,38 +147,24 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   return p;
 }
 
-void NetworkProblem::validate() const {
-  validate::square(tau_L, "NetworkProblem::tau_L");
-  validate::finite(tau_L, "NetworkProblem::tau_L");
-  validate::finite(B_F, "NetworkProblem::B_F");
-  validate::nonempty(tau_L, "NetworkProblem::tau_L");
-  if (!symmetric(tau_L))
-    validate::fail("NetworkProblem::tau_L", "a symmetric matrix (tau L_F)", "an asymmetric one");
-  if (B_F.rows() != tau_L.rows() || B_F.cols() < 1)
-    throw invalid_input("NetworkProblem::B_F must be " + std::to_string(tau_L.rows()) + " x m, got " +
-                        std::to_string(B_F.rows()) + " x " + std::to_string(B_F.cols()));
-  if (N < 1) validate::fail("NetworkProblem::N", ">= 1 firm", std::to_string(N));
-  validate::finite(alpha, "NetworkProblem::alpha");
-  validate::at_least(theta_hat, 0.0, "NetworkProblem::theta_hat");
-  if (!eta) throw invalid_input("NetworkProblem::eta is empty (expected a callable eta(omega) > 0)");
-}
+void NetworkProblem::validate() const { validate_problem(*this, true); }
 
 NetworkDeltas network_deltas(const NetworkProblem& p) {
   p.validate();
-  NetworkDeltas d;
-  // sigma_max of a symmetric matrix: from from()'s one Lanczos run when it made it
-  if (std::isfinite(p.tau_L_lambda_min) && std::isfinite(p.tau_L_lambda_max))
-    d.delta1 = std::max(std::abs(p.tau_L_lambda_min), std::abs(p.tau_L_lambda_max));
-  else
-    d.delta1 = dynamics::spectral_radius_symmetric(p.tau_L);
-  // A_F = alpha I - tau_L, tau_L >= 0 (grounded Laplacian), alpha <= 1: every eigenvalue of A_F
-  // lies in [alpha - delta1, alpha], so A_F is Schur iff delta1 - alpha < 1 (prop:stab).
-  if (!(d.delta1 - p.alpha < 1.0))
-    validate::schur_radius(d.delta1 - p.alpha, "NetworkProblem::A_F = alpha I - tau_L");
-  const double norm_B = std::isfinite(p.norm_B_F) ? p.norm_B_F : dynamics::spectral_norm(p.B_F);
-  d.delta2 = std::sqrt(static_cast<double>(p.N)) * norm_B;  // ||[B ... B]||
-  return d;
+  return deltas_of(p);
 }
+
+namespace detail {
+
+PreparedNetwork prepare_network(const dynamics::MarketInstance& inst) {
+  PreparedNetwork out{NetworkProblem::from(inst), {}};
+  // from() took its network branch (tau_L_lambda_min set) only after proving tau_L symmetric
+  validate_problem(out.problem, !std::isfinite(out.problem.tau_L_lambda_min));
+  out.deltas = deltas_of(out.problem);
+  return out;
+}
+
+}  // namespace detail
 
 namespace {
 
@@ -467,6 +502,15 @@ ReducedOmegaResult reduced_largest_omega(const NetworkProblem& p, const NetworkD
                                          ReducedVariant variant, const Settings& settings, double tol) {
   Timer timer;
   p.validate();
+  auto r = detail::reduced_largest_omega_validated(p, d, rho, variant, settings, tol);
+  r.time_s = timer.seconds();
+  return r;
+}
+
+ReducedOmegaResult detail::reduced_largest_omega_validated(const NetworkProblem& p, const NetworkDeltas& d, double rho,
+                                                           ReducedVariant variant, const Settings& settings,
+                                                           double tol) {
+  Timer timer;
   detail::check_settings(settings);
   check_deltas(d);
   ReducedOmegaResult r;
