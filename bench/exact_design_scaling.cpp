@@ -28,6 +28,7 @@
 #include <Eigen/Eigenvalues>
 #include <random>
 
+#include "bench_clock.hpp"
 #include "coevo/certificate/detail/exact_kernels.hpp"
 #include "coevo/certificate/exact_design.hpp"
 #include "coevo/core/timer.hpp"
@@ -42,46 +43,7 @@ double peak_rss_mb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;  // Linux: kilobytes
 }
 
-/// (CPU = user + sys of the process, wall) seconds since construction or reset().
-class Clock {
- public:
-  Clock() { reset(); }
-  void reset() {
-    m_cpu = now(CLOCK_PROCESS_CPUTIME_ID);
-    m_wall = now(CLOCK_MONOTONIC);
-  }
-  [[nodiscard]] double cpu() const { return now(CLOCK_PROCESS_CPUTIME_ID) - m_cpu; }
-  [[nodiscard]] double wall() const { return now(CLOCK_MONOTONIC) - m_wall; }
-
- private:
-  static double now(clockid_t id) {
-    timespec t{};
-    clock_gettime(id, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-  }
-  double m_cpu = 0.0, m_wall = 0.0;
-};
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size() / 2;
-  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
-}
-
-/// Median (CPU, wall) seconds of `count` products y = A x.
-std::pair<double, double> product_time(const coevo::SpMat& A, int count) {
-  const coevo::Vec x = coevo::Vec::Ones(A.cols());
-  coevo::Vec y(A.rows());
-  std::vector<double> cpu, wall;
-  for (int k = 0; k < count; ++k) {
-    Clock c;
-    y.noalias() = A * x;
-    benchmark::DoNotOptimize(y.data());
-    cpu.push_back(c.cpu());
-    wall.push_back(c.wall());
-  }
-  return {median(cpu), median(wall)};
-}
+using coevo::bench::Clock;
 
 std::string loadavg() {
   std::ifstream f("/proc/loadavg");
@@ -172,7 +134,7 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
   const double t_gen = t.seconds();
   const double mem_gen = peak_rss_mb();
   const std::string load_start = loadavg();
-  const auto prod_before = product_time(inst.A_F, 9);
+  const auto prod_before = coevo::bench::product_time(inst.A_F, coevo::Vec::Ones(inst.A_F.cols()), 9);
   Clock one;  // one omega*(rho) from here: game constants, setup, ||A_F||, solve
   t.reset();
   // theta_hat = ||q|| ||A_F|| ||B_F||. A_F is symmetric and nonnegative, so ||A_F|| = lambda_max:
@@ -251,10 +213,10 @@ int run_by_hand(coevo::Index nF, int frontier_points, double rho_gap, const char
       std::printf("  first (rho %.10g, omega %.10g)  last (rho %.10g, omega %.10g)\n", f.points.front().rho,
                   f.points.front().omega, f.points.back().rho, f.points.back().omega);
   }
-  const auto prod_after = product_time(inst.A_F, 9);
-  const double pc = 0.5 * (prod_before.first + prod_after.first), pw = 0.5 * (prod_before.second + prod_after.second);
-  std::printf("A_F x (median of 9, before / after)  %.3f / %.3f ms CPU, %.3f / %.3f ms wall\n", 1e3 * prod_before.first,
-              1e3 * prod_after.first, 1e3 * prod_before.second, 1e3 * prod_after.second);
+  const auto prod_after = coevo::bench::product_time(inst.A_F, coevo::Vec::Ones(inst.A_F.cols()), 9);
+  const double pc = 0.5 * (prod_before.cpu + prod_after.cpu), pw = 0.5 * (prod_before.wall + prod_after.wall);
+  std::printf("A_F x (median of 9, before / after)  %.3f / %.3f ms CPU, %.3f / %.3f ms wall\n", 1e3 * prod_before.cpu,
+              1e3 * prod_after.cpu, 1e3 * prod_before.wall, 1e3 * prod_after.wall);
   std::printf("GOAL one omega*(rho) after the instance is in memory: %.3f s CPU, %.3f s wall = %.1f products (CPU), "
               "%.1f (wall); goal <= 10 s wall\n",
               one_cpu, one_wall, one_cpu / pc, one_wall / pw);

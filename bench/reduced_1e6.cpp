@@ -10,7 +10,8 @@
 //   build/bench/reduced_1e6 --part step    [--nF 1000000] [--seed 1] [--steps 7] [--products 9]
 // (seeds as bench/exact_design_scaling.cpp and bench/coevolution_step.cpp use). Prints CPU
 // (user + sys of the process) and wall seconds, the medians and the ratios, and the answers with
-// 17 digits (omega, rho, delta_1, delta_2, theta_hat; the states' norms) to compare before/after.
+// 17 digits (omega, rho, sr(A_F); theta_hat, ||A_F||, delta_1, delta_2 from a second, separately
+// timed set-up, with the split of its cost; the states' norms) to compare before/after.
 // Without --part it runs the Google Benchmark cases below (the same at n_F = 10^3, 10^4).
 #include <benchmark/benchmark.h>
 
@@ -22,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_clock.hpp"
 #include "coevo/certificate/methods.hpp"
 #include "coevo/certificate/network.hpp"
 #include "coevo/coevolution/coevolution.hpp"
@@ -36,49 +38,10 @@ namespace co = coevo::coevolution;
 namespace dyn = coevo::dynamics;
 namespace gne = coevo::gne;
 
-/// (CPU = user + sys of the process, wall) seconds since construction.
-class Clock {
- public:
-  Clock() { reset(); }
-  void reset() {
-    m_cpu = now(CLOCK_PROCESS_CPUTIME_ID);
-    m_wall = now(CLOCK_MONOTONIC);
-  }
-  [[nodiscard]] double cpu() const { return now(CLOCK_PROCESS_CPUTIME_ID) - m_cpu; }
-  [[nodiscard]] double wall() const { return now(CLOCK_MONOTONIC) - m_wall; }
-
- private:
-  static double now(clockid_t id) {
-    timespec t{};
-    clock_gettime(id, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-  }
-  double m_cpu = 0.0, m_wall = 0.0;
-};
-
-struct Times {
-  double cpu = 0.0, wall = 0.0;
-};
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t k = v.size() / 2;
-  return v.size() % 2 ? v[k] : 0.5 * (v[k - 1] + v[k]);
-}
-
-/// Median (CPU, wall) of `count` products y = A_F x.
-Times product_time(const coevo::SpMat& A, const coevo::Vec& x, int count) {
-  coevo::Vec y(A.rows());
-  std::vector<double> cpu, wall;
-  for (int k = 0; k < count; ++k) {
-    Clock c;
-    y.noalias() = A * x;
-    benchmark::DoNotOptimize(y.data());
-    cpu.push_back(c.cpu());
-    wall.push_back(c.wall());
-  }
-  return {median(cpu), median(wall)};
-}
+using coevo::bench::Clock;
+using coevo::bench::median;
+using coevo::bench::product_time;
+using coevo::bench::Times;
 
 dyn::MarketInstance instance(coevo::Index nF, std::uint64_t seed) {
   dyn::MarketSettings s;
@@ -120,6 +83,20 @@ int run_reduced(coevo::Index nF, std::uint64_t seed, int products) {
   std::printf("answer: found %d verified %d omega %.17g rho %.17g sr(A_F) %.17g\n", d.found ? 1 : 0,
               d.verified ? 1 : 0, d.omega, d.rho, d.spectral_radius);
   std::printf("  %s\n", d.message.c_str());
+  // The split (a second set-up, not in the times above): NetworkProblem::from (inst.validate, tau_L
+  // = alpha I - A_F, its symmetry proof, ONE Lanczos run of tau_L for lambda_min and lambda_max,
+  // ||B_F|| and eta's eigenvalues of B^T B), then network_deltas (validate + delta_1, delta_2).
+  c.reset();
+  const auto net = cc::NetworkProblem::from(inst);
+  const double t_from = c.cpu();
+  c.reset();
+  const auto deltas = cc::network_deltas(net);
+  const double t_deltas = c.cpu();
+  std::printf("split: NetworkProblem::from %.1f products (Lanczos of tau_L: %d steps), network_deltas (with "
+              "validate) %.1f products\n",
+              t_from / prod_cpu, net.lanczos_products, t_deltas / prod_cpu);
+  std::printf("answer: theta_hat %.17g ||A_F|| %.17g delta_1 %.17g delta_2 %.17g\n", net.theta_hat, net.norm_A_F,
+              deltas.delta1, deltas.delta2);
   return 0;
 }
 

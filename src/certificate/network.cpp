@@ -22,22 +22,60 @@ namespace coevo::certificate {
 
 namespace {
 
+/// The extreme eigenvalues of tau_L and how far each may be from the true one.
+struct TauLSpectrum {
+  double lambda_min = 0.0, lambda_max = 0.0;
+  double allowance_min = 0.0, allowance_max = 0.0;  ///< |Ritz value - eigenvalue| bounds (0: dense)
+  int products = 0;
+};
+
+// Stopping tolerances of the one Lanczos run, relative to c = the Gershgorin bound of tau_L, set
+// by what each end feeds (docs/certificates.md, "Spectral quantities"):
+//  - lambda_min gives ||A_F|| = alpha - lambda_min, hence theta_hat, a constant of the certificate
+//    (taken with its allowance, an upper bound) and sr(A_F), where design() starts its rho grid
+//    (a Ritz value, a lower bound: no certifiable rho is skipped). A relative error of 1e-10 in
+//    theta_hat moves the reduced condition's boundary by 1e-10 of delta_2 theta_hat / eta and is
+//    10x below the certificate check's own tolerance (verify_rel_tol = 1e-9): 1e-10 (|alpha| + c).
+//    (The residual test is conservative: the Ritz value's error is ~ residual^2 / gap, 1e-14 of
+//    ||A_F|| at n_F = 10^6.)
+//  - lambda_max is delta_1 (start.lmi2 and the threshold rho > alpha + delta_1): 1e-12 c, which
+//    this end meets within ~60 steps anyway.
+constexpr double kTolMin = 1e-10, kTolMax = 1e-12;
+
 /// lambda_min and lambda_max of the symmetric tau_L: dense below the spectral threshold, else one
-/// Lanczos run for both ends (linalg::lanczos_ends). The tolerances are those the old separate
-/// runs met: lambda_max (delta_1) to 1e-12 c, c a Gershgorin bound of tau_L, and lambda_min (it
-/// sets ||A_F|| = alpha - lambda_min, hence theta_hat) to 1e-12 (|alpha| + c). Falls back to
-/// dynamics::symmetric_extreme_eigenvalues (thick-restart runs) if the single run does not settle.
-dynamics::SymmetricSpectrum tau_L_spectrum(const SpMat& tau_L, double alpha) {
+/// Lanczos run for both ends (linalg::lanczos_ends) to the tolerances above, each end's allowance
+/// its residual estimate (Weyl) plus the recurrence's rounding, steps * eps * c. Falls back to
+/// dynamics::symmetric_extreme_eigenvalues (thick-restart runs, relative residual eps_rel on c I
+/// -/+ tau_L: allowance 2 eps_rel c) if the single run does not settle.
+TauLSpectrum tau_L_spectrum(const SpMat& tau_L, double alpha) {
   const dynamics::SpectralSettings s;
-  if (tau_L.rows() <= std::max<Index>(s.dense_threshold, 3)) return dynamics::symmetric_extreme_eigenvalues(Mat(tau_L));
+  TauLSpectrum out;
+  if (tau_L.rows() <= std::max<Index>(s.dense_threshold, 3)) {
+    const auto sp = dynamics::symmetric_extreme_eigenvalues(Mat(tau_L));
+    out.lambda_min = sp.lambda_min;
+    out.lambda_max = sp.lambda_max;
+    return out;
+  }
   Vec rowsum = Vec::Zero(tau_L.rows());
   for (int k = 0; k < tau_L.outerSize(); ++k)
     for (SpMat::InnerIterator it(tau_L, k); it; ++it) rowsum(it.row()) += std::abs(it.value());
   const double c = rowsum.maxCoeff();
-  if (c == 0.0) return {0.0, 0.0};
-  const auto r = linalg::lanczos_ends(tau_L, s.eps_rel * (std::abs(alpha) + c), s.eps_rel * c, 20000);
-  if (r.converged) return {r.lambda_min, r.lambda_max};
-  return dynamics::symmetric_extreme_eigenvalues(tau_L, s);
+  if (c == 0.0) return out;
+  const auto r = linalg::lanczos_ends(tau_L, kTolMin * (std::abs(alpha) + c), kTolMax * c, 20000);
+  out.products = r.iterations;
+  const double rounding = r.iterations * std::numeric_limits<double>::epsilon() * c;
+  if (r.converged) {
+    out.lambda_min = r.lambda_min;
+    out.lambda_max = r.lambda_max;
+    out.allowance_min = r.residual_min + rounding;
+    out.allowance_max = r.residual_max + rounding;
+    return out;
+  }
+  const auto sp = dynamics::symmetric_extreme_eigenvalues(tau_L, s);
+  out.lambda_min = sp.lambda_min;
+  out.lambda_max = sp.lambda_max;
+  out.allowance_min = out.allowance_max = 2.0 * s.eps_rel * c;
+  return out;
 }
 
 /// alpha I - A_F, compressed: when every diagonal entry of A_F is stored, a copy of A_F with its
@@ -101,9 +139,12 @@ void validate_problem(const NetworkProblem& p, bool test_symmetry) {
 /// network_deltas after p.validate()
 NetworkDeltas deltas_of(const NetworkProblem& p) {
   NetworkDeltas d;
-  // sigma_max of a symmetric matrix: from from()'s one Lanczos run when it made it
+  // sigma_max of a symmetric matrix: from from()'s one Lanczos run when it made it, an upper
+  // bound (each end moved out by its allowance; 0 when dense)
+  auto allowance = [](double a) { return std::isfinite(a) ? a : 0.0; };
   if (std::isfinite(p.tau_L_lambda_min) && std::isfinite(p.tau_L_lambda_max))
-    d.delta1 = std::max(std::abs(p.tau_L_lambda_min), std::abs(p.tau_L_lambda_max));
+    d.delta1 = std::max(std::abs(p.tau_L_lambda_min) + allowance(p.tau_L_allowance_min),
+                        std::abs(p.tau_L_lambda_max) + allowance(p.tau_L_allowance_max));
   else
     d.delta1 = dynamics::spectral_radius_symmetric(p.tau_L);
   // A_F = alpha I - tau_L, tau_L >= 0 (grounded Laplacian), alpha <= 1: every eigenvalue of A_F
@@ -137,10 +178,16 @@ NetworkProblem NetworkProblem::from(const dynamics::MarketInstance& inst) {
   const auto sp = tau_L_spectrum(p.tau_L, p.alpha);
   p.tau_L_lambda_min = sp.lambda_min;
   p.tau_L_lambda_max = sp.lambda_max;
+  p.tau_L_allowance_min = sp.allowance_min;
+  p.tau_L_allowance_max = sp.allowance_max;
+  p.lanczos_products = sp.products;
   p.norm_A_F = std::max(std::abs(p.alpha - sp.lambda_min), std::abs(p.alpha - sp.lambda_max));
+  // the certificate's ||A_F||: an upper bound, each end moved out by its allowance
+  const double norm_A_F_upper = std::max(std::abs(p.alpha - sp.lambda_min) + sp.allowance_min,
+                                         std::abs(p.alpha - sp.lambda_max) + sp.allowance_max);
   p.norm_B_F = norm_by_gram(inst.B_F);
   // prop:controller-omega-BMI: theta_hat = ||q|| ||A_F|| ||B_F|| (dynamics::theta_hat's product)
-  p.theta_hat = inst.q.norm() * p.norm_A_F * p.norm_B_F;
+  p.theta_hat = inst.q.norm() * norm_A_F_upper * p.norm_B_F;
   p.eta = dynamics::eta_function(inst);
   p.constants_source =
       "theta_hat = ||q|| ||A_F|| ||B_F|| (prop:controller-omega-BMI); eta(omega) = lambda_min(sym dF/dy) at K_i = omega I";

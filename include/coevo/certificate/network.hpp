@@ -28,7 +28,7 @@ struct NetworkProblem {
   double theta_hat = 0.0;
   std::function<double(double)> eta;
   std::string constants_source = "given";
-  /// ||A_F||_2 (= its spectral radius: A_F is symmetric) when from() computed it for theta_hat, else NaN
+  /// ||A_F||_2 (= its spectral radius: A_F is symmetric), the Ritz estimate, when from() computed it, else NaN
   double norm_A_F = std::numeric_limits<double>::quiet_NaN();
   /// What from() computed along with norm_A_F, else NaN: the extreme eigenvalues of tau_L (one
   /// Lanczos run gives them both, and ||A_F|| = max |alpha - lambda|) and ||B_F||_2.
@@ -37,6 +37,14 @@ struct NetworkProblem {
   double tau_L_lambda_min = std::numeric_limits<double>::quiet_NaN();
   double tau_L_lambda_max = std::numeric_limits<double>::quiet_NaN();
   double norm_B_F = std::numeric_limits<double>::quiet_NaN();
+  /// How far tau_L_lambda_min / _max may be from the true eigenvalues (the Lanczos run's residual
+  /// estimates plus rounding; 0 when computed densely, NaN when not computed). theta_hat uses
+  /// ||A_F|| with them (an upper bound), network_deltas' delta_1 too; norm_A_F (the spectral
+  /// radius design() starts at) is the plain Ritz estimate, a lower bound.
+  double tau_L_allowance_min = std::numeric_limits<double>::quiet_NaN();
+  double tau_L_allowance_max = std::numeric_limits<double>::quiet_NaN();
+  /// Products with tau_L of from()'s Lanczos run (linalg::lanczos_ends; 0 when dense or not run)
+  int lanczos_products = 0;
 
   static NetworkProblem from(const dynamics::MarketInstance& inst);
   [[nodiscard]] Index n() const { return tau_L.rows(); }
@@ -46,7 +54,8 @@ struct NetworkProblem {
 
 /// delta_max,1 = sigma_max(tau L_F) (symmetric: its spectral radius) and delta_max,2 =
 /// sigma_max(Bbar_F) = sqrt(N) ||B_F||_2: from what NetworkProblem::from computed when present
-/// (tau_L_lambda_min/max, norm_B_F), else by Lanczos above a few hundred nodes.
+/// (tau_L_lambda_min/max plus their allowances: delta_1 is then an upper bound; norm_B_F), else
+/// by Lanczos above a few hundred nodes.
 struct NetworkDeltas {
   double delta1 = 0.0;
   double delta2 = 0.0;

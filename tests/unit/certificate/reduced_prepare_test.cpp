@@ -37,21 +37,35 @@ TEST(ReducedPrepare, OneRunGivesTheDenseSpectrumOfTauLAndTheNormOfAF) {
   const auto p = cert::NetworkProblem::from(inst);
   const Mat tauL = inst.alpha * Mat::Identity(inst.n_F, inst.n_F) - inst.A_F_dense();
   const auto ev = Eigen::SelfAdjointEigenSolver<Mat>(tauL, Eigen::EigenvaluesOnly).eigenvalues();
-  // the run's guarantees (residual tolerances, Weyl): lambda_max to 1e-12 c, lambda_min to
-  // 1e-12 (alpha + c), c = the Gershgorin bound of tau_L; plus rounding
+  // the run's guarantees (Weyl: each Ritz value within its allowance = residual + rounding of an
+  // eigenvalue), and the allowances within the tolerances the set-up asks for: lambda_max to
+  // 1e-12 c, lambda_min to 1e-10 (alpha + c) (c = the Gershgorin bound of tau_L), plus rounding
   const double c = tauL.cwiseAbs().rowwise().sum().maxCoeff();
-  EXPECT_NEAR(p.tau_L_lambda_min, ev(0), 1e-12 * (inst.alpha + c) + 1e-15);
-  EXPECT_NEAR(p.tau_L_lambda_max, ev(ev.size() - 1), 1e-12 * c + 1e-15);
-  // ||A_F|| = max |alpha - lambda(tau_L)|: within lambda_min's guarantee of the dense SVD
+  const double rounding = p.lanczos_products * std::numeric_limits<double>::epsilon() * c;
+  ASSERT_GT(p.lanczos_products, 0);  // the instance is above the dense threshold: Lanczos ran
+  EXPECT_LE(p.tau_L_allowance_min, 1e-10 * (inst.alpha + c) + rounding);
+  EXPECT_LE(p.tau_L_allowance_max, 1e-12 * c + rounding);
+  EXPECT_NEAR(p.tau_L_lambda_min, ev(0), p.tau_L_allowance_min + 1e-15);
+  EXPECT_NEAR(p.tau_L_lambda_max, ev(ev.size() - 1), p.tau_L_allowance_max + 1e-15);
+  // ||A_F|| = max |alpha - lambda(tau_L)|: within lambda_min's allowance of the dense SVD
   const double normA = Eigen::JacobiSVD<Mat>(inst.A_F_dense()).singularValues()(0);
-  const double tolA = 1e-12 * (inst.alpha + c) + 1e-15;
+  const double tolA = std::max(p.tau_L_allowance_min, p.tau_L_allowance_max) + 1e-15;
   EXPECT_NEAR(p.norm_A_F, normA, tolA);
   const double normB = Eigen::JacobiSVD<Mat>(inst.B_F_dense()).singularValues()(0);
   EXPECT_NEAR(p.norm_B_F, normB, 1e-13 * normB);
-  // prop:controller-omega-BMI with the dense norms, and dynamics::theta_hat (its own Lanczos run)
+  // prop:controller-omega-BMI with the dense norms: theta_hat takes ||A_F|| with its allowance,
+  // so it is an upper bound (up to the rounding of the product) and at most 2 tolA above; the same
+  // against dynamics::theta_hat (its own Lanczos run)
   const double theta = inst.q.norm() * normA * normB;
-  EXPECT_NEAR(p.theta_hat, theta, (tolA / normA + 1e-13) * theta);
-  EXPECT_NEAR(p.theta_hat, dyn::theta_hat(inst), 1e-11 * theta);
+  EXPECT_GE(p.theta_hat, theta * (1.0 - 1e-13));
+  EXPECT_LE(p.theta_hat, theta * (1.0 + 2.0 * tolA / normA + 1e-13));
+  EXPECT_NEAR(p.theta_hat, dyn::theta_hat(inst), (2.0 * tolA / normA + 1e-11) * theta);
+  // delta_1 = sigma_max(tau L_F) (tau_L >= 0: its largest eigenvalue) with its allowance: an upper
+  // bound of the dense value (up to the dense solver's rounding, 64 eps c), close to it
+  const auto d = cert::network_deltas(p);
+  const double dense_rounding = 64.0 * std::numeric_limits<double>::epsilon() * c;
+  EXPECT_GE(d.delta1, ev(ev.size() - 1) - dense_rounding);
+  EXPECT_LE(d.delta1, ev(ev.size() - 1) + p.tau_L_allowance_max + dense_rounding);
 }
 
 TEST(ReducedPrepare, DeltasFromTheSetUpMatchTheSeparateComputations) {
