@@ -14,6 +14,7 @@
 #include "coevo/core/validate.hpp"
 #include "coevo/dynamics/case_study.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "coevo/linalg/gram.hpp"
 #include "coevo/linalg/lanczos_ends.hpp"
 #include "coevo/linalg/sparse_symmetric.hpp"
 #include "common.hpp"
@@ -104,16 +105,14 @@ SpMat tau_L_of(const SpMat& A_F, double alpha) {
 /// tau_L == tau_L^T: the exact one-pass proof first, else the tolerance check.
 bool symmetric(const SpMat& tau_L) { return linalg::exactly_symmetric(tau_L) || dynamics::is_symmetric(tau_L); }
 
-/// ||B||_2 = sqrt(lambda_max(B^T B)) for a tall sparse B (n x m, m small), the m x m Gram matrix
-/// from the m (m + 1) / 2 sparse column dot products (merges of the columns' row lists: ~m/2
-/// passes over B's entries, where the sparse product B^T B costs ~10 products with A_F at 10^6)
+/// ||B||_2 = sqrt(lambda_max(B^T B)) for a tall sparse B (n x m, m small) from the dense m x m
+/// Gram matrix (linalg::column_gram: the values of dynamics::spectral_norm's sparse B^T B, bit for
+/// bit, without the sparse product)
 double norm_by_gram(const SpMat& B) {
   const Index m = B.cols();
   if (B.rows() == 0 || m == 0) return 0.0;
   if (m > B.rows()) return dynamics::spectral_norm(B);  // wide: the other Gram matrix is smaller
-  Mat G(m, m);
-  for (Index j = 0; j < m; ++j)
-    for (Index k = 0; k <= j; ++k) G(j, k) = G(k, j) = B.col(j).dot(B.col(k));
+  const Mat G = linalg::column_gram(B);
   const double lmax = Eigen::SelfAdjointEigenSolver<Mat>(G, Eigen::EigenvaluesOnly).eigenvalues()(m - 1);
   return std::sqrt(std::max(0.0, lmax));
 }

@@ -13,6 +13,7 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/dynamics/instance_io.hpp"
 #include "coevo/dynamics/spectral.hpp"
+#include "coevo/linalg/gram.hpp"
 
 namespace coevo::dynamics {
 namespace {
@@ -52,7 +53,7 @@ void check_sparse(const SpMat& M, Index rows, Index cols, const char* name) {
 
 /// Eigen-decomposition of G = B^T B (m x m, symmetric PSD): eigenvalues ascending.
 Vec gram_eigenvalues(const MarketInstance& inst) {
-  const Mat G = Mat(SpMat(inst.B_F.transpose() * inst.B_F));
+  const Mat G = linalg::column_gram(inst.B_F);  // = SpMat(B^T B) bit for bit, without the sparse product
   Eigen::SelfAdjointEigenSolver<Mat> es(G, Eigen::EigenvaluesOnly);
   return es.eigenvalues().cwiseMax(0.0);
 }
