@@ -43,7 +43,8 @@ struct NetworkProblem {
   /// radius design() starts at) is the plain Ritz estimate, a lower bound.
   double tau_L_allowance_min = std::numeric_limits<double>::quiet_NaN();
   double tau_L_allowance_max = std::numeric_limits<double>::quiet_NaN();
-  /// Products with tau_L of from()'s Lanczos run (linalg::lanczos_ends; 0 when dense or not run)
+  /// Products with tau_L of from()'s one Lanczos run (linalg::lanczos_ends; 0 when dense or not
+  /// run; the thick-restart fallback after a run that did not settle is not counted)
   int lanczos_products = 0;
 
   static NetworkProblem from(const dynamics::MarketInstance& inst);

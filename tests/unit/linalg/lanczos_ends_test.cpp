@@ -76,4 +76,30 @@ TEST(LanczosEnds, ReportsNoConvergenceWhenTheStepBudgetIsTooSmall) {
   EXPECT_LE(r.lambda_max, ev(ev.size() - 1) + 1e-13);
 }
 
+TEST(LanczosEnds, UncompressedStorageGivesTheSameRun) {
+  const SpMat A = coevo::test::random_sparse_symmetric(400, 0.03, 1.0, 3);
+  SpMat U(A.rows(), A.cols());  // the same matrix, built by insert(): not compressed
+  for (int k = 0; k < A.outerSize(); ++k)
+    for (SpMat::InnerIterator it(A, k); it; ++it) U.insert(it.row(), it.col()) = it.value();
+  ASSERT_FALSE(U.isCompressed());
+  const auto a = la::lanczos_ends(A, 1e-11, 1e-11, 2000), u = la::lanczos_ends(U, 1e-11, 1e-11, 2000);
+  ASSERT_TRUE(a.converged);
+  EXPECT_EQ(a.iterations, u.iterations);
+  EXPECT_EQ(a.lambda_min, u.lambda_min);
+  EXPECT_EQ(a.lambda_max, u.lambda_max);
+}
+
+TEST(LanczosEnds, EachEndStopsAtItsOwnTolerance) {
+  // a loose tolerance at one end and a tight one at the other: the residual of each end within
+  // its own tolerance, and the dense eigenvalue within that residual (Weyl)
+  const SpMat A = coevo::test::random_sparse_symmetric(600, 0.02, 1.0, 5);
+  const auto r = la::lanczos_ends(A, 1e-4, 1e-12, 5000);
+  ASSERT_TRUE(r.converged);
+  EXPECT_LE(r.residual_min, 1e-4);
+  EXPECT_LE(r.residual_max, 1e-12);
+  const auto ev = Eigen::SelfAdjointEigenSolver<Mat>(Mat(A), Eigen::EigenvaluesOnly).eigenvalues();
+  EXPECT_NEAR(r.lambda_min, ev(0), r.residual_min + 1e-13);
+  EXPECT_NEAR(r.lambda_max, ev(ev.size() - 1), r.residual_max + 1e-13);
+}
+
 }  // namespace
