@@ -17,17 +17,23 @@ using coevo::Mat;
 using coevo::SpMat;
 namespace la = coevo::linalg;
 
-TEST(LanczosEnds, RandomSparseMatchesTheDenseSpectrumWithinTheResiduals) {
-  const SpMat A = coevo::test::random_sparse_symmetric(600, 0.02, 1.0, 7);
-  const auto r = la::lanczos_ends(A, 1e-12, 1e-12, 5000);
-  ASSERT_TRUE(r.converged);
-  EXPECT_LE(r.residual_min, 1e-12);
-  EXPECT_LE(r.residual_max, 1e-12);
-  EXPECT_LT(r.iterations, 600);  // far fewer steps than the dimension
+/// lanczos_ends(A, tol_min, tol_max) converged, each residual within its tolerance, and the dense
+/// extreme eigenvalues within those residuals (Weyl: a Ritz value with residual r is within r of
+/// an eigenvalue, plus rounding).
+la::LanczosEnds expect_ends_match_dense(const SpMat& A, double tol_min, double tol_max) {
+  const auto r = la::lanczos_ends(A, tol_min, tol_max, 5000);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.residual_min, tol_min);
+  EXPECT_LE(r.residual_max, tol_max);
   const auto ev = Eigen::SelfAdjointEigenSolver<Mat>(Mat(A), Eigen::EigenvaluesOnly).eigenvalues();
-  // Weyl: a Ritz value with residual r is within r of an eigenvalue (plus rounding)
   EXPECT_NEAR(r.lambda_min, ev(0), r.residual_min + 1e-13);
   EXPECT_NEAR(r.lambda_max, ev(ev.size() - 1), r.residual_max + 1e-13);
+  return r;
+}
+
+TEST(LanczosEnds, RandomSparseMatchesTheDenseSpectrumWithinTheResiduals) {
+  const auto r = expect_ends_match_dense(coevo::test::random_sparse_symmetric(600, 0.02, 1.0, 7), 1e-12, 1e-12);
+  EXPECT_LT(r.iterations, 600);  // far fewer steps than the dimension
 }
 
 TEST(LanczosEnds, ClosedFormSpectrumOfTheSecondDifferenceMatrix) {
@@ -90,16 +96,8 @@ TEST(LanczosEnds, UncompressedStorageGivesTheSameRun) {
 }
 
 TEST(LanczosEnds, EachEndStopsAtItsOwnTolerance) {
-  // a loose tolerance at one end and a tight one at the other: the residual of each end within
-  // its own tolerance, and the dense eigenvalue within that residual (Weyl)
-  const SpMat A = coevo::test::random_sparse_symmetric(600, 0.02, 1.0, 5);
-  const auto r = la::lanczos_ends(A, 1e-4, 1e-12, 5000);
-  ASSERT_TRUE(r.converged);
-  EXPECT_LE(r.residual_min, 1e-4);
-  EXPECT_LE(r.residual_max, 1e-12);
-  const auto ev = Eigen::SelfAdjointEigenSolver<Mat>(Mat(A), Eigen::EigenvaluesOnly).eigenvalues();
-  EXPECT_NEAR(r.lambda_min, ev(0), r.residual_min + 1e-13);
-  EXPECT_NEAR(r.lambda_max, ev(ev.size() - 1), r.residual_max + 1e-13);
+  // a loose tolerance at one end and a tight one at the other: each end within its own
+  (void)expect_ends_match_dense(coevo::test::random_sparse_symmetric(600, 0.02, 1.0, 5), 1e-4, 1e-12);
 }
 
 }  // namespace
