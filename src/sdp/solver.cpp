@@ -279,9 +279,18 @@ const Result& Solver::solve() {
   m_result.info.iterations = total_iterations();
   // Facial reduction (issue 17 item 4, facial_reduction.hpp): runs that ended without an optimal
   // pair on a problem whose (D) has no strictly feasible Y; only when a verified exposing vector exists.
-  if (st.facial_reduction == FacialReduction::Auto && timer.seconds() < st.time_limit_s &&
-      (m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
-       m_result.status == Status::NumericalError)) {
+  // On tiny problems (those the binary128 re-solve below takes) it runs after that re-solve failed:
+  // the re-solve answers merely ill-conditioned problems exactly and at less cost (hinf1: 20
+  // re-solve iterations, against 19 + 175 for an auxiliary and a reduced problem whose face the
+  // acceptance rule then refuses); on larger ones it runs first, before the extended-precision endgame.
+  const bool tiny = st.quad_precision_on_failure && detail::quad_mantissa_bits() > 53 &&
+                    detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops;
+  // (true when m_result is the final answer: the face's, or the callback stopped a run)
+  auto try_facial_reduction = [&]() -> bool {
+    if (st.facial_reduction != FacialReduction::Auto || !(timer.seconds() < st.time_limit_s) ||
+        !(m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
+          m_result.status == Status::NumericalError))
+      return false;
     // (the answer is accepted inside solve_on_face, by its rule on the original data; every
     // auxiliary and reduced run is counted and named)
     FacialReductionOutcome fr = solve_on_face(m_impl->original, m_result, st, timer.seconds(), total_iterations());
@@ -294,16 +303,18 @@ const Result& Solver::solve() {
       m_result.info.iterations = total_iterations();
       m_result.info.solve_time_s = timer.seconds();
       m_result.message += runs_note();
-      return m_result;
+      return true;
     }
     if (fr.attempted || !fr.runs.empty()) m_result.message += " (facial reduction: " + fr.why + ")";
     m_result.info.iterations = total_iterations();
     if (fr.result.status == Status::Interrupted) {  // checkpoint: the callback stopped a facial reduction run
       m_result.status = Status::Interrupted;
       m_result.message += runs_note();
-      return m_result;
+      return true;
     }
-  }
+    return false;
+  };
+  if (!tiny && try_facial_reduction()) return m_result;
   // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved although its Schur
   // matrix was already in long double (control-type LMIs larger than control3: the dual residual
   // stalls at ~1e-8 .. 3e-7 while the gap is near 1e-8; a whole iteration in long double stalls
@@ -397,6 +408,7 @@ const Result& Solver::solve() {
       if (q.interrupted) m_result.status = Status::Interrupted;  // checkpoint: the caller stopped it
     }
   }
+  if (tiny && try_facial_reduction()) return m_result;
   // Homogeneous self-dual embedding in binary128 (issue 17 item 3, detail/hsd.hpp): on tiny problems
   // whose runs outgrew their start tenfold (a restart ran, or the returned run grew) and still
   // failed. Its iterates stay bounded when the optimum is approached only as x grows (tau -> 0

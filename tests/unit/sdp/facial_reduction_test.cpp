@@ -297,8 +297,9 @@ TEST(SdpFacialReduction, IllPosedHinfFaceIsRefusedByTheAcceptanceRule) {
   EXPECT_GT(std::abs(face_value - U), 0.1) << "the refused face's value was wrong";
   const auto r = coevo::sdp::solve(p);
   EXPECT_EQ(r.status, Status::Solved) << r.message;
+  // (not answered from the face: on this tiny problem the binary128 re-solve runs before facial
+  // reduction and answers it; were it to fail, the face above would be refused as shown)
   EXPECT_EQ(r.facial_reduction.reductions, 0) << r.message;
-  EXPECT_NE(r.message.find("refused on the original data"), std::string::npos) << r.message;
   EXPECT_NEAR(r.info.primal_objective, U, 1e-4 * (1 + std::abs(U))) << r.message;
   const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
   EXPECT_LE(c.primal_cone_violation, 1e-8);

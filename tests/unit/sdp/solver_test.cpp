@@ -362,8 +362,15 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
       // The returned pair is never worse, by the independent check, than the first run's alone.
       EXPECT_LE(worst_checked_error(kp.p, r), worst_checked_error(kp.p, r1)) << what << ": " << r.message;
       if (!coevo::is_usable(r.status) && !coevo::is_usable(r1.status)) ++both_failed;
-      // With the quad re-solve on, its iterations are counted too.
+      // With the quad re-solve on, its iterations are counted too: on top of the double runs'
+      // (facial reduction off in both: on tiny problems it runs after the re-solve, so with the
+      // re-solve on it may not run at all).
+      Settings double_only = no_quad;
+      double_only.facial_reduction = coevo::sdp::FacialReduction::Off;
+      double_only.callback = nullptr;
+      const auto rd = coevo::sdp::solve(kp.p, double_only);
       Settings all;
+      all.facial_reduction = coevo::sdp::FacialReduction::Off;
       int last_all = -1;
       all.callback = [&](const coevo::sdp::IterationInfo& ii) {
         last_all = std::max(last_all, ii.iteration);
@@ -371,7 +378,7 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
       };
       const auto ra = coevo::sdp::solve(kp.p, all);
       EXPECT_EQ(ra.info.iterations, last_all) << what << ": " << ra.message;
-      EXPECT_GE(ra.info.iterations, r.info.iterations) << what;
+      EXPECT_GE(ra.info.iterations, rd.info.iterations) << what;
     }
   EXPECT_GE(restarted, 5) << "the class must exercise the restart";
   std::cout << "[ info ] restarts: " << restarted << ", of which both runs failed: " << both_failed << "\n";
