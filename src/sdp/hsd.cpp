@@ -158,17 +158,13 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
         out.why = "stopped by the callback at iteration " + std::to_string(ii.iteration);
         return out;
       }
-      if (std::isfinite(merit) && merit < best) {
-        if (merit < 0.9 * best) best_at = it;
-        best = merit;
-        out.best_merit = merit;
-      }
-      if (merit <= 1.0) {  // (cone violations, dual equations and gap within the tolerances)
-        Result& r = out.result;
-        r.status = Status::Solved;
+      // the rounded pair as a Result with the checked numbers
+      auto as_result = [&](Status s) {
+        Result r;
+        r.status = s;
         r.x = xd;
         r.X = primal_slack(p, xd);
-        r.Y = std::move(Yd);
+        r.Y = Yd;
         r.info.iterations = it;
         r.info.primal_objective = chk.primal_objective;
         r.info.dual_objective = chk.dual_objective;
@@ -176,6 +172,18 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
         r.info.primal_infeasibility = chk.primal_cone_violation;
         r.info.dual_infeasibility = chk.dual_equation_residual;
         r.info.mu = ii.mu;
+        return r;
+      };
+      if (std::isfinite(merit) && merit < best) {
+        if (merit < 0.9 * best) best_at = it;
+        best = merit;
+        out.best_merit = merit;
+        out.best = as_result(merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError);
+        out.best_iteration = it;
+        out.best_tau = out.last_tau;
+      }
+      if (merit <= 1.0) {  // (cone violations, dual equations and gap within the tolerances)
+        out.result = as_result(Status::Solved);
         out.accepted = true;
         out.why = "tolerances met by the rounded pair (x, Y) / tau of embedding iteration " + std::to_string(it) +
                   " (tau = " + fmt_("%.2e", out.last_tau) + ")";

@@ -453,6 +453,30 @@ const Result& Solver::solve() {
       m_result.info.solve_time_s = timer.seconds();
       m_result.message += " (" + name + " did not pass: " + h.why + ")";
       if (h.interrupted) m_result.status = Status::Interrupted;
+      // The best checked iterate over all runs (issue 17 item 3): the embedding's best rounded pair
+      // is returned when check_solution finds it better (checked_merit) than the returned run's and
+      // it does not lower the class (AlmostSolved only when each checked error is within
+      // reduced_factor x its tolerance: the accuracy claimed is the one the check proves).
+      const Problem& p0 = m_impl->original;
+      if (!h.interrupted && h.best.x.size() > 0 && checked_merit(p0, h.best) < checked_merit(p0, m_result) &&
+          (h.best.status == Status::AlmostSolved || m_result.status != Status::AlmostSolved)) {
+        runs.back().outcome = "its best rounded pair: " + std::string(coevo::to_string(h.best.status));
+        returned = runs.size() - 1;
+        const Status keep = h.best.status == Status::AlmostSolved ? Status::AlmostSolved : m_result.status;
+        const auto c = check_solution(p0, h.best.x, h.best.Y, &h.best.X);
+        h.best.message = std::string(keep == Status::AlmostSolved ? "solved to reduced accuracy" : "stopped") + " (" +
+                         name + ", its best rounded pair (x, Y) / tau, iteration " + std::to_string(h.best_iteration) +
+                         ", tau = " + fmt("%.2e", h.best_tau) + ", checked: cone violations " +
+                         fmt("%.1e", c.primal_cone_violation) + " / " + fmt("%.1e", c.dual_cone_violation) +
+                         ", dual equations " + fmt("%.1e", c.dual_equation_residual) + ", relative gap " +
+                         fmt("%.1e", c.rel_gap) + ": " + fmt("%.2g", h.best_merit) +
+                         " x the tolerances; the other runs: " + m_result.message + ")";
+        h.best.status = keep;
+        h.best.info.iterations = total_iterations();
+        h.best.info.setup_time_s = m_result.info.setup_time_s;
+        h.best.info.solve_time_s = timer.seconds();
+        m_result = std::move(h.best);
+      }
     }
   }
   // The counts and the list of runs go into every answer returned from here on.

@@ -31,7 +31,14 @@ struct HsdOutcome {
   Result result;
   int iterations = 0;
   double last_tau = 0.0;       ///< tau of the last iterate (-> 0: no optimal pair is attained)
-  double best_merit = 0.0;     ///< worst checked relative error of the best rounded pair seen
+  double best_merit = 0.0;     ///< worst checked error / its tolerance of the best rounded pair seen
+  /// The rounded pair with the smallest checked merit seen, also when none passed (the best
+  /// checked iterate of issue 17 item 3; Solver::solve() returns it when it beats the other runs'):
+  /// Status::AlmostSolved when every checked error is within st.reduced_factor times its tolerance,
+  /// else Status::NumericalError; numbers recomputed in double. Empty x before the first finite check.
+  Result best;
+  int best_iteration = -1;     ///< the embedding iteration of `best`
+  double best_tau = 0.0;       ///< tau there
   std::string why;             ///< why it stopped
   bool interrupted = false;    ///< Settings::callback returned false (then never accepted)
 };
