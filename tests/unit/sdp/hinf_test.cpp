@@ -39,6 +39,14 @@ bool passes(const Problem& p, const coevo::sdp::Result& r, double tol) {
          c.dual_equation_residual <= tol && c.rel_gap <= tol;
 }
 
+// The worst independently recomputed relative error of a returned pair (+inf without one).
+double worst_error(const Problem& p, const coevo::sdp::Result& r) {
+  if (r.x.size() != p.num_variables() || r.Y.blocks.size() != p.blocks.size()) return INFINITY;
+  const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+  return std::max({c.slack_residual, c.primal_cone_violation, c.dual_cone_violation, c.dual_equation_residual,
+                   c.rel_gap});
+}
+
 TEST(SdpHinf, GeneratorHasTheStructureOfSdplibHinf1AndHinf2) {
   // hinf1: m = 13, blocks 4 4 6 (n = 3 and one channel each); hinf2: 5 5 6 (two performance outputs).
   const Problem p1 = hinf_problem(1);
@@ -78,9 +86,11 @@ TEST(SdpHinf, GeneratorHasTheStructureOfSdplibHinf1AndHinf2) {
 // lower end assumes only that the decrease per decade at least halves.
 struct Bracket {
   double lo, hi;
+  coevo::Vec x_ref;  // the x of the bounded version M = 1e6 (feasible for the unbounded problem; c'x_ref = hi)
 };
 Bracket reference(const Problem& p, unsigned seed, const HinfOptions& o) {
   double U[2];
+  coevo::Vec x_ref;
   for (int k = 0; k < 2; ++k) {
     const Problem b = hinf_problem(seed, o, k == 0 ? 1e5 : 1e6);
     const auto r = coevo::sdp::solve(b);
@@ -92,9 +102,10 @@ Bracket reference(const Problem& p, unsigned seed, const HinfOptions& o) {
                                                         r.Y.blocks.begin(), r.Y.blocks.begin() + 3)});
     EXPECT_LE(c.primal_cone_violation, 1e-8) << "its x is feasible for the unbounded problem";
     U[k] = c.primal_objective;
+    if (k == 1) x_ref = r.x;
   }
   EXPECT_LE(U[1], U[0] + 1e-9 * (1 + std::abs(U[0]))) << "U(M) decreases with M";
-  return {U[1] - (U[0] - U[1]), U[1]};
+  return {U[1] - (U[0] - U[1]), U[1], x_ref};
 }
 
 // Issue 17 item 3 on generated ill-posed instances (singular D12, singular D21, generic square
@@ -184,5 +195,95 @@ TEST(SdpHinf, SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs) {
   EXPECT_TRUE(passes(p, hp128.result, 1e-8));
 }
 
-}  // namespace
+// Issue 17 item 3, "return the best checked iterate over all runs": on generated plants with an
+// imaginary-axis mode (both LMIs singular, the optimum at infinity) no run's rounded pair passes
+// at 1e-8 and the embedding stalls near it (tau -> 0 faster than its gap closes). Its best
+// rounded pair is returned as reduced_accuracy when the independent check puts every error within
+// reduced_factor x the tolerances, the numbers in Info being the checked ones; it is better by that
+// check than what the solve returns without the embedding (before: numerical_error or reduced
+// accuracy 10-1e5 x worse), and its value lies in the bracket of the bounded versions up to the
+// accuracy it claims.
+TEST(SdpHinf, EmbeddingsBestCheckedPairIsReturnedAtTheAccuracyTheCheckProves) {
+  for (unsigned seed : {3u, 9u, 12u}) {
+    HinfOptions o;
+    o.axis = true;
+    const std::string what = "axis, seed " + std::to_string(seed);
+    const Problem p = hinf_problem(seed, o);
+    int last = -1;
+    coevo::sdp::Settings st;
+    st.callback = [&](const coevo::sdp::IterationInfo& ii) {
+      last = std::max(last, ii.iteration);
+      return true;
+    };
+    const auto r = coevo::sdp::solve(p, st);
+    ASSERT_EQ(r.status, Status::AlmostSolved) << what << ": " << r.message;
+    EXPECT_NE(r.message.find("self-dual embedding, its best rounded pair"), std::string::npos) << what << ": " << r.message;
+    EXPECT_EQ(r.info.iterations, last) << what << ": every run's iterations are counted";
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    // the accuracy claimed is the one the check proves
+    EXPECT_TRUE(passes(p, r, st.reduced_factor * st.eps_feas)) << what << ": " << r.message;
+    EXPECT_FALSE(passes(p, r, st.eps_feas)) << what << ": it would have been accepted as optimal";
+    EXPECT_EQ(r.info.rel_gap, c.rel_gap) << what;
+    EXPECT_EQ(r.info.primal_objective, c.primal_objective) << what;
+    EXPECT_EQ(r.info.dual_objective, c.dual_objective) << what;
+    EXPECT_EQ(r.info.dual_infeasibility, c.dual_equation_residual) << what;
+    // better by the independent check than the solve without the embedding
+    coevo::sdp::Settings off;
+    off.hsd_on_failure = false;
+    const auto r0 = coevo::sdp::solve(p, off);
+    EXPECT_NE(r0.status, Status::Solved) << what << ": " << r0.message;
+    EXPECT_LT(worst_error(p, r), worst_error(p, r0)) << what << ": " << r0.message;
+    std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << ", c'x = " << c.primal_objective
+              << ", <F_0, Y> = " << c.dual_objective << ", relative gap " << c.rel_gap << " (without the embedding: "
+              << coevo::sdp::status_code(r0.status) << ", worst checked error " << worst_error(p, r0) << "), "
+              << r.info.iterations << " iterations\n";
+  }
+}
 
+// The same rule where the value has an independent reference: the plants of the optimal test above
+// (bracket of the bounded versions, reference()) asked for 1e-11, which no run reaches on some. The best
+// checked pair is then returned as reduced_accuracy with its checked numbers, and its c'x and
+// <F_0, Y> lie in the bracket up to the absolute gap it claims (plus the slack of the optimal test).
+TEST(SdpHinf, BestCheckedPairAtATighterToleranceLiesInTheReferenceBracket) {
+  constexpr double kTol = 1e-11;
+  int reduced = 0;
+  for (int kind = 0; kind < 3; ++kind)
+  for (unsigned seed : {1u, 2u, 3u}) {
+    HinfOptions o;
+    o.singular12 = kind == 0;
+    o.singular21 = kind == 1;
+    const std::string what = std::string(kind == 0 ? "D12 = 0" : kind == 1 ? "D21 = 0" : "generic") + ", seed " +
+                             std::to_string(seed) + ", tolerances 1e-11";
+    const Problem p = hinf_problem(seed, o);
+    coevo::sdp::Settings st;
+    st.eps_feas = st.eps_gap = kTol;
+    const auto r = coevo::sdp::solve(p, st);
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    // (beyond reduced_factor x the tolerances the best pair is returned with the failure status)
+    ASSERT_TRUE(r.status == Status::Solved || r.status == Status::AlmostSolved || r.status == Status::NumericalError ||
+                r.status == Status::Stalled)
+        << what << ": " << r.message;
+    if (r.status == Status::Solved || r.status == Status::AlmostSolved) {
+      const double claimed = r.status == Status::Solved ? 1.0 : st.reduced_factor;
+      EXPECT_TRUE(passes(p, r, claimed * kTol)) << what << ": " << r.message;
+    }
+    EXPECT_EQ(r.info.rel_gap, c.rel_gap) << what;
+    const bool best = r.message.find("its best rounded pair") != std::string::npos;
+    if (r.status == Status::AlmostSolved) {
+      EXPECT_FALSE(passes(p, r, kTol)) << what;
+      if (best) ++reduced;
+    }
+    const Bracket br = reference(p, seed, o);
+    const double slack = std::abs(c.gap) + 1e-7 * (1 + std::abs(br.hi));
+    EXPECT_GE(c.primal_objective, br.lo - slack) << what << ": " << r.message;
+    EXPECT_LE(c.primal_objective, br.hi + slack) << what << ": " << r.message;
+    EXPECT_GE(c.dual_objective, br.lo - slack) << what;
+    EXPECT_LE(c.dual_objective, br.hi + slack) << what;
+    std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << (best ? " (best checked pair)" : "")
+              << ", c'x = " << c.primal_objective << ", relative gap " << c.rel_gap << ", bracket [" << br.lo << ", "
+              << br.hi << "]\n";
+  }
+  EXPECT_GE(reduced, 1) << "the class must exercise the best-checked-pair rule";
+}
+
+}  // namespace
