@@ -148,9 +148,9 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
       ii.time_s = elapsed_s + timer.seconds();
       if (st.verbose) {
         char line[200];
-        std::snprintf(line, sizeof line, "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e tau %8.2e\n", ii.iteration,
-                      ii.primal_objective, ii.dual_objective, ii.rel_gap, ii.primal_infeasibility,
-                      ii.dual_infeasibility, ii.mu, out.last_tau);
+        std::snprintf(line, sizeof line, "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e tau %8.2e kappa %8.2e\n",
+                      ii.iteration, ii.primal_objective, ii.dual_objective, ii.rel_gap, ii.primal_infeasibility,
+                      ii.dual_infeasibility, ii.mu, out.last_tau, static_cast<double>(kappa));
         coevo::log_stream(st.log) << line;
       }
       if (st.callback && !st.callback(ii)) {

@@ -68,7 +68,9 @@ struct Settings {
   /// after its iterates outgrew their start tenfold (typically an optimum approached only as x
   /// grows without bound, as in SDPLIB's ill-posed hinf problems), solve the homogeneous self-dual
   /// embedding in binary128 (detail/hsd.hpp) and keep its pair (x, Y) / tau only if, rounded to
-  /// double, it passes check_solution at these tolerances (docs/sdp.md, "Ill-posed hinf").
+  /// double, it passes check_solution at these tolerances (docs/sdp.md, "Ill-posed hinf"). When no
+  /// rounded pair passes, its best one is returned if check_solution finds it better than the
+  /// other runs' (AlmostSolved when every checked error is within reduced_factor x its tolerance).
   bool hsd_on_failure = true;
   /// When the method ends AlmostSolved although its Schur matrix was already in long double
   /// (control-type LMIs larger than control3) on a problem too large for the quad-precision re-solve
