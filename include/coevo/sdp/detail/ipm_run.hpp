@@ -54,6 +54,10 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
   Result candidate;
   bool have_candidate = false;
   bool have_strict = false;  // IpmPolicy::strict_pass_first: a candidate passed the old sign test
+  auto met_with_margin = [&w] {
+    return "tolerances met in " + std::string(ScalarTraits<Scalar>::name) + " with " +
+           fmt("%g", 1.0 / w.policy.accept_margin) + "x margin and by the rounded pair";
+  };
   int candidate_it = 0;
   Status stop = Status::Unsolved;
   std::string why;
@@ -243,8 +247,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
           candidate_it = it;
           if (merit <= w.policy.accept_margin) {
             stop = Status::Solved;
-            why = "tolerances met in " + std::string(ScalarTraits<Scalar>::name) + " with " +
-                  fmt("%g", 1.0 / w.policy.accept_margin) + "x margin and by the rounded pair";
+            why = met_with_margin();
             break;
           }
         } else if (have_strict ? sign_indefinite : (have_candidate && indefinite)) {
@@ -260,8 +263,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
           candidate_it = it;
           if (merit <= w.policy.accept_margin) {
             stop = Status::Solved;
-            why = "tolerances met in " + std::string(ScalarTraits<Scalar>::name) + " with " +
-                  fmt("%g", 1.0 / w.policy.accept_margin) + "x margin and by the rounded pair";
+            why = met_with_margin();
             break;
           }
         } else if (have_candidate && indefinite) {
