@@ -283,8 +283,11 @@ const Result& Solver::solve() {
   // the re-solve answers merely ill-conditioned problems exactly and at less cost (hinf1: 20
   // re-solve iterations, against 19 + 175 for an auxiliary and a reduced problem whose face the
   // acceptance rule then refuses); on larger ones it runs first, before the extended-precision endgame.
-  const bool tiny = st.quad_precision_on_failure && detail::quad_mantissa_bits() > 53 &&
-                    detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops;
+  // (tiny_problem: binary128 is available and one of its iterations costs at most
+  // kQuadMaxIterationFlops; the re-solve and the self-dual embedding below run only there)
+  const bool tiny_problem = detail::quad_mantissa_bits() > 53 &&
+                            detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops;
+  const bool tiny = st.quad_precision_on_failure && tiny_problem;
   // (true when m_result is the final answer: the face's, or the callback stopped a run)
   auto try_facial_reduction = [&]() -> bool {
     if (st.facial_reduction != FacialReduction::Auto || !(timer.seconds() < st.time_limit_s) ||
@@ -381,9 +384,7 @@ const Result& Solver::solve() {
     const Status s = m_result.status;
     // (not after MaxIterations or TimeLimit: those are the caller's limits)
     const bool unfinished = s == Status::AlmostSolved || s == Status::Stalled || s == Status::NumericalError;
-    if (st.quad_precision_on_failure && unfinished && detail::quad_mantissa_bits() > 53 &&
-        timer.seconds() < st.time_limit_s &&
-        detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops) {
+    if (tiny && unfinished && timer.seconds() < st.time_limit_s) {
       // Start at ten times the size the double run reached (SDPA's rule: X0, Y0 >= the solution).
       // (an overflowing size falls back to the unit start, which the quad restarts then grow)
       auto start_of = [](double lam) { return std::isfinite(10.0 * lam) ? 10.0 * std::max(1.0, lam) : 10.0; };
@@ -419,9 +420,7 @@ const Result& Solver::solve() {
     const Status s = m_result.status;
     const bool unfinished = s == Status::AlmostSolved || s == Status::Stalled || s == Status::NumericalError;
     const bool grew = restarted || std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth;
-    if (st.hsd_on_failure && grew && unfinished && detail::quad_mantissa_bits() > 53 &&
-        timer.seconds() < st.time_limit_s &&
-        detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops) {
+    if (st.hsd_on_failure && grew && unfinished && tiny_problem && timer.seconds() < st.time_limit_s) {
       Settings st2 = st;
       const std::string name = std::string(detail::ScalarTraits<detail::binary128>::name) + " self-dual embedding";
       if (st.verbose)
