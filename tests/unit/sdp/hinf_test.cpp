@@ -39,6 +39,17 @@ bool passes(const Problem& p, const coevo::sdp::Result& r, double tol) {
          c.dual_equation_residual <= tol && c.rel_gap <= tol;
 }
 
+// Solves at the default settings; last is the largest iteration number the callback saw.
+coevo::sdp::Result solve_counting(const Problem& p, int& last) {
+  last = -1;
+  coevo::sdp::Settings st;
+  st.callback = [&last](const coevo::sdp::IterationInfo& ii) {
+    last = std::max(last, ii.iteration);
+    return true;
+  };
+  return coevo::sdp::solve(p, st);
+}
+
 // The worst independently recomputed relative error of a returned pair (+inf without one).
 double worst_error(const Problem& p, const coevo::sdp::Result& r) {
   if (r.x.size() != p.num_variables() || r.Y.blocks.size() != p.blocks.size()) return INFINITY;
@@ -125,12 +136,7 @@ TEST(SdpHinf, IllPosedInstancesEndOptimalInTheReferenceBracket) {
                                ", seed " + std::to_string(seed);
       const Problem p = hinf_problem(seed, o);
       int last = -1;
-      coevo::sdp::Settings st;
-      st.callback = [&](const coevo::sdp::IterationInfo& ii) {
-        last = std::max(last, ii.iteration);
-        return true;
-      };
-      const auto r = coevo::sdp::solve(p, st);
+      const auto r = solve_counting(p, last);
       const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
       EXPECT_EQ(r.status, Status::Solved) << what << ": " << r.message;
       EXPECT_TRUE(passes(p, r, 1e-8)) << what << ": " << r.message;
@@ -211,12 +217,8 @@ TEST(SdpHinf, EmbeddingsBestCheckedPairIsReturnedAtTheAccuracyTheCheckProves) {
     const std::string what = "axis, seed " + std::to_string(seed);
     const Problem p = hinf_problem(seed, o);
     int last = -1;
-    coevo::sdp::Settings st;
-    st.callback = [&](const coevo::sdp::IterationInfo& ii) {
-      last = std::max(last, ii.iteration);
-      return true;
-    };
-    const auto r = coevo::sdp::solve(p, st);
+    const auto r = solve_counting(p, last);
+    const coevo::sdp::Settings st;  // (the defaults the solve used)
     ASSERT_EQ(r.status, Status::AlmostSolved) << what << ": " << r.message;
     EXPECT_NE(r.message.find("self-dual embedding, its best rounded pair"), std::string::npos) << what << ": " << r.message;
     EXPECT_EQ(r.info.iterations, last) << what << ": every run's iterations are counted";
