@@ -22,6 +22,22 @@ constexpr std::string_view kTool = "coevo-sdp";
 
 std::string_view status_word(coevo::Status s) { return cli::sdp_status(s); }
 
+/// When a run ends without an answer on data whose nonzero magnitudes span more than
+/// kSpreadNote, a note naming the two extremes (docs/sdp.md, "Extreme data").
+constexpr double kSpreadNote = 1e12;
+std::string spread_note(const coevo::sdp::Problem& p, coevo::Status s) {
+  using coevo::Status;
+  if (s == Status::Solved || s == Status::PrimalInfeasible || s == Status::DualInfeasible) return {};
+  const auto range = coevo::sdp::magnitude_range(p);
+  if (!(range.spread() > kSpreadNote)) return {};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, " (note: the nonzero data span a factor %.1e, from %.3g at %s to %.3g at ", range.spread(),
+                range.largest, range.largest_at.c_str(), range.smallest);
+  return std::string(buf) + range.smallest_at +
+         "; double-precision iterations resolve about 1e16: rescale rows and columns of the blocks, constraints "
+         "or the objective so that the magnitudes are comparable, see docs/sdp.md \"Extreme data\")";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -88,6 +104,7 @@ int main(int argc, char** argv) {
     cli::check_input_file(file, "FILE");
     problem = coevo::sdp::read_sdpa(file);
     r = coevo::sdp::solve(problem, settings);
+    r.message += spread_note(problem, r.status);
   } catch (const coevo::invalid_input& e) {
     return fail("bad_input", e.what());
   } catch (const std::exception& e) {

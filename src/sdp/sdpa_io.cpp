@@ -187,6 +187,10 @@ Problem parse_sdpa(std::istream& in, const std::string& source) {
                                  std::to_string(costs.size()) + " (the costs must not continue on the next line)");
     }
     c.push_back(tk.parse_double(costs[static_cast<std::size_t>(i)], "c_" + std::to_string(i + 1)));
+    // the magnitude limit of Problem::validate (max_abs_value), here with the line
+    if (std::abs(c.back()) > max_abs_value)
+      tk.fail_at(costs_line, "c_" + std::to_string(i + 1) + " = " + costs[static_cast<std::size_t>(i)] +
+                                 Problem::too_large_note());
   }
   p.resize_variables(m);
   for (long i = 0; i < m; ++i) p.c(i) = c[static_cast<std::size_t>(i)];
@@ -215,6 +219,8 @@ Problem parse_sdpa(std::istream& in, const std::string& source) {
     if (b.kind == BlockKind::Diagonal && i != j)
       tk.fail("off-diagonal entry (" + std::to_string(i) + ", " + std::to_string(j) +
               ") in diagonal (LP) block " + std::to_string(blk));
+    if (m > 0 && std::abs(v) > max_abs_value)  // Problem::validate's limit, here with the line (m = 0 is exempt)
+      tk.fail("entry value " + toks[4] + " of F_" + std::to_string(mat) + Problem::too_large_note());
     if (i > j) std::swap(i, j);
     p.F[static_cast<std::size_t>(mat)].push_back({blk - 1, i - 1, j - 1, v});
   }

@@ -18,6 +18,7 @@
 #include "coevo/sdp/detail/hsd.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/detail/resolve.hpp"
+#include "coevo/sdp/detail/trivial_problems.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 
 namespace coevo::sdp {
@@ -168,6 +169,10 @@ bool is_answer(Status s) {
 const Result& Solver::solve() {
   if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);
   if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
+  if (auto exact = detail::solve_without_variables(m_impl->original, m_settings)) {  // m = 0 (docs/sdp.md)
+    exact->info.setup_time_s = m_result.info.setup_time_s;
+    return m_result = std::move(*exact);
+  }
   const Settings& st = m_settings;
   Timer timer;
   m_impl->start_X = 1.0;

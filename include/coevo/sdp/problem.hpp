@@ -8,6 +8,7 @@
 // triangular entries (block, row, col, value), which is how LMI coefficient matrices arrive.
 // All indices in this API are 0-based; the SDPA file format is 1-based (sdpa_io.hpp converts).
 #pragma once
+#include <charconv>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -56,6 +57,12 @@ struct BlockFactors {
   SpMat V;                                     ///< n x r: the pool of vectors
   std::vector<std::vector<FactorTerm>> terms;  ///< per matrix index 0..m (terms[0], F_0, unused)
 };
+
+/// Largest magnitude of a c_i or of an entry of F_0..F_m accepted when m >= 1 (docs/sdp.md, "Extreme
+/// data"): the interior-point method forms products of entries (the Schur matrix <F_i, Y F_j X^{-1}>,
+/// squared norms), which overflow double beyond ~1.3e154. A problem with m = 0 is exempt: it has no
+/// iterations (feasible iff -F_0 ⪰ 0, decided by eigenvalues, detail/trivial_problems.hpp).
+inline constexpr double max_abs_value = 1e150;
 
 /// The problem data. A plain data type: fill it with add_block / resize_variables (or
 /// add_variable) / add_entry, or assign the members directly, then call validate().
@@ -131,11 +138,18 @@ struct Problem {
     if (static_cast<Index>(F.size()) != num_variables() + 1)
       throw invalid_input("Problem: F has " + std::to_string(F.size()) +
                           " matrices, expected m + 1 = " + std::to_string(num_variables() + 1));
-    for (Index i = 0; i < num_variables(); ++i)
+    for (Index i = 0; i < num_variables(); ++i) {
       if (!std::isfinite(c(i)))
         throw invalid_input("Problem: c_" + std::to_string(i + 1) + " is not finite");
+      if (std::abs(c(i)) > max_abs_value)
+        throw invalid_input("Problem: c_" + std::to_string(i + 1) + " = " + format_value(c(i)) + too_large_note());
+    }
     for (std::size_t i = 0; i < F.size(); ++i)
-      for (const auto& e : F[i]) check_entry(static_cast<Index>(i), e);
+      for (const auto& e : F[i]) {
+        check_entry(static_cast<Index>(i), e);
+        if (num_variables() > 0 && std::abs(e.value) > max_abs_value)
+          throw invalid_input(entry_name(static_cast<Index>(i), e) + " = " + format_value(e.value) + too_large_note());
+      }
     for (std::size_t f = 0; f < factors.size(); ++f) {
       const auto& bf = factors[f];
       const std::string where = "Problem: factors[" + std::to_string(f) + "]";
@@ -157,12 +171,28 @@ struct Problem {
     }
   }
 
+  /// The note of the magnitude limit (max_abs_value), shared by validate() and the SDPA reader:
+  /// why a value is refused and what to do.
+  static std::string too_large_note() {
+    return ": |value| above " + format_value(max_abs_value) +
+           ", the largest magnitude the interior-point method accepts (products of entries overflow "
+           "double beyond ~1e154); rescale the problem: divide a constraint F_i and its c_i, or c and "
+           "F_0, or a row and column of a block in every F_i, by a power of 10";
+  }
+  /// The shortest text that reads back as v (std::to_chars).
+  static std::string format_value(double v) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+  }
+
  private:
+  static std::string entry_name(Index matrix, const Entry& e) {
+    return "Problem: F_" + std::to_string(matrix) + " entry (block " + std::to_string(e.block) + ", row " +
+           std::to_string(e.row) + ", col " + std::to_string(e.col) + ")";
+  }
   void check_entry(Index matrix, const Entry& e) const {
-    const auto where = [&] {
-      return "Problem: F_" + std::to_string(matrix) + " entry (block " + std::to_string(e.block) +
-             ", row " + std::to_string(e.row) + ", col " + std::to_string(e.col) + ")";
-    };
+    const auto where = [&] { return entry_name(matrix, e); };
     if (e.block < 0 || e.block >= num_blocks())
       throw invalid_input(where() + ": block index must lie in [0, " +
                           std::to_string(num_blocks() - 1) + "]");
@@ -224,6 +254,39 @@ inline double inner(const Problem& p, Index i, const BlockMatrix& Y) {
                           : e.value * (B(e.row, e.col) + B(e.col, e.row));
   }
   return s;
+}
+
+}  // namespace coevo::sdp
+
+namespace coevo::sdp {
+
+/// The largest and smallest nonzero magnitudes of the data (c and F_0..F_m, entries as stored),
+/// with where they are ("c_2", "F_0 (block 1, row 4, col 4)", 1-based as in an SDPA file). A
+/// spread largest / smallest far beyond 1 / epsilon (~1e16) is more than double-precision
+/// iterations resolve (docs/sdp.md, "Extreme data"): coevo-sdp names it when a run fails.
+struct MagnitudeRange {
+  double largest = 0.0;
+  double smallest = 0.0;  ///< 0 when every value is zero
+  std::string largest_at, smallest_at;
+  [[nodiscard]] double spread() const noexcept { return smallest > 0.0 ? largest / smallest : 1.0; }
+};
+
+inline MagnitudeRange magnitude_range(const Problem& p) {
+  MagnitudeRange r;
+  const auto see = [&](double v, auto&& where) {
+    const double a = std::abs(v);
+    if (!(a > 0.0)) return;
+    if (a > r.largest) r.largest = a, r.largest_at = where();
+    if (r.smallest == 0.0 || a < r.smallest) r.smallest = a, r.smallest_at = where();
+  };
+  for (Index i = 0; i < p.c.size(); ++i) see(p.c(i), [&] { return "c_" + std::to_string(i + 1); });
+  for (std::size_t i = 0; i < p.F.size(); ++i)
+    for (const auto& e : p.F[i])
+      see(e.value, [&] {
+        return "F_" + std::to_string(i) + " (block " + std::to_string(e.block + 1) + ", row " + std::to_string(e.row + 1) +
+               ", col " + std::to_string(e.col + 1) + ")";
+      });
+  return r;
 }
 
 }  // namespace coevo::sdp

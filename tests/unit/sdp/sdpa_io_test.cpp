@@ -1,12 +1,16 @@
 // SDPA reader/writer: a hand-written file read back to known data, round trips, malformed files.
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <sstream>
 #include <string>
 
+#include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
+#include "coevo/sdp/solver.hpp"
 #include "shared_data.hpp"
 
 namespace {
@@ -209,6 +213,151 @@ TEST(Problem, ValidateNamesTheBadEntry) {
   p.F[1].clear();
   p.c(0) = std::numeric_limits<double>::infinity();
   EXPECT_THROW(p.validate(), coevo::invalid_input);
+}
+
+// Issue 17 (extreme data, docs/sdp.md "Extreme data"): with m >= 1, a c_i or an entry of any F_i
+// whose magnitude exceeds max_abs_value = 1e150 is refused up front, naming the line and saying
+// to rescale; 1e150 itself, and any magnitude when m = 0, are accepted.
+TEST(SdpaRead, ValuesAboveTheMagnitudeLimitAreRefusedNamingTheLine) {
+  const std::string head = "1\n1\n-4\n";
+  const std::string f1 = "1 1 1 1 1\n1 1 2 2 1\n1 1 3 3 1\n1 1 4 4 1\n";
+  // F_0 entry, both signs, several magnitudes above the limit
+  for (const char* v : {"-1e+300", "1e300", "1.0000001e150", "-1.7e308"})
+    expect_parse_error(head + "1\n0 1 1 1 1\n0 1 4 4 " + v + "\n" + f1,
+                       std::string("bad:6: entry value ") + v + " of F_0: |value| above 1e+150");
+  // an entry of F_1, and a cost
+  expect_parse_error(head + "1\n1 1 1 1 1\n1 1 2 2 2e200\n", "bad:6: entry value 2e200 of F_1");
+  expect_parse_error(head + "-3e151\n" + f1, "bad:4: c_1 = -3e151: |value| above 1e+150");
+  expect_parse_error(head + "1\n" + f1 + "0 1 2 2 1e160\n", "rescale the problem");
+  // at the limit: read
+  std::istringstream at(head + "1e150\n0 1 4 4 -1e150\n" + f1);
+  EXPECT_EQ(coevo::sdp::parse_sdpa(at).c(0), 1e150);
+  // m = 0: exempt (decided exactly by eigenvalues, SdpExact below)
+  std::istringstream m0("0\n1\n-4\n0 1 1 1 -1\n0 1 4 4 -1e+300\n");
+  EXPECT_EQ(coevo::sdp::parse_sdpa(m0).F[0].size(), 2u);
+}
+
+TEST(Problem, ValidateRefusesValuesAboveTheMagnitudeLimit) {
+  const auto message = [](const Problem& p) {
+    try {
+      p.validate();
+    } catch (const coevo::invalid_input& e) {
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  Problem p;
+  const auto b = p.add_block(BlockKind::Dense, 3);
+  const auto i = p.add_variable(1.0);
+  p.add_entry(i, b, 0, 0, 1.0);
+  p.add_entry(0, b, 1, 2, -2.5e150);
+  EXPECT_NE(message(p).find("F_0 entry (block 0, row 1, col 2) = -2.5e+150: |value| above 1e+150"), std::string::npos)
+      << message(p);
+  p.F[0].back().value = -coevo::sdp::max_abs_value;
+  EXPECT_EQ(message(p), "(accepted)");
+  p.c(0) = std::nextafter(1e150, 2e150);
+  EXPECT_NE(message(p).find("c_1 = "), std::string::npos) << message(p);
+  EXPECT_NE(message(p).find("rescale"), std::string::npos) << message(p);
+  p.c(0) = 1.0;
+  p.F[1].back().value = -1e200;
+  EXPECT_NE(message(p).find("F_1 entry (block 0, row 0, col 0) = -1e+200"), std::string::npos) << message(p);
+  // m = 0: any finite magnitude
+  Problem q;
+  q.add_block(BlockKind::Diagonal, 2);
+  q.add_entry(0, 0, 1, 1, -1.7e308);
+  EXPECT_EQ(message(q), "(accepted)");
+}
+
+// A random orthogonal n x n matrix (QR of a seeded random matrix).
+coevo::Mat random_orthogonal(int n, unsigned seed) {
+  std::srand(seed);
+  const coevo::Mat A = coevo::Mat::Random(n, n);
+  return Eigen::HouseholderQR<coevo::Mat>(A).householderQ();
+}
+
+// m = 0 (docs/sdp.md "Extreme data"): feasible iff -F_0 ⪰ 0, then optimal with value 0 and Y = 0,
+// else a Farkas certificate. The truth is planted: F_0 = -Q diag(d) Q' with known signs of d (and
+// LP blocks with known signs), at magnitudes from 1e-300 to 1e300; the answer is checked by
+// check_solution / check_primal_infeasibility, which recompute it from the data.
+TEST(SdpExact, NoVariablesIsDecidedExactlyAtAnyMagnitude) {
+  int cases = 0;
+  for (double scale : {1e-300, 1e-20, 1.0, 1e20, 1e150, 1e300})
+    for (int sign_case = 0; sign_case < 4; ++sign_case) {
+      // sign_case 0: -F_0 ⪰ 0 (a zero eigenvalue included); 1: one dense eigenvalue -1e-6 (relative);
+      // 2: a negative LP entry; 3: the LP file of the issue, F_0 = diag(-1, 0, 0, -1e300) scaled.
+      Problem p;
+      const auto lp = p.add_block(BlockKind::Diagonal, 4);
+      const auto dense = p.add_block(BlockKind::Dense, 4);
+      const double d_lp[4] = {1.0, 0.0, sign_case == 2 ? -1e-3 : 0.5, sign_case == 3 ? 1e-300 / scale : 2.0};
+      for (int j = 0; j < 4; ++j)
+        if (d_lp[j] != 0.0) p.add_entry(0, lp, j, j, -scale * d_lp[j]);
+      const coevo::Vec d = (coevo::Vec(4) << 3.0, 1.0, 0.0, sign_case == 1 ? -1e-6 : 0.25).finished();
+      const coevo::Mat Q = random_orthogonal(4, 7u + static_cast<unsigned>(sign_case));
+      const coevo::Mat F0 = -scale * Q * d.asDiagonal() * Q.transpose();
+      for (int r = 0; r < 4; ++r)
+        for (int c = r; c < 4; ++c) p.add_entry(0, dense, r, c, F0(r, c));
+      const bool feasible = sign_case == 0 || sign_case == 3;
+      const auto res = coevo::sdp::solve(p, coevo::sdp::Settings{});
+      const std::string what = "scale " + std::to_string(scale) + " case " + std::to_string(sign_case) + ": " + res.message;
+      EXPECT_EQ(res.info.iterations, 0) << what;
+      if (feasible) {
+        ASSERT_EQ(res.status, coevo::Status::Solved) << what;
+        const auto chk = coevo::sdp::check_solution(p, res.x, res.Y, &res.X);
+        EXPECT_EQ(chk.primal_objective, 0.0) << what;
+        EXPECT_EQ(chk.dual_objective, 0.0) << what;
+        EXPECT_GE(chk.lambda_min_X[0], 0.0) << what;  // the LP block exactly
+        EXPECT_GE(chk.lambda_min_X[1], -1e-14 * scale) << what;
+        EXPECT_EQ(chk.slack_residual, 0.0) << what;
+      } else {
+        ASSERT_EQ(res.status, coevo::Status::PrimalInfeasible) << what;
+        const auto chk = coevo::sdp::check_primal_infeasibility(p, res.certificate_Y);
+        EXPECT_GT(chk.f0_dot_y, 0.0) << what;
+        // Y = v v' / f is rank one and ⪰ 0 by construction; the checker's eigensolver sees it up to its
+        // rounding n u ||Y||_F (the rule of SolutionCheck::Y_psd_within_rounding), here normalised by <F_0, Y>
+        double y_norm = 0.0;
+        for (const auto& B : res.certificate_Y.blocks) y_norm = std::hypot(y_norm, B.stableNorm());
+        EXPECT_GE(chk.lambda_min, -4 * 1.2e-16 * y_norm / chk.f0_dot_y) << what;
+        if (sign_case == 2) {
+          EXPECT_TRUE(chk.valid(0.0)) << what;  // an LP block: exact
+        }
+        // Y = v v' / f with f = v'F_0 v computed from X = -F_0: <F_0, Y> = 1 up to the rounding of the
+        // two sums, about n^2 u ||F_0||_F / |lambda| (1e-10 at the relative eigenvalue -1e-6)
+        const double f0_norm = F0.stableNorm() + scale * coevo::Vec(Eigen::Map<const coevo::Vec>(d_lp, 4)).stableNorm();
+        const double lambda = sign_case == 1 ? 1e-6 * scale : 1e-3 * scale;
+        EXPECT_NEAR(chk.f0_dot_y, 1.0, 16 * 1.2e-16 * f0_norm / lambda) << what;
+      }
+      ++cases;
+    }
+  EXPECT_EQ(cases, 24);
+}
+
+// The issue's two files through the reader: m = 1 with -1e300 is refused (above), the m = 0 one
+// with F_0 = diag(-1, 0, 0, -1e300) is feasible with value 0, and the corpus file lp_only_m0
+// (F_0 = diag(1, 0, 0, -1e300): -F_0 has the entry -1) is primal infeasible.
+TEST(SdpExact, IssueFilesWithoutVariables) {
+  std::istringstream feasible("0\n1\n-4\n\n0 1 1 1 -1\n0 1 4 4 -1e+300\n");
+  const Problem p = coevo::sdp::parse_sdpa(feasible);
+  const auto r = coevo::sdp::solve(p, coevo::sdp::Settings{});
+  ASSERT_EQ(r.status, coevo::Status::Solved) << r.message;
+  EXPECT_EQ(r.info.primal_objective, 0.0);
+  EXPECT_EQ(r.info.dual_objective, 0.0);
+  EXPECT_GE(coevo::sdp::check_solution(p, r.x, r.Y).min_lambda_X, 0.0);
+  std::istringstream infeasible("0\n1\n-4\n\n0 1 1 1 1\n0 1 4 4 -1e+300\n");
+  const Problem q = coevo::sdp::parse_sdpa(infeasible);
+  const auto s = coevo::sdp::solve(q, coevo::sdp::Settings{});
+  ASSERT_EQ(s.status, coevo::Status::PrimalInfeasible) << s.message;
+  EXPECT_TRUE(coevo::sdp::check_primal_infeasibility(q, s.certificate_Y).valid(1e-12));
+  EXPECT_EQ(s.certificate_Y.blocks[0](0, 0), 1.0);  // Y = e_1 e_1' / F_0(1, 1)
+}
+
+TEST(Problem, MagnitudeRangeNamesTheExtremes) {
+  std::istringstream in("1\n1\n-4\n2.5\n0 1 1 1 1\n0 1 4 4 -1e+30\n1 1 1 1 1\n1 1 2 2 1e-3\n1 1 3 3 0\n");
+  const auto r = coevo::sdp::magnitude_range(coevo::sdp::parse_sdpa(in));
+  EXPECT_EQ(r.largest, 1e30);
+  EXPECT_EQ(r.largest_at, "F_0 (block 1, row 4, col 4)");
+  EXPECT_EQ(r.smallest, 1e-3);
+  EXPECT_EQ(r.smallest_at, "F_1 (block 1, row 2, col 2)");
+  EXPECT_DOUBLE_EQ(r.spread(), 1e33);
 }
 
 }  // namespace
