@@ -7,12 +7,16 @@
 //   - input and output paths: a directory given as FILE is bad input, an output directory that
 //     cannot be written is an I/O error, found before any computation;
 //   - the memory limit for size checks before allocating (--max-memory, COEVO_MAX_MEMORY, else
-//     the machine's physical memory).
+//     the machine's physical memory);
+//   - the rule of every numeric option (apply_number_rules): a decimal number, finite, an integer
+//     where the option is one; checked on the text before CLI11 converts it.
 #pragma once
+#include <CLI/CLI.hpp>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -24,6 +28,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "cli_output.hpp"
 #include "coevo/core/errors.hpp"
@@ -141,6 +146,77 @@ inline int report(std::string_view tool, std::span<const ExitCode> table, std::s
     std::cerr << tool << ": " << escape_bytes(message) << "\n";
   }
   return exit_code_of(table, status);
+}
+
+/// The shortest text that reads back as v, for messages ("1e+300", "-1", "0.1").
+inline std::string format_number(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+/// What is wrong with `text` as the value of a numeric option, or "" when nothing is: it must be a
+/// decimal number ([+-]digits[.digits][e[+-]digits], no hexadecimal, no "nan"/"inf", no empty
+/// string, no surrounding blanks) and finite as a double; an integer option takes digits only (and
+/// no minus sign when `non_negative`, CLI11's UINT).
+inline std::string number_problem(const std::string& text, bool integer, bool non_negative = false) {
+  const auto found = [&] { return ", found '" + escape_bytes(text) + "'"; };
+  std::size_t i = 0;
+  const auto digits = [&] {
+    const std::size_t start = i;
+    while (i < text.size() && text[i] >= '0' && text[i] <= '9') ++i;
+    return i - start;
+  };
+  if (non_negative && !text.empty() && text[0] == '-') return "expected an integer >= 0" + found();
+  if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+  std::size_t n = digits();
+  if (integer) {
+    if (n == 0 || i != text.size()) return "expected an integer (decimal digits)" + found();
+    return {};
+  }
+  if (i < text.size() && text[i] == '.') {
+    ++i;
+    n += digits();
+  }
+  if (n > 0 && i < text.size() && (text[i] == 'e' || text[i] == 'E')) {
+    ++i;
+    if (i < text.size() && (text[i] == '+' || text[i] == '-')) ++i;
+    if (digits() == 0) return "expected a decimal number such as 0.5 or 1e-8" + found();
+  }
+  if (n == 0 || i != text.size()) return "expected a decimal number such as 0.5 or 1e-8" + found();
+  if (!std::isfinite(std::strtod(text.c_str(), nullptr)))
+    return "expected a finite number, found '" + text + "' (beyond the range of a double)";
+  return {};
+}
+
+/// Applies number_problem to every option of `app` whose value is a number (CLI11 type names
+/// FLOAT, INT, UINT): one rule for every numeric flag of a tool. Call after adding the options.
+inline void apply_number_rules(CLI::App& app) {
+  for (CLI::Option* opt : app.get_options()) {
+    const std::string type = opt->get_type_name();
+    const bool integer = type == "INT" || type == "UINT", non_negative = type == "UINT";
+    if (!integer && type != "FLOAT") continue;
+    opt->check(CLI::Validator([=](std::string& s) { return number_problem(s, integer, non_negative); }, "", "number"));
+  }
+}
+
+/// The names of a comma-separated list flag (--methods a,b): throws invalid_input naming `flag`
+/// on an empty list, an empty name ("a,,b", a leading or trailing comma) or a repeated name.
+inline std::vector<std::string> split_list(const std::string& text, const std::string& flag) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string name = text.substr(start, end - start);
+    if (name.empty())
+      throw coevo::invalid_input(flag + ": expected a comma-separated list of names, found an empty name in '" +
+                                 escape_bytes(text) + "' (item " + std::to_string(out.size() + 1) + ")");
+    if (std::find(out.begin(), out.end(), name) != out.end())
+      throw coevo::invalid_input(flag + ": '" + escape_bytes(name) + "' is listed twice in '" + escape_bytes(text) + "'");
+    out.push_back(name);
+    if (end == text.size()) return out;
+    start = end + 1;
+  }
 }
 
 /// An output file or directory that cannot be written (exit status "io_error").

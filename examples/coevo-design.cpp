@@ -117,14 +117,7 @@ struct FrontierRow {
   bool verified;
 };
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
+std::vector<std::string> split(const std::string& s) { return cli::split_list(s, "--methods"); }
 
 /// rho grid: ceil(sr / step) step, ..., 1 (no rho <= sr can be certified).
 std::vector<double> rho_grid(double spectral_radius) {
@@ -329,6 +322,7 @@ int main(int argc, char** argv) {
                  "$COEVO_MAX_MEMORY, else the machine's physical memory)");
   app.footer(cli::exit_code_footer(cli::design_exit_codes));
   try {
+    cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
   app.add_flag("--verbose", verbose, "print the solver's progress");
   app.footer(cli::exit_code_footer(cli::gne_exit_codes));
   try {
+    cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", json, "print one JSON object instead of text");
   app.footer(coevo::cli::exit_code_footer(coevo::cli::info_exit_codes));
   try {
+    coevo::cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

@@ -325,6 +325,7 @@ int main(int argc, char** argv) {
   app.add_flag("--json", o.json_out, "print one JSON object on stdout (rank 0)");
   app.add_flag("--quiet", o.quiet, "no progress on stderr");
   try {
+    coevo::cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
     if (o.seed > static_cast<std::uint64_t>(1) << 62) throw coevo::invalid_input("--seed: expected an integer >= 0");
     if (o.generation != "replay" && o.generation != "root")

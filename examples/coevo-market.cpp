@@ -122,14 +122,7 @@ json run_tables(const Options& o, const std::vector<const co::CertificateMethod*
   return rows;
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
+std::vector<std::string> split(const std::string& s) { return cli::split_list(s, "--methods"); }
 
 /// A lower estimate of the bytes a market of this size takes (the generator's edge list, A_F,
 /// W_FI and B_F with their triplets, the dense N x n_F targets xbar, the per-follower vectors),
@@ -163,6 +156,38 @@ dyn::MarketInstance load(const Options& o) {
 }
 
 using cli::open_output;
+
+// Flags that another flag makes meaningless: given together they are bad input, naming both, since
+// one of them would be silently ignored (the instance file fixes the market; a graph fixes n_F and
+// |E|; the tables generate their own instances and run no simulation; --quick and
+// --table-instances act only with --tables).
+void check_no_contradiction(const CLI::App& app) {
+  struct Rule {
+    const char* flag;
+    std::vector<const char*> excludes;
+    const char* why;
+  };
+  const std::vector<const char*> generator = {"--graph", "--seed", "--firms", "--influencers", "--followers", "--edges",
+                                              "--alpha", "--generator", "--tau-rule", "--tau-factor"};
+  std::vector<const char*> tables = generator;
+  tables.insert(tables.end(), {"--instance", "--rho", "--omega", "--no-simulate", "--gne", "--tol", "--max-steps",
+                               "--save-instance", "--save-problem"});
+  const std::vector<Rule> rules = {
+      {"--instance", generator, "the instance file fixes the market"},
+      {"--graph", {"--followers", "--edges"}, "n_F and |E| are taken from the graph"},
+      {"--tables", tables, "the tables generate their own instances and run no simulation"},
+  };
+  for (const auto& r : rules) {
+    if (app.count(r.flag) == 0) continue;
+    for (const char* other : r.excludes)
+      if (app.count(other) > 0)
+        throw coevo::invalid_input(std::string(r.flag) + " and " + other + " contradict each other: " + r.why + ", so " +
+                                   other + " would be ignored; drop one of them");
+  }
+  for (const char* flag : {"--quick", "--table-instances"})
+    if (app.count(flag) > 0 && app.count("--tables") == 0)
+      throw coevo::invalid_input(std::string(flag) + " acts only with --tables, which was not given");
+}
 
 void write_csv_and_plots(const fs::path& dir, const dyn::MarketInstance& inst, const co::Result* sim,
                          const std::vector<co::Design>& designs,
@@ -309,6 +334,7 @@ int main(int argc, char** argv) {
                  "$COEVO_MAX_MEMORY, else the machine's physical memory)");
   app.footer(cli::exit_code_footer(cli::market_exit_codes));
   try {
+    cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -325,6 +351,10 @@ int main(int argc, char** argv) {
       coevo::validate::fail("--rho", "a value in (0, 1]", std::to_string(o.rho));
     if (o.table_instances < 1) coevo::validate::fail("--table-instances", "an integer >= 1", std::to_string(o.table_instances));
     if (o.max_steps < 1) coevo::validate::fail("--max-steps", "an integer >= 1", std::to_string(o.max_steps));
+    // checked whatever the mode (also with --no-simulate or --tables, where it is not used)
+    if (!(o.tol > 0.0)) coevo::validate::fail("--tol", "a finite number > 0", cli::format_number(o.tol));
+    check_no_contradiction(app);
+    if (o.methods != "all" && o.methods != "none") (void)split(o.methods);  // (also for --tables)
     // item 8 of issue 17: sizes are checked against the memory limit before anything is allocated
     const double memory_limit = cli::memory_limit(o.max_memory);
     if (!o.graph.empty()) cli::check_input_file(o.graph, "--graph");
@@ -347,6 +377,12 @@ int main(int argc, char** argv) {
       std::vector<const co::CertificateMethod*> ms;
       for (const auto& m : reg.methods())
         if (o.methods == "all" || ("," + o.methods + ",").find("," + m.name + ",") != std::string::npos) ms.push_back(&m);
+      if (o.methods != "all" && o.methods != "none")
+        for (const auto& name : split(o.methods))
+          if (!reg.find(name))
+            throw coevo::invalid_input("--methods: '" + cli::escape_bytes(name) + "' is not a certificate method of --tables (" +
+                                       (gain_cli::is_gain_method(name) ? std::string("the gain designs have no table") : "unknown") +
+                                       ")");
       if (ms.empty()) log("--tables: no certificate method available in this build: the tables are empty");
       const json rows = run_tables(o, ms, log);
       if (!o.out.empty()) {

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   bool quiet = false, json = false, no_self_dual = false;
   std::string facial_reduction = "auto";
   app.add_option("FILE", file, "problem in SDPA sparse format (.dat-s)")->required();
-  app.add_option("--tol", tol, "relative gap, feasibility and certificate tolerance (default 1e-8)");
+  app.add_option("--tol", tol, "relative gap, feasibility and certificate tolerance in (0, 1) (default 1e-8)");
   app.add_option("--max-iter", max_iter, "iteration limit (default 100)");
   app.add_option("--time-limit", time_limit, "wall-clock limit in seconds, > 0 (default none)");
   app.add_flag("--quiet", quiet, "no iteration log");
@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
   app.add_option("--write-solution", solution_out,
                  "write x, X and Y in CSDP's solution layout to this file");
   try {
+    cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -83,6 +84,10 @@ int main(int argc, char** argv) {
     return cli::report(kTool, cli::sdp_exit_codes, status, message, json);
   };
 
+  // a relative tolerance >= 1 accepts every pair (the relative gap is <= 1 by its definition);
+  // tol <= 0 is refused by Settings::validate below
+  if (tol >= 1.0)
+    return fail("bad_input", "--tol: expected a relative tolerance in (0, 1), found " + cli::format_number(tol));
   coevo::sdp::Settings settings;
   settings.eps_feas = settings.eps_gap = settings.eps_infeas = tol;
   settings.max_iter = max_iter;
