@@ -1,11 +1,13 @@
 // coevo-sdp: solve an SDPA sparse (.dat-s) file with coevo's interior-point SDP solver.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -21,6 +23,22 @@ namespace cli = coevo::cli;
 constexpr std::string_view kTool = "coevo-sdp";
 
 std::string_view status_word(coevo::Status s) { return cli::sdp_status(s); }
+
+/// A lower estimate of the bytes the solver takes for `p`: per dense block of size n 16 n x n
+/// matrices (X, Y, their inverses and factors, the directions, the residuals), 20 scalars per LP
+/// entry, the Schur matrix and its factor (3 m^2), and 64 bytes per stored entry (the copies of
+/// the F_i). Measured peak RSS: 1.1x the estimate on one 10^6 LP block, 1.1x on one dense block of
+/// size 1500 (m = 1). In doubles, so that no product of the sizes overflows.
+double sdp_memory_bytes(const coevo::sdp::Problem& p) {
+  double dense = 0.0, diagonal = 0.0, entries = 0.0;
+  for (const auto& b : p.blocks)
+    (b.kind == coevo::sdp::BlockKind::Dense ? dense : diagonal) +=
+        b.kind == coevo::sdp::BlockKind::Dense ? static_cast<double>(b.size) * static_cast<double>(b.size)
+                                               : static_cast<double>(b.size);
+  for (const auto& Fi : p.F) entries += static_cast<double>(Fi.size());
+  const double m = static_cast<double>(p.num_variables());
+  return 8.0 * (16.0 * dense + 20.0 * diagonal + 3.0 * m * m) + 64.0 * entries;
+}
 
 /// When a run ends without an answer on data whose nonzero magnitudes span more than
 /// kSpreadNote, a note naming the two extremes (docs/sdp.md, "Extreme data").
@@ -69,6 +87,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-self-dual-embedding", no_self_dual,
                "do not fall back to the binary128 homogeneous self-dual embedding when every other run\n"
                "failed (sdp::Settings::hsd_on_failure = false)");
+  std::string max_memory;
+  app.add_option("--max-memory", max_memory,
+                 "refuse a problem whose estimated memory exceeds this (e.g. 8G, 512M; default: "
+                 "$COEVO_MAX_MEMORY, else the machine's physical memory)");
   app.add_option("--write-solution", solution_out,
                  "write x, X and Y in CSDP's solution layout to this file");
   try {
@@ -105,13 +127,33 @@ int main(int argc, char** argv) {
 
   coevo::sdp::Problem problem;
   coevo::sdp::Result r;
+  double memory_limit = 0.0;
+  try {
+    memory_limit = cli::memory_limit(max_memory);
+  } catch (const coevo::invalid_input& e) {
+    return fail("bad_input", e.what());
+  }
   try {
     cli::check_input_file(file, "FILE");
     problem = coevo::sdp::read_sdpa(file);
+    // sizes are checked against the memory limit before the solver allocates (the reader holds only
+    // the entries present in the file)
+    cli::check_memory(sdp_memory_bytes(problem), memory_limit,
+                      "the SDP of '" + file + "' (m = " + std::to_string(problem.num_variables()) + ", " +
+                          std::to_string(problem.num_blocks()) + " blocks, largest " +
+                          std::to_string(std::max_element(problem.blocks.begin(), problem.blocks.end(),
+                                                          [](const auto& a, const auto& b) { return a.size < b.size; })
+                                             ->size) +
+                          ")");
     r = coevo::sdp::solve(problem, settings);
     r.message += spread_note(problem, r.status);
   } catch (const coevo::invalid_input& e) {
     return fail("bad_input", e.what());
+  } catch (const std::bad_alloc&) {  // above what the machine has now, below the estimate's limit
+    char gib[32];
+    std::snprintf(gib, sizeof gib, "%.3g", sdp_memory_bytes(problem) / (1024.0 * 1024.0 * 1024.0));
+    return fail("bad_input", "out of memory (std::bad_alloc) while reading or solving '" + file + "' (estimated " + gib +
+                                 " GiB before solving): the problem is too large for the memory available");
   } catch (const std::exception& e) {
     return fail("internal_error", std::string("internal error: ") + e.what());
   }
