@@ -189,10 +189,16 @@ inline std::string number_problem(const std::string& text, bool integer, bool no
   return {};
 }
 
-/// Applies number_problem to every option of `app` whose value is a number (CLI11 type names
-/// FLOAT, INT, UINT): one rule for every numeric flag of a tool. Call after adding the options.
+/// The value rules of every option of a tool, in one place: an option that takes a value refuses
+/// an empty string (a file name, a list, a number: "" is never meant), and an option whose value
+/// is a number (CLI11 type names FLOAT, INT, UINT) applies number_problem. Call after adding the
+/// options.
 inline void apply_number_rules(CLI::App& app) {
   for (CLI::Option* opt : app.get_options()) {
+    if (opt->get_type_size() == 0) continue;  // a flag
+    opt->check(CLI::Validator(
+        [](std::string& s) { return s.empty() ? std::string("expected a value, found an empty string") : std::string(); },
+        "", "nonempty"));
     const std::string type = opt->get_type_name();
     const bool integer = type == "INT" || type == "UINT", non_negative = type == "UINT";
     if (!integer && type != "FLOAT") continue;

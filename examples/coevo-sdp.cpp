@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <new>
@@ -135,6 +136,9 @@ int main(int argc, char** argv) {
   }
   try {
     cli::check_input_file(file, "FILE");
+    std::error_code ec;
+    if (!solution_out.empty() && std::filesystem::equivalent(file, solution_out, ec))
+      throw coevo::invalid_input("--write-solution '" + solution_out + "' is the input FILE: it would be overwritten");
     problem = coevo::sdp::read_sdpa(file);
     // sizes are checked against the memory limit before the solver allocates (the reader holds only
     // the entries present in the file)

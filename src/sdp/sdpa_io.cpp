@@ -10,6 +10,7 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+#include <string>
 #include <vector>
 
 namespace coevo::sdp {
@@ -93,23 +94,60 @@ class Tokenizer {
     char* end = nullptr;
     errno = 0;
     const long v = std::strtol(s, &end, 10);
-    if (end == s || *end != '\0' || errno == ERANGE)
-      fail("expected " + what + " (an integer), found '" + tok + "'");
+    // (end must reach the token's end: a NUL byte inside the token is not its end)
+    if (end == s || end != tok.c_str() + tok.size() || errno == ERANGE)
+      fail("expected " + what + " (an integer), found '" + quoted(tok) + "'");
     return v;
   }
 
+  /// A decimal number as SDPA and CSDP write them ([+-]digits[.digits][e[+-]digits]); strtod's
+  /// hexadecimal floats, "inf" and "nan" are refused like any other token that is not one.
   double parse_double(const std::string& tok, const std::string& what) const {
     if (tok.empty()) fail("unexpected end of file, expected " + what);
+    if (!is_decimal(tok)) {
+      const bool special = tok.find_first_of("nNiI") != std::string::npos && tok.find_first_of("0123456789") == std::string::npos;
+      if (special) fail(what + " is not finite: '" + quoted(tok) + "'");
+      fail("expected " + what + " (a decimal number), found '" + quoted(tok) + "'");
+    }
     const char* s = tok.c_str();
     if (*s == '+') ++s;
-    char* end = nullptr;
-    const double v = std::strtod(s, &end);
-    if (end == s || *end != '\0') fail("expected " + what + " (a number), found '" + tok + "'");
+    const double v = std::strtod(s, nullptr);
     if (!std::isfinite(v)) fail(what + " is not finite: '" + tok + "'");
     return v;
   }
 
  private:
+  // A token for a message: a NUL byte written \x00 (what() is a C string and would end there; the
+  // tools escape every other byte, cli_output.hpp).
+  static std::string quoted(const std::string& tok) {
+    std::string out;
+    for (char ch : tok) {
+      if (ch == '\0') out += "\\x00";
+      else out += ch;
+    }
+    return out;
+  }
+  static bool is_decimal(const std::string& t) {
+    std::size_t i = 0, n = 0;
+    const auto digits = [&] {
+      const std::size_t start = i;
+      while (i < t.size() && t[i] >= '0' && t[i] <= '9') ++i;
+      return i - start;
+    };
+    if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+    n = digits();
+    if (i < t.size() && t[i] == '.') {
+      ++i;
+      n += digits();
+    }
+    if (n == 0) return false;
+    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+      ++i;
+      if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+      if (digits() == 0) return false;
+    }
+    return i == t.size();
+  }
   static bool is_space(char ch) {
     return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n' || ch == '{' || ch == '}' ||
            ch == '(' || ch == ')' || ch == ',';
@@ -119,15 +157,27 @@ class Tokenizer {
       if (!is_space(m_line[p])) return false;
     return true;
   }
+  // One line; "\n", "\r\n" and a lone "\r" (old Mac files) all end one. A UTF-8 byte-order mark
+  // at the start of the file is skipped (editors on Windows write one).
   bool read_line() {
-    if (!std::getline(m_in, m_line)) {
-      m_line.clear();
-      m_pos = 0;
+    m_line.clear();
+    m_pos = 0;
+    bool any = false;
+    for (int ch; (ch = m_in.get()) != std::char_traits<char>::eof();) {
+      any = true;
+      if (ch == '\n') break;
+      if (ch == '\r') {
+        if (m_in.peek() == '\n') m_in.get();
+        break;
+      }
+      m_line.push_back(static_cast<char>(ch));
+    }
+    if (!any) {
       m_have_line = false;
       return false;
     }
+    if (m_lineno == 0 && m_line.compare(0, 3, "\xEF\xBB\xBF") == 0) m_line.erase(0, 3);
     ++m_lineno;
-    m_pos = 0;
     return true;
   }
 
@@ -198,7 +248,9 @@ Problem parse_sdpa(std::istream& in, const std::string& source) {
   for (;;) {
     const auto toks = tk.next_line_tokens();
     if (toks.empty()) break;
-    if (toks.size() < 5)
+    // exactly five fields: a sixth is refused (CSDP's reader would take it as the next entry's
+    // matno and misread the rest of the file)
+    if (toks.size() != 5)
       tk.fail("expected an entry 'matno blkno i j value', found " + std::to_string(toks.size()) +
               " field(s)");
     const long mat = tk.parse_int(toks[0], "a matrix number");
