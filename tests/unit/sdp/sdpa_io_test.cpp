@@ -360,4 +360,48 @@ TEST(Problem, MagnitudeRangeNamesTheExtremes) {
   EXPECT_DOUBLE_EQ(r.spread(), 1e33);
 }
 
+// Issue 17 (edge sweep): line ends and tokens. CR-only and CRLF line ends and a leading UTF-8
+// byte-order mark read as the plain file does; a sixth field on an entry line, a hexadecimal float
+// (strtod reads "0x1p3" as 8), "inf"/"nan", and a NUL byte inside a token are refused naming the
+// line (the NUL quoted as \x00, since what() would end at it).
+TEST(SdpaRead, LineEndsAndByteOrderMarkReadAsThePlainFile) {
+  const std::string plain = "\"c\"\n2\n2\n2 -1\n1 -1\n0 1 1 2 1\n1 1 1 1 1\n1 1 2 2 1\n2 2 1 1 1\n";
+  std::istringstream a(plain);
+  const Problem ref = coevo::sdp::parse_sdpa(a);
+  auto replace_all = [](std::string s, const std::string& from, const std::string& to) {
+    for (std::size_t pos = 0; (pos = s.find(from, pos)) != std::string::npos; pos += to.size()) s.replace(pos, from.size(), to);
+    return s;
+  };
+  for (const std::string& text : {replace_all(plain, "\n", "\r\n"), replace_all(plain, "\n", "\r"),
+                                  "\xEF\xBB\xBF" + plain, "\xEF\xBB\xBF" + replace_all(plain, "\n", "\r\n")}) {
+    std::istringstream in(text);
+    const Problem p = coevo::sdp::parse_sdpa(in);
+    EXPECT_EQ(p.blocks, ref.blocks);
+    EXPECT_EQ(p.c, ref.c);
+    EXPECT_EQ(p.F, ref.F);
+  }
+  // line numbers count CR-only lines as lines
+  expect_parse_error("1\r1\r2\r1\r1 1 1 1 x\r", "bad:5: expected an entry value");
+  // a BOM later in the file is not skipped
+  expect_parse_error("1\n\xEF\xBB\xBF" "1\n2\n1\n1 1 1 1 1\n", "bad:2: expected the number of blocks");
+}
+
+TEST(SdpaRead, TokensMustBeDecimalNumbersAndEntriesHaveFiveFields) {
+  const std::string head = "1\n1\n2\n1\n";
+  expect_parse_error(head + "1 1 1 1 1 7\n", "bad:5: expected an entry 'matno blkno i j value', found 6 field(s)");
+  expect_parse_error(head + "1 1 1 1 0x1p3\n", "bad:5: expected an entry value (a decimal number), found '0x1p3'");
+  expect_parse_error(head + "1 1 1 1 1.5D+00\n", "bad:5: expected an entry value (a decimal number)");
+  expect_parse_error(head + "1 1 1 1 inf\n", "bad:5: an entry value is not finite: 'inf'");
+  expect_parse_error(head + "1 1 1 1 -NaN\n", "bad:5: an entry value is not finite");
+  expect_parse_error(head + "1 1 1 1 1e\n", "bad:5: expected an entry value (a decimal number)");
+  expect_parse_error(head + "1 1 1 1 1" + std::string(1, '\0') + "\n", "found '1\\x00'");
+  expect_parse_error("1" + std::string(1, '\0') + "\n1\n2\n1\n1 1 1 1 1\n", "bad:1: expected the number of constraint matrices m (an integer), found '1\\x00'");
+  // decimal forms that are numbers
+  std::istringstream ok(head + "1 1 1 1 +.5e+1\n1 1 2 2 -5.\n0 1 1 2 1E-3\n");
+  const Problem p = coevo::sdp::parse_sdpa(ok);
+  EXPECT_EQ(p.F[1][0].value, 5.0);
+  EXPECT_EQ(p.F[1][1].value, -5.0);
+  EXPECT_EQ(p.F[0][0].value, 1e-3);
+}
+
 }  // namespace
