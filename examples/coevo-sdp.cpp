@@ -1,11 +1,14 @@
 // coevo-sdp: solve an SDPA sparse (.dat-s) file with coevo's interior-point SDP solver.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
@@ -21,6 +24,38 @@ namespace cli = coevo::cli;
 constexpr std::string_view kTool = "coevo-sdp";
 
 std::string_view status_word(coevo::Status s) { return cli::sdp_status(s); }
+
+/// A lower estimate of the bytes the solver takes for `p`: per dense block of size n 16 n x n
+/// matrices (X, Y, their inverses and factors, the directions, the residuals), 20 scalars per LP
+/// entry, the Schur matrix and its factor (3 m^2), and 64 bytes per stored entry (the copies of
+/// the F_i). Measured peak RSS: 1.1x the estimate on one 10^6 LP block, 1.1x on one dense block of
+/// size 1500 (m = 1). In doubles, so that no product of the sizes overflows.
+double sdp_memory_bytes(const coevo::sdp::Problem& p) {
+  double dense = 0.0, diagonal = 0.0, entries = 0.0;
+  for (const auto& b : p.blocks)
+    (b.kind == coevo::sdp::BlockKind::Dense ? dense : diagonal) +=
+        b.kind == coevo::sdp::BlockKind::Dense ? static_cast<double>(b.size) * static_cast<double>(b.size)
+                                               : static_cast<double>(b.size);
+  for (const auto& Fi : p.F) entries += static_cast<double>(Fi.size());
+  const double m = static_cast<double>(p.num_variables());
+  return 8.0 * (16.0 * dense + 20.0 * diagonal + 3.0 * m * m) + 64.0 * entries;
+}
+
+/// When a run ends without an answer on data whose nonzero magnitudes span more than
+/// kSpreadNote, a note naming the two extremes (docs/sdp.md, "Extreme data").
+constexpr double kSpreadNote = 1e12;
+std::string spread_note(const coevo::sdp::Problem& p, coevo::Status s) {
+  using coevo::Status;
+  if (s == Status::Solved || s == Status::PrimalInfeasible || s == Status::DualInfeasible) return {};
+  const auto range = coevo::sdp::magnitude_range(p);
+  if (!(range.spread() > kSpreadNote)) return {};
+  char buf[160];
+  std::snprintf(buf, sizeof buf, " (note: the nonzero data span a factor %.1e, from %.3g at %s to %.3g at ", range.spread(),
+                range.largest, range.largest_at.c_str(), range.smallest);
+  return std::string(buf) + range.smallest_at +
+         "; double-precision iterations resolve about 1e16: rescale rows and columns of the blocks, constraints "
+         "or the objective so that the magnitudes are comparable, see docs/sdp.md \"Extreme data\")";
+}
 
 }  // namespace
 
@@ -41,7 +76,7 @@ int main(int argc, char** argv) {
   bool quiet = false, json = false, no_self_dual = false;
   std::string facial_reduction = "auto";
   app.add_option("FILE", file, "problem in SDPA sparse format (.dat-s)")->required();
-  app.add_option("--tol", tol, "relative gap, feasibility and certificate tolerance (default 1e-8)");
+  app.add_option("--tol", tol, "relative gap, feasibility and certificate tolerance in (0, 1) (default 1e-8)");
   app.add_option("--max-iter", max_iter, "iteration limit (default 100)");
   app.add_option("--time-limit", time_limit, "wall-clock limit in seconds, > 0 (default none)");
   app.add_flag("--quiet", quiet, "no iteration log");
@@ -53,9 +88,14 @@ int main(int argc, char** argv) {
   app.add_flag("--no-self-dual-embedding", no_self_dual,
                "do not fall back to the binary128 homogeneous self-dual embedding when every other run\n"
                "failed (sdp::Settings::hsd_on_failure = false)");
+  std::string max_memory;
+  app.add_option("--max-memory", max_memory,
+                 "refuse a problem whose estimated memory exceeds this (e.g. 8G, 512M; default: "
+                 "$COEVO_MAX_MEMORY, else the machine's physical memory)");
   app.add_option("--write-solution", solution_out,
                  "write x, X and Y in CSDP's solution layout to this file");
   try {
+    cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
@@ -67,6 +107,10 @@ int main(int argc, char** argv) {
     return cli::report(kTool, cli::sdp_exit_codes, status, message, json);
   };
 
+  // a relative tolerance >= 1 accepts every pair (the relative gap is <= 1 by its definition);
+  // tol <= 0 is refused by Settings::validate below
+  if (tol >= 1.0)
+    return fail("bad_input", "--tol: expected a relative tolerance in (0, 1), found " + cli::format_number(tol));
   coevo::sdp::Settings settings;
   settings.eps_feas = settings.eps_gap = settings.eps_infeas = tol;
   settings.max_iter = max_iter;
@@ -84,12 +128,36 @@ int main(int argc, char** argv) {
 
   coevo::sdp::Problem problem;
   coevo::sdp::Result r;
+  double memory_limit = 0.0;
   try {
-    cli::check_input_file(file, "FILE");
-    problem = coevo::sdp::read_sdpa(file);
-    r = coevo::sdp::solve(problem, settings);
+    memory_limit = cli::memory_limit(max_memory);
   } catch (const coevo::invalid_input& e) {
     return fail("bad_input", e.what());
+  }
+  try {
+    cli::check_input_file(file, "FILE");
+    std::error_code ec;
+    if (!solution_out.empty() && std::filesystem::equivalent(file, solution_out, ec))
+      throw coevo::invalid_input("--write-solution '" + solution_out + "' is the input FILE: it would be overwritten");
+    problem = coevo::sdp::read_sdpa(file);
+    // sizes are checked against the memory limit before the solver allocates (the reader holds only
+    // the entries present in the file)
+    cli::check_memory(sdp_memory_bytes(problem), memory_limit,
+                      "the SDP of '" + file + "' (m = " + std::to_string(problem.num_variables()) + ", " +
+                          std::to_string(problem.num_blocks()) + " blocks, largest " +
+                          std::to_string(std::max_element(problem.blocks.begin(), problem.blocks.end(),
+                                                          [](const auto& a, const auto& b) { return a.size < b.size; })
+                                             ->size) +
+                          ")");
+    r = coevo::sdp::solve(problem, settings);
+    r.message += spread_note(problem, r.status);
+  } catch (const coevo::invalid_input& e) {
+    return fail("bad_input", e.what());
+  } catch (const std::bad_alloc&) {  // above what the machine has now, below the estimate's limit
+    char gib[32];
+    std::snprintf(gib, sizeof gib, "%.3g", sdp_memory_bytes(problem) / (1024.0 * 1024.0 * 1024.0));
+    return fail("bad_input", "out of memory (std::bad_alloc) while reading or solving '" + file + "' (estimated " + gib +
+                                 " GiB before solving): the problem is too large for the memory available");
   } catch (const std::exception& e) {
     return fail("internal_error", std::string("internal error: ") + e.what());
   }
