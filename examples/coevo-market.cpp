@@ -149,6 +149,8 @@ dyn::MarketInstance load(const Options& o) {
   if (!o.graph.empty()) {
     std::vector<std::pair<Index, Index>> e;
     for (const auto& x : dyn::read_edge_list(o.graph)) e.emplace_back(x.i, x.j);
+    if (e.empty())
+      throw coevo::parse_error(o.graph + ": no edges found (expected lines 'i j' or 'i j w', 0-based node ids)");
     s.n_F = 1;  // taken from the graph
     return dyn::generate_market(s, e);
   }

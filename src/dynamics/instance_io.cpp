@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "coevo/core/errors.hpp"
+#include "coevo/core/text_lines.hpp"
 #include "coevo/dynamics/market_generator.hpp"
 #include "coevo/dynamics/network.hpp"
 #include "json_fields.hpp"
@@ -304,7 +305,8 @@ std::vector<EdgeListEntry> parse_edge_list(std::istream& in, const std::string& 
   std::vector<EdgeListEntry> out;
   std::string line;
   long lineno = 0;
-  while (std::getline(in, line)) {
+  // (read_text_line: "\n", "\r\n" and "\r" end a line; a leading byte-order mark is skipped)
+  while (read_text_line(in, line, lineno == 0)) {
     ++lineno;
     const std::string s = strip_comment(line);
     if (blank(s)) continue;

@@ -25,11 +25,25 @@ class JsonFields {
   }
 
   /// Parses JSON text (a string or a stream); every nlohmann error (syntax, but also
-  /// out_of_range such as a number overflowing a double) becomes a coevo::parse_error.
+  /// out_of_range such as a number overflowing a double) becomes a coevo::parse_error, and so does
+  /// a key given twice in one object (RFC 8259 leaves its meaning open; nlohmann keeps the last).
   template <typename Input>
   [[nodiscard]] static json parse(Input&& in, const std::string& source) {
+    std::vector<std::vector<std::string>> keys;  // the keys seen in each open object
+    auto no_duplicate_keys = [&](int, json::parse_event_t event, json& parsed) {
+      if (event == json::parse_event_t::object_start) keys.emplace_back();
+      if (event == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+      if (event == json::parse_event_t::key && !keys.empty()) {
+        const std::string key = parsed.get<std::string>();
+        for (const auto& k : keys.back())
+          if (k == key)
+            throw parse_error(source + ": the key '" + key + "' is given twice in one object (give each key once)");
+        keys.back().push_back(key);
+      }
+      return true;
+    };
     try {
-      return json::parse(std::forward<Input>(in));
+      return json::parse(std::forward<Input>(in), no_duplicate_keys);
     } catch (const json::exception& e) {
       throw parse_error(source + ": not valid JSON: " + e.what());
     }

@@ -15,6 +15,7 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/gne/quadratic_game.hpp"
+#include "../dynamics/json_fields.hpp"
 
 namespace coevo::gne {
 
@@ -240,12 +241,8 @@ FileProblem read_gnep_file(const std::filesystem::path& path) {
 }
 
 FileProblem parse_gnep(const std::string& text, const std::string& file) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    throw parse_error(file + ": not valid JSON: " + e.what());
-  }
+  // (syntax errors, out-of-range numbers and duplicate keys: coevo::parse_error)
+  json j = dynamics::detail::JsonFields::parse(text, file);
   const std::filesystem::path path(file);
   FileProblem prob;
   prob.path = file;

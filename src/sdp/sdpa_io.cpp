@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "coevo/core/text_lines.hpp"
+
 namespace coevo::sdp {
 namespace {
 
@@ -157,26 +159,14 @@ class Tokenizer {
       if (!is_space(m_line[p])) return false;
     return true;
   }
-  // One line; "\n", "\r\n" and a lone "\r" (old Mac files) all end one. A UTF-8 byte-order mark
-  // at the start of the file is skipped (editors on Windows write one).
+  // One line (coevo::read_text_line: "\n", "\r\n" and a lone "\r" end it; a UTF-8 byte-order
+  // mark at the start of the file is skipped).
   bool read_line() {
-    m_line.clear();
     m_pos = 0;
-    bool any = false;
-    for (int ch; (ch = m_in.get()) != std::char_traits<char>::eof();) {
-      any = true;
-      if (ch == '\n') break;
-      if (ch == '\r') {
-        if (m_in.peek() == '\n') m_in.get();
-        break;
-      }
-      m_line.push_back(static_cast<char>(ch));
-    }
-    if (!any) {
+    if (!read_text_line(m_in, m_line, m_lineno == 0)) {
       m_have_line = false;
       return false;
     }
-    if (m_lineno == 0 && m_line.compare(0, 3, "\xEF\xBB\xBF") == 0) m_line.erase(0, 3);
     ++m_lineno;
     return true;
   }

@@ -87,6 +87,31 @@ TEST(EdgeListParse, StrictTokens) {
   EXPECT_HAS(edge_error("0 1 inf\n"), "g:1: weight must be finite and > 0");
 }
 
+// Line ends and the byte-order mark follow coevo::read_text_line, as in the SDPA reader: a file
+// written with CR-only or CRLF line ends, or with a leading UTF-8 BOM, reads as the plain file.
+TEST(EdgeListParse, LineEndsAndByteOrderMarkReadAsThePlainFile) {
+  const std::string plain = "# g\n0 1\n1 2 0.5\n2 3\n";
+  auto edges_of = [](const std::string& text) {
+    std::istringstream in(text);
+    return dyn::parse_edge_list(in, "g");
+  };
+  const auto ref = edges_of(plain);
+  ASSERT_EQ(ref.size(), 3u);
+  for (const std::string& text : {std::string("# g\r0 1\r1 2 0.5\r2 3\r"), std::string("# g\r\n0 1\r\n1 2 0.5\r\n2 3"),
+                                  std::string("\xEF\xBB\xBF") + plain}) {
+    const auto e = edges_of(text);
+    ASSERT_EQ(e.size(), ref.size());
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      EXPECT_EQ(e[k].i, ref[k].i);
+      EXPECT_EQ(e[k].j, ref[k].j);
+      EXPECT_EQ(e[k].w, ref[k].w);
+    }
+  }
+  // a CR line end names the right line; a BOM further on is not skipped
+  EXPECT_HAS(edge_error("0 1\r1 x\r"), "g:2: expected two integer node ids");
+  EXPECT_HAS(edge_error("0 1\n\xEF\xBB\xBF" "1 2\n"), "g:2: expected two integer node ids");
+}
+
 TEST(EdgeListParse, NodeIdsAboveTheLimitAreRefused) {
   EXPECT_HAS(edge_error("0 1\n16777216 0\n"), "g:2: node id 16777216 is above the limit");
   std::istringstream in("16777215 0\n");

@@ -13,7 +13,9 @@
 #include "cli_common.hpp"
 #include "cli_output.hpp"
 #include "coevo/core/errors.hpp"
+#include "coevo/dynamics/instance_io.hpp"
 #include "coevo/gne/file_game.hpp"
+#include "coevo/problem/io.hpp"
 
 namespace {
 
@@ -140,6 +142,34 @@ TEST(GnepReaderLimits, InvalidUtf8IsAParseErrorWhoseMessageDumps) {
       EXPECT_TRUE(nlohmann::json::accept(dumped)) << dumped;
     }
   }
+}
+
+// A key given twice in one JSON object (RFC 8259 leaves the meaning open; nlohmann keeps the last)
+// is a parse_error naming the key, in each of the three JSON readers; the same key in two
+// different objects is fine.
+TEST(JsonReaders, DuplicateKeysAreRefusedNamingTheKey) {
+  const auto error_of = [](auto&& read) -> std::string {
+    try {
+      read();
+    } catch (const coevo::parse_error& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string gnep = "{\"schema\": \"gnep-anchor/1\", \"n\": 1, \"n\": 2}";
+  EXPECT_NE(error_of([&] { (void)coevo::gne::parse_gnep(gnep, "g.json"); }).find("g.json: the key 'n' is given twice"),
+            std::string::npos);
+  const std::string nested = "{\"a\": {\"x\": 1, \"y\": 2}, \"b\": {\"x\": 3, \"z\": {\"x\": 4, \"x\": 5}}}";
+  EXPECT_NE(error_of([&] { (void)coevo::dynamics::parse_instance(nested, "i.json"); })
+                .find("i.json: the key 'x' is given twice"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { (void)coevo::problem::parse_problem("{\"format\": 1, \"format\": 1}", "p.json"); })
+                .find("p.json: the key 'format' is given twice"),
+            std::string::npos);
+  // the same key in sibling objects is not a duplicate: the reader goes on to its own checks
+  const std::string siblings = error_of([&] { (void)coevo::dynamics::parse_instance("{\"a\": {\"x\": 1}, \"b\": {\"x\": 2}}", "s.json"); });
+  EXPECT_EQ(siblings.find("given twice"), std::string::npos) << siblings;
+  EXPECT_NE(siblings.find("s.json"), std::string::npos) << siblings;
 }
 
 TEST(GnepReaderLimits, NIsBoundedByTheExpressionsBeforeAllocating) {

@@ -89,6 +89,9 @@ if(COEVO_BUILD_EXAMPLES)
   coevo_cli_json_test(cli_sdp_directory_file 10 bad_input "found a directory" ${_sdp} --json "${_corpus}")
   coevo_cli_json_test(cli_gne_directory_file 10 bad_input "found a directory" ${_gne} --json "${_corpus}")
   coevo_cli_json_test(cli_market_directory_graph 1 bad_input "found a directory" ${_market} --json --quiet --graph "${_corpus}")
+  file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/no_edges.txt" "# a follower graph without a single edge\n\n")
+  coevo_cli_json_test(cli_market_graph_without_edges 1 bad_input "no edges found" ${_market} --json --quiet --graph
+                      "${CMAKE_CURRENT_BINARY_DIR}/no_edges.txt")
   coevo_cli_json_test(cli_market_unwritable_out 4 io_error "--out: cannot create" ${_market} --json --quiet
                       --methods none --no-simulate --out /dev/null/out)
   coevo_cli_json_test(cli_market_unwritable_save_instance 4 io_error "--save-instance: cannot create" ${_market}
