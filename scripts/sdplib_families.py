@@ -1,0 +1,444 @@
+#!/usr/bin/python3
+"""SDPLIB's families mcp, theta, gpp, control and qap at their held-out sizes, as SDPA files, and a
+sweep of coevo-sdp against CSDP on them (issue 17, item 4: "no problem of the SDPLIB families ...
+classed worse than CSDP classes it").
+
+Each generator follows the published definition (SDPLIB 1.2, Borchers 1999, and the papers it
+cites) in the layout of the family's shared SDPLIB member, checked against it by `check-shared`
+(block sizes, m, costs, which matrices hold what; values differ because the graphs are random):
+
+  mcp  N P     max-cut relaxation (Goemans-Williamson; Helmberg-Rendl-Vanderbei-Wolkowicz 1996):
+               (D) max <L/4, Y>, diag(Y) = 1; F_0 = L/4 of a G(N, P) graph with unit weights,
+               F_i = E_ii, c_i = 1; m = N.  (mcp100: 269 edges, density 0.054.)
+  gpp  N P     graph bisection relaxation: (D) max <-L/4, Y>, <J, Y> = 0, diag(Y) = 1;
+               F_1 = J (c_1 = 0), F_{i+1} = E_ii (c = 1); m = N + 1. <J, Y> = 0 with Y psd forces
+               Y 1 = 0: (D) has no strictly feasible Y (SDPLIB's gpp are "ill-posed").
+  theta N E    Lovasz theta of a uniform random graph with exactly E edges: (D) max <J, Y>,
+               trace(Y) = 1 (F_1 = I, c_1 = 1), Y_ij = 0 per edge (F = 0.5 at (i, j), c = 0);
+               m = E + 1. SDPLIB: theta1 50/103 (m 104), theta2 100/497, theta3 150/1105,
+               theta4 200/1948, theta5 250/3027, theta6 300/4374.
+  control K    the control-type LMI of tests/unit/sdp/solver_test.cpp (control_type_lmi) with
+               n = 5K: blocks 2n and n, m = n(n+1)/2 + n + 1 (control4: 231 ... control11: 1596).
+  qap N        scripts/qap_sdp.py's random nug-like instance (qap9: N = 9, m = 748;
+               qap10: N = 10, m = 1021).
+
+SDPLIB's mcp124-k .. mcp500-k and gpp124-k .. gpp500-k (k = 1..4) differ in graph density; the
+densities used here (0.02, 0.1 by default) bracket the sparse and the moderate ones. truss, arch
+and infd/infp are not generated (truss/arch need the Ben-Tal-Nemirovski ground structures, not
+reproduced here honestly).
+
+usage:
+  python3 scripts/sdplib_families.py write FAMILY ARGS... --seed S -o OUT.dat-s
+  python3 scripts/sdplib_families.py check-shared [--sdplib ../shared/sdplib]
+  python3 scripts/sdplib_families.py table [--coevo build/examples/coevo-sdp] [--only FAMILY]
+        [--seeds 1,2] [--sizes small|held-out|all]
+      # markdown rows: per instance and solver the status, iterations, CPU time, objective and
+      # this script's own check of the returned pair (from the data, numpy)
+
+The check of a solution (`check_pair`) is independent of both solvers: it reads the solution
+file (CSDP's layout, which coevo-sdp --write-solution also writes), rebuilds X = sum x_i F_i - F_0
+from the data and reports lambda_min(X), lambda_min(Y), the dual residual max_i |<F_i, Y> - c_i|
+/ (1 + max|c|) and the relative gap |c'x - <F_0, Y>| / (1 + |c'x| + |<F_0, Y>|).
+"""
+import argparse
+import itertools
+import json
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import qap_sdp  # noqa: E402
+
+
+# --- the problem data: m, block sizes (negative = LP), c, F[0..m] as {(blk, r, s): v}, 0-based ---
+
+class Sdp:
+    def __init__(self, blocks, title):
+        self.blocks, self.title, self.c, self.F = list(blocks), title, [], [dict()]
+
+    def var(self, cost):
+        self.c.append(float(cost))
+        self.F.append(dict())
+        return len(self.c)
+
+    def add(self, i, blk, r, s, v):
+        if r > s:
+            r, s = s, r
+        if v != 0.0:
+            key = (blk, r, s)
+            self.F[i][key] = self.F[i].get(key, 0.0) + float(v)
+
+    def write(self, path):
+        with open(path, "w") as f:
+            f.write('"%s"\n%d\n%d\n%s\n' % (self.title, len(self.c), len(self.blocks),
+                                           " ".join(str(b) for b in self.blocks)))
+            f.write(" ".join("%.17g" % c for c in self.c) + "\n")
+            for i, d in enumerate(self.F):
+                for (b, r, s), v in sorted(d.items()):
+                    f.write("%d %d %d %d %.17g\n" % (i, b + 1, r + 1, s + 1, v))
+
+
+def random_graph(n, rng, p=None, edges=None):
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    if edges is not None:
+        pick = rng.choice(len(pairs), size=edges, replace=False)
+        return sorted(pairs[k] for k in pick)
+    return [e for e in pairs if rng.random() < p]
+
+
+def laplacian_quarter(p, i, n, E, sign):
+    """F_i += sign * L/4 of the unit-weight graph E."""
+    deg = [0] * n
+    for a, b in E:
+        deg[a] += 1
+        deg[b] += 1
+        p.add(i, 0, a, b, -0.25 * sign)
+    for a in range(n):
+        p.add(i, 0, a, a, 0.25 * deg[a] * sign)
+
+
+def mcp(n, density, seed):
+    rng = np.random.default_rng(seed)
+    E = random_graph(n, rng, p=density)
+    p = Sdp([n], "max-cut relaxation n=%d density=%g seed=%d edges=%d" % (n, density, seed, len(E)))
+    for a in range(n):
+        p.add(p.var(1.0), 0, a, a, 1.0)
+    laplacian_quarter(p, 0, n, E, +1.0)
+    return p
+
+
+def gpp(n, density, seed):
+    rng = np.random.default_rng(seed)
+    E = random_graph(n, rng, p=density)
+    p = Sdp([n], "graph bisection relaxation n=%d density=%g seed=%d edges=%d" % (n, density, seed, len(E)))
+    j = p.var(0.0)
+    for a in range(n):
+        for b in range(a, n):
+            p.add(j, 0, a, b, 1.0)
+    for a in range(n):
+        p.add(p.var(1.0), 0, a, a, 1.0)
+    laplacian_quarter(p, 0, n, E, -1.0)
+    return p
+
+
+def theta(n, edges, seed):
+    rng = np.random.default_rng(seed)
+    E = random_graph(n, rng, edges=edges)
+    p = Sdp([n], "Lovasz theta n=%d edges=%d seed=%d" % (n, edges, seed))
+    t = p.var(1.0)
+    for a in range(n):
+        p.add(t, 0, a, a, 1.0)
+    for a, b in E:
+        p.add(p.var(0.0), 0, a, b, 0.5)
+    for a in range(n):
+        for b in range(a, n):
+            p.add(0, 0, a, b, 1.0)
+    return p
+
+
+def control(k, seed):
+    """control_type_lmi(n = 5k) of tests/unit/sdp/solver_test.cpp (same LMI, numpy's RNG)."""
+    n = 5 * k
+    rng = np.random.default_rng(seed)
+    A = 50.0 * rng.uniform(-1, 1, (n, n))
+    B = 50.0 * rng.uniform(-1, 1, (n, n))
+    C = 30.0 * rng.uniform(-1, 1, (n, n))
+    p = Sdp([2 * n, n], "control-type LMI n=%d seed=%d" % (n, seed))
+    for a in range(n):
+        for b in range(a, n):
+            v = p.var(0.0)
+            E = np.zeros((n, n))
+            E[a, b] = E[b, a] = 1.0
+            M = np.zeros((2 * n, 2 * n))
+            M[:n, :n] = A.T @ E + E @ A
+            M[:n, n:] = E @ B
+            M[n:, :n] = (E @ B).T
+            r, s = np.nonzero(np.triu(M))
+            for i, j in zip(r, s):
+                p.add(v, 0, i, j, -M[i, j])
+            p.add(v, 1, a, b, 1.0)
+    for kk in range(n):
+        v = p.var(0.0)
+        for i in range(n):
+            for j in range(i, n):
+                p.add(v, 0, i, j, -C[kk, i] * C[kk, j])
+        p.add(v, 0, n + kk, n + kk, 1.0)
+    t = p.var(-1.0)
+    for i in range(2 * n):
+        p.add(t, 0, i, i, -1.0)
+    for i in range(n):
+        p.add(0, 1, i, i, 1.0)
+    return p
+
+
+def qap(n, seed):
+    A, B = qap_sdp.random_instance(n, seed)
+    N, F0, F = qap_sdp.build(A, B)
+    p = Sdp([N], "QAP relaxation n=%d seed=%d" % (n, seed))
+    for (r, s), v in F0.items():
+        p.add(0, 0, r, s, v)
+    for c, d in F:
+        i = p.var(c)
+        for (r, s), v in d.items():
+            p.add(i, 0, r, s, v)
+    return p
+
+
+def make(family, args, seed):
+    if family == "mcp":
+        return mcp(int(args[0]), float(args[1]), seed)
+    if family == "gpp":
+        return gpp(int(args[0]), float(args[1]), seed)
+    if family == "theta":
+        return theta(int(args[0]), int(args[1]), seed)
+    if family == "control":
+        return control(int(args[0]), seed)
+    if family == "qap":
+        return qap(int(args[0]), seed)
+    raise SystemExit("unknown family " + family)
+
+
+# --- reading SDPA files and solutions, the independent check ---
+
+def read_sdpa(path):
+    lines = [l for l in open(path) if l.strip() and not l.lstrip().startswith(('"', '*'))]
+    tok = lambda l: l.replace(",", " ").replace("{", " ").replace("}", " ").replace("(", " ").replace(")", " ").split()
+    m = int(tok(lines[0])[0])
+    nb = int(tok(lines[1])[0])
+    blocks = [int(float(x)) for x in tok(lines[2])[:nb]]
+    c = np.array([float(x) for x in tok(lines[3])[:m]])
+    F = [dict() for _ in range(m + 1)]
+    for l in lines[4:]:
+        t = tok(l)
+        i, b, r, s, v = int(t[0]), int(t[1]) - 1, int(t[2]) - 1, int(t[3]) - 1, float(t[4])
+        if r > s:
+            r, s = s, r
+        F[i][(b, r, s)] = F[i].get((b, r, s), 0.0) + v
+    return blocks, c, F
+
+
+def dense_blocks(blocks, d):
+    out = [np.zeros((abs(n), abs(n))) for n in blocks]
+    for (b, r, s), v in d.items():
+        out[b][r, s] = v
+        out[b][s, r] = v
+    return out
+
+
+def read_solution(path, blocks):
+    """CSDP layout: line 1 x; then '1 blk i j v' (X) and '2 blk i j v' (Y)."""
+    with open(path) as f:
+        x = np.array([float(t) for t in f.readline().split()])
+        X = [np.zeros((abs(n), abs(n))) for n in blocks]
+        Y = [np.zeros((abs(n), abs(n))) for n in blocks]
+        for l in f:
+            t = l.split()
+            if len(t) < 5:
+                continue
+            M = X if t[0] == "1" else Y
+            b, r, s, v = int(t[1]) - 1, int(t[2]) - 1, int(t[3]) - 1, float(t[4])
+            M[b][r, s] = v
+            M[b][s, r] = v
+    return x, Y
+
+
+def check_pair(data, x, Y):
+    blocks, c, F = data
+    if len(x) != len(c):
+        return None
+    Xb = [-M for M in dense_blocks(blocks, F[0])]
+    Fi = [None] * len(c)
+    res = 0.0
+    for i in range(1, len(c) + 1):
+        d = F[i]
+        acc = 0.0
+        for (b, r, s), v in d.items():
+            Xb[b][r, s] += x[i - 1] * v
+            if r != s:
+                Xb[b][s, r] += x[i - 1] * v
+                acc += 2.0 * v * Y[b][r, s]
+            else:
+                acc += v * Y[b][r, s]
+        res = max(res, abs(acc - c[i - 1]))
+    del Fi
+    lamX = min(np.linalg.eigvalsh(M).min() if M.shape[0] else 0.0 for M in Xb)
+    lamY = min(np.linalg.eigvalsh(M).min() for M in Y)
+    pobj = float(c @ x)
+    dobj = sum(v * (Y[b][r, s] if r == s else 2.0 * Y[b][r, s]) for (b, r, s), v in F[0].items())
+    scaleX = max(1.0, max(np.abs(M).max() for M in Xb))
+    scaleY = max(1.0, max(np.abs(M).max() for M in Y))
+    return dict(pobj=pobj, dobj=dobj, gap=abs(pobj - dobj) / (1.0 + abs(pobj) + abs(dobj)),
+                dres=res / (1.0 + np.abs(c).max()), lamX=lamX / scaleX, lamY=lamY / scaleY)
+
+
+# --- running the solvers (CPU time of the child) ---
+
+def run(cmd, cwd):
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           timeout=3600, cwd=cwd, env=dict(os.environ, OMP_NUM_THREADS="1",
+                                                            OPENBLAS_NUM_THREADS="1"))
+        out = p.stdout
+    except subprocess.TimeoutExpired:
+        out = "TIMEOUT"
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+    return cpu, time.perf_counter() - t0, out
+
+
+def solve_coevo(coevo, f, tmp):
+    sol = os.path.join(tmp, "coevo.sol")
+    if os.path.exists(sol):
+        os.remove(sol)
+    cpu, wall, s = run([coevo, "--json", "--write-solution", sol, f], tmp)
+    try:
+        j = json.loads(s.strip().splitlines()[-1])
+        return dict(cpu=cpu, it=j["iterations"], status=j["status"], obj=j["primal_objective"],
+                    sol=sol if os.path.exists(sol) else None)
+    except Exception:
+        return dict(cpu=cpu, it=None, status="error", obj=None, sol=None)
+
+
+def solve_csdp(f, tmp):
+    sol = os.path.join(tmp, "csdp.sol")
+    if os.path.exists(sol):
+        os.remove(sol)
+    cpu, wall, s = run(["csdp", f, sol], tmp)
+    it = max([int(x) for x in re.findall(r"^Iter:\s*(\d+)", s, re.M)] or [0])
+    if "Success: SDP solved" in s:
+        st = "success"
+    elif "Partial Success" in s:
+        st = "partial"
+    elif "infeasible" in s:
+        st = "infeasible"
+    else:
+        st = "fail"
+    m = re.search(r"Dual objective value:\s*(\S+)", s)  # CSDP's dual = SDPA's (P)
+    return dict(cpu=cpu, it=it, status=st, obj=float(m.group(1)) if m else None,
+                sol=sol if os.path.exists(sol) else None)
+
+
+# coevo's classes against CSDP's: optimal ~ success, reduced_accuracy ~ partial
+RANK = {"optimal": 2, "success": 2, "reduced_accuracy": 1, "partial": 1}
+
+
+SIZES = {
+    "shared": [("mcp", (100, 0.054)), ("gpp", (100, 0.053)), ("theta", (50, 103)), ("control", (3,))],
+    "small": [("mcp", (124, 0.02)), ("mcp", (124, 0.1)), ("gpp", (124, 0.02)), ("gpp", (124, 0.1)),
+              ("theta", (100, 497)), ("control", (4,)), ("control", (5,))],
+    "held-out": [("mcp", (250, 0.02)), ("mcp", (250, 0.1)), ("mcp", (500, 0.02)), ("mcp", (500, 0.1)),
+                 ("gpp", (250, 0.02)), ("gpp", (250, 0.1)), ("gpp", (500, 0.02)), ("gpp", (500, 0.1)),
+                 ("theta", (200, 1948)), ("theta", (300, 4374)),
+                 ("control", (7,)), ("control", (11,)), ("qap", (9,)), ("qap", (10,))],
+}
+SIZES["all"] = SIZES["small"] + SIZES["held-out"]
+
+
+def table(a):
+    tmp = tempfile.mkdtemp()
+    seeds = [int(s) for s in a.seeds.split(",")]
+    print("| instance | m | seed | coevo status | it | CPU [s] | c'x | check gap / dres / lamX / lamY "
+          "| CSDP status | it | CPU [s] | value | check gap / dres / lamX / lamY | |coevo - csdp| rel | CPU ratio |")
+    print("|---" * 15 + "|")
+    sys.stdout.flush()
+    for fam, args in SIZES[a.sizes]:
+        if a.only and fam not in a.only.split(","):
+            continue
+        for seed in seeds:
+            p = make(fam, args, seed)
+            f = os.path.join(tmp, "%s.dat-s" % fam)
+            p.write(f)
+            data = read_sdpa(f)
+            co = solve_coevo(a.coevo, f, tmp)
+            cc = check_pair(data, *read_solution(co["sol"], data[0])) if co["sol"] else None
+            cs = solve_csdp(f, tmp)
+            if cs["sol"]:
+                # CSDP's solution file: y (= SDPA's x), Z (= X), X (= Y)
+                cch = check_pair(data, *read_solution(cs["sol"], data[0]))
+            else:
+                cch = None
+            fmt = lambda ch: "-" if ch is None else "%.0e / %.0e / %.0e / %.0e" % (ch["gap"], ch["dres"], ch["lamX"], ch["lamY"])
+            d = (abs(co["obj"] - cs["obj"]) / max(1.0, abs(cs["obj"]))
+                 if co["obj"] is not None and cs["obj"] is not None else float("nan"))
+            worse = RANK.get(co["status"], 0) < RANK.get(cs["status"], 0)
+            name = "%s %s" % (fam, " ".join(str(x) for x in args))
+            print("| %s | %d | %d | %s%s | %s | %.2f | %.10g | %s | %s | %d | %.2f | %s | %s | %.1e | %.2f |" % (
+                name, len(p.c), seed, co["status"], " **worse**" if worse else "", co["it"], co["cpu"],
+                co["obj"] if co["obj"] is not None else float("nan"), fmt(cc), cs["status"], cs["it"], cs["cpu"],
+                "%.10g" % cs["obj"] if cs["obj"] is not None else "-", fmt(cch), d,
+                co["cpu"] / max(cs["cpu"], 1e-3)))
+            sys.stdout.flush()
+
+
+def check_shared(a):
+    """The generators' structure against the shared SDPLIB members (mcp100, gpp100, theta1,
+    control1..3): block sizes, m, costs, and per matrix the positions it holds."""
+    def signature(blocks, c, F):
+        kinds = []
+        for d in F[1:]:
+            diag = all(r == s for (_, r, s) in d)
+            kinds.append((len(d) == 1 and diag, diag))
+        return blocks, len(c), sorted(set(c.tolist())), sum(1 for k in kinds if k[0])
+
+    ok = True
+    cases = [("mcp100", "mcp", (100, 0.054)), ("gpp100", "gpp", (100, 0.053)),
+             ("theta1", "theta", (50, 103)), ("control1", "control", (1,)),
+             ("control2", "control", (2,)), ("control3", "control", (3,))]
+    for name, fam, args in cases:
+        ref = read_sdpa(os.path.join(a.sdplib, name + ".dat-s"))
+        f = tempfile.mktemp(suffix=".dat-s")
+        make(fam, args, 1).write(f)
+        gen = read_sdpa(f)
+        sr, sg = signature(*ref), signature(*gen)
+        # F_0's pattern class: all entries (theta), Laplacian with off-diagonal -w/4 (mcp) / +w/4 (gpp)
+        off = lambda F: sorted(set(round(v, 12) for (b, r, s), v in F[0].items() if r != s))[:3]
+        # per constraint matrix: number of entries per block (control: the same counts up to the
+        # data's random zeros)
+        cnt = lambda F: [sorted(set(b for (b, r, s) in d)) for d in F[1:]]
+        same = sr == sg and off(ref[2]) == off(gen[2]) and cnt(ref[2]) == cnt(gen[2])
+        if fam == "control":
+            same = same and all(len(x) == len(y) for x, y in zip(ref[2][1:], gen[2][1:]))
+        print("%-9s blocks %s m %d costs %s unit-diagonal F_i %d | generated: %s %d %s %d | F_0 off-diagonal %s vs %s: %s" % (
+            name, sr[0], sr[1], sr[2], sr[3], sg[0], sg[1], sg[2], sg[3], off(ref[2]), off(gen[2]),
+            "same structure" if same else "DIFFERENT"))
+        ok = ok and same
+    return 0 if ok else 1
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    w = sub.add_parser("write")
+    w.add_argument("family")
+    w.add_argument("args", nargs="*")
+    w.add_argument("--seed", type=int, default=1)
+    w.add_argument("-o", required=True)
+    c = sub.add_parser("check-shared")
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    c.add_argument("--sdplib", default=os.path.join(root, "..", "shared", "sdplib"))
+    t = sub.add_parser("table")
+    t.add_argument("--coevo", default=os.path.join(root, "build", "examples", "coevo-sdp"))
+    t.add_argument("--only", default="")
+    t.add_argument("--seeds", default="1,2")
+    t.add_argument("--sizes", default="small", choices=sorted(SIZES))
+    a = ap.parse_args()
+    if a.cmd == "write":
+        make(a.family, a.args, a.seed).write(a.o)
+        return 0
+    if a.cmd == "check-shared":
+        return check_shared(a)
+    table(a)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
