@@ -128,7 +128,8 @@ int main(int argc, char** argv) {
                                {"face_residual_bound", fr.face_residual_bound},
                                {"implied_residual", fr.implied_residual},
                                {"reduced_primal_cone_violation", fr.reduced_primal_cone_violation},
-                               {"x", "solves the reduced (P): V'XV >= 0 on the face, X itself is not >= 0"}};
+                               {"x", fr.x_lifted ? "lifted along the exposing vectors: X >= 0 (within the tolerance)"
+                                                      : "solves the reduced (P): V'XV >= 0 on the face, X itself is not >= 0"}};
     }
     j["m"] = problem.num_variables();
     j["blocks"] = problem.num_blocks();

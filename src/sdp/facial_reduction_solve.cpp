@@ -3,6 +3,7 @@
 // the reduced problem solved, its answer lifted and accepted only when the acceptance rule passes
 // on the original data (the trace bound, the mass off the face, the face's angle and the value it
 // can miss).
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,13 @@ struct Face {
   [[nodiscard]] BlockMatrix lift_Y(const Problem& p, const BlockMatrix& W) const;
   [[nodiscard]] Vec lift_x(Index m, const Vec& x_reduced) const;
 };
+
+// x + sum_k t^(K-k+1) y_k (y_k in the original constraints' indexing) for the smallest t of a
+// geometric ladder whose slack X(x_t) = sum x_t,i F_i - F_0 is ⪰ 0 in the original space within
+// eps_feas (1 + ||F_0||_F) (Cholesky of X + that shift) and whose cost moves by at most
+// eps_gap/10 of the scale; nullopt when no rung qualifies.
+std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vector<Vec>& y_orig,
+                                  const Settings& settings, double scale);
 
 // The acceptance of a lifted answer (docs/sdp.md "Acceptance of the face's answer").
 struct Acceptance {
@@ -77,6 +85,7 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
   Face face(p);
   Problem cur = p;
   std::vector<ExposingCheck> checks;
+  std::vector<Vec> y_orig;  // per round, the exposing vector on the original constraints
   std::optional<TraceBound> tb;  // computed once, at the first optimal reduced run
   auto remaining = [&] { return settings.time_limit_s - elapsed_s - timer.seconds(); };
   for (int round = 0; round < settings.facial_reduction_max && remaining() > 0.0; ++round) {
@@ -112,6 +121,10 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
       out.why = join(out.why, "reduction refused: " + red.why);
       break;
     }
+    Vec y_full = Vec::Zero(m);  // the exposing vector in the original constraints' indexing
+    for (std::size_t l = 0; l < face.orig_constraint.size(); ++l)
+      y_full(face.orig_constraint[l]) = (*search.y)(static_cast<Index>(l));
+    y_orig.push_back(std::move(y_full));
     face.compose(red);
     rec.exposing_y.push_back(*search.y);
     rec.certificate_lambda_min = std::min(rec.certificate_lambda_min, chk.lambda_min / chk.lambda_max);
@@ -154,6 +167,12 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
       std::string dims;
       for (std::size_t k = 0; k < p.blocks.size(); ++k)
         dims += (k ? ", " : "") + std::to_string(p.blocks[k].size) + " -> " + std::to_string(face.V[k].cols());
+      // X + t Z along the exposing vectors: (P)'s slack ⪰ 0 in the original space at the same c'x
+      // (to eps_gap / 10) when a t qualifies; else x stays the reduced (P)'s answer (X ⪰ 0 on the face)
+      const SolutionCheck before = check_solution(p, x, Y);
+      const double obj_scale = 1.0 + std::abs(before.primal_objective) + std::abs(before.dual_objective);
+      const std::optional<Vec> lifted = lift_into_cone(p, x, y_orig, settings, obj_scale);
+      if (lifted) x = *lifted;
       const SolutionCheck full = check_solution(p, x, Y);
       Result res;
       res.status = Status::Solved;
@@ -161,11 +180,15 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
                     " verified exposing vector(s) (facial reduction: blocks " + dims + ", m " + std::to_string(m) + " -> " +
                     std::to_string(cur.num_variables()) + "; " + acc.checked + "; certificate lambda_min/lambda_max " +
                     fmt("%.2g", rec.certificate_lambda_min) + ", |c'y| " + fmt("%.2g", rec.certificate_c_dot_y) +
+                    (lifted ? "; x lifted along the exposing vector(s): X = sum x_i F_i - F_0 is psd, cone violation " +
+                                  fmt("%.2g", full.primal_cone_violation)
+                            : "; x solves the reduced (P): X is psd on the face only") +
                     "; reduced run: " + r.message + ")";
       res.info = r.info;  // the objectives and the gap on the original data, the rest from the reduced run
       res.info.iterations = out.iterations;
       res.info.facial_reductions = rec.reductions;
-      res.info.primal_infeasibility = rec.reduced_slack_residual;  // of the reduced (P): X is ⪰ 0 on the face only
+      // lifted: X ⪰ 0 in the original space (its cone violation); else of the reduced (P): X ⪰ 0 on the face only
+      res.info.primal_infeasibility = lifted ? full.primal_cone_violation : rec.reduced_slack_residual;
       res.info.dual_infeasibility = full.dual_equation_residual;
       res.x = std::move(x);
       res.X = primal_slack(p, res.x);  // the original slack (FacialReductionRecord)
@@ -173,6 +196,7 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
       res.info.primal_objective = full.primal_objective;
       res.info.dual_objective = full.dual_objective;
       res.info.rel_gap = full.rel_gap;
+      rec.x_lifted = lifted.has_value();
       res.facial_reduction = std::move(rec);
       out.result = std::move(res);
       out.why = "optimal on the face";
@@ -229,6 +253,45 @@ Vec Face::lift_x(Index m, const Vec& x_reduced) const {
   Vec x = Vec::Zero(m);
   for (std::size_t l = 0; l < orig_constraint.size(); ++l) x(orig_constraint[l]) = x_reduced(static_cast<Index>(l));
   return x;
+}
+
+std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vector<Vec>& y_orig,
+                                  const Settings& settings, double scale) {
+  if (y_orig.empty()) return std::nullopt;
+  double f0 = 0.0;
+  for (const Entry& e : p.F[0]) f0 += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
+  const double shift = settings.eps_feas * (1.0 + std::sqrt(f0));
+  auto psd_within = [&](const Vec& xt) {
+    const BlockMatrix X = primal_slack(p, xt);
+    for (std::size_t k = 0; k < p.blocks.size(); ++k) {
+      if (p.blocks[k].kind != BlockKind::Dense) {
+        if (X.blocks[k].size() > 0 && X.blocks[k].minCoeff() < -shift) return false;
+        continue;
+      }
+      Mat S = 0.5 * (X.blocks[k] + X.blocks[k].transpose());
+      S.diagonal().array() += shift;
+      if (Eigen::LLT<Mat>(S).info() != Eigen::Success) return false;
+    }
+    return true;
+  };
+  if (psd_within(x)) return x;
+  double xs = 1.0, ys = 0.0;  // t starts at max(1, |x|_inf) / max |y|: the ladder climbs from x's scale
+  for (const Vec& y : y_orig) ys = std::max(ys, y.cwiseAbs().maxCoeff());
+  if (x.size() > 0) xs = std::max(1.0, x.cwiseAbs().maxCoeff());
+  if (!(ys > 0.0)) return std::nullopt;
+  const std::size_t K = y_orig.size();
+  for (double t = xs / ys; t <= 1e12 * xs / ys; t *= 8.0) {
+    Vec xt = x;
+    double w = t;
+    for (std::size_t k = K; k-- > 0;) {  // the first round gets the largest weight t^K
+      xt += w * y_orig[k];
+      w *= t;
+    }
+    if (!xt.allFinite()) return std::nullopt;
+    if (std::abs(p.c.dot(xt - x)) > 0.1 * settings.eps_gap * scale) return std::nullopt;
+    if (psd_within(xt)) return xt;
+  }
+  return std::nullopt;
 }
 
 double spectral_norm(const Mat& A) {

@@ -31,7 +31,8 @@ struct Info {
 ///   * Result::x solves the reduced (P): x_i = 0 for the dropped (implied) constraints, and
 ///     V' X V ⪰ 0 (reduced_primal_cone_violation) but X = sum x_i F_i - F_0 itself is in general
 ///     not ⪰ 0 ((P)'s optimum is not attained; X + t Z is, for t large enough, at the same c^T x);
-///     Result::X is that original slack, recomputed from x;
+///     solve_on_face then moves x along the y_k when a t gives X ⪰ 0 within eps_feas at c^T x
+///     unchanged to eps_gap / 10 (x_lifted); Result::X is the original slack, recomputed from x;
 ///   * weak duality on the face: every feasible Y of (D) lies in the face (up to face_residual_bound)
 ///     and has <F_0, Y> <= c^T x, so [<F_0, Y>, c^T x] brackets the optimal value of (D);
 ///   * the acceptance rule (facial_reduction.hpp, solve_on_face): every feasible Y has
@@ -59,6 +60,7 @@ struct FacialReductionRecord {
   double value_miss_bound = 0.0;     ///< (a + 2 angle ||B|| + angle^2 ||X||) trace_bound, see the rule
   int auxiliary_iterations = 0;      ///< iterations of the auxiliary problems (counted in Info::iterations)
   int reduced_iterations = 0;        ///< iterations of the reduced runs (counted in Info::iterations)
+  bool x_lifted = false;             ///< x moved along the y_k: X = sum x_i F_i - F_0 ⪰ 0 (within eps_feas)
 };
 
 /// Status::Solved is "optimal". Statuses used: Solved, AlmostSolved, PrimalInfeasible,

@@ -1,0 +1,169 @@
+// SDPLIB's max-cut (mcp), graph bisection (gpp) and Lovasz theta families (issue 17 item 4) on
+// graphs whose optimal values are known in closed form, and on random graphs of the script's kind
+// (scripts/sdplib_families.py) against bounds computed here from the graph. Every answer is also
+// checked from the data (check_solution: X = sum x_i F_i - F_0 and Y psd, (D)'s equations, gap).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/solver.hpp"
+#include "families_generator.hpp"
+
+namespace {
+
+using coevo::Status;
+using coevo::sdp::Problem;
+using coevo::test::Graph;
+
+constexpr double kPi = std::numbers::pi;
+
+// Solves p at the defaults; the status must be optimal and the pair must check out at 1e-8.
+coevo::sdp::Result solve_checked(const Problem& p, const std::string& what) {
+  const auto r = coevo::sdp::solve(p, coevo::sdp::Settings{});
+  std::cout << "[ info ] " << what << ": " << coevo::to_string(r.status) << ", " << r.info.iterations
+            << " iterations, c'x = " << r.info.primal_objective << "\n";
+  EXPECT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+  const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+  EXPECT_LE(c.rel_gap, 1e-8) << what;
+  EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
+  EXPECT_LE(c.primal_cone_violation, 1e-8) << what << ": X = sum x_i F_i - F_0 must be psd";
+  EXPECT_LE(c.dual_cone_violation, 1e-8) << what;
+  EXPECT_LE(c.slack_residual, 1e-8) << what;
+  return r;
+}
+
+void expect_value(double v, double ref, const std::string& what) {
+  EXPECT_LE(std::abs(v - ref), 1e-7 * std::max(1.0, std::abs(ref))) << what << ": " << v << " vs " << ref;
+}
+
+coevo::Mat laplacian(const Graph& g) {
+  coevo::Mat L = coevo::Mat::Zero(g.n, g.n);
+  for (std::size_t e = 0; e < g.edges.size(); ++e) {
+    const auto [a, b] = g.edges[e];
+    const double w = g.weights[e];
+    L(a, a) += w;
+    L(b, b) += w;
+    L(a, b) -= w;
+    L(b, a) -= w;
+  }
+  return L;
+}
+
+// Max-cut relaxation (mcp). Odd cycle C_n: n/2 (1 + cos(pi/n)) (Goemans-Williamson: consecutive
+// unit vectors at angle pi (n-1)/n; optimal since lambda_max(L) n / 4 is the same number).
+// Bipartite graphs: the total weight (each edge gives w (1 - Y_ab)/2 <= w, and Y = s s' with s the
+// sides' signs attains it).
+TEST(SdpFamilies, MaxCutClosedForms) {
+  for (int n : {5, 31, 125}) {
+    const auto r = solve_checked(coevo::test::maxcut_problem(coevo::test::cycle_graph(n)), "mcp C_" + std::to_string(n));
+    expect_value(r.info.primal_objective, 0.5 * n * (1.0 + std::cos(kPi / n)), "mcp C_" + std::to_string(n));
+  }
+  for (unsigned seed : {1u, 2u}) {
+    std::vector<int> side;
+    const Graph g = coevo::test::random_bipartite_graph(124, 0.1, seed, side);
+    double total = 0.0;
+    for (double w : g.weights) total += w;
+    const std::string what = "mcp bipartite n = 124, seed " + std::to_string(seed);
+    const auto r = solve_checked(coevo::test::maxcut_problem(g), what);
+    expect_value(r.info.primal_objective, total, what);
+  }
+}
+
+// Lovasz theta (theta). Odd cycle: n cos(pi/n) / (1 + cos(pi/n)) (Lovasz 1979); Paley graph of a
+// prime q = 1 mod 4: sqrt(q) (vertex-transitive and self-complementary: theta(G) theta(G') = q).
+TEST(SdpFamilies, ThetaClosedForms) {
+  for (int n : {7, 51}) {
+    const double c = std::cos(kPi / n);
+    const auto r = solve_checked(coevo::test::theta_problem(coevo::test::cycle_graph(n)), "theta C_" + std::to_string(n));
+    expect_value(r.info.primal_objective, n * c / (1.0 + c), "theta C_" + std::to_string(n));
+  }
+  const Graph g = coevo::test::paley_graph(61);
+  ASSERT_EQ(g.edges.size(), 61u * 30u / 2u);
+  const auto r = solve_checked(coevo::test::theta_problem(g), "theta Paley(61), m = 916");
+  expect_value(r.info.primal_objective, std::sqrt(61.0), "theta Paley(61)");
+}
+
+// A random graph of theta1's size (n = 50, 103 edges, m = 104; the first 103 edges of a
+// G(50, 0.12) draw) and its complement (m = 1123): theta(G) theta(G') >= n (Lovasz), both solved,
+// and alpha(G) <= theta(G) with a greedy independent set.
+TEST(SdpFamilies, ThetaRandomGraphSandwich) {
+  constexpr int n = 50;
+  const Graph big = coevo::test::random_graph(n, 0.12, 7);
+  ASSERT_GE(big.edges.size(), 103u);
+  Graph g;
+  g.n = n;
+  for (std::size_t e = 0; e < 103; ++e) g.add(big.edges[e].first, big.edges[e].second);
+  Graph comp;
+  comp.n = g.n;
+  std::vector<std::vector<bool>> adj(n, std::vector<bool>(n, false));
+  for (const auto& [a, b] : g.edges) adj[a][b] = adj[b][a] = true;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b)
+      if (!adj[a][b]) comp.add(a, b);
+  const double t = solve_checked(coevo::test::theta_problem(g), "theta random n = 50, m = 104").info.primal_objective;
+  const double tc = solve_checked(coevo::test::theta_problem(comp), "theta of the complement, m = 1123").info.primal_objective;
+  EXPECT_GE(t * tc, n * (1.0 - 1e-8));
+  std::vector<bool> blocked(n, false);
+  int alpha = 0;
+  for (int a = 0; a < n; ++a)
+    if (!blocked[a]) {
+      ++alpha;
+      for (int b = 0; b < n; ++b)
+        if (adj[a][b]) blocked[b] = true;
+    }
+  EXPECT_GE(t, alpha - 1e-8);
+}
+
+// Graph bisection (gpp). Y 1 = 0 is forced, so (D) has no strictly feasible Y (facial reduction
+// applies; the answer's x must still give X psd in the original space). Value: -(n/4) lambda_2(L)
+// when Y can be built from lambda_2's eigenvectors with unit diagonal: the cycle C_n (cos and sin
+// vectors: -n (1 - cos(2 pi/n)) / 2) and the hypercube Q_d (a coordinate's sign vector: -2^(d-1)).
+TEST(SdpFamilies, BisectionClosedForms) {
+  for (int n : {20, 100}) {
+    const auto r = solve_checked(coevo::test::bisection_problem(coevo::test::cycle_graph(n)), "gpp C_" + std::to_string(n));
+    expect_value(r.info.primal_objective, -0.5 * n * (1.0 - std::cos(2.0 * kPi / n)), "gpp C_" + std::to_string(n));
+  }
+  const auto r = solve_checked(coevo::test::bisection_problem(coevo::test::hypercube_graph(7)), "gpp Q_7");
+  expect_value(r.info.primal_objective, -64.0, "gpp Q_7");
+}
+
+// Sparse random gpp (gpp124-1's kind: n = 124, density 0.02), where the double run stalls and the
+// solver answers through facial reduction: the lifted x gives X psd in the original space (before:
+// lambda_min(X) ~ -0.06 relative, psd on the face only). Bounds from the graph: -(n/4) lambda_2(L)
+// >= value (Y 1 = 0 and tr Y = n), and value >= -cut(S) for any balanced split S (Y = s s' with
+// s = +-1 by side: <L/4, s s'> = cut(S)), here the best of 200 random splits.
+TEST(SdpFamilies, BisectionSparseRandomGraphThroughTheFace) {
+  for (unsigned seed : {1u, 2u}) {
+    const Graph g = coevo::test::random_graph(124, 0.02, seed);
+    const std::string what = "gpp n = 124 density 0.02, seed " + std::to_string(seed);
+    const auto r = solve_checked(coevo::test::bisection_problem(g), what);
+    if (r.facial_reduction.reductions > 0) {
+      EXPECT_TRUE(r.facial_reduction.x_lifted) << what;
+    }
+    const double v = r.info.primal_objective;
+    Eigen::SelfAdjointEigenSolver<coevo::Mat> es(laplacian(g), Eigen::EigenvaluesOnly);
+    EXPECT_LE(v, -0.25 * g.n * es.eigenvalues()(1) + 1e-8) << what;
+    std::mt19937 gen(seed);
+    std::vector<int> perm(static_cast<std::size_t>(g.n));
+    for (int a = 0; a < g.n; ++a) perm[static_cast<std::size_t>(a)] = a;
+    double best = 1e300;
+    for (int trial = 0; trial < 200; ++trial) {
+      std::shuffle(perm.begin(), perm.end(), gen);
+      std::vector<int> s(static_cast<std::size_t>(g.n));
+      for (int k = 0; k < g.n; ++k) s[static_cast<std::size_t>(perm[static_cast<std::size_t>(k)])] = k < g.n / 2 ? 1 : -1;
+      double cut = 0.0;
+      for (const auto& [a, b] : g.edges) cut += s[static_cast<std::size_t>(a)] != s[static_cast<std::size_t>(b)] ? 1.0 : 0.0;
+      best = std::min(best, cut);
+    }
+    EXPECT_GE(v, -best - 1e-8) << what;
+  }
+}
+
+}  // namespace
