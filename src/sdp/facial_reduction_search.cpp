@@ -4,18 +4,80 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <optional>
+#include <utility>
 #include <vector>
 
+#include "coevo/sdp/detail/facial_reduction.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 #include "coevo/sdp/solver.hpp"
 
 namespace coevo::sdp {
+
+namespace detail::fr {
+
+std::optional<Vec> data_exposing_vector(const Problem& p, int max_checked) {
+  const Index m = p.num_variables();
+  int checked = 0;
+  for (Index i = 0; i < m && checked < max_checked; ++i) {
+    if (p.c(i) != 0.0) continue;
+    const auto& F = p.F[static_cast<std::size_t>(i + 1)];
+    if (F.empty()) continue;
+    // diagonal entries (summed per position) and their common sign
+    std::vector<std::vector<std::pair<Index, double>>> diag(p.blocks.size());
+    auto diag_at = [&](std::size_t k, Index r) {
+      for (const auto& [row, v] : diag[k])
+        if (row == r) return v;
+      return 0.0;
+    };
+    for (const Entry& e : F)
+      if (e.row == e.col || !is_dense(p, static_cast<std::size_t>(e.block))) {
+        auto& d = diag[static_cast<std::size_t>(e.block)];
+        auto it = std::find_if(d.begin(), d.end(), [&](const auto& q) { return q.first == e.row; });
+        if (it == d.end())
+          d.emplace_back(e.row, e.value);
+        else
+          it->second += e.value;
+      }
+    int sign = 0;
+    bool ok = true;
+    for (const auto& d : diag)
+      for (const auto& [row, v] : d) {
+        (void)row;
+        const int sv = v > 0.0 ? 1 : (v < 0.0 ? -1 : 0);
+        if (sv != 0 && sign != 0 && sv != sign) ok = false;
+        if (sv != 0) sign = sv;
+      }
+    if (!ok || sign == 0) continue;
+    for (const Entry& e : F) {
+      const auto k = static_cast<std::size_t>(e.block);
+      if (e.row == e.col || !is_dense(p, k)) continue;
+      const double a = diag_at(k, e.row), b = diag_at(k, e.col);
+      if (!(e.value * e.value <= (1.0 + 1e-12) * a * b)) {
+        ok = false;
+        break;
+      }
+    }
+    if (!ok) continue;
+    ++checked;
+    Vec y = Vec::Zero(m);
+    y(i) = static_cast<double>(sign);
+    if (verify_exposing_vector(p, y).valid) return y;
+  }
+  return std::nullopt;
+}
+
+}  // namespace detail::fr
 
 ExposingSearch search_exposing_vector(const Problem& p, const Settings& settings) {
   p.validate();
   ExposingSearch out;
   const Index m = p.num_variables();
   if (m == 0) return out;
+  // a constraint that exposes a face by itself needs no auxiliary problem
+  if (auto y = detail::fr::data_exposing_vector(p)) {
+    out.y = std::move(y);
+    return out;
+  }
   // (c^T; tr F^T) y = (0; 1): solved for the pivots P (rank 1 or 2 of the 2 x m matrix), chosen with
   // few entries so that the auxiliary F_j = F_j + (its multiples of F_P) stay sparse.
   Mat M(2, m);

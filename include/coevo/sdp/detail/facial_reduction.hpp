@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -96,6 +97,13 @@ inline BlockEig block_eig(const Problem& p, const BlockMatrix& M) {
   }
   return be;
 }
+
+// An exposing vector the data give without an auxiliary problem: y = +-e_i for a constraint with
+// c_i = 0 whose F_i is psd (or nsd) by itself (gpp's <J, Y> = 0: every feasible Y has Y 1 = 0).
+// Candidates pass a cheap necessary test (diagonal entries of one sign, |F_rs|^2 <= F_rr F_ss for
+// every off-diagonal entry), at most `max_checked` of them go through verify_exposing_vector
+// (src/sdp/facial_reduction_search.cpp). Nothing when none passes.
+std::optional<Vec> data_exposing_vector(const Problem& p, int max_checked = 4);
 
 // Trace of a block matrix (diagonal blocks store their diagonal).
 inline double block_trace(const Problem& p, const BlockMatrix& M) {
