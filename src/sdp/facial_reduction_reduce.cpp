@@ -176,6 +176,28 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
     rp.problem.c(l) = p.c(rp.kept[static_cast<std::size_t>(l)]);
     put(l + 1, static_cast<std::size_t>(rp.kept[static_cast<std::size_t>(l)] + 1));
   }
+  // Problem::factors of a reduced dense block: V'F_iV = sum over F_i's entries (row, col, w) of
+  // w (v_row v_col' + v_col v_row') (v_a = row a of V), a pool of the n rows of V. Only when every kept
+  // F_i has at most kMaxFactorTerms entries there (gpp's E_ii: 1): the Schur matrix then costs
+  // ~12 T_i T_j per pair instead of a dense pass per constraint (V'E_iiV is dense of rank one).
+  constexpr std::size_t kMaxFactorTerms = 4;
+  for (std::size_t k = 0; k < K; ++k) {
+    const int b = rp.block_of[k];
+    if (b < 0 || identity[k] || !is_dense(p, k)) continue;
+    BlockFactors bf;
+    bf.block = b;
+    bf.terms.resize(static_cast<std::size_t>(r + 1));
+    bool small = true;
+    for (Index l = 0; l < r && small; ++l) {
+      auto& list = bf.terms[static_cast<std::size_t>(l + 1)];
+      for (const Entry& e : p.F[static_cast<std::size_t>(rp.kept[static_cast<std::size_t>(l)] + 1)])
+        if (static_cast<std::size_t>(e.block) == k) list.push_back({e.row, e.col, e.row == e.col ? e.value : 2.0 * e.value});
+      small = list.size() <= kMaxFactorTerms;
+    }
+    if (!small) continue;
+    bf.V = rp.V[k].transpose().sparseView();
+    rp.problem.factors.push_back(std::move(bf));
+  }
   rp.problem.validate();
   rp.valid = true;
   return rp;

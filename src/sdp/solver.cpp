@@ -15,7 +15,6 @@
 #include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
-#include "coevo/sdp/detail/facial_reduction.hpp"
 #include "coevo/sdp/detail/hsd.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/detail/resolve.hpp"
@@ -175,24 +174,6 @@ const Result& Solver::solve() {
   m_impl->start_Y = 1.0;
   m_impl->first_iteration = 0;
   m_impl->work = 0.0;  // (counted over the double runs: the endgame's cost cap)
-  // Facial reduction first (issue 17 item 4, gpp): a constraint that exposes a face by itself
-  // (c_i = 0, F_i psd: detail::fr::data_exposing_vector) leaves (D) no strictly feasible Y, and the
-  // double run stalls before its tolerances; the face's answer is accepted by solve_on_face's rule.
-  std::vector<FacialReductionOutcome::Run> first_runs;
-  if (st.facial_reduction == FacialReduction::Auto && detail::fr::data_exposing_vector(m_impl->original)) {
-    Result none;
-    none.status = Status::Stalled;
-    FacialReductionOutcome fr = solve_on_face(m_impl->original, none, st, 0.0, 0);
-    if (fr.result.status == Status::Solved || fr.result.status == Status::Interrupted) {
-      fr.result.info.setup_time_s = m_result.info.setup_time_s;
-      fr.result.info.solve_time_s = timer.seconds();
-      m_result = std::move(fr.result);
-      if (m_result.status == Status::Solved) m_result.message += " (facial reduction first: a constraint exposes the face by itself)";
-      return m_result;
-    }
-    first_runs = fr.runs;
-    for (const auto& r : fr.runs) m_impl->first_iteration += r.iterations;
-  }
   m_impl->run(st, m_result);
   bool returned_extended = m_impl->extended_since >= 0;  // the returned run used the long double M
   // Every run is counted (Info::iterations) and named in the message, whichever one is returned.
@@ -202,10 +183,8 @@ const Result& Solver::solve() {
     int iterations;
   };
   auto outcome = [](const Result& r) { return std::string(coevo::to_string(r.status)); };
-  std::vector<Run> runs;
-  for (const auto& r : first_runs) runs.push_back({r.what, r.outcome, r.iterations});
-  runs.push_back({"double run from CSDP's start", outcome(m_result), m_result.info.iterations});
-  std::size_t returned = runs.size() - 1;  // index into runs of the run whose pair is returned
+  std::vector<Run> runs{{"double run from CSDP's start", outcome(m_result), m_result.info.iterations}};
+  std::size_t returned = 0;  // index into runs of the run whose pair is returned
   auto total_iterations = [&] {
     int n = 0;
     for (const Run& r : runs) n += r.iterations;

@@ -50,8 +50,18 @@ inline double frob_of(const Problem& p, std::size_t i) {
   return std::sqrt(s);
 }
 
-// Q' M Q for a dense block matrix M given by the sparse entries of F_i on block k.
+// Q' M Q for a dense block matrix M given by the sparse entries of F_i on block k: entry by entry
+// (~2 r^2 flops each, r = Q.cols()), or through the dense block when that costs less (2 n^2 r +
+// 2 n r^2: gpp's F_1 = J with n^2 / 2 entries).
 inline Mat congruence_of_entries(const Problem& p, std::size_t i, std::size_t k, const Mat& Q) {
+  double count = 0.0;
+  for (const Entry& e : p.F[i])
+    if (static_cast<std::size_t>(e.block) == k) count += 1.0;
+  const auto n = static_cast<double>(Q.rows()), r = static_cast<double>(Q.cols());
+  if (count * r * r > n * (n + r) * r) {
+    const Mat M = block_of_matrix(p, i, k);
+    return Mat(Q.transpose() * (M * Q));
+  }
   Mat G = Mat::Zero(Q.cols(), Q.cols());
   for (const Entry& e : p.F[i]) {
     if (static_cast<std::size_t>(e.block) != k) continue;

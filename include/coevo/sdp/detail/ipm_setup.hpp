@@ -182,9 +182,42 @@ void Ipm<Scalar>::attach_factors(const Problem& p) {
     SpMat V = bf.V;
     V.makeCompressed();
     std::map<std::pair<int, int>, double> ex;
+    const Index nb = p.blocks[static_cast<std::size_t>(bf.block)].size;
+    Eigen::MatrixXd acc;  // dense check of a matrix whose expansion has more products than the block has entries
     for (Index i = 1; i <= m; ++i) {
       const auto& list = bf.terms[static_cast<std::size_t>(i)];
       ex.clear();
+      double products = 0.0;
+      for (const FactorTerm& t : list)
+        products += static_cast<double>(V.col(static_cast<int>(t.a)).nonZeros()) *
+                    static_cast<double>(V.col(static_cast<int>(t.b)).nonZeros());
+      if (products > static_cast<double>(nb) * static_cast<double>(nb)) {
+        acc = Eigen::MatrixXd::Zero(nb, nb);
+        for (const FactorTerm& t : list) {
+          const Eigen::VectorXd va = V.col(static_cast<int>(t.a)).toDense();
+          const Eigen::VectorXd vb = V.col(static_cast<int>(t.b)).toDense();
+          acc.noalias() += (0.5 * t.weight) * (va * vb.transpose() + vb * va.transpose());
+        }
+        double big = acc.cwiseAbs().maxCoeff();
+        const int slot = pos[static_cast<std::size_t>(i)];
+        if (slot >= 0) {
+          const Term& t = D.terms[static_cast<std::size_t>(slot)];
+          for (std::size_t e = 0; e < t.v.size(); ++e) {
+            big = std::max(big, std::abs(static_cast<double>(t.v[e])));
+            acc(t.r[e], t.s[e]) -= static_cast<double>(t.v[e]);
+            if (t.r[e] != t.s[e]) acc(t.s[e], t.r[e]) -= static_cast<double>(t.v[e]);
+          }
+        }
+        Index wr = 0, wc = 0;
+        const double worst = acc.cwiseAbs().maxCoeff(&wr, &wc);
+        if (worst > 1e-9 * big)
+          throw invalid_input("sdp::Solver::setup: factors[" + std::to_string(f) + "] do not reproduce F_" +
+                              std::to_string(i) + " on block " + std::to_string(bf.block) + " at (" +
+                              std::to_string(std::min(wr, wc)) + ", " + std::to_string(std::max(wr, wc)) +
+                              "): difference " + fmt("%.3e", worst));
+        if (slot >= 0) D.terms[static_cast<std::size_t>(slot)].ft = list;
+        continue;
+      }
       for (const FactorTerm& t : list)
         for (SpMat::InnerIterator ia(V, static_cast<int>(t.a)); ia; ++ia)
           for (SpMat::InnerIterator ib(V, static_cast<int>(t.b)); ib; ++ib) {
