@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/facial_reduction.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "families_generator.hpp"
 
@@ -163,6 +165,36 @@ TEST(SdpFamilies, BisectionSparseRandomGraphThroughTheFace) {
       best = std::min(best, cut);
     }
     EXPECT_GE(v, -best - 1e-8) << what;
+  }
+}
+
+// The face of gpp is exposed by the data alone: F_1 = J is psd with c_1 = 0, so y = e_1
+// (detail::fr::data_exposing_vector, no auxiliary problem); max-cut and theta have no such
+// constraint. The reduced problem (F_i -> V'F_iV, J dropped as implied) carries Problem::factors
+// (the E_ii become v_i v_i', one term each), and every Schur kernel gives the same value there as
+// the closed form of the cycle (the factors describe the entries: setup checks them).
+TEST(SdpFamilies, BisectionFaceFromTheDataAndItsFactors) {
+  const Problem p = coevo::test::bisection_problem(coevo::test::cycle_graph(30));
+  const auto y = coevo::sdp::detail::fr::data_exposing_vector(p);
+  ASSERT_TRUE(y.has_value());
+  EXPECT_EQ((*y)(0), 1.0);
+  EXPECT_EQ(y->cwiseAbs().sum(), 1.0);
+  EXPECT_FALSE(coevo::sdp::detail::fr::data_exposing_vector(coevo::test::maxcut_problem(coevo::test::cycle_graph(30))));
+  EXPECT_FALSE(coevo::sdp::detail::fr::data_exposing_vector(coevo::test::theta_problem(coevo::test::paley_graph(29))));
+  const auto chk = coevo::sdp::verify_exposing_vector(p, *y);
+  ASSERT_TRUE(chk.valid) << chk.why;
+  const auto red = coevo::sdp::reduce_to_face(p, chk.V);
+  ASSERT_TRUE(red.valid) << red.why;
+  EXPECT_EQ(red.problem.num_variables(), 30);  // <J, Y> = 0 holds on the face: implied, dropped
+  ASSERT_EQ(red.problem.factors.size(), 1u);
+  const double ref = -0.5 * 30 * (1.0 - std::cos(2.0 * kPi / 30));
+  for (auto kern : {coevo::sdp::SchurKernel::Auto, coevo::sdp::SchurKernel::Factored, coevo::sdp::SchurKernel::Dense}) {
+    coevo::sdp::Settings st;
+    st.schur_kernel = kern;
+    const auto r = coevo::sdp::solve(red.problem, st);
+    const std::string what = "reduced gpp C_30, kernel " + std::to_string(static_cast<int>(kern));
+    EXPECT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+    expect_value(r.info.primal_objective, ref, what);
   }
 }
 
