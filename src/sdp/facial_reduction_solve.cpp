@@ -41,10 +41,11 @@ struct Face {
 
 // x + sum_k t^(K-k+1) y_k (y_k in the original constraints' indexing) for the smallest t of a
 // geometric ladder whose slack X(x_t) = sum x_t,i F_i - F_0 is ⪰ 0 in the original space within
-// eps_feas (1 + ||F_0||_F) (Cholesky of X + that shift) and whose cost moves by at most
-// eps_gap/10 of the scale; nullopt when no rung qualifies.
+// eps_feas (1 + ||F_0||_F) (Cholesky of X + that shift) while the gap |c'x_t - <F_0, Y>| stays
+// within eps_gap (1 + |c'x| + |<F_0, Y>|) (c'y = 0 up to rounding only: QAP needs t ~ 1e9); nullopt
+// when no rung qualifies.
 std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vector<Vec>& y_orig,
-                                  const Settings& settings, double scale);
+                                  const Settings& settings, double dual_objective, double scale, std::string& why);
 
 // The acceptance of a lifted answer (docs/sdp.md "Acceptance of the face's answer").
 struct Acceptance {
@@ -167,11 +168,12 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
       std::string dims;
       for (std::size_t k = 0; k < p.blocks.size(); ++k)
         dims += (k ? ", " : "") + std::to_string(p.blocks[k].size) + " -> " + std::to_string(face.V[k].cols());
-      // X + t Z along the exposing vectors: (P)'s slack ⪰ 0 in the original space at the same c'x
-      // (to eps_gap / 10) when a t qualifies; else x stays the reduced (P)'s answer (X ⪰ 0 on the face)
+      // X + t Z along the exposing vectors: (P)'s slack ⪰ 0 in the original space, the gap still
+      // within eps_gap, when a t qualifies; else x stays the reduced (P)'s answer (X ⪰ 0 on the face)
       const SolutionCheck before = check_solution(p, x, Y);
       const double obj_scale = 1.0 + std::abs(before.primal_objective) + std::abs(before.dual_objective);
-      const std::optional<Vec> lifted = lift_into_cone(p, x, y_orig, settings, obj_scale);
+      std::string not_lifted;
+      const std::optional<Vec> lifted = lift_into_cone(p, x, y_orig, settings, before.dual_objective, obj_scale, not_lifted);
       if (lifted) x = *lifted;
       const SolutionCheck full = check_solution(p, x, Y);
       Result res;
@@ -182,7 +184,7 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
                     fmt("%.2g", rec.certificate_lambda_min) + ", |c'y| " + fmt("%.2g", rec.certificate_c_dot_y) +
                     (lifted ? "; x lifted along the exposing vector(s): X = sum x_i F_i - F_0 is psd, cone violation " +
                                   fmt("%.2g", full.primal_cone_violation)
-                            : "; x solves the reduced (P): X is psd on the face only") +
+                            : "; x solves the reduced (P): X is psd on the face only (not lifted: " + not_lifted + ")") +
                     "; reduced run: " + r.message + ")";
       res.info = r.info;  // the objectives and the gap on the original data, the rest from the reduced run
       res.info.iterations = out.iterations;
@@ -256,7 +258,8 @@ Vec Face::lift_x(Index m, const Vec& x_reduced) const {
 }
 
 std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vector<Vec>& y_orig,
-                                  const Settings& settings, double scale) {
+                                  const Settings& settings, double dual_objective, double scale, std::string& why) {
+  why = "no exposing vector";
   if (y_orig.empty()) return std::nullopt;
   double f0 = 0.0;
   for (const Entry& e : p.F[0]) f0 += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
@@ -278,8 +281,10 @@ std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vec
   double xs = 1.0, ys = 0.0;  // t starts at max(1, |x|_inf) / max |y|: the ladder climbs from x's scale
   for (const Vec& y : y_orig) ys = std::max(ys, y.cwiseAbs().maxCoeff());
   if (x.size() > 0) xs = std::max(1.0, x.cwiseAbs().maxCoeff());
+  why = "the exposing vectors are zero";
   if (!(ys > 0.0)) return std::nullopt;
   const std::size_t K = y_orig.size();
+  why = "no t up to " + fmt("%.2g", 1e12 * xs / ys) + " gives a psd X";
   for (double t = xs / ys; t <= 1e12 * xs / ys; t *= 8.0) {
     Vec xt = x;
     double w = t;
@@ -288,7 +293,11 @@ std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vec
       w *= t;
     }
     if (!xt.allFinite()) return std::nullopt;
-    if (std::abs(p.c.dot(xt - x)) > 0.1 * settings.eps_gap * scale) return std::nullopt;
+    if (std::abs(p.c.dot(xt) - dual_objective) > settings.eps_gap * scale) {
+      why = "at t = " + fmt("%.2g", t) + " the cost moves by " + fmt("%.2g", std::abs(p.c.dot(xt - x))) +
+            " (c'y is not 0 to that accuracy) and the gap passes the tolerance before X is psd";
+      return std::nullopt;
+    }
     if (psd_within(xt)) return xt;
   }
   return std::nullopt;
