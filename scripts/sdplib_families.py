@@ -31,7 +31,7 @@ usage:
   python3 scripts/sdplib_families.py write FAMILY ARGS... --seed S -o OUT.dat-s
   python3 scripts/sdplib_families.py check-shared [--sdplib ../shared/sdplib]
   python3 scripts/sdplib_families.py table [--coevo build/examples/coevo-sdp] [--only FAMILY]
-        [--seeds 1,2] [--sizes small|held-out|all]
+        [--seeds 1,2] [--sizes shared|small|held-out|all]
       # markdown rows: per instance and solver the status, iterations, CPU time, objective and
       # this script's own check of the returned pair (from the data, numpy)
 

@@ -2,3 +2,4 @@ coevo_add_gtest(coevo_sdp_tests SOURCES sdpa_io_test.cpp solver_test.cpp qap_tes
 coevo_add_gtest(coevo_sdp_slow_tests SOURCES qap_slow_test.cpp LABELS slow)
 coevo_add_gtest(coevo_sdp_hinf_tests SOURCES hinf_test.cpp LABELS unit)
 coevo_add_gtest(coevo_sdp_families_tests SOURCES families_test.cpp LABELS unit)
+coevo_add_gtest(coevo_sdp_families_slow_tests SOURCES families_slow_test.cpp LABELS slow)
