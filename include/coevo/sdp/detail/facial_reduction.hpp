@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,8 +50,18 @@ inline double frob_of(const Problem& p, std::size_t i) {
   return std::sqrt(s);
 }
 
-// Q' M Q for a dense block matrix M given by the sparse entries of F_i on block k.
+// Q' M Q for a dense block matrix M given by the sparse entries of F_i on block k: entry by entry
+// (~2 r^2 flops each, r = Q.cols()), or through the dense block when that costs less (2 n^2 r +
+// 2 n r^2: gpp's F_1 = J with n^2 / 2 entries).
 inline Mat congruence_of_entries(const Problem& p, std::size_t i, std::size_t k, const Mat& Q) {
+  double count = 0.0;
+  for (const Entry& e : p.F[i])
+    if (static_cast<std::size_t>(e.block) == k) count += 1.0;
+  const auto n = static_cast<double>(Q.rows()), r = static_cast<double>(Q.cols());
+  if (count * r * r > n * (n + r) * r) {
+    const Mat M = block_of_matrix(p, i, k);
+    return Mat(Q.transpose() * (M * Q));
+  }
   Mat G = Mat::Zero(Q.cols(), Q.cols());
   for (const Entry& e : p.F[i]) {
     if (static_cast<std::size_t>(e.block) != k) continue;
@@ -96,6 +107,13 @@ inline BlockEig block_eig(const Problem& p, const BlockMatrix& M) {
   }
   return be;
 }
+
+// An exposing vector the data give without an auxiliary problem: y = +-e_i for a constraint with
+// c_i = 0 whose F_i is psd (or nsd) by itself (gpp's <J, Y> = 0: every feasible Y has Y 1 = 0).
+// Candidates pass a cheap necessary test (diagonal entries of one sign, |F_rs|^2 <= F_rr F_ss for
+// every off-diagonal entry), at most `max_checked` of them go through verify_exposing_vector
+// (src/sdp/facial_reduction_search.cpp). Nothing when none passes.
+std::optional<Vec> data_exposing_vector(const Problem& p, int max_checked = 4);
 
 // Trace of a block matrix (diagonal blocks store their diagonal).
 inline double block_trace(const Problem& p, const BlockMatrix& M) {
