@@ -30,6 +30,7 @@ The C++ twin for the tests is tests/unit/sdp/hinf_generator.hpp (same constructi
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -209,10 +210,20 @@ def read_solution(path, m, blocks):
     return x, Y
 
 
-def run_csdp(path, m, blocks):
+def child_cpu():
+    """CPU seconds (user + system) of the finished children so far: the machine is shared, so the
+    table reports CPU time, not wall time."""
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def run_csdp(path, m, blocks, times=None):
     with tempfile.TemporaryDirectory() as d:
         sol = os.path.join(d, "sol")
+        t0 = child_cpu()
         p = subprocess.run(["csdp", path, sol], capture_output=True, text=True, timeout=600)
+        if times is not None:
+            times.append(child_cpu() - t0)
         status = {0: "solved", 1: "primal_infeasible", 2: "dual_infeasible", 3: "partial",
                   4: "max_iter", 5: "stuck_edge", 6: "stuck_infeasible", 7: "lack_progress",
                   8: "singular", 9: "nan_inf"}.get(p.returncode, str(p.returncode))
@@ -224,11 +235,14 @@ def run_csdp(path, m, blocks):
     return status, it, x, Y
 
 
-def run_coevo(exe, path, m, blocks):
+def run_coevo(exe, path, m, blocks, times=None):
     with tempfile.TemporaryDirectory() as d:
         sol = os.path.join(d, "sol")
+        t0 = child_cpu()
         p = subprocess.run([exe, "--json", "--write-solution", sol, path], capture_output=True, text=True,
                            timeout=600)
+        if times is not None:
+            times.append(child_cpu() - t0)
         j = json.loads(p.stdout)
         x, Y = read_solution(sol, m, blocks) if os.path.exists(sol) else (None, None)
     return j, x, Y
@@ -258,6 +272,7 @@ def main():
     ap.add_argument("-o", "--out", default="hinf.dat-s")
     ap.add_argument("--dir", default=None, help="table: keep the SDPA files here")
     ap.add_argument("--coevo", default="build/examples/coevo-sdp")
+    ap.add_argument("--record", default=None, help="table: append one JSON line per instance to this file")
     for k in ("n", "m1", "m2", "p1", "p2"):
         ap.add_argument("--" + k, type=int, default=3 if k == "n" else 1)
     for k in ("singular12", "singular21", "axis"):
@@ -273,9 +288,12 @@ def main():
     tag = "D12=0" if a.singular12 else "D21=0" if a.singular21 else "axis" if a.axis else "generic"
     if (a.n, a.m1, a.m2, a.p1, a.p2) != (3, 1, 1, 1, 1):
         tag += f" n{a.n} m{a.m1}{a.m2} p{a.p1}{a.p2}"
-    print("| plant | seed | reference bracket [U(1e6) - (U(1e5) - U(1e6)), U(1e6)] | CSDP status, it | CSDP c'x, <F0,Y> | "
-          "CSDP off | coevo status, it | coevo c'x, <F0,Y> | coevo off |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    c0, blocks0, _ = instance(1, **kw_of(a))
+    print(f"(m = {len(c0)}, blocks {' '.join(str(b) for b in blocks0)}; times are CPU seconds of the process)")
+    print("| plant | seed | reference bracket [U(1e6) - (U(1e5) - U(1e6)), U(1e6)] | CSDP status, it, s | CSDP c'x, <F0,Y> | "
+          "CSDP off | coevo status, it, s | returned by | coevo c'x, <F0,Y> | coevo off |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    record = open(a.record, "a") if a.record else None
     for s in parse_seeds(a.seeds):
         c, blocks, F = instance(s, **kw_of(a))
         path = os.path.join(d, f"hinf_{tag}_s{s}.dat-s")
@@ -308,15 +326,42 @@ def main():
         def off(v):
             return max(lo - v, v - hi, 0.0) / scale
 
-        cs, cit, cx, cY = run_csdp(path, len(c), blocks)
+        ct, et = [], []
+        cs, cit, cx, cY = run_csdp(path, len(c), blocks, ct)
         cc = check_pair(c, blocks, F, cx, cY) if cx is not None else {}
-        j, ex, eY = run_coevo(a.coevo, path, len(c), blocks)
+        j, ex, eY = run_coevo(a.coevo, path, len(c), blocks, et)
         ec = check_pair(c, blocks, F, ex, eY) if ex is not None else {}
         nan = float("nan")
-        print(f"| {tag} | {s} | [{lo:.8g}, {hi:.8g}] | {cs}, {cit} | {cc.get('pobj', nan):.8g}, {cc.get('dobj', nan):.8g} | "
-              f"{max(off(cc.get('pobj', nan)), off(cc.get('dobj', nan))):.1e} | {j.get('status')}, {j.get('iterations')} | "
-              f"{ec.get('pobj', nan):.8g}, {ec.get('dobj', nan):.8g} | "
-              f"{max(off(ec.get('pobj', nan)), off(ec.get('dobj', nan))):.1e} |", flush=True)
+        coff = max(off(cc.get('pobj', nan)), off(cc.get('dobj', nan)))
+        eoff = max(off(ec.get('pobj', nan)), off(ec.get('dobj', nan)))
+        by = returned_by(j.get("message", ""))
+        print(f"| {tag} | {s} | [{lo:.8g}, {hi:.8g}] | {cs}, {cit}, {ct[0]:.2f} | {cc.get('pobj', nan):.8g}, "
+              f"{cc.get('dobj', nan):.8g} | {coff:.1e} | {j.get('status')}, {j.get('iterations')}, {et[0]:.2f} | {by} | "
+              f"{ec.get('pobj', nan):.8g}, {ec.get('dobj', nan):.8g} | {eoff:.1e} |", flush=True)
+        if record:
+            record.write(json.dumps(dict(tag=tag, seed=s, n=a.n, m=len(c), blocks=blocks, lo=lo, hi=hi, U=list(U.values()),
+                                         csdp=dict(status=cs, it=cit, cpu=ct[0], off=coff, **cc),
+                                         coevo=dict(status=j.get("status"), it=j.get("iterations"), cpu=et[0], off=eoff,
+                                                    message=j.get("message", ""), **ec))) + "\n")
+            record.flush()
+
+
+def returned_by(msg):
+    """The name of the run whose pair coevo-sdp returned, from its message's list of runs
+    ("[runs: (1) what: outcome, N iterations; ...; returned: run (k)]"); "first run" without a list."""
+    i = msg.rfind("[runs:")
+    if i < 0:
+        return "first run"
+    body = msg[i + 6:].rstrip("]")
+    k = body.rfind("returned: run (")
+    if k < 0:
+        return "?"
+    idx = body[k + len("returned: run ("):].split(")")[0]
+    for part in body[:k].split(";"):
+        part = part.strip()
+        if part.startswith("(" + idx + ") "):
+            return part[len(idx) + 3:].split(":")[0]
+    return "run " + idx
 
 if __name__ == "__main__":
     main()

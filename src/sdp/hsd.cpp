@@ -17,6 +17,7 @@
 #include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/detail/ipm.hpp"
 
 namespace coevo::sdp::detail {
 
@@ -47,40 +48,60 @@ std::string fmt_(const char* f, double a) {
   return buf;
 }
 
-// The data in S, every block dense.
+// The data in S: F_0 and c, every block of F_0 dense; A*(x), A(Y) and the Schur matrix come from
+// the sparse operators and kernels of detail::Ipm<S> (ipm.hpp), built once on the same problem.
 template <class S>
 struct Data {
   Index m = 0, n = 0;
   std::vector<Index> sizes;
-  std::vector<Blocks<S>> F;  // F[0..m]
+  std::vector<bool> diagonal;  // an LP block (held dense here, diagonal in the Ipm's layout)
+  Blocks<S> F0;
   VecS<S> c;
+  Ipm<S> w;  // operators and Schur kernels (its iterates are only the inputs of schur())
   explicit Data(const Problem& p) : m(p.num_variables()) {
     for (const auto& b : p.blocks) {
       sizes.push_back(b.size);
+      diagonal.push_back(b.kind == BlockKind::Diagonal);
       n += b.size;
     }
-    F.resize(static_cast<std::size_t>(m + 1));
-    for (auto& Fk : F)
-      for (Index s : sizes) Fk.push_back(MatS<S>::Zero(s, s));
-    for (std::size_t k = 0; k < p.F.size(); ++k)
-      for (const Entry& e : p.F[k]) {
-        auto& B = F[k][static_cast<std::size_t>(e.block)];
-        B(e.row, e.col) += S(e.value);
-        if (e.row != e.col) B(e.col, e.row) += S(e.value);
-      }
+    for (Index s : sizes) F0.push_back(MatS<S>::Zero(s, s));
+    for (const Entry& e : p.F[0]) {
+      auto& B = F0[static_cast<std::size_t>(e.block)];
+      B(e.row, e.col) += S(e.value);
+      if (e.row != e.col) B(e.col, e.row) += S(e.value);
+    }
     c = p.c.template cast<S>();
+    w.build(p);
   }
-  Blocks<S> lin(const VecS<S>& x) const {  // A*(x) = sum x_i F_i
-    Blocks<S> R;
-    for (Index s : sizes) R.push_back(MatS<S>::Zero(s, s));
-    for (Index i = 0; i < m; ++i)
-      for (std::size_t b = 0; b < sizes.size(); ++b) R[b] += x(i) * F[static_cast<std::size_t>(i + 1)][b];
+  // dense blocks -> the Ipm's layout (an LP block as its diagonal column)
+  void to_ipm(const Blocks<S>& B, typename Ipm<S>::BlockMatrix& out) const {
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      if (diagonal[k]) out.blocks[k] = B[k].diagonal();
+      else out.blocks[k] = B[k];
+    }
+  }
+  Blocks<S> lin(const VecS<S>& x) {  // A*(x) = sum x_i F_i
+    w.apply_A(x, w.tmp);
+    Blocks<S> R(sizes.size());
+    for (std::size_t k = 0; k < sizes.size(); ++k) {
+      if (diagonal[k]) R[k] = w.tmp.blocks[k].col(0).asDiagonal();
+      else R[k] = w.tmp.blocks[k];
+    }
     return R;
   }
-  VecS<S> adj(const Blocks<S>& Y) const {  // A(Y)_i = <F_i, Y>
+  VecS<S> adj(const Blocks<S>& Y) {  // A(Y)_i = <F_i, Y>
+    to_ipm(Y, w.tmp);
     VecS<S> r(m);
-    for (Index i = 0; i < m; ++i) r(i) = dot(F[static_cast<std::size_t>(i + 1)], Y);
+    w.adjoint(w.tmp, r);
     return r;
+  }
+  // The HKM Schur matrix M_ij = <F_i, X^-1 F_j Y> (= <F_i, Y F_j X^-1>), from the Ipm's kernels
+  // (the cheapest per constraint: low-rank, sparse or dense).
+  MatS<S> schur(const Blocks<S>& Xi, const Blocks<S>& Y) {
+    to_ipm(Xi, w.Xinv);
+    to_ipm(Y, w.Y);
+    w.schur();  // (lower triangle)
+    return w.M.template selfadjointView<Eigen::Lower>();
   }
 };
 
@@ -108,7 +129,7 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
   p.validate();
   Timer timer;
   HsdOutcome out;
-  const Data<S> d(p);
+  Data<S> d(p);
   const std::size_t nb = d.sizes.size();
   const Index m = d.m;
   VecS<S> x = VecS<S>::Zero(m);
@@ -121,7 +142,7 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
   const S nn = S(static_cast<double>(d.n + 1));
   double best = std::numeric_limits<double>::infinity();
   int best_at = 0;
-  const Blocks<S>& F0 = d.F[0];
+  const Blocks<S>& F0 = d.F0;
   for (int it = 0;; ++it) {
     out.iterations = it;
     out.last_tau = static_cast<double>(tau);
@@ -222,20 +243,12 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
     for (std::size_t k = 0; k < nb; ++k) Rp[k] -= tau * F0[k] + X[k];
     const VecS<S> Rd = d.adj(Y) - tau * d.c;
     const S Rg = dot(F0, Y) - d.c.dot(x) - kappa;
-    std::vector<Blocks<S>> G(static_cast<std::size_t>(m + 1), Blocks<S>(nb));
-    for (std::size_t j = 0; j <= static_cast<std::size_t>(m); ++j)
-      for (std::size_t k = 0; k < nb; ++k) G[j][k] = Xi[k] * d.F[j][k] * Y[k];
-    MatS<S> M(m, m);
-    VecS<S> a(m);
-    for (Index i = 0; i < m; ++i) {
-      for (Index j = 0; j <= i; ++j) {
-        const S v = (dot(d.F[static_cast<std::size_t>(i + 1)], G[static_cast<std::size_t>(j + 1)]) +
-                     dot(d.F[static_cast<std::size_t>(j + 1)], G[static_cast<std::size_t>(i + 1)])) / S(2);
-        M(i, j) = M(j, i) = v;
-      }
-      a(i) = dot(d.F[static_cast<std::size_t>(i + 1)], G[0]);
-    }
-    const S s0 = dot(F0, G[0]);
+    // M, and a_i = <F_i, X^-1 F_0 Y>, s0 = <F_0, X^-1 F_0 Y>
+    const MatS<S> M = d.schur(Xi, Y);
+    Blocks<S> G0(nb);
+    for (std::size_t k = 0; k < nb; ++k) G0[k] = Xi[k] * F0[k] * Y[k];
+    const VecS<S> a = d.adj(G0);
+    const S s0 = dot(F0, G0);
     Eigen::LLT<MatS<S>> lm(M);
     if (lm.info() != Eigen::Success) {
       S shift = S(1e-30) * (S(1) + M.diagonal().maxCoeff());
@@ -326,6 +339,7 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
 }
 
 template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double);
+template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double);
 #if defined(__SIZEOF_FLOAT128__)
 template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double);
 #endif

@@ -51,6 +51,7 @@ template <class S>
 HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0);
 
 extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double);
+extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double);
 #if defined(__SIZEOF_FLOAT128__)
 extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double);
 #endif
