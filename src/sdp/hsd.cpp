@@ -125,7 +125,7 @@ double max_step(const std::vector<Eigen::LLT<MatS<S>>>& llt, const Blocks<S>& dV
 }  // namespace
 
 template <class S>
-HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, double elapsed_s) {
+HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, double elapsed_s, double work_limit) {
   p.validate();
   Timer timer;
   HsdOutcome out;
@@ -223,6 +223,14 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
         out.why = "time limit reached";
         return out;
       }
+      const double next = d.w.iteration_work();
+      if (out.work + next > work_limit) {
+        out.work_capped = true;
+        out.why = "its cost cap of " + fmt_("%.3g", work_limit) + " flops was reached (best " + fmt_("%.2g", best) +
+                  " x the tolerances)";
+        return out;
+      }
+      out.work += next;
     }
     // Factorisations and the Schur matrix M_ij = <F_i, X^-1 F_j Y>.
     std::vector<Eigen::LLT<MatS<S>>> lx(nb), ly(nb);
@@ -338,10 +346,10 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
   }
 }
 
-template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double);
-template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double);
+template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
+template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
 #if defined(__SIZEOF_FLOAT128__)
-template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double);
+template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
 #endif
 
 }  // namespace coevo::sdp::detail

@@ -377,6 +377,40 @@ const Result& Solver::solve() {
       return m_result;
     }
   }
+  // The best checked iterate over all runs (issue 17 item 3): a fallback's best rounded pair that
+  // did not pass is returned when check_solution finds it better (checked_merit) than the returned
+  // run's and it does not lower the class (AlmostSolved only when each checked error is within
+  // reduced_factor x its tolerance: the accuracy claimed is the one the check proves).
+  // run: the index in runs of the fallback; which: what the pair is; merit: its worst checked
+  // error / tolerance.
+  auto adopt_best = [&](const std::string& name, std::size_t run, const std::string& which, double merit,
+                        Result& best) -> bool {
+    const Problem& p0 = m_impl->original;
+    if (best.x.size() == 0 || !(checked_merit(p0, best) < checked_merit(p0, m_result)) ||
+        (best.status != Status::AlmostSolved && m_result.status == Status::AlmostSolved))
+      return false;
+    runs[run].outcome = "its best rounded pair: " + std::string(coevo::to_string(best.status));
+    returned = run;
+    const Status keep = best.status == Status::AlmostSolved ? Status::AlmostSolved : m_result.status;
+    const auto c = check_solution(p0, best.x, best.Y, &best.X);
+    best.message = std::string(keep == Status::AlmostSolved ? "solved to reduced accuracy" : "stopped") + " (" + name +
+                   ", " + which + ", checked: cone violations " + fmt("%.1e", c.primal_cone_violation) + " / " +
+                   fmt("%.1e", c.dual_cone_violation) + ", dual equations " + fmt("%.1e", c.dual_equation_residual) +
+                   ", relative gap " + fmt("%.1e", c.rel_gap) + ": " + fmt("%.2g", merit) +
+                   " x the tolerances; the other runs: " + m_result.message + ")";
+    best.status = keep;
+    best.info.iterations = total_iterations();
+    best.info.setup_time_s = m_result.info.setup_time_s;
+    best.info.solve_time_s = timer.seconds();
+    m_result = std::move(best);
+    return true;
+  };
+  // (the re-solve's best checked attempt, offered by adopt_best after facial reduction, which
+  // looks for its exposing vector in the double runs' Y)
+  Result resolve_best;
+  int resolve_best_attempt = -1;
+  double resolve_best_merit = 0.0;
+  std::size_t resolve_run = 0;
   // Quad-precision re-solve of tiny problems that double precision could not finish
   // (docs/sdp.md, "Quad precision re-solve"): kept only if its pair, rounded to double, passes
   // check_solution at the requested tolerances.
@@ -403,6 +437,12 @@ const Result& Solver::solve() {
       if (q.accepted) return accept_fallback(quad_name, q.why, q.iterations, q.result);
       runs.push_back({quad_name, q.interrupted ? "stopped by the callback" : "no rounded iterate passed the check",
                       q.iterations});
+      if (!q.interrupted && q.best_attempt >= 0) {
+        resolve_best = std::move(q.best);
+        resolve_best_attempt = q.best_attempt;
+        resolve_best_merit = q.best_merit;
+        resolve_run = runs.size() - 1;
+      }
       m_result.info.iterations = total_iterations();
       m_result.info.solve_time_s = timer.seconds();
       m_result.message += " (" + quad_name + " did not pass: " + q.why + ")";
@@ -410,6 +450,13 @@ const Result& Solver::solve() {
     }
   }
   if (tiny && try_facial_reduction()) return m_result;
+  if (resolve_best_attempt >= 0 && m_result.status != Status::Interrupted) {
+    const std::string quad_name = std::to_string(detail::quad_mantissa_bits()) + "-bit re-solve";
+    adopt_best(quad_name, resolve_run,
+               "its best checked pair over its attempts (attempt " + std::to_string(resolve_best_attempt + 1) +
+                   (resolve_best_attempt == 0 ? ", from the first start)" : ", a restart from the grown size)"),
+               resolve_best_merit, resolve_best);
+  }
   // Homogeneous self-dual embedding in binary128 (issue 17 item 3, detail/hsd.hpp): on tiny problems
   // whose runs outgrew their start tenfold (a restart ran, or the returned run grew) and still
   // failed. Its iterates stay bounded when the optimum is approached only as x grows (tau -> 0
@@ -420,43 +467,32 @@ const Result& Solver::solve() {
     const Status s = m_result.status;
     const bool unfinished = s == Status::AlmostSolved || s == Status::Stalled || s == Status::NumericalError;
     const bool grew = restarted || std::max(m_impl->growth_X, m_impl->growth_Y) >= kRestartGrowth;
-    if (st.hsd_on_failure && grew && unfinished && tiny_problem && timer.seconds() < st.time_limit_s) {
+    // (tiny problems without a cap, as the re-solve; up to kQuadAffordableFlops per binary128
+    // iteration under the cap Settings::hsd_cost x the double runs' counted work, Ipm::work)
+    const bool affordable = detail::quad_mantissa_bits() > 53 &&
+                            detail::quad_iteration_flops(m_impl->original) <= detail::kQuadAffordableFlops;
+    const double cap = tiny_problem ? std::numeric_limits<double>::infinity() : st.hsd_cost * m_impl->work;
+    if (st.hsd_on_failure && grew && unfinished && (tiny_problem || affordable) && timer.seconds() < st.time_limit_s) {
       Settings st2 = st;
       const std::string name = std::string(detail::ScalarTraits<detail::binary128>::name) + " self-dual embedding";
       if (st.verbose)
         coevo::log_stream(st.log) << "    (still " << coevo::to_string(s) << ": solving the homogeneous self-dual embedding in "
-                                  << detail::ScalarTraits<detail::binary128>::name << ")\n";
-      detail::HsdOutcome h = detail::hsd_in<detail::binary128>(m_impl->original, st2, total_iterations(), timer.seconds());
+                                  << detail::ScalarTraits<detail::binary128>::name
+                                  << (tiny_problem ? std::string() : ", cost cap " + fmt("%.3g", cap) + " flops") << ")\n";
+      detail::HsdOutcome h =
+          detail::hsd_in<detail::binary128>(m_impl->original, st2, total_iterations(), timer.seconds(), cap);
       if (h.accepted) return accept_fallback(name, h.why, h.iterations, h.result);
       runs.push_back({name, h.interrupted ? "stopped by the callback" : "no rounded pair passed the check", h.iterations});
       m_result.info.iterations = total_iterations();
       m_result.info.solve_time_s = timer.seconds();
       m_result.message += " (" + name + " did not pass: " + h.why + ")";
       if (h.interrupted) m_result.status = Status::Interrupted;
-      // The best checked iterate over all runs (issue 17 item 3): the embedding's best rounded pair
-      // is returned when check_solution finds it better (checked_merit) than the returned run's and
-      // it does not lower the class (AlmostSolved only when each checked error is within
-      // reduced_factor x its tolerance: the accuracy claimed is the one the check proves).
-      const Problem& p0 = m_impl->original;
-      if (!h.interrupted && h.best.x.size() > 0 && checked_merit(p0, h.best) < checked_merit(p0, m_result) &&
-          (h.best.status == Status::AlmostSolved || m_result.status != Status::AlmostSolved)) {
-        runs.back().outcome = "its best rounded pair: " + std::string(coevo::to_string(h.best.status));
-        returned = runs.size() - 1;
-        const Status keep = h.best.status == Status::AlmostSolved ? Status::AlmostSolved : m_result.status;
-        const auto c = check_solution(p0, h.best.x, h.best.Y, &h.best.X);
-        h.best.message = std::string(keep == Status::AlmostSolved ? "solved to reduced accuracy" : "stopped") + " (" +
-                         name + ", its best rounded pair (x, Y) / tau, iteration " + std::to_string(h.best_iteration) +
-                         ", tau = " + fmt("%.2e", h.best_tau) + ", checked: cone violations " +
-                         fmt("%.1e", c.primal_cone_violation) + " / " + fmt("%.1e", c.dual_cone_violation) +
-                         ", dual equations " + fmt("%.1e", c.dual_equation_residual) + ", relative gap " +
-                         fmt("%.1e", c.rel_gap) + ": " + fmt("%.2g", h.best_merit) +
-                         " x the tolerances; the other runs: " + m_result.message + ")";
-        h.best.status = keep;
-        h.best.info.iterations = total_iterations();
-        h.best.info.setup_time_s = m_result.info.setup_time_s;
-        h.best.info.solve_time_s = timer.seconds();
-        m_result = std::move(h.best);
-      }
+      // (its best rounded pair, by the rule of adopt_best)
+      if (!h.interrupted)
+        adopt_best(name, runs.size() - 1,
+                   "its best rounded pair (x, Y) / tau, iteration " + std::to_string(h.best_iteration) +
+                       ", tau = " + fmt("%.2e", h.best_tau),
+                   h.best_merit, h.best);
     }
   }
   // The counts and the list of runs go into every answer returned from here on.

@@ -72,6 +72,13 @@ struct Settings {
   /// rounded pair passes, its best one is returned if check_solution finds it better than the
   /// other runs' (AlmostSolved when every checked error is within reduced_factor x its tolerance).
   bool hsd_on_failure = true;
+  /// Above that tiny size, on problems with one binary128 iteration <= 1e7 flops
+  /// (detail::kQuadAffordableFlops: SDPLIB's hinf10..15 sizes, m <= ~91, blocks <= ~20), the
+  /// embedding still runs under these conditions, with a cost cap of hsd_cost times the counted
+  /// work of the double runs before it (the flop model of extended_endgame_cost; deterministic):
+  /// measured it needs 10-20x on ill-posed hinf LMIs with state dimension 6..9 (docs/sdp.md,
+  /// "hinf at SDPLIB's larger sizes"). The binary128 re-solve is not run there.
+  double hsd_cost = 50.0;
   /// When the method ends AlmostSolved although its Schur matrix was already in long double
   /// (control-type LMIs larger than control3) on a problem too large for the quad-precision re-solve
   /// (one binary128 iteration > 5e5 flops), continue from that pair with the whole method in
@@ -113,6 +120,7 @@ struct Settings {
       return "step_to_boundary must lie in (0, 1), got " + std::to_string(step_to_boundary);
     if (!(extended_endgame_cost > 0))
       return "extended_endgame_cost must be > 0, got " + std::to_string(extended_endgame_cost);
+    if (!(hsd_cost > 0)) return "hsd_cost must be > 0, got " + std::to_string(hsd_cost);
     if (extended_endgame_max_iter < 1)
       return "extended_endgame_max_iter must be >= 1, got " + std::to_string(extended_endgame_max_iter);
     if (facial_reduction != FacialReduction::Auto && facial_reduction != FacialReduction::Off)

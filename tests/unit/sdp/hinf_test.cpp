@@ -13,6 +13,7 @@
 
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/hsd.hpp"
+#include "coevo/sdp/detail/resolve.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "hinf_generator.hpp"
@@ -211,7 +212,9 @@ TEST(SdpHinf, SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs) {
 // accuracy 10-1e5 x worse), and its value lies in the bracket of the bounded versions up to the
 // accuracy it claims.
 TEST(SdpHinf, EmbeddingsBestCheckedPairIsReturnedAtTheAccuracyTheCheckProves) {
-  for (unsigned seed : {3u, 9u, 12u}) {
+  // (axis seeds 1-20 of the C++ generator: 3, 9, 14 and 15 end here; 12, in the class until the
+  // embedding took the Ipm's Schur kernels, now ends optimal through it)
+  for (unsigned seed : {3u, 9u, 14u}) {
     HinfOptions o;
     o.axis = true;
     const std::string what = "axis, seed " + std::to_string(seed);
@@ -287,6 +290,140 @@ TEST(SdpHinf, BestCheckedPairAtATighterToleranceLiesInTheReferenceBracket) {
               << br.hi << "]\n";
   }
   EXPECT_GE(reduced, 1) << "the class must exercise the best-checked-pair rule";
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 17 item 3, the re-solve: detail::resolve_in restarts a failed attempt from the size it
+// reached and used to keep only the last attempt. On these ill-posed plants (D12 = 0) its first
+// attempt ends with a better checked pair than its restarts; that pair is kept over the attempts
+// (QuadOutcome::best) and Solver::solve() returns it when it beats the double runs' by the
+// independent check, as reduced_accuracy only when every checked error is within reduced_factor x
+// its tolerance. With the embedding off (to see the re-solve's pair; with it on the embedding
+// answers these), the solve ends reduced_accuracy there; before, it returned the double runs'
+// worse pair.
+TEST(SdpHinf, ResolvesBestCheckedAttemptSurvivesItsRestarts) {
+  int direct = 0, earlier = 0;
+  for (unsigned seed : {1u, 8u, 12u}) {
+    HinfOptions o;
+    o.singular12 = true;
+    const std::string what = "D12 = 0, seed " + std::to_string(seed);
+    const Problem p = hinf_problem(seed, o);
+    coevo::sdp::Settings st;
+    st.hsd_on_failure = false;
+    int last = -1;
+    st.callback = [&last](const coevo::sdp::IterationInfo& ii) {
+      last = std::max(last, ii.iteration);
+      return true;
+    };
+    const auto r = coevo::sdp::solve(p, st);
+    ASSERT_EQ(r.status, Status::AlmostSolved) << what << ": " << r.message;
+    EXPECT_NE(r.message.find("re-solve, its best checked pair over its attempts (attempt 1"), std::string::npos)
+        << what << ": " << r.message;
+    EXPECT_NE(r.message.find("restarted from X0"), std::string::npos) << what << ": the re-solve restarted";
+    EXPECT_EQ(r.info.iterations, last) << what << ": every run's iterations are counted";
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    EXPECT_TRUE(passes(p, r, st.reduced_factor * st.eps_feas)) << what << ": " << r.message;
+    EXPECT_FALSE(passes(p, r, st.eps_feas)) << what;
+    EXPECT_EQ(r.info.rel_gap, c.rel_gap) << what;
+    EXPECT_EQ(r.info.primal_objective, c.primal_objective) << what;
+    // better by the independent check than the solve without the re-solve
+    coevo::sdp::Settings off = st;
+    off.quad_precision_on_failure = false;
+    off.callback = nullptr;
+    const auto r0 = coevo::sdp::solve(p, off);
+    EXPECT_LT(worst_error(p, r), worst_error(p, r0)) << what << ": " << r0.message;
+    // the re-solve on its own: its kept pair is its best over the attempts, better than its last
+    // attempt's, with the checked numbers
+    // (from X0 = Y0 = 10 I, not the solver's start: where that accepts a pair there is no best to keep)
+    auto q = coevo::sdp::detail::solve_in_quad_precision(p, 10.0, 10.0, st);
+    double last_merit = NAN;
+    if (!q.accepted) {
+      ++direct;
+      ASSERT_GE(q.best_attempt, 0) << what;
+      last_merit = coevo::sdp::detail::checked_tolerance_merit(p, q.result, st);
+      EXPECT_LE(q.best_merit, last_merit) << what;
+      if (q.best_merit < last_merit) ++earlier;
+      EXPECT_EQ(q.best_merit, coevo::sdp::detail::checked_tolerance_merit(p, q.best, st)) << what;
+      EXPECT_EQ(q.best.status, q.best_merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError);
+    }
+    // the value: in the bracket of the bounded versions up to the gap it claims
+    const Bracket br = reference(p, seed, o);
+    const double slack = std::abs(c.gap) + 1e-7 * (1 + std::abs(br.hi));
+    EXPECT_GE(c.primal_objective, br.lo - slack) << what << ": " << r.message;
+    EXPECT_LE(c.primal_objective, br.hi + slack) << what << ": " << r.message;
+    std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << " through the re-solve's best attempt"
+              << (q.accepted ? std::string(" (from 10 I it passes)")
+                             : " (from 10 I: attempt " + std::to_string(q.best_attempt + 1) + ", " +
+                                   std::to_string(q.best_merit) + " x the tolerances, its last attempt " +
+                                   std::to_string(last_merit) + ")")
+              << ", c'x = " << c.primal_objective << ", bracket [" << br.lo << ", " << br.hi << "]; without the re-solve "
+              << coevo::sdp::status_code(r0.status) << ", worst checked error " << worst_error(p, r0) << "\n";
+  }
+  EXPECT_GE(direct, 1) << "the direct re-solve must fail somewhere for its best pair to be tested";
+  EXPECT_GE(earlier, 1) << "the class: an earlier attempt better than the last";
+}
+
+// The hinf family beyond the tiny size (SDPLIB's hinf10..15 have state dimension 4..9; n = 6 gives
+// m = 43, blocks 7 7 12, one binary128 iteration ~7e5 flops > kQuadMaxIterationFlops). There the
+// double runs and their restarts end numerical_error (on 11 of 12 such plants: CSDP ends "partial"),
+// and the binary128 self-dual embedding runs under its cost cap (Settings::hsd_cost x the double
+// runs' counted work): each ends optimal or reduced_accuracy with a pair the independent check
+// proves at the accuracy claimed, better by that check than without the embedding.
+TEST(SdpHinf, StateDimensionSixEndsAtLeastReducedAccuracyThroughTheCappedEmbedding) {
+  struct Case {
+    int kind;  // 0: D12 = 0, 2: generic, 3: axis
+    unsigned seed;
+  };
+  int optimal = 0;
+  for (const Case& k : {Case{0, 1}, Case{0, 2}, Case{2, 1}, Case{3, 2}}) {
+    HinfOptions o;
+    o.n = 6;
+    o.singular12 = k.kind == 0;
+    o.axis = k.kind == 3;
+    const std::string what = std::string(k.kind == 0 ? "D12 = 0" : k.kind == 2 ? "generic" : "axis") + ", n = 6, seed " +
+                             std::to_string(k.seed);
+    const Problem p = hinf_problem(k.seed, o);
+    ASSERT_EQ(p.num_variables(), 43);
+    ASSERT_GT(coevo::sdp::detail::quad_iteration_flops(p), coevo::sdp::detail::kQuadMaxIterationFlops);
+    int last = -1;
+    const auto r = solve_counting(p, last);
+    const coevo::sdp::Settings st;
+    ASSERT_TRUE(r.status == Status::Solved || r.status == Status::AlmostSolved) << what << ": " << r.message;
+    EXPECT_NE(r.message.find("self-dual embedding"), std::string::npos) << what << ": " << r.message;
+    EXPECT_EQ(r.info.iterations, last) << what << ": every run's iterations are counted";
+    EXPECT_TRUE(passes(p, r, (r.status == Status::Solved ? 1.0 : st.reduced_factor) * st.eps_feas))
+        << what << ": " << r.message;
+    if (r.status == Status::Solved) ++optimal;
+    coevo::sdp::Settings off;
+    off.hsd_on_failure = false;
+    const auto r0 = coevo::sdp::solve(p, off);
+    EXPECT_TRUE(r0.status == Status::NumericalError || r0.status == Status::Stalled) << what << ": " << r0.message;
+    EXPECT_LT(worst_error(p, r), worst_error(p, r0)) << what << ": " << r0.message;
+    // The cap: at a tiny hsd_cost the embedding stops before its first iteration and the answer
+    // is the double runs' (the class is not raised by a pair nobody computed).
+    coevo::sdp::Settings capped;
+    capped.hsd_cost = 1e-6;
+    const auto rc = coevo::sdp::solve(p, capped);
+    EXPECT_NE(rc.message.find("cost cap"), std::string::npos) << what << ": " << rc.message;
+    EXPECT_EQ(rc.status, r0.status) << what << ": " << rc.message;
+    EXPECT_EQ(worst_error(p, rc), worst_error(p, r0)) << what;
+    std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << ", c'x = " << r.info.primal_objective
+              << ", worst checked error " << worst_error(p, r) << " (without the embedding "
+              << coevo::sdp::status_code(r0.status) << ", " << worst_error(p, r0) << "), " << r.info.iterations
+              << " iterations\n";
+  }
+  EXPECT_GE(optimal, 2) << "the class must reach optimal, not only reduced accuracy";
+}
+
+TEST(SdpHinf, EmbeddingCostCapMustBePositive) {
+  coevo::sdp::Settings st;
+  st.hsd_cost = 0.0;
+  ASSERT_TRUE(st.validate().has_value());
+  EXPECT_NE(st.validate()->find("hsd_cost"), std::string::npos);
+  EXPECT_THROW((void)coevo::sdp::solve(hinf_problem(1), st), coevo::invalid_input);
 }
 
 }  // namespace

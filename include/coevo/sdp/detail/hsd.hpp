@@ -15,6 +15,7 @@
 //
 // hsd_in<S> is defined in src/sdp/hsd.cpp for double and binary128.
 #pragma once
+#include <limits>
 #include <string>
 
 #include "coevo/sdp/detail/scalar_traits.hpp"
@@ -41,19 +42,24 @@ struct HsdOutcome {
   double best_tau = 0.0;       ///< tau there
   std::string why;             ///< why it stopped
   bool interrupted = false;    ///< Settings::callback returned false (then never accepted)
+  double work = 0.0;           ///< counted work of its iterations (Ipm<S>::iteration_work each)
+  bool work_capped = false;    ///< it stopped before an iteration that would exceed work_limit
 };
 
 /// The embedding solved in arithmetic S (double or binary128); at most st.max_iter iterations,
 /// stops on a passing pair, after 15 iterations without a 10% better checked pair, on a failed
-/// factorisation, or at st.time_limit_s (from elapsed_s). The log and callback number its
-/// iterations from first_iteration. Every block is treated as dense: meant for tiny problems.
+/// factorisation, at st.time_limit_s (from elapsed_s), or before an iteration that would take its
+/// counted work above work_limit (double-flop equivalents, the model of Ipm<S>::iteration_work: a
+/// deterministic cap). The log and callback number its iterations from first_iteration. The Schur
+/// matrix and A, A* come from the kernels of Ipm<S>; the iterates are dense per block.
 template <class S>
-HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0);
+HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0,
+                  double work_limit = std::numeric_limits<double>::infinity());
 
-extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double);
-extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double);
+extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
+extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
 #if defined(__SIZEOF_FLOAT128__)
-extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double);
+extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
 #endif
 
 }  // namespace coevo::sdp::detail

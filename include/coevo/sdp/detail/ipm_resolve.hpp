@@ -3,6 +3,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "coevo/sdp/detail/ipm.hpp"
@@ -106,6 +107,22 @@ QuadOutcome resolve_in(const Problem& p, double start_X, double start_Y, const S
     iterations += r.info.iterations;
     r.info.iterations = iterations;  // earlier attempts count too
     out.iterations = iterations;
+    if (!out.accepted && !out.interrupted) {
+      // the best checked pair over the attempts: a restart does not discard a better earlier pair
+      SolutionCheck chk;
+      const double merit = checked_tolerance_merit(p, r, st, &chk);
+      if (std::isfinite(merit) && (out.best_attempt < 0 || merit < out.best_merit)) {
+        out.best = r;
+        out.best.status = merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError;
+        out.best.info.primal_objective = chk.primal_objective;
+        out.best.info.dual_objective = chk.dual_objective;
+        out.best.info.rel_gap = chk.rel_gap;
+        out.best.info.primal_infeasibility = chk.slack_residual;
+        out.best.info.dual_infeasibility = chk.dual_equation_residual;
+        out.best_merit = merit;
+        out.best_attempt = attempt;
+      }
+    }
     out.result = std::move(r);
     // lambda_max of the last iterate (growth_* is relative to the start, X0 = start_X I)
     const double gx = static_cast<double>(w.growth_X) * start_X, gy = static_cast<double>(w.growth_Y) * start_Y;

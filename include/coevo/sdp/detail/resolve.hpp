@@ -5,9 +5,13 @@
 // resolve_in<S> is defined in detail/ipm_resolve.hpp and compiled once, in src/sdp/ipm.cpp, for
 // double, long double and binary128 (extern below); solve_in_quad_precision is resolve_in<binary128>.
 #pragma once
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "coevo/sdp/detail/scalar_traits.hpp"
+#include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/problem.hpp"
 #include "coevo/sdp/result.hpp"
 #include "coevo/sdp/settings.hpp"
@@ -22,7 +26,36 @@ struct QuadOutcome {
   int iterations = 0;
   std::string why;           ///< why it stopped (also when not accepted)
   bool interrupted = false;  ///< Settings::callback returned false (then never accepted)
+  /// The best checked pair over the attempts (issue 17 item 3), also when none passed: each
+  /// attempt's returned pair, rounded to double, checked by check_solution; the one with the
+  /// smallest worst error / tolerance (best_merit) is kept, Status::AlmostSolved when that is
+  /// <= st.reduced_factor, else Status::NumericalError, its Info numbers the checked ones. A
+  /// restart never discards an earlier attempt's better pair. Empty x when no attempt gave a
+  /// finite pair.
+  Result best;
+  double best_merit = 0.0;
+  int best_attempt = -1;  ///< 0 = the run from the given start, 1, 2 = its restarts
 };
+
+/// The worst independently checked error of the double pair (x, X, Y) of r relative to its
+/// tolerance: check_solution's slack residual, primal and dual cone violations and dual equations
+/// against st.eps_feas, its relative gap against st.eps_gap; +inf when the pair is missing or not
+/// finite. (chk, if given, receives the check.)
+inline double checked_tolerance_merit(const Problem& p, const Result& r, const Settings& st, SolutionCheck* chk = nullptr) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  if (r.x.size() != p.num_variables() || r.X.blocks.size() != p.blocks.size() || r.Y.blocks.size() != p.blocks.size() ||
+      !r.x.allFinite())
+    return inf;
+  for (std::size_t k = 0; k < p.blocks.size(); ++k)
+    if (!r.X.blocks[k].allFinite() || !r.Y.blocks[k].allFinite()) return inf;
+  const SolutionCheck c = check_solution(p, r.x, r.Y, &r.X);
+  if (chk) *chk = c;
+  const double merit = std::max({c.slack_residual / st.eps_feas, c.primal_cone_violation / st.eps_feas,
+                                 c.dual_cone_violation / st.eps_feas, c.dual_equation_residual / st.eps_feas,
+                                 c.rel_gap / st.eps_gap});
+  return std::isfinite(merit) ? merit : inf;
+}
+
 
 /// Ipm<S> with IpmPolicy::resolve() on p from X0 = start_X I, Y0 = start_Y I, x0 = 0 (HKM,
 /// Mehrotra predictor-corrector, the Schur kernels of Solver's run, all in S). Every iterate whose
@@ -33,7 +66,8 @@ struct QuadOutcome {
 /// first (IpmPolicy::strict_pass_first): the first of them with 100x margin in S ends the run, the
 /// first later iterate that fails the sign test ends it with the last one; otherwise the last
 /// passing pair is returned. A run that fails after its iterates outgrew the start tenfold is
-/// repeated (at most twice) from ten times the size reached.
+/// repeated (at most twice) from ten times the size reached; the best checked pair over those
+/// attempts is kept in QuadOutcome::best.
 /// st.max_iter bounds the iterations of all runs together; the log and st.callback number them
 /// from first_iteration and time them from elapsed_s (both: where an earlier run stopped).
 /// Throws coevo::invalid_input for an invalid problem or a start scale that is not finite and > 0.
@@ -65,5 +99,11 @@ double quad_iteration_flops(const Problem& p);
 /// Largest quad_iteration_flops that Solver::solve() re-solves in binary128: software binary128
 /// runs at ~30-50 MFlop/s, so one iteration costs <= ~15 ms (hinf2: 3.4e4 flops).
 inline constexpr double kQuadMaxIterationFlops = 5e5;
+
+/// Largest quad_iteration_flops on which Solver::solve() still runs the binary128 self-dual
+/// embedding (not the re-solve), under the cost cap Settings::hsd_cost x the double runs' counted
+/// work: the hinf sizes of SDPLIB's hinf10..15 (state dimension 4..9, m = 21..91: <= 6.2e6; one
+/// embedding iteration ~30 ms at m = 91), not the control-type LMIs of control3 and up (3e7).
+inline constexpr double kQuadAffordableFlops = 1e7;
 
 }  // namespace coevo::sdp::detail
