@@ -284,7 +284,8 @@ const Result& Solver::solve() {
   // re-solve iterations, against 19 + 175 for an auxiliary and a reduced problem whose face the
   // acceptance rule then refuses); on larger ones it runs first, before the extended-precision endgame.
   // (tiny_problem: binary128 is available and one of its iterations costs at most
-  // kQuadMaxIterationFlops; the re-solve and the self-dual embedding below run only there)
+  // kQuadMaxIterationFlops; the re-solve below runs only there, the self-dual embedding also above
+  // it under a cost cap)
   const bool tiny_problem = detail::quad_mantissa_bits() > 53 &&
                             detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops;
   const bool tiny = st.quad_precision_on_failure && tiny_problem;
@@ -457,9 +458,10 @@ const Result& Solver::solve() {
                    (resolve_best_attempt == 0 ? ", from the first start)" : ", a restart from the grown size)"),
                resolve_best_merit, resolve_best);
   }
-  // Homogeneous self-dual embedding in binary128 (issue 17 item 3, detail/hsd.hpp): on tiny problems
-  // whose runs outgrew their start tenfold (a restart ran, or the returned run grew) and still
-  // failed. Its iterates stay bounded when the optimum is approached only as x grows (tau -> 0
+  // Homogeneous self-dual embedding in binary128 (issue 17 item 3, detail/hsd.hpp): on tiny problems,
+  // and under a cost cap on those up to kQuadAffordableFlops per binary128 iteration (SDPLIB's
+  // hinf10..15 sizes, docs/sdp.md "hinf at SDPLIB's larger sizes"), whose runs outgrew their start
+  // tenfold (a restart ran, or the returned run grew) and still failed. Its iterates stay bounded when the optimum is approached only as x grows (tau -> 0
   // instead): generated ill-posed H-infinity LMIs end there with pairs that pass at 1e-8 where the
   // restarts and the re-solve stop at reduced accuracy or a numerical error (docs/sdp.md,
   // "Ill-posed hinf"). Kept only if its rounded pair passes check_solution.

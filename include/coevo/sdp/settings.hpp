@@ -62,7 +62,9 @@ struct Settings {
   /// When the method ends AlmostSolved, Stalled or NumericalError on a tiny problem (one
   /// quad-precision iteration <= 5e5 flops, e.g. m and the block sizes <= ~30), solve it again in
   /// binary128 arithmetic and keep that answer only if its pair, rounded to double, passes
-  /// check_solution at these tolerances (docs/sdp.md, "Quad precision re-solve").
+  /// check_solution at these tolerances (docs/sdp.md, "Quad precision re-solve"). When none passes,
+  /// its best checked pair over its attempts (it restarts from the size reached) is returned if
+  /// check_solution finds it better than the other runs' (the rule of hsd_on_failure below).
   bool quad_precision_on_failure = true;
   /// When the method still ends AlmostSolved, Stalled or NumericalError on such a tiny problem
   /// after its iterates outgrew their start tenfold (typically an optimum approached only as x
