@@ -73,6 +73,15 @@ struct Data {
     c = p.c.template cast<S>();
     w.build(p);
   }
+  // Counted work of one embedding iteration (double-flop equivalents): the Ipm's model of its
+  // Schur matrix and dense blocks, plus the LP blocks the embedding holds dense (~20 n^3 per block
+  // for its products, factors and step lengths; the Ipm counts them as diagonal).
+  [[nodiscard]] double iteration_work() const {
+    double f = 0.0;
+    for (std::size_t k = 0; k < sizes.size(); ++k)
+      if (diagonal[k]) f += 20.0 * std::pow(static_cast<double>(sizes[k]), 3);
+    return w.iteration_work() + ScalarTraits<S>::flop_cost * f;
+  }
   // dense blocks -> the Ipm's layout (an LP block as its diagonal column)
   void to_ipm(const Blocks<S>& B, typename Ipm<S>::BlockMatrix& out) const {
     for (std::size_t k = 0; k < sizes.size(); ++k) {
@@ -223,7 +232,7 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
         out.why = "time limit reached";
         return out;
       }
-      const double next = d.w.iteration_work();
+      const double next = d.iteration_work();
       if (out.work + next > work_limit) {
         out.work_capped = true;
         out.why = "its cost cap of " + fmt_("%.3g", work_limit) + " flops was reached (best " + fmt_("%.2g", best) +
@@ -346,10 +355,16 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
   }
 }
 
+template <class S>
+double hsd_iteration_work(const Problem& p) {
+  return Data<S>(p).iteration_work();
+}
+
 template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
 template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
 #if defined(__SIZEOF_FLOAT128__)
 template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
+template double hsd_iteration_work<binary128>(const Problem&);
 #endif
 
 }  // namespace coevo::sdp::detail

@@ -474,7 +474,12 @@ const Result& Solver::solve() {
     const bool affordable = detail::quad_mantissa_bits() > 53 &&
                             detail::quad_iteration_flops(m_impl->original) <= detail::kQuadAffordableFlops;
     const double cap = tiny_problem ? std::numeric_limits<double>::infinity() : st.hsd_cost * m_impl->work;
-    if (st.hsd_on_failure && grew && unfinished && (tiny_problem || affordable) && timer.seconds() < st.time_limit_s) {
+    // (not started under a cap that affords fewer than the iterations it typically needs, e.g. where
+    // an LP block the embedding holds dense makes each iteration expensive)
+    const bool within_cap =
+        tiny_problem || (affordable && cap >= detail::kHsdTypicalIterations *
+                                                   detail::hsd_iteration_work<detail::binary128>(m_impl->original));
+    if (st.hsd_on_failure && grew && unfinished && within_cap && timer.seconds() < st.time_limit_s) {
       Settings st2 = st;
       const std::string name = std::string(detail::ScalarTraits<detail::binary128>::name) + " self-dual embedding";
       if (st.verbose)

@@ -402,14 +402,21 @@ TEST(SdpHinf, StateDimensionSixEndsAtLeastReducedAccuracyThroughTheCappedEmbeddi
     const auto r0 = coevo::sdp::solve(p, off);
     EXPECT_TRUE(r0.status == Status::NumericalError || r0.status == Status::Stalled) << what << ": " << r0.message;
     EXPECT_LT(worst_error(p, r), worst_error(p, r0)) << what << ": " << r0.message;
-    // The cap: at a tiny hsd_cost the embedding stops before its first iteration and the answer
-    // is the double runs' (the class is not raised by a pair nobody computed).
+    // The cap: under a tiny hsd_cost the embedding is not started (it could not make the iterations
+    // it needs) and the answer is the double runs'.
     coevo::sdp::Settings capped;
     capped.hsd_cost = 1e-6;
     const auto rc = coevo::sdp::solve(p, capped);
-    EXPECT_NE(rc.message.find("cost cap"), std::string::npos) << what << ": " << rc.message;
+    EXPECT_EQ(rc.message.find("self-dual embedding"), std::string::npos) << what << ": " << rc.message;
     EXPECT_EQ(rc.status, r0.status) << what << ": " << rc.message;
     EXPECT_EQ(worst_error(p, rc), worst_error(p, r0)) << what;
+    // and hsd_in stops before an iteration that would exceed its work limit
+    const double one = coevo::sdp::detail::hsd_iteration_work<coevo::sdp::detail::binary128>(p);
+    const auto hc = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(p, st, 0, 0.0, 10.5 * one);
+    EXPECT_TRUE(hc.work_capped) << what << ": " << hc.why;
+    EXPECT_EQ(hc.iterations, 10) << what << ": " << hc.why;
+    EXPECT_LE(hc.work, 10.5 * one) << what;
+    EXPECT_NE(hc.why.find("cost cap"), std::string::npos) << what << ": " << hc.why;
     std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << ", c'x = " << r.info.primal_objective
               << ", worst checked error " << worst_error(p, r) << " (without the embedding "
               << coevo::sdp::status_code(r0.status) << ", " << worst_error(p, r0) << "), " << r.info.iterations

@@ -56,10 +56,20 @@ template <class S>
 HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0,
                   double work_limit = std::numeric_limits<double>::infinity());
 
+/// Counted work of one iteration of hsd_in<S> on p (double-flop equivalents, the model its
+/// work_limit is checked against). Defined for binary128.
+template <class S>
+double hsd_iteration_work(const Problem& p);
+
+/// Iterations the binary128 embedding typically needs on the ill-posed hinf LMIs (measured 40-75,
+/// docs/sdp.md): Solver::solve() does not start it under a cap that affords fewer.
+inline constexpr int kHsdTypicalIterations = 40;
+
 extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
 extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
 #if defined(__SIZEOF_FLOAT128__)
 extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
+extern template double hsd_iteration_work<binary128>(const Problem&);
 #endif
 
 }  // namespace coevo::sdp::detail
