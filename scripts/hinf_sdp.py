@@ -23,7 +23,11 @@ Ill-posed knobs (SDPLIB's hinf are mostly ill-posed: VSDP 2012 found no strictly
 
   python3 scripts/hinf_sdp.py write --seed 3 --singular12 -o /tmp/h3.dat-s
   python3 scripts/hinf_sdp.py table --seeds 1-4 --singular12 [--coevo build/examples/coevo-sdp]
-      # markdown rows: the reference bracket, CSDP's and coevo's status, values, distance to it
+      # markdown rows: the reference bracket, CSDP's and coevo's status, iterations, CPU seconds,
+      # values, distance to it, and the run whose pair coevo returned
+  python3 scripts/hinf_sdp.py table --n 6 --seeds 1-3 --axis --record /tmp/rows.jsonl
+      # SDPLIB's hinf10..15 have n = 4..9; --record appends one JSON line per instance (both
+      # solvers' numbers, numpy's check of each pair, coevo's message)
 
 The C++ twin for the tests is tests/unit/sdp/hinf_generator.hpp (same construction, own RNG).
 """
