@@ -1,5 +1,5 @@
 // The homogeneous self-dual embedding of detail/hsd.hpp (issue 17 item 3, docs/sdp.md "Ill-posed
-// hinf"), instantiated for double and binary128.
+// hinf"), instantiated for double, long double and binary128.
 //
 // detail/hsd.hpp must stay the first include: the binary128 std:: overloads of scalar_traits.hpp
 // have to precede <Eigen/Core>.

@@ -1,5 +1,5 @@
 // Homogeneous self-dual embedding of the SDPA pair (issue 17 item 3; docs/sdp.md, "Ill-posed hinf"):
-// a dense interior-point method on
+// an interior-point method (dense iterates, the Schur kernels of detail::Ipm) on
 //
 //   A*(x) - tau F_0 - X = 0,   A(Y) - tau c = 0,   <F_0, Y> - c'x - kappa = 0,
 //   X, Y ⪰ 0,  tau, kappa >= 0,        (A*(x) = sum_i x_i F_i,  A(Y)_i = <F_i, Y>)
@@ -13,7 +13,7 @@
 // The iterates stay bounded even when the primal optimum is at infinity (tau -> 0 instead), which
 // is why it is tried, in binary128, after the other runs of Solver::solve() failed on tiny problems.
 //
-// hsd_in<S> is defined in src/sdp/hsd.cpp for double and binary128.
+// hsd_in<S> is defined in src/sdp/hsd.cpp for double, long double and binary128.
 #pragma once
 #include <limits>
 #include <string>
