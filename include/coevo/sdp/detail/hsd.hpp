@@ -1,5 +1,5 @@
 // Homogeneous self-dual embedding of the SDPA pair (issue 17 item 3; docs/sdp.md, "Ill-posed hinf"):
-// a dense interior-point method on
+// an interior-point method (dense iterates, the Schur kernels of detail::Ipm) on
 //
 //   A*(x) - tau F_0 - X = 0,   A(Y) - tau c = 0,   <F_0, Y> - c'x - kappa = 0,
 //   X, Y ⪰ 0,  tau, kappa >= 0,        (A*(x) = sum_i x_i F_i,  A(Y)_i = <F_i, Y>)
@@ -13,8 +13,9 @@
 // The iterates stay bounded even when the primal optimum is at infinity (tau -> 0 instead), which
 // is why it is tried, in binary128, after the other runs of Solver::solve() failed on tiny problems.
 //
-// hsd_in<S> is defined in src/sdp/hsd.cpp for double and binary128.
+// hsd_in<S> is defined in src/sdp/hsd.cpp for double, long double and binary128.
 #pragma once
+#include <limits>
 #include <string>
 
 #include "coevo/sdp/detail/scalar_traits.hpp"
@@ -41,18 +42,34 @@ struct HsdOutcome {
   double best_tau = 0.0;       ///< tau there
   std::string why;             ///< why it stopped
   bool interrupted = false;    ///< Settings::callback returned false (then never accepted)
+  double work = 0.0;           ///< counted work of its iterations (Ipm<S>::iteration_work each)
+  bool work_capped = false;    ///< it stopped before an iteration that would exceed work_limit
 };
 
 /// The embedding solved in arithmetic S (double or binary128); at most st.max_iter iterations,
 /// stops on a passing pair, after 15 iterations without a 10% better checked pair, on a failed
-/// factorisation, or at st.time_limit_s (from elapsed_s). The log and callback number its
-/// iterations from first_iteration. Every block is treated as dense: meant for tiny problems.
+/// factorisation, at st.time_limit_s (from elapsed_s), or before an iteration that would take its
+/// counted work above work_limit (double-flop equivalents, the model of Ipm<S>::iteration_work: a
+/// deterministic cap). The log and callback number its iterations from first_iteration. The Schur
+/// matrix and A, A* come from the kernels of Ipm<S>; the iterates are dense per block.
 template <class S>
-HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0);
+HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0,
+                  double work_limit = std::numeric_limits<double>::infinity());
 
-extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double);
+/// Counted work of one iteration of hsd_in<S> on p (double-flop equivalents, the model its
+/// work_limit is checked against). Defined for binary128.
+template <class S>
+double hsd_iteration_work(const Problem& p);
+
+/// Iterations the binary128 embedding typically needs on the ill-posed hinf LMIs (measured 40-75,
+/// docs/sdp.md): Solver::solve() does not start it under a cap that affords fewer.
+inline constexpr int kHsdTypicalIterations = 40;
+
+extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
+extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
 #if defined(__SIZEOF_FLOAT128__)
-extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double);
+extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
+extern template double hsd_iteration_work<binary128>(const Problem&);
 #endif
 
 }  // namespace coevo::sdp::detail
