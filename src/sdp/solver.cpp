@@ -324,14 +324,39 @@ const Result& Solver::solve() {
     return false;
   };
   if (!tiny && try_facial_reduction()) return m_result;
-  // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved although its Schur
-  // matrix was already in long double (control-type LMIs larger than control3: the dual residual
-  // stalls at ~1e-8 .. 3e-7 while the gap is near 1e-8; a whole iteration in long double stalls
-  // the same way, M's rcond is below its precision) continues from its pair with the whole
-  // iteration in binary128, Ipm<binary128> with IpmPolicy::endgame(); kept only if the rounded pair
-  // passes (control-type n = 20: 1-3 iterations of ~1 s).
-  // Only where the re-solve from scratch below does not apply (one binary128 iteration above
-  // kQuadMaxIterationFlops): tiny problems keep that re-solve.
+  // The best checked iterate over all runs (issue 17 item 3): a fallback's best rounded pair that
+  // did not pass is returned when check_solution finds it better (checked_merit) than the returned
+  // run's and it does not lower the class (AlmostSolved only when each checked error is within
+  // reduced_factor x its tolerance: the accuracy claimed is the one the check proves).
+  // run: the index in runs of the fallback; which: what the pair is; merit: its worst checked
+  // error / tolerance.
+  auto adopt_best = [&](const std::string& name, std::size_t run, const std::string& which, double merit,
+                        Result& best) -> bool {
+    const Problem& p0 = m_impl->original;
+    if (best.x.size() == 0 || !(checked_merit(p0, best) < checked_merit(p0, m_result)) ||
+        (best.status != Status::AlmostSolved && m_result.status == Status::AlmostSolved))
+      return false;
+    runs[run].outcome = which.substr(0, which.find(" (")) + ": " + std::string(coevo::to_string(best.status));
+    returned = run;
+    const Status keep = best.status == Status::AlmostSolved ? Status::AlmostSolved : m_result.status;
+    const auto c = check_solution(p0, best.x, best.Y, &best.X);
+    best.message = std::string(keep == Status::AlmostSolved ? "solved to reduced accuracy" : "stopped") + " (" + name +
+                   ", " + which + ", checked: cone violations " + fmt("%.1e", c.primal_cone_violation) + " / " +
+                   fmt("%.1e", c.dual_cone_violation) + ", dual equations " + fmt("%.1e", c.dual_equation_residual) +
+                   ", relative gap " + fmt("%.1e", c.rel_gap) + ": " + fmt("%.2g", merit) +
+                   " x the tolerances; the other runs: " + m_result.message + ")";
+    best.status = keep;
+    best.info.iterations = total_iterations();
+    best.info.setup_time_s = m_result.info.setup_time_s;
+    best.info.solve_time_s = timer.seconds();
+    m_result = std::move(best);
+    return true;
+  };
+  // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved with its Schur
+  // matrix already in long double (control-type LMIs above control3: the dual residual stalls at
+  // ~1e-8 .. 3e-7, M's rcond below long double's precision) continues from its pair in binary128,
+  // Ipm<binary128> with IpmPolicy::endgame() (control-type n = 20: 1-3 iterations of ~1 s). Not on
+  // tiny problems (one binary128 iteration <= kQuadMaxIterationFlops): they take the re-solve below.
   if (st.extended_endgame && m_result.status == Status::AlmostSolved && returned_extended &&
       detail::quad_iteration_flops(m_impl->original) > detail::kQuadMaxIterationFlops &&
       total_iterations() < st.max_iter && timer.seconds() < st.time_limit_s) {
@@ -373,8 +398,11 @@ const Result& Solver::solve() {
       r3.message += " (in the " + name + "; the double run ended: " + m_result.message + ")";
       m_result = std::move(r3);
       returned = runs.size() - 1;
-    } else {
+    } else {  // (its last pair, classed by its check, by adopt_best's rule: a cost cap can stop it
+              // short of the tolerances far ahead of the double run; qap6-size relaxations: 1.7e-8 vs 1e-6)
       m_result.message += " (" + name + " did not pass: " + r3.message + ")";
+      const double merit = detail::class_by_check(m_impl->original, r3, st);
+      if (std::isfinite(merit)) adopt_best(name, runs.size() - 1, "its last pair", merit, r3);
     }
     m_result.info.iterations = total_iterations();
     m_result.info.solve_time_s = timer.seconds();
@@ -383,34 +411,6 @@ const Result& Solver::solve() {
       return m_result;
     }
   }
-  // The best checked iterate over all runs (issue 17 item 3): a fallback's best rounded pair that
-  // did not pass is returned when check_solution finds it better (checked_merit) than the returned
-  // run's and it does not lower the class (AlmostSolved only when each checked error is within
-  // reduced_factor x its tolerance: the accuracy claimed is the one the check proves).
-  // run: the index in runs of the fallback; which: what the pair is; merit: its worst checked
-  // error / tolerance.
-  auto adopt_best = [&](const std::string& name, std::size_t run, const std::string& which, double merit,
-                        Result& best) -> bool {
-    const Problem& p0 = m_impl->original;
-    if (best.x.size() == 0 || !(checked_merit(p0, best) < checked_merit(p0, m_result)) ||
-        (best.status != Status::AlmostSolved && m_result.status == Status::AlmostSolved))
-      return false;
-    runs[run].outcome = "its best rounded pair: " + std::string(coevo::to_string(best.status));
-    returned = run;
-    const Status keep = best.status == Status::AlmostSolved ? Status::AlmostSolved : m_result.status;
-    const auto c = check_solution(p0, best.x, best.Y, &best.X);
-    best.message = std::string(keep == Status::AlmostSolved ? "solved to reduced accuracy" : "stopped") + " (" + name +
-                   ", " + which + ", checked: cone violations " + fmt("%.1e", c.primal_cone_violation) + " / " +
-                   fmt("%.1e", c.dual_cone_violation) + ", dual equations " + fmt("%.1e", c.dual_equation_residual) +
-                   ", relative gap " + fmt("%.1e", c.rel_gap) + ": " + fmt("%.2g", merit) +
-                   " x the tolerances; the other runs: " + m_result.message + ")";
-    best.status = keep;
-    best.info.iterations = total_iterations();
-    best.info.setup_time_s = m_result.info.setup_time_s;
-    best.info.solve_time_s = timer.seconds();
-    m_result = std::move(best);
-    return true;
-  };
   // (the re-solve's best checked attempt, offered by adopt_best after facial reduction, which
   // looks for its exposing vector in the double runs' Y)
   Result resolve_best;

@@ -124,4 +124,40 @@ TEST(SdpQap, EndgameCostCapReturnsTheDoubleAnswer) {
   EXPECT_THROW(coevo::sdp::solve(p, bad), coevo::invalid_input);
 }
 
+// A capped binary128 endgame that stops short of the tolerances returns its last pair when the
+// independent check finds it better than the double run's (the best checked iterate over all runs):
+// qap6 size, seed 2, facial reduction off, a cap of 100 x the double runs' work: the double run
+// ends at a relative gap of ~1e-6, the endgame at ~1.7e-8 when the cap stops it.
+TEST(SdpQap, CappedEndgameReturnsItsLastPairWhenTheCheckFindsItBetter) {
+  coevo::Mat A, B;
+  coevo::test::qap_random_instance(6, 2, A, B);
+  const Problem p = coevo::test::qap_relaxation(A, B);
+  const double ref = coevo::sdp::solve(coevo::test::qap_relaxation_reduced(p, 6)).info.dual_objective;
+  Settings off;
+  off.extended_endgame = false;
+  off.facial_reduction = coevo::sdp::FacialReduction::Off;
+  const auto r0 = coevo::sdp::solve(p, off);
+  ASSERT_EQ(r0.status, Status::AlmostSolved) << r0.message;  // the instance this test is about
+  Settings capped;
+  capped.facial_reduction = coevo::sdp::FacialReduction::Off;
+  capped.extended_endgame_cost = 100.0;
+  capped.extended_endgame_max_iter = 60;
+  const auto r1 = coevo::sdp::solve(p, capped);
+  ASSERT_EQ(r1.status, Status::AlmostSolved) << r1.message;
+  EXPECT_NE(r1.message.find("binary128 endgame, its last pair"), std::string::npos) << r1.message;
+  EXPECT_NE(r1.message.find("cost cap"), std::string::npos) << r1.message;
+  // the claimed numbers are the check's, and the pair is better than the double run's by the check
+  const auto c0 = coevo::sdp::check_solution(p, r0.x, r0.Y, &r0.X);
+  const auto c1 = coevo::sdp::check_solution(p, r1.x, r1.Y, &r1.X);
+  EXPECT_EQ(r1.info.rel_gap, c1.rel_gap);
+  EXPECT_EQ(r1.info.dual_objective, c1.dual_objective);
+  EXPECT_LT(c1.rel_gap, 0.1 * c0.rel_gap);
+  EXPECT_LE(c1.rel_gap, capped.reduced_factor * capped.eps_gap);
+  EXPECT_LE(c1.dual_equation_residual, capped.eps_feas);
+  EXPECT_GE(c1.min_lambda_Y, 0.0);
+  // and closer to the facially reduced problem's value (an independent reference)
+  EXPECT_LT(std::abs(c1.dual_objective - ref), std::abs(c0.dual_objective - ref));
+  EXPECT_GT(r1.info.iterations, r0.info.iterations);
+}
+
 }  // namespace

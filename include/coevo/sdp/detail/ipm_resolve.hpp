@@ -109,16 +109,10 @@ QuadOutcome resolve_in(const Problem& p, double start_X, double start_Y, const S
     out.iterations = iterations;
     if (!out.accepted && !out.interrupted) {
       // the best checked pair over the attempts: a restart does not discard a better earlier pair
-      SolutionCheck chk;
-      const double merit = checked_tolerance_merit(p, r, st, &chk);
+      Result classed = r;
+      const double merit = class_by_check(p, classed, st);
       if (std::isfinite(merit) && (out.best_attempt < 0 || merit < out.best_merit)) {
-        out.best = r;
-        out.best.status = merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError;
-        out.best.info.primal_objective = chk.primal_objective;
-        out.best.info.dual_objective = chk.dual_objective;
-        out.best.info.rel_gap = chk.rel_gap;
-        out.best.info.primal_infeasibility = chk.slack_residual;
-        out.best.info.dual_infeasibility = chk.dual_equation_residual;
+        out.best = std::move(classed);
         out.best_merit = merit;
         out.best_attempt = attempt;
       }

@@ -56,6 +56,23 @@ inline double checked_tolerance_merit(const Problem& p, const Result& r, const S
   return std::isfinite(merit) ? merit : inf;
 }
 
+/// A pair that did not pass, classed by its check (the accuracy claimed is the one the check
+/// proves): Status::AlmostSolved when checked_tolerance_merit <= st.reduced_factor, else
+/// Status::NumericalError; r's objectives, gap and infeasibilities become the checked ones.
+/// Returns the merit (+inf, r unchanged, when the pair is missing or not finite).
+inline double class_by_check(const Problem& p, Result& r, const Settings& st) {
+  SolutionCheck chk;
+  const double merit = checked_tolerance_merit(p, r, st, &chk);
+  if (!std::isfinite(merit)) return merit;
+  r.status = merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError;
+  r.info.primal_objective = chk.primal_objective;
+  r.info.dual_objective = chk.dual_objective;
+  r.info.rel_gap = chk.rel_gap;
+  r.info.primal_infeasibility = chk.slack_residual;
+  r.info.dual_infeasibility = chk.dual_equation_residual;
+  return merit;
+}
+
 
 /// Ipm<S> with IpmPolicy::resolve() on p from X0 = start_X I, Y0 = start_Y I, x0 = 0 (HKM,
 /// Mehrotra predictor-corrector, the Schur kernels of Solver's run, all in S). Every iterate whose
