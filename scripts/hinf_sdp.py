@@ -277,6 +277,8 @@ def main():
     ap.add_argument("--dir", default=None, help="table: keep the SDPA files here")
     ap.add_argument("--coevo", default="build/examples/coevo-sdp")
     ap.add_argument("--record", default=None, help="table: append one JSON line per instance to this file")
+    ap.add_argument("--no-reference", action="store_true",
+                    help="table: skip the bounded versions (no bracket; for timing runs)")
     for k in ("n", "m1", "m2", "p1", "p2"):
         ap.add_argument("--" + k, type=int, default=3 if k == "n" else 1)
     for k in ("singular12", "singular21", "axis"):
@@ -308,7 +310,7 @@ def main():
         # its value; U(M) decreases to it as M grows (docs/sdp.md). The bracket uses the largest
         # two consecutive M (1e4, 1e5, 1e6) whose U are finite and decreasing.
         U = {}
-        for M in (1e4, 1e5, 1e6):
+        for M in (() if a.no_reference else (1e4, 1e5, 1e6)):
             bpath = os.path.join(d, f"hinf_{tag}_s{s}_box{M:g}.dat-s")
             write_sdpa(bpath, c, blocks, F, box=M)
             cands = []
@@ -322,7 +324,7 @@ def main():
             U[M] = min(cands) if cands else float("nan")
         lo = hi = float("nan")
         for M1, M2 in ((1e5, 1e6), (1e4, 1e5)):
-            if U[M2] <= U[M1]:
+            if M1 in U and M2 in U and U[M2] <= U[M1]:
                 lo, hi = U[M2] - (U[M1] - U[M2]), U[M2]
                 break
         scale = 1 + abs(hi)
