@@ -131,32 +131,79 @@ double max_step(const std::vector<Eigen::LLT<MatS<S>>>& llt, const Blocks<S>& dV
   return alpha;
 }
 
-}  // namespace
-
+// The iterate of the embedding in arithmetic S.
 template <class S>
-HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, double elapsed_s, double work_limit) {
-  p.validate();
+struct State {
+  VecS<S> x;
+  Blocks<S> X, Y;
+  S tau = 1, kappa = 1;
+};
+
+template <class T, class S>
+State<T> widen(const State<S>& z) {
+  State<T> w;
+  w.x = z.x.template cast<T>();
+  for (const auto& B : z.X) w.X.push_back(B.template cast<T>());
+  for (const auto& B : z.Y) w.Y.push_back(B.template cast<T>());
+  w.tau = T(z.tau);
+  w.kappa = T(z.kappa);
+  return w;
+}
+
+// The bookkeeping of one hsd_in call, shared by its stages.
+struct Run {
+  Run(const Problem& p_, const Settings& st_, HsdOutcome& out_, int first, double elapsed, double limit)
+      : p(p_), st(st_), out(out_), first_iteration(first), elapsed_s(elapsed), work_limit(limit) {}
+  const Problem& p;
+  const Settings& st;
+  HsdOutcome& out;
+  int first_iteration;
+  double elapsed_s;
+  double work_limit;
   Timer timer;
-  HsdOutcome out;
-  Data<S> d(p);
+  int it = 0;                     // embedding iteration, over all stages
+  double best = std::numeric_limits<double>::infinity();
+  int best_at = 0;                // the last iteration whose pair was 10% better than the best before
+  std::vector<double> best_hist;  // best merit after the check of iteration i
+  std::string stages;             // "double 18, long double 9, binary128 25"
+  int stage_start = 0;
+};
+
+enum class StageEnd { Next, Done };
+
+// One stage of the embedding in arithmetic S, from z. Every iteration checks its rounded pair first
+// (unless checked_first: the previous stage checked this iterate). Before the last stage it returns
+// Next, z the current iterate, when S no longer resolves the Newton direction (its relative
+// residual above kHsdStageSwitchError) or fails (a lost factorisation, no step, no progress);
+// Done when the run stopped (out filled).
+template <class S>
+StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_first) {
+  const Problem& p = r.p;
+  const Settings& st = r.st;
+  HsdOutcome& out = r.out;
   const std::size_t nb = d.sizes.size();
   const Index m = d.m;
-  VecS<S> x = VecS<S>::Zero(m);
-  Blocks<S> X, Y;
-  for (Index s : d.sizes) {
-    X.push_back(MatS<S>::Identity(s, s));
-    Y.push_back(MatS<S>::Identity(s, s));
-  }
-  S tau = 1, kappa = 1;
+  VecS<S>& x = z.x;
+  Blocks<S>& X = z.X;
+  Blocks<S>& Y = z.Y;
+  S& tau = z.tau;
+  S& kappa = z.kappa;
   const S nn = S(static_cast<double>(d.n + 1));
-  double best = std::numeric_limits<double>::infinity();
-  int best_at = 0;
   const Blocks<S>& F0 = d.F0;
-  for (int it = 0;; ++it) {
+  auto end_stage = [&](StageEnd e) {
+    if (!r.stages.empty()) r.stages += ", ";
+    r.stages += std::string(ScalarTraits<S>::name) + " " + std::to_string(r.it - r.stage_start);
+    r.stage_start = r.it;
+    if (e == StageEnd::Next) r.best_at = r.it;  // (the next stage gets its own 15 iterations)
+    return e;
+  };
+  for (bool check = !checked_first;; ++r.it, check = true) {
+    const int it = r.it;
     out.iterations = it;
     out.last_tau = static_cast<double>(tau);
-    // (x, Y) / tau rounded to double and checked independently (certificate.hpp)
-    {
+    const S mu = (dot(X, Y) + tau * kappa) / nn;
+    if (check) {
+      // (x, Y) / tau rounded to double and checked independently (certificate.hpp)
       const Vec xd = (x / tau).template cast<double>();
       BlockMatrix Yd = BlockMatrix::zeros(p.blocks);
       for (std::size_t k = 0; k < nb; ++k) {
@@ -168,14 +215,14 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
       const double merit = std::max({chk.primal_cone_violation / st.eps_feas, chk.dual_cone_violation / st.eps_feas,
                                      chk.dual_equation_residual / st.eps_feas, chk.rel_gap / st.eps_gap});
       IterationInfo ii;
-      ii.iteration = first_iteration + it;
+      ii.iteration = r.first_iteration + it;
       ii.primal_objective = chk.primal_objective;
       ii.dual_objective = chk.dual_objective;
       ii.rel_gap = chk.rel_gap;
       ii.primal_infeasibility = chk.primal_cone_violation;
       ii.dual_infeasibility = chk.dual_equation_residual;
-      ii.mu = static_cast<double>((dot(X, Y) + tau * kappa) / nn);
-      ii.time_s = elapsed_s + timer.seconds();
+      ii.mu = static_cast<double>(mu);
+      ii.time_s = r.elapsed_s + r.timer.seconds();
       if (st.verbose) {
         char line[200];
         std::snprintf(line, sizeof line, "%3d %+.7e %+.7e %9.2e %9.2e %9.2e %9.2e tau %8.2e kappa %8.2e\n",
@@ -186,76 +233,89 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
       if (st.callback && !st.callback(ii)) {
         out.interrupted = true;
         out.why = "stopped by the callback at iteration " + std::to_string(ii.iteration);
-        return out;
+        return end_stage(StageEnd::Done);
       }
       // the rounded pair as a Result with the checked numbers
       auto as_result = [&](Status s) {
-        Result r;
-        r.status = s;
-        r.x = xd;
-        r.X = primal_slack(p, xd);
-        r.Y = Yd;
-        r.info.iterations = it;
-        r.info.primal_objective = chk.primal_objective;
-        r.info.dual_objective = chk.dual_objective;
-        r.info.rel_gap = chk.rel_gap;
-        r.info.primal_infeasibility = chk.primal_cone_violation;
-        r.info.dual_infeasibility = chk.dual_equation_residual;
-        r.info.mu = ii.mu;
-        return r;
+        Result res;
+        res.status = s;
+        res.x = xd;
+        res.X = primal_slack(p, xd);
+        res.Y = Yd;
+        res.info.iterations = it;
+        res.info.primal_objective = chk.primal_objective;
+        res.info.dual_objective = chk.dual_objective;
+        res.info.rel_gap = chk.rel_gap;
+        res.info.primal_infeasibility = chk.primal_cone_violation;
+        res.info.dual_infeasibility = chk.dual_equation_residual;
+        res.info.mu = ii.mu;
+        return res;
       };
-      if (std::isfinite(merit) && merit < best) {
-        if (merit < 0.9 * best) best_at = it;
-        best = merit;
+      if (std::isfinite(merit) && merit < r.best) {
+        if (merit < 0.9 * r.best) r.best_at = it;
+        r.best = merit;
         out.best_merit = merit;
         out.best = as_result(merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError);
         out.best_iteration = it;
         out.best_tau = out.last_tau;
       }
+      r.best_hist.push_back(r.best);
       if (merit <= 1.0) {  // (cone violations, dual equations and gap within the tolerances)
         out.result = as_result(Status::Solved);
         out.accepted = true;
         out.why = "tolerances met by the rounded pair (x, Y) / tau of embedding iteration " + std::to_string(it) +
                   " (tau = " + fmt_("%.2e", out.last_tau) + ")";
-        return out;
+        return end_stage(StageEnd::Done);
       }
       if (it >= st.max_iter) {
         out.why = "iteration limit " + std::to_string(st.max_iter) + " reached";
-        return out;
+        return end_stage(StageEnd::Done);
       }
-      if (it - best_at >= 15) {
-        out.why = "no 10% progress of the checked rounded pair in 15 iterations (best " + fmt_("%.2g", best) +
-                  " x the tolerances, tau = " + fmt_("%.2e", out.last_tau) + ")";
-        return out;
-      }
-      if (elapsed_s + timer.seconds() >= st.time_limit_s) {
-        out.why = "time limit reached";
-        return out;
-      }
-      const double next = d.iteration_work();
-      if (out.work + next > work_limit) {
-        out.work_capped = true;
-        out.why = "its cost cap of " + fmt_("%.3g", work_limit) + " flops was reached (best " + fmt_("%.2g", best) +
-                  " x the tolerances)";
-        return out;
-      }
-      out.work += next;
     }
+    if (it - r.best_at >= 15) {
+      if (!last) return end_stage(StageEnd::Next);
+      out.why = "no 10% progress of the checked rounded pair in 15 iterations (best " + fmt_("%.2g", r.best) +
+                " x the tolerances, tau = " + fmt_("%.2e", out.last_tau) + ")";
+      return end_stage(StageEnd::Done);
+    }
+    if (r.elapsed_s + r.timer.seconds() >= st.time_limit_s) {
+      out.why = "time limit reached";
+      return end_stage(StageEnd::Done);
+    }
+    // The cost cap: beyond work_limit only while the best checked pair improves by
+    // kHsdProgressFactor over kHsdProgressWindow iterations, and never beyond kHsdHardCap x it.
+    const double next = d.iteration_work();
+    if (out.work + next > r.work_limit) {
+      const auto h = r.best_hist.size();
+      const bool progressing = h > static_cast<std::size_t>(kHsdProgressWindow) &&
+                               r.best_hist[h - 1] * kHsdProgressFactor <= r.best_hist[h - 1 - kHsdProgressWindow];
+      if (!progressing || out.work + next > kHsdHardCap * r.work_limit) {
+        out.work_capped = true;
+        out.why = "its cost cap of " + fmt_("%.3g", r.work_limit) + " flops was reached (" +
+                  (progressing ? "the hard cap " + fmt_("%g", kHsdHardCap) + " x" : std::string("no longer progressing")) +
+                  "; best " + fmt_("%.2g", r.best) + " x the tolerances)";
+        return end_stage(StageEnd::Done);
+      }
+      out.beyond_cap = true;
+    }
+    out.work += next;
     // Factorisations and the Schur matrix M_ij = <F_i, X^-1 F_j Y>.
     std::vector<Eigen::LLT<MatS<S>>> lx(nb), ly(nb);
     Blocks<S> Xi(nb);
+    auto fail = [&](const std::string& why) {
+      if (!last) return end_stage(StageEnd::Next);  // (the next stage, wider, from this iterate)
+      out.why = why;
+      return end_stage(StageEnd::Done);
+    };
     for (std::size_t k = 0; k < nb; ++k) {
       lx[k].compute(X[k]);
       ly[k].compute(Y[k]);
-      if (lx[k].info() != Eigen::Success || ly[k].info() != Eigen::Success) {
-        out.why = "an iterate lost positive definiteness at embedding iteration " + std::to_string(it);
-        return out;
-      }
+      if (lx[k].info() != Eigen::Success || ly[k].info() != Eigen::Success)
+        return fail("an iterate lost positive definiteness at embedding iteration " + std::to_string(it));
       Xi[k] = MatS<S>::Identity(d.sizes[k], d.sizes[k]);
       lx[k].solveInPlace(Xi[k]);
       Xi[k] = sym<S>(Xi[k]);
     }
-    const S mu = (dot(X, Y) + tau * kappa) / nn;
     Blocks<S> Rp = d.lin(x);
     for (std::size_t k = 0; k < nb; ++k) Rp[k] -= tau * F0[k] + X[k];
     const VecS<S> Rd = d.adj(Y) - tau * d.c;
@@ -271,10 +331,8 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
       S shift = S(1e-30) * (S(1) + M.diagonal().maxCoeff());
       for (int t = 0; t < 20 && lm.info() != Eigen::Success; ++t, shift *= S(100))
         lm.compute(M + shift * MatS<S>::Identity(m, m));
-      if (lm.info() != Eigen::Success) {
-        out.why = "the Schur matrix could not be factored at embedding iteration " + std::to_string(it);
-        return out;
-      }
+      if (lm.info() != Eigen::Success)
+        return fail("the Schur matrix could not be factored at embedding iteration " + std::to_string(it));
     }
     const VecS<S> q = lm.solve(a - d.c);
     struct Dir {
@@ -296,23 +354,23 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
       const S kt = sigma * mu - tau * kappa - corr_tk;
       const S num = -eta * Rg - b0 + a.dot(pv) + eta * t0 + d.c.dot(pv) + kt / tau;
       const S den = -a.dot(q) + s0 - d.c.dot(q) + kappa / tau;
-      Dir r;
-      r.dtau = num / den;
-      r.dx = pv + r.dtau * q;
-      r.dX = d.lin(r.dx);
-      r.dY.resize(nb);
+      Dir dr;
+      dr.dtau = num / den;
+      dr.dx = pv + dr.dtau * q;
+      dr.dX = d.lin(dr.dx);
+      dr.dY.resize(nb);
       for (std::size_t k = 0; k < nb; ++k) {
-        r.dX[k] += eta * Rp[k] - r.dtau * F0[k];
-        r.dX[k] = sym<S>(r.dX[k]);
-        r.dY[k] = T[k] - sym<S>(Xi[k] * r.dX[k] * Y[k]);
+        dr.dX[k] += eta * Rp[k] - dr.dtau * F0[k];
+        dr.dX[k] = sym<S>(dr.dX[k]);
+        dr.dY[k] = T[k] - sym<S>(Xi[k] * dr.dX[k] * Y[k]);
       }
-      r.dkappa = (kt - kappa * r.dtau) / tau;
-      return r;
+      dr.dkappa = (kt - kappa * dr.dtau) / tau;
+      return dr;
     };
-    auto step_length = [&](const Dir& r) {
-      double al = std::min(max_step<S>(lx, r.dX), max_step<S>(ly, r.dY));
-      if (r.dtau < 0) al = std::min(al, static_cast<double>(-tau / r.dtau));
-      if (r.dkappa < 0) al = std::min(al, static_cast<double>(-kappa / r.dkappa));
+    auto step_length = [&](const Dir& dr) {
+      double al = std::min(max_step<S>(lx, dr.dX), max_step<S>(ly, dr.dY));
+      if (dr.dtau < 0) al = std::min(al, static_cast<double>(-tau / dr.dtau));
+      if (dr.dkappa < 0) al = std::min(al, static_cast<double>(-kappa / dr.dkappa));
       return al;
     };
     const Dir pred = direction(S(0), S(1), nullptr, S(0));
@@ -328,6 +386,15 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
     Blocks<S> corr(nb);
     for (std::size_t k = 0; k < nb; ++k) corr[k] = sym<S>(Xi[k] * pred.dX[k] * pred.dY[k]);
     const Dir dir = direction(sigma, S(1) - sigma, &corr, pred.dtau * pred.dkappa);
+    // Before the last stage: the relative residual of the direction in the linearised dual
+    // equations, |A(dY) - dtau c + eta Rd| / (|A(dY)| + |dtau c| + |eta Rd|); where it exceeds
+    // kStageSwitchError the arithmetic S no longer resolves the step: hand the iterate on.
+    if (!last) {
+      const VecS<S> ady = d.adj(dir.dY);
+      const VecS<S> eRd = (S(1) - sigma) * Rd;
+      const S e = (ady - dir.dtau * d.c + eRd).norm() / (ady.norm() + std::abs(dir.dtau) * d.c.norm() + eRd.norm());
+      if (!(static_cast<double>(e) <= kHsdStageSwitchError)) return end_stage(StageEnd::Next);
+    }
     S al = S(std::min(1.0, st.step_to_boundary * step_length(dir)));
     // take the step; shorten it if rounding made an iterate indefinite
     for (int t = 0;; ++t) {
@@ -346,13 +413,69 @@ HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, dou
         kappa += al * dir.dkappa;
         break;
       }
-      if (t == 5) {
-        out.why = "no step keeps the iterate positive definite at embedding iteration " + std::to_string(it);
-        return out;
-      }
+      if (t == 5) return fail("no step keeps the iterate positive definite at embedding iteration " + std::to_string(it));
       al /= S(2);
     }
   }
+}
+
+// The stages and the cap into out.why.
+void finish(Run& r) {
+  r.out.stages = r.stages;
+  r.out.why += " (iterations: " + r.stages;
+  if (r.out.beyond_cap)
+    r.out.why += "; continued past its cost cap of " + fmt_("%.3g", r.work_limit) + " flops while its best pair improved";
+  r.out.why += ")";
+}
+
+}  // namespace
+
+template <class S>
+HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration, double elapsed_s, double work_limit,
+                  bool staged) {
+  p.validate();
+  HsdOutcome out;
+  Run r(p, st, out, first_iteration, elapsed_s, work_limit);
+  State<S> z;
+  bool checked = false;
+  // (the staged start: double, then long double, each while it resolves the direction, then S)
+  if (staged && ScalarTraits<S>::digits > ScalarTraits<double>::digits) {
+    Data<double> dd(p);
+    State<double> zd;
+    zd.x = Vec::Zero(dd.m);
+    for (Index s : dd.sizes) {
+      zd.X.push_back(Eigen::MatrixXd::Identity(s, s));
+      zd.Y.push_back(Eigen::MatrixXd::Identity(s, s));
+    }
+    if (run_stage<double>(r, dd, zd, false, false) == StageEnd::Done) {
+      finish(r);
+      return out;
+    }
+    checked = true;
+    if constexpr (ScalarTraits<S>::digits > ScalarTraits<long double>::digits) {
+      Data<long double> dl(p);
+      State<long double> zl = widen<long double>(zd);
+      if (st.verbose) coevo::log_stream(st.log) << "    (embedding: continuing in long double)\n";
+      if (run_stage<long double>(r, dl, zl, false, true) == StageEnd::Done) {
+        finish(r);
+        return out;
+      }
+      z = widen<S>(zl);
+    } else {
+      z = widen<S>(zd);
+    }
+    if (st.verbose) coevo::log_stream(st.log) << "    (embedding: continuing in " << ScalarTraits<S>::name << ")\n";
+  } else {
+    z.x = VecS<S>::Zero(p.num_variables());
+    for (const auto& b : p.blocks) {
+      z.X.push_back(MatS<S>::Identity(b.size, b.size));
+      z.Y.push_back(MatS<S>::Identity(b.size, b.size));
+    }
+  }
+  Data<S> d(p);
+  run_stage<S>(r, d, z, true, checked);
+  finish(r);
+  return out;
 }
 
 template <class S>
@@ -360,10 +483,10 @@ double hsd_iteration_work(const Problem& p) {
   return Data<S>(p).iteration_work();
 }
 
-template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
-template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
+template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double, bool);
+template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double, bool);
 #if defined(__SIZEOF_FLOAT128__)
-template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
+template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double, bool);
 template double hsd_iteration_work<binary128>(const Problem&);
 #endif
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <string>
 
 #include "coevo/sdp/certificate.hpp"
@@ -410,12 +411,15 @@ TEST(SdpHinf, StateDimensionSixEndsAtLeastReducedAccuracyThroughTheCappedEmbeddi
     EXPECT_EQ(rc.message.find("self-dual embedding"), std::string::npos) << what << ": " << rc.message;
     EXPECT_EQ(rc.status, r0.status) << what << ": " << rc.message;
     EXPECT_EQ(worst_error(p, rc), worst_error(p, r0)) << what;
-    // and hsd_in stops before an iteration that would exceed its work limit
+    // and hsd_in (all in binary128, unstaged) stops at its cost cap: past it only while its best
+    // checked pair improves (kHsdProgressFactor per kHsdProgressWindow iterations), never past
+    // kHsdHardCap x it
     const double one = coevo::sdp::detail::hsd_iteration_work<coevo::sdp::detail::binary128>(p);
-    const auto hc = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(p, st, 0, 0.0, 10.5 * one);
+    const auto hc = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(p, st, 0, 0.0, 10.5 * one, false);
     EXPECT_TRUE(hc.work_capped) << what << ": " << hc.why;
-    EXPECT_EQ(hc.iterations, 10) << what << ": " << hc.why;
-    EXPECT_LE(hc.work, 10.5 * one) << what;
+    EXPECT_GE(hc.iterations, 10) << what << ": " << hc.why;
+    EXPECT_EQ(hc.beyond_cap, hc.iterations > 10) << what << ": " << hc.why;
+    EXPECT_LE(hc.work, coevo::sdp::detail::kHsdHardCap * 10.5 * one) << what;
     EXPECT_NE(hc.why.find("cost cap"), std::string::npos) << what << ": " << hc.why;
     std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << ", c'x = " << r.info.primal_objective
               << ", worst checked error " << worst_error(p, r) << " (without the embedding "
@@ -423,6 +427,96 @@ TEST(SdpHinf, StateDimensionSixEndsAtLeastReducedAccuracyThroughTheCappedEmbeddi
               << " iterations\n";
   }
   EXPECT_GE(optimal, 2) << "the class must reach optimal, not only reduced accuracy";
+}
+
+// The staged embedding (session 13, docs/sdp.md "hinf: the last instances"): hsd_in<binary128>
+// runs its first iterations in double and long double, switching where the direction's relative
+// residual exceeds kHsdStageSwitchError, and then continues in binary128. On ill-posed n = 3 plants
+// (D12 = 0, D21 = 0; every one passes unstaged) each still ends with a pair the independent check
+// passes at 1e-8 whose value lies in the bracket of the bounded versions, at less counted work
+// (measured 3x less CPU on 40 n = 3 plants, 1.7x on 43 n = 6 plants), with one check (and one
+// callback) per iteration over the stages.
+TEST(SdpHinf, StagedEmbeddingStartsInDoubleAndKeepsTheChecks) {
+  int fewer = 0;
+  for (int kind = 0; kind < 2; ++kind)
+    for (unsigned seed : {1u, 2u, 3u}) {
+      HinfOptions o;
+      o.singular12 = kind == 0;
+      o.singular21 = kind == 1;
+      const std::string what = std::string(kind == 0 ? "D12 = 0" : "D21 = 0") + ", seed " + std::to_string(seed);
+      const Problem p = hinf_problem(seed, o);
+      coevo::sdp::Settings st;
+      int calls = 0, last = -1;
+      bool contiguous = true;
+      st.callback = [&](const coevo::sdp::IterationInfo& ii) {
+        contiguous = contiguous && ii.iteration == last + 1;
+        last = ii.iteration;
+        ++calls;
+        return true;
+      };
+      const auto hs = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(p, st);
+      EXPECT_TRUE(contiguous) << what << ": one check per iteration, numbered on over the stages";
+      EXPECT_EQ(calls, hs.iterations + 1) << what;
+      EXPECT_EQ(hs.stages.rfind("double ", 0), 0u) << what << ": " << hs.stages;
+      st.callback = nullptr;
+      const auto hu = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(
+          p, st, 0, 0.0, std::numeric_limits<double>::infinity(), false);
+      EXPECT_EQ(hu.stages, "binary128 " + std::to_string(hu.iterations)) << what;
+      ASSERT_TRUE(hu.accepted) << what << ": " << hu.why;
+      ASSERT_TRUE(hs.accepted) << what << ": " << hs.why;
+      EXPECT_TRUE(passes(p, hs.result, 1e-8)) << what;
+      const Bracket br = reference(p, seed, o);
+      const double slack = 1e-8 * (1 + std::abs(br.hi));
+      for (double v : {hs.result.info.primal_objective, hs.result.info.dual_objective}) {
+        EXPECT_GE(v, br.lo - slack) << what;
+        EXPECT_LE(v, br.hi + slack) << what;
+      }
+      EXPECT_LT(hs.work, hu.work) << what << ": " << hs.stages;
+      if (hs.work < 0.5 * hu.work) ++fewer;
+      std::cout << "[ info ] " << what << ": staged " << hs.stages << ", counted work " << hs.work << " against "
+                << hu.work << " in binary128 alone; c'x " << hs.result.info.primal_objective << " / "
+                << hu.result.info.primal_objective << "\n";
+    }
+  EXPECT_GE(fewer, 3) << "the staged start must save at least half the work on most";
+}
+
+// The embedding's progress-based cost cap (session 13): past work_limit it continues only while
+// its best checked merit falls kHsdProgressFactor-fold per kHsdProgressWindow iterations. On a plant
+// where it never passes (axis, n = 3: it stalls near 40 x the tolerances), a cap placed 6 iterations
+// after the last improvement stops it there, "no longer progressing", with the same best pair; caps
+// early in its fast phase let it continue (at most to kHsdHardCap x the cap), and each stop says why.
+TEST(SdpHinf, EmbeddingsCostCapFollowsItsProgress) {
+  HinfOptions o;
+  o.axis = true;
+  const Problem p = hinf_problem(3, o);
+  const coevo::sdp::Settings st;
+  namespace d = coevo::sdp::detail;
+  const double one = d::hsd_iteration_work<d::binary128>(p);
+  const auto hu = d::hsd_in<d::binary128>(p, st, 0, 0.0, std::numeric_limits<double>::infinity(), false);
+  ASSERT_FALSE(hu.accepted) << hu.why;
+  ASSERT_FALSE(hu.work_capped) << hu.why;
+  ASSERT_GE(hu.best_iteration, d::kHsdProgressWindow) << hu.why;
+  const int b = hu.best_iteration;
+  ASSERT_GE(hu.iterations, b + 7) << "the stall window follows the best pair: " << hu.why;
+  const auto hs = d::hsd_in<d::binary128>(p, st, 0, 0.0, (b + 6.5) * one, false);
+  EXPECT_TRUE(hs.work_capped) << hs.why;
+  EXPECT_EQ(hs.iterations, b + 6) << hs.why;
+  EXPECT_NE(hs.why.find("no longer progressing"), std::string::npos) << hs.why;
+  EXPECT_EQ(hs.best_merit, hu.best_merit) << "the same best pair";
+  EXPECT_EQ(hs.best_iteration, b);
+  int continued = 0;
+  for (double k : {6.5, 10.5, 15.5}) {
+    const auto hk = d::hsd_in<d::binary128>(p, st, 0, 0.0, k * one, false);
+    EXPECT_TRUE(hk.work_capped) << k << ": " << hk.why;
+    EXPECT_LE(hk.work, d::kHsdHardCap * k * one * (1 + 1e-12)) << k;
+    EXPECT_EQ(hk.beyond_cap, hk.work > k * one) << k << ": " << hk.why;
+    if (hk.beyond_cap) {
+      ++continued;
+      EXPECT_NE(hk.why.find("continued past its cost cap"), std::string::npos) << hk.why;
+      EXPECT_LE(hk.best_merit, hu.best_merit * 1e6) << k;
+    }
+  }
+  EXPECT_GE(continued, 1) << "the class: a cap that falls while the best pair is still improving";
 }
 
 TEST(SdpHinf, EmbeddingCostCapMustBePositive) {

@@ -11,7 +11,9 @@
 // check_solution at the tolerances (X recomputed from x: its and Y's cone violations, the dual
 // equations and the objective gap within them).
 // The iterates stay bounded even when the primal optimum is at infinity (tau -> 0 instead), which
-// is why it is tried, in binary128, after the other runs of Solver::solve() failed on tiny problems.
+// is why it is tried, in binary128, after the other runs of Solver::solve() failed on tiny problems
+// (and under a cost cap on larger ones); its first iterations run in double and long double
+// (staged, hsd_in), where they follow binary128's to 3-4 digits.
 //
 // hsd_in<S> is defined in src/sdp/hsd.cpp for double, long double and binary128.
 #pragma once
@@ -43,18 +45,27 @@ struct HsdOutcome {
   std::string why;             ///< why it stopped
   bool interrupted = false;    ///< Settings::callback returned false (then never accepted)
   double work = 0.0;           ///< counted work of its iterations (Ipm<S>::iteration_work each)
-  bool work_capped = false;    ///< it stopped before an iteration that would exceed work_limit
+  bool work_capped = false;    ///< it stopped at its cost cap (see hsd_in)
+  bool beyond_cap = false;     ///< it made iterations beyond work_limit because it was still progressing
+  std::string stages;          ///< the arithmetic of its iterations, e.g. "double 17, long double 8, binary128 26"
 };
 
-/// The embedding solved in arithmetic S (double or binary128); at most st.max_iter iterations,
-/// stops on a passing pair, after 15 iterations without a 10% better checked pair, on a failed
-/// factorisation, at st.time_limit_s (from elapsed_s), or before an iteration that would take its
-/// counted work above work_limit (double-flop equivalents, the model of Ipm<S>::iteration_work: a
-/// deterministic cap). The log and callback number its iterations from first_iteration. The Schur
-/// matrix and A, A* come from the kernels of Ipm<S>; the iterates are dense per block.
+/// The embedding solved in arithmetic S (double, long double or binary128); at most st.max_iter
+/// iterations, stops on a passing pair, after 15 iterations without a 10% better checked pair, on a
+/// failed factorisation, at st.time_limit_s (from elapsed_s), or at its cost cap: before an
+/// iteration that would take its counted work above work_limit (double-flop equivalents, the model
+/// of Ipm<S>::iteration_work: deterministic) unless its best checked merit fell by
+/// kHsdProgressFactor over the last kHsdProgressWindow iterations, and in any case before
+/// kHsdHardCap x work_limit (a progress-based cap: docs/sdp.md, "hinf: the last instances").
+/// staged (S wider than double): the first iterations run in double and then long double, each
+/// while the relative residual of its Newton direction in the linearised dual equations stays
+/// within kHsdStageSwitchError (and it does not fail), the iterate then widened and continued in S;
+/// one sequence of iterations, one check per iteration. The log and callback number
+/// its iterations from first_iteration. The Schur matrix and A, A* come from the kernels of Ipm<S>;
+/// the iterates are dense per block.
 template <class S>
 HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0,
-                  double work_limit = std::numeric_limits<double>::infinity());
+                  double work_limit = std::numeric_limits<double>::infinity(), bool staged = true);
 
 /// Counted work of one iteration of hsd_in<S> on p (double-flop equivalents, the model its
 /// work_limit is checked against). Defined for binary128.
@@ -65,10 +76,22 @@ double hsd_iteration_work(const Problem& p);
 /// docs/sdp.md): Solver::solve() does not start it under a cap that affords fewer.
 inline constexpr int kHsdTypicalIterations = 40;
 
-extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double);
-extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double);
+/// The progress-based cost cap of hsd_in (measured, docs/sdp.md "hinf: the last instances"): past
+/// work_limit it continues while the best checked merit fell by kHsdProgressFactor over the last
+/// kHsdProgressWindow iterations (the embedding's pace near the end: 2-4x per 5 iterations), up to
+/// kHsdHardCap x work_limit.
+inline constexpr int kHsdProgressWindow = 5;
+inline constexpr double kHsdProgressFactor = 2.0;
+inline constexpr double kHsdHardCap = 4.0;
+/// The staged embedding's switch to the next wider arithmetic: where its direction's relative
+/// residual |A(dY) - dtau c + eta Rd| / (|A(dY)| + |dtau c| + |eta Rd|) exceeds this (measured:
+/// double's iterates leave binary128's by 1e-3 where it reaches 1e-4 .. 3e-4; docs/sdp.md).
+inline constexpr double kHsdStageSwitchError = 1e-8;
+
+extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double, bool);
+extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double, bool);
 #if defined(__SIZEOF_FLOAT128__)
-extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double);
+extern template HsdOutcome hsd_in<binary128>(const Problem&, const Settings&, int, double, double, bool);
 extern template double hsd_iteration_work<binary128>(const Problem&);
 #endif
 
