@@ -167,6 +167,7 @@ struct Run {
   std::vector<double> best_hist;  // best merit after the check of iteration i
   std::string stages;             // "double 18, long double 9, binary128 25"
   int stage_start = 0;
+  int collapse = 0;               // iterations in a row whose merit exceeded kHsdCollapseFactor x the best
 };
 
 enum class StageEnd { Next, Done };
@@ -251,6 +252,9 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
         res.info.mu = ii.mu;
         return res;
       };
+      // (a collapse: the pair's merit above kHsdCollapseFactor x the best for kHsdCollapseIterations
+      // iterations in a row)
+      r.collapse = merit > kHsdCollapseFactor * r.best ? r.collapse + 1 : 0;
       if (std::isfinite(merit) && merit < r.best) {
         if (merit < 0.9 * r.best) r.best_at = it;
         r.best = merit;
@@ -272,6 +276,14 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
         return end_stage(StageEnd::Done);
       }
     }
+    if (r.collapse >= kHsdCollapseIterations) {
+      r.collapse = 0;
+      if (!last) return end_stage(StageEnd::Next);
+      out.why = "its rounded pairs left the best one (" + std::to_string(kHsdCollapseIterations) +
+                " iterations above " + fmt_("%g", kHsdCollapseFactor) + " x its " + fmt_("%.2g", r.best) +
+                " x the tolerances, tau = " + fmt_("%.2e", out.last_tau) + ")";
+      return end_stage(StageEnd::Done);
+    }
     if (it - r.best_at >= 15) {
       if (!last) return end_stage(StageEnd::Next);
       out.why = "no 10% progress of the checked rounded pair in 15 iterations (best " + fmt_("%.2g", r.best) +
@@ -291,9 +303,10 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
                                r.best_hist[h - 1] * kHsdProgressFactor <= r.best_hist[h - 1 - kHsdProgressWindow];
       if (!progressing || out.work + next > kHsdHardCap * r.work_limit) {
         out.work_capped = true;
-        out.why = "its cost cap of " + fmt_("%.3g", r.work_limit) + " flops was reached (" +
-                  (progressing ? "the hard cap " + fmt_("%g", kHsdHardCap) + " x" : std::string("no longer progressing")) +
-                  "; best " + fmt_("%.2g", r.best) + " x the tolerances)";
+        const std::string reason =
+            progressing ? "the hard cap " + fmt_("%g", kHsdHardCap) + " x" : std::string("no longer progressing");
+        out.why = "its cost cap of " + fmt_("%.3g", r.work_limit) + " flops was reached (" + reason + "; best " +
+                  fmt_("%.2g", r.best) + " x the tolerances)";
         return end_stage(StageEnd::Done);
       }
       out.beyond_cap = true;
@@ -413,7 +426,8 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
         kappa += al * dir.dkappa;
         break;
       }
-      if (t == 5) return fail("no step keeps the iterate positive definite at embedding iteration " + std::to_string(it));
+      if (t == 5)
+        return fail("no step keeps the iterate positive definite at embedding iteration " + std::to_string(it));
       al /= S(2);
     }
   }
@@ -424,7 +438,8 @@ void finish(Run& r) {
   r.out.stages = r.stages;
   r.out.why += " (iterations: " + r.stages;
   if (r.out.beyond_cap)
-    r.out.why += "; continued past its cost cap of " + fmt_("%.3g", r.work_limit) + " flops while its best pair improved";
+    r.out.why +=
+        "; continued past its cost cap of " + fmt_("%.3g", r.work_limit) + " flops while its best pair improved";
   r.out.why += ")";
 }
 

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/hsd.hpp"
@@ -482,9 +483,10 @@ TEST(SdpHinf, StagedEmbeddingStartsInDoubleAndKeepsTheChecks) {
 
 // The embedding's progress-based cost cap (session 13): past work_limit it continues only while
 // its best checked merit falls kHsdProgressFactor-fold per kHsdProgressWindow iterations. On a plant
-// where it never passes (axis, n = 3: it stalls near 40 x the tolerances), a cap placed 6 iterations
-// after the last improvement stops it there, "no longer progressing", with the same best pair; caps
-// early in its fast phase let it continue (at most to kHsdHardCap x the cap), and each stop says why.
+// where it never passes (axis, n = 3: it stalls near 40 x the tolerances, then its pairs collapse
+// and it stops), a cap placed 5 iterations after the last improvement stops it there, "no longer
+// progressing", with the same best pair; caps early in its fast phase let it continue (at most to
+// kHsdHardCap x the cap), and each stop says why.
 TEST(SdpHinf, EmbeddingsCostCapFollowsItsProgress) {
   HinfOptions o;
   o.axis = true;
@@ -492,15 +494,29 @@ TEST(SdpHinf, EmbeddingsCostCapFollowsItsProgress) {
   const coevo::sdp::Settings st;
   namespace d = coevo::sdp::detail;
   const double one = d::hsd_iteration_work<d::binary128>(p);
-  const auto hu = d::hsd_in<d::binary128>(p, st, 0, 0.0, std::numeric_limits<double>::infinity(), false);
+  // (the callback's numbers give a lower bound of each iteration's merit: all but the dual cone violation)
+  coevo::sdp::Settings sc = st;
+  std::vector<double> merit_lb;
+  sc.callback = [&](const coevo::sdp::IterationInfo& ii) {
+    merit_lb.push_back(std::max({ii.rel_gap / st.eps_gap, ii.primal_infeasibility / st.eps_feas,
+                                 ii.dual_infeasibility / st.eps_feas}));
+    return true;
+  };
+  const auto hu = d::hsd_in<d::binary128>(p, sc, 0, 0.0, std::numeric_limits<double>::infinity(), false);
   ASSERT_FALSE(hu.accepted) << hu.why;
   ASSERT_FALSE(hu.work_capped) << hu.why;
   ASSERT_GE(hu.best_iteration, d::kHsdProgressWindow) << hu.why;
   const int b = hu.best_iteration;
-  ASSERT_GE(hu.iterations, b + 7) << "the stall window follows the best pair: " << hu.why;
-  const auto hs = d::hsd_in<d::binary128>(p, st, 0, 0.0, (b + 6.5) * one, false);
+  ASSERT_GE(hu.iterations, b + 6) << "the stop follows the best pair: " << hu.why;
+  // It stopped on the collapse of its pairs: the last kHsdCollapseIterations above
+  // kHsdCollapseFactor x the best.
+  ASSERT_EQ(merit_lb.size(), static_cast<std::size_t>(hu.iterations + 1));
+  EXPECT_NE(hu.why.find("left the best one"), std::string::npos) << hu.why;
+  for (int k = 0; k < d::kHsdCollapseIterations; ++k)
+    EXPECT_GT(merit_lb[merit_lb.size() - 1 - k], d::kHsdCollapseFactor * hu.best_merit) << hu.why;
+  const auto hs = d::hsd_in<d::binary128>(p, st, 0, 0.0, (b + 5.5) * one, false);
   EXPECT_TRUE(hs.work_capped) << hs.why;
-  EXPECT_EQ(hs.iterations, b + 6) << hs.why;
+  EXPECT_EQ(hs.iterations, b + 5) << hs.why;
   EXPECT_NE(hs.why.find("no longer progressing"), std::string::npos) << hs.why;
   EXPECT_EQ(hs.best_merit, hu.best_merit) << "the same best pair";
   EXPECT_EQ(hs.best_iteration, b);

@@ -51,17 +51,18 @@ struct HsdOutcome {
 };
 
 /// The embedding solved in arithmetic S (double, long double or binary128); at most st.max_iter
-/// iterations, stops on a passing pair, after 15 iterations without a 10% better checked pair, on a
-/// failed factorisation, at st.time_limit_s (from elapsed_s), or at its cost cap: before an
-/// iteration that would take its counted work above work_limit (double-flop equivalents, the model
-/// of Ipm<S>::iteration_work: deterministic) unless its best checked merit fell by
-/// kHsdProgressFactor over the last kHsdProgressWindow iterations, and in any case before
-/// kHsdHardCap x work_limit (a progress-based cap: docs/sdp.md, "hinf: the last instances").
+/// iterations. Stops on a passing pair; after 15 iterations without a 10% better checked pair, or
+/// after a collapse of its pairs (kHsdCollapseIterations); on a failed factorisation; at
+/// st.time_limit_s (from elapsed_s); or at its cost cap: before an iteration that would take its
+/// counted work above work_limit (double-flop equivalents, the model of Ipm<S>::iteration_work:
+/// deterministic) unless its best checked merit fell by kHsdProgressFactor over the last
+/// kHsdProgressWindow iterations, and in any case before kHsdHardCap x work_limit (a
+/// progress-based cap: docs/sdp.md, "hinf: the last instances").
 /// staged (S wider than double): the first iterations run in double and then long double, each
 /// while the relative residual of its Newton direction in the linearised dual equations stays
 /// within kHsdStageSwitchError (and it does not fail), the iterate then widened and continued in S;
-/// one sequence of iterations, one check per iteration. The log and callback number
-/// its iterations from first_iteration. The Schur matrix and A, A* come from the kernels of Ipm<S>;
+/// one sequence of iterations, one check per iteration. The log and callback number its
+/// iterations from first_iteration. The Schur matrix and A, A* come from the kernels of Ipm<S>;
 /// the iterates are dense per block.
 template <class S>
 HsdOutcome hsd_in(const Problem& p, const Settings& st, int first_iteration = 0, double elapsed_s = 0.0,
@@ -87,6 +88,12 @@ inline constexpr double kHsdHardCap = 4.0;
 /// residual |A(dY) - dtau c + eta Rd| / (|A(dY)| + |dtau c| + |eta Rd|) exceeds this (measured:
 /// double's iterates leave binary128's by 1e-3 where it reaches 1e-4 .. 3e-4; docs/sdp.md).
 inline constexpr double kHsdStageSwitchError = 1e-8;
+/// The embedding stops when kHsdCollapseIterations iterations in a row have a checked merit above
+/// kHsdCollapseFactor x the best so far (tau collapsing at fixed kappa near the end: measured, on
+/// 185 staged runs of generated hinf LMIs no best pair came after such a run of iterations;
+/// docs/sdp.md "hinf: the last instances"), else after 15 iterations without a 10% better pair.
+inline constexpr int kHsdCollapseIterations = 3;
+inline constexpr double kHsdCollapseFactor = 100.0;
 
 extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double, bool);
 extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double, bool);
