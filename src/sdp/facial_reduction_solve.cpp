@@ -5,6 +5,7 @@
 // can miss).
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -18,6 +19,7 @@
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/detail/facial_reduction_sparse.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 #include "coevo/sdp/solver.hpp"
 
@@ -33,6 +35,7 @@ struct Face {
   std::vector<Mat> V;
   std::vector<std::size_t> orig_block;
   std::vector<Index> orig_constraint;
+  double basis_angle = 0.0;  // sum over the rounds of ReducedProblem::basis_angle (sparse bases)
   explicit Face(const Problem& p);
   void compose(const ReducedProblem& red);
   [[nodiscard]] BlockMatrix lift_Y(const Problem& p, const BlockMatrix& W) const;
@@ -117,7 +120,10 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
       out.why = join(out.why, "exposing vector refused: " + chk.why);
       break;
     }
-    const ReducedProblem red = reduce_to_face(cur, chk.V);
+    // a face the data expose exactly takes the sparse basis (no dense n^2 x m matrix), else the eigenbasis
+    std::optional<ReducedProblem> sparse = detail::fr::reduce_to_sparse_face(cur, *search.y, chk);
+    const bool sparse_basis = sparse.has_value();
+    const ReducedProblem red = sparse_basis ? std::move(*sparse) : reduce_to_face(cur, chk.V);
     if (!red.valid) {
       out.why = join(out.why, "reduction refused: " + red.why);
       break;
@@ -149,7 +155,7 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
     out.attempted = true;
     out.iterations += r.info.iterations;
     rec.reduced_iterations += r.info.iterations;
-    const std::string reduced_name = tag + "reduced problem (m = " + std::to_string(cur.num_variables()) + ", blocks " +
+    const std::string reduced_name = tag + "reduced problem (" + (sparse_basis ? "sparse basis, " : "") + "m = " + std::to_string(cur.num_variables()) + ", blocks " +
                                      dims_of(cur) + ")";
     out.runs.push_back({reduced_name, std::string(coevo::to_string(r.status)), r.info.iterations});
     if (r.status == Status::Solved) {
@@ -237,6 +243,7 @@ void Face::compose(const ReducedProblem& red) {
   for (Index kidx : red.kept) next_constraint.push_back(orig_constraint[static_cast<std::size_t>(kidx)]);
   orig_block = std::move(next_orig);
   orig_constraint = std::move(next_constraint);
+  basis_angle += red.basis_angle;
 }
 
 BlockMatrix Face::lift_Y(const Problem& p, const BlockMatrix& W) const {
@@ -334,9 +341,13 @@ Acceptance accept_lifted(const Problem& p, const Problem& reduced, const Result&
   rec.constraints_kept = reduced.num_variables();
   rec.face_dims.clear();
   rec.V.clear();
-  for (std::size_t k = 0; k < K; ++k) {
+  for (std::size_t k = 0; k < K; ++k) {  // (an orthonormal basis of the face: a sparse basis is not one)
     rec.face_dims.push_back(face.V[k].cols());
-    rec.V.push_back(face.V[k]);
+    const Mat& Vk = face.V[k];
+    const Index r = Vk.cols();
+    const bool orthonormal =
+        (Mat(Vk.transpose() * Vk) - Mat::Identity(r, r)).norm() <= 1e-12 * (1.0 + static_cast<double>(r));
+    rec.V.push_back(orthonormal ? Vk : Mat(Eigen::HouseholderQR<Mat>(Vk).householderQ() * Mat::Identity(Vk.rows(), r)));
   }
   const double trY = detail::fr::block_trace(p, Y);
   rec.face_residual_bound = 0.0;
@@ -346,7 +357,7 @@ Acceptance accept_lifted(const Problem& p, const Problem& reduced, const Result&
   const double T = tb.valid ? tb.bound : std::numeric_limits<double>::infinity();
   rec.trace_bound = T;
   rec.off_face_mass_bound = 0.0;
-  rec.face_angle_bound = 0.0;
+  rec.face_angle_bound = face.basis_angle;  // a sparse basis's own angle to the verified face
   for (const ExposingCheck& c : checks) {
     const double neg = std::max(0.0, -c.lambda_min);
     rec.off_face_mass_bound += (std::abs(c.c_dot_y) + neg * T) / c.lambda_min_range;
@@ -360,7 +371,7 @@ Acceptance accept_lifted(const Problem& p, const Problem& reduced, const Result&
       nX = std::max(nX, X.blocks[k].cwiseAbs().maxCoeff());
       continue;
     }
-    const Mat& Vk = face.V[k];
+    const Mat& Vk = rec.V[k];
     const Mat XV = X.blocks[k] * Vk;
     nB = std::max(nB, spectral_norm(XV - Vk * (Vk.transpose() * XV)));
     nX = std::max(nX, spectral_norm(X.blocks[k]));

@@ -1,7 +1,9 @@
 // Facial reduction, step 2: the independent checks (include/coevo/sdp/facial_reduction.hpp,
 // docs/sdp.md "Facial reduction"): an exposing vector's Z = sum y_i F_i, and a bound on the trace of
 // every feasible Y of (D) that the acceptance of a face's answer needs.
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -124,13 +126,14 @@ TraceBound dual_trace_bound(const Problem& p) {
     tb.why = "no constraint: (D)'s feasible set is the whole cone";
     return tb;
   }
-  if (static_cast<double>(D) * static_cast<double>(m) > detail::fr::kMaxDenseEntries) {
-    tb.why = "too large for the dense least-squares fit (" + std::to_string(D) + " x " + std::to_string(m) + ")";
+  // above the dense size: the normal equations of the sparse svec matrix (m x m), as long as m is moderate
+  const bool sparse = static_cast<double>(D) * static_cast<double>(m) > detail::fr::kMaxDenseEntries;
+  if (sparse && static_cast<double>(m) * static_cast<double>(m) > detail::fr::kMaxDenseEntries) {
+    tb.why = "too large for the least-squares fit (" + std::to_string(D) + " x " + std::to_string(m) + ")";
     return tb;
   }
   // the isometric svec of F_1..F_m and of I: x_hat is the least-squares fit sum x_i F_i ~ I (how it
   // is found does not matter: only the recomputed S below counts)
-  Mat S = Mat::Zero(D, m);
   Vec t = Vec::Zero(D);
   std::vector<Index> offset(p.blocks.size() + 1, 0);
   for (std::size_t k = 0; k < p.blocks.size(); ++k) {
@@ -143,10 +146,25 @@ TraceBound dual_trace_bound(const Problem& p) {
   };
   for (std::size_t k = 0; k < p.blocks.size(); ++k)
     for (Index j = 0; j < p.blocks[k].size; ++j) t(is_dense(p, k) ? offset[k] + j * (j + 1) / 2 + j : offset[k] + j) = 1.0;
-  for (Index i = 0; i < m; ++i)
-    for (const Entry& e : p.F[static_cast<std::size_t>(i + 1)])
-      S(pos(e), i) += (e.row == e.col ? 1.0 : std::sqrt(2.0)) * e.value;
-  const Vec xh = S.completeOrthogonalDecomposition().solve(t);
+  Vec xh;
+  if (!sparse) {
+    Mat S = Mat::Zero(D, m);
+    for (Index i = 0; i < m; ++i)
+      for (const Entry& e : p.F[static_cast<std::size_t>(i + 1)])
+        S(pos(e), i) += (e.row == e.col ? 1.0 : std::sqrt(2.0)) * e.value;
+    xh = S.completeOrthogonalDecomposition().solve(t);
+  } else {
+    std::vector<Eigen::Triplet<double>> trip;
+    for (Index i = 0; i < m; ++i)
+      for (const Entry& e : p.F[static_cast<std::size_t>(i + 1)])
+        trip.emplace_back(static_cast<int>(pos(e)), static_cast<int>(i), (e.row == e.col ? 1.0 : std::sqrt(2.0)) * e.value);
+    SpMat S(static_cast<int>(D), static_cast<int>(m));
+    S.setFromTriplets(trip.begin(), trip.end());  // (duplicates summed)
+    Mat N = Mat(SpMat(S.transpose() * S));
+    const double ridge = 1e-12 * (N.trace() / static_cast<double>(m) + 1e-300);  // (a rank-deficient S)
+    N.diagonal().array() += ridge;
+    xh = N.ldlt().solve(Vec(S.transpose() * t));
+  }
   if (!xh.allFinite()) {
     tb.why = "the least-squares fit sum x_i F_i ~ I is not finite";
     return tb;

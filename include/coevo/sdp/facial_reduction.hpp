@@ -63,9 +63,10 @@ ExposingCheck verify_exposing_vector(const Problem& p, const Vec& y, const Expos
 /// A bound on the trace of every feasible Y of (D), proved from the data: x_hat with
 /// S = sum x_hat_i F_i ⪰ lambda_min I, lambda_min > 0 (recomputed from the data, lowered by a rounding
 /// allowance u (m + n_max) sum |x_hat_i| ||F_i||_F), gives lambda_min tr Y <= <S, Y> = c'x_hat for
-/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense, up to ~2e7 svec
-/// entries). `valid` is false when no positive definite combination was found: (D)'s feasible set
-/// may then be unbounded (an optimum at infinity cannot be excluded).
+/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense up to ~2e7 svec
+/// entries, above that the normal equations of the sparse svec matrix, m up to ~4400). `valid` is
+/// false when no positive definite combination was found: (D)'s feasible set may then be unbounded
+/// (an optimum at infinity cannot be excluded).
 struct TraceBound {
   bool valid = false;
   std::string why;          ///< why there is no bound (empty when valid)
@@ -105,6 +106,10 @@ struct ReducedProblem {
   std::vector<int> block_of;       ///< per original block: its index in problem.blocks, or -1
   std::vector<Index> kept;         ///< 0-based original constraint index of each reduced variable
   double implied_residual = 0.0;   ///< worst relative inconsistency of a dropped constraint's c_i
+  /// sin of the angle between span(V) and the verified face: 0 for reduce_to_face (V is the
+  /// eigenbasis); for detail::fr::reduce_to_sparse_face (V sparse, not orthonormal) a bound
+  /// ||Z Q||_F / lambda_min_range with Q an orthonormal basis of span(V), added to the face's angle.
+  double basis_angle = 0.0;
   /// Y = V W V' (blockwise) of a W of the reduced problem.
   [[nodiscard]] BlockMatrix lift(const std::vector<BlockSpec>& original_blocks, const BlockMatrix& W) const;
   /// x of the reduced problem as an x of the original: zero for the dropped constraints.
