@@ -80,7 +80,7 @@ std::function<bool(const IterationInfo&)> shifted_callback(const Settings& setti
 }  // namespace
 
 FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, const Settings& settings, double elapsed_s,
-                                     int first_iteration) {
+                                     int first_iteration, bool data_only) {
   FacialReductionOutcome out;
   Timer timer;
   const Index m = p.num_variables();
@@ -98,10 +98,15 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
     Settings sa = settings;
     sa.time_limit_s = std::min(remaining(), std::max(0.2, elapsed_s + timer.seconds()));
     sa.callback = shifted_callback(settings, first_iteration + out.iterations);
-    const ExposingSearch search = search_exposing_vector(cur, sa);
+    ExposingSearch search;
+    if (data_only)
+      search.y = detail::fr::data_exposing_vector(cur);
+    else
+      search = search_exposing_vector(cur, sa);
     out.iterations += search.iterations;
     rec.auxiliary_iterations += search.iterations;
-    out.runs.push_back({tag + "auxiliary problem (m = " + std::to_string(cur.num_variables()) + ")",
+    out.runs.push_back({tag + (data_only ? "exposing vector from the data" : "auxiliary problem") + " (m = " +
+                            std::to_string(cur.num_variables()) + ")",
                         search.y ? "verified exposing vector" : "no verified exposing vector (" +
                                                                     std::string(coevo::to_string(search.status)) + ")",
                         search.iterations});
@@ -123,6 +128,10 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
     // a face the data expose exactly takes the sparse basis (no dense n^2 x m matrix), else the eigenbasis
     std::optional<ReducedProblem> sparse = detail::fr::reduce_to_sparse_face(cur, *search.y, chk);
     const bool sparse_basis = sparse.has_value();
+    if (data_only && !sparse_basis) {
+      out.why = join(out.why, "the face the data expose has no sparse basis (not of exact low rank)");
+      break;
+    }
     const ReducedProblem red = sparse_basis ? std::move(*sparse) : reduce_to_face(cur, chk.V);
     if (!red.valid) {
       out.why = join(out.why, "reduction refused: " + red.why);

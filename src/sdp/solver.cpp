@@ -19,7 +19,7 @@
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/detail/resolve.hpp"
 #include "coevo/sdp/detail/trivial_problems.hpp"
-#include "coevo/sdp/facial_reduction.hpp"
+#include "coevo/sdp/detail/facial_reduction_sparse.hpp"  // (includes facial_reduction.hpp)
 
 namespace coevo::sdp {
 
@@ -169,7 +169,7 @@ bool is_answer(Status s) {
 const Result& Solver::solve() {
   if (auto bad = m_settings.validate()) throw invalid_input("sdp::Solver settings: " + *bad);
   if (!m_impl) throw invalid_input("sdp::Solver::solve: setup() was not called");
-  if (auto exact = detail::solve_without_variables(m_impl->original, m_settings)) {  // m = 0 (docs/sdp.md)
+  if (auto exact = detail::fr::solve_before_the_run(m_impl->original, m_settings)) {  // m = 0; a data face (sdp.md)
     exact->info.setup_time_s = m_result.info.setup_time_s;
     return m_result = std::move(*exact);
   }

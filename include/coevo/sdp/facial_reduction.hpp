@@ -124,9 +124,11 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V);
 /// lifted answer passes the acceptance rule on the original data (FacialReductionRecord, docs/sdp.md
 /// "Acceptance of the face's answer"): a proved trace bound (dual_trace_bound), value_miss_bound <=
 /// eps_gap (1 + |c'x| + |<F_0, Y>|), face_residual_bound <= eps_feas, and the checks of the lifted Y
-/// and of the reduced pair. `failed` supplies the status returned when nothing is found. The callback sees the auxiliary and the reduced
-/// runs' iterations numbered on from first_iteration. `attempted` is false when no reduced problem
-/// was solved.
+/// and of the reduced pair. `failed` supplies the status returned when nothing is found. The
+/// callback sees the auxiliary and the reduced runs' iterations numbered on from first_iteration.
+/// `attempted` is false when no reduced problem was solved. With `data_only` no auxiliary problem
+/// runs: only a face the data expose exactly (detail::fr::data_exposing_vector with the sparse
+/// basis of detail/facial_reduction_sparse.hpp) is used (Solver::solve()'s step before its runs).
 struct FacialReductionOutcome {
   struct Run {
     std::string what, outcome;
@@ -141,6 +143,6 @@ struct FacialReductionOutcome {
   std::vector<Run> runs;   ///< the auxiliary and reduced runs, in order
 };
 FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, const Settings& settings,
-                                     double elapsed_s, int first_iteration = 0);
+                                     double elapsed_s, int first_iteration = 0, bool data_only = false);
 
 }  // namespace coevo::sdp

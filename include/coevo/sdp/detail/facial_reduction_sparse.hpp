@@ -25,3 +25,15 @@ namespace coevo::sdp::detail::fr {
 std::optional<ReducedProblem> reduce_to_sparse_face(const Problem& p, const Vec& y, const ExposingCheck& chk);
 
 }  // namespace coevo::sdp::detail::fr
+
+namespace coevo::sdp::detail::fr {
+
+/// Solver::solve()'s step before its runs: solve_without_variables (m = 0), else, with
+/// Settings::facial_reduction Auto, a face the data expose exactly (a constraint with c_i = 0 and
+/// F_i psd of exact low rank: gpp's <J, Y> = 0) solved on its sparse basis before any run on the
+/// full problem (solve_on_face with data_only: the same acceptance rule on the original data).
+/// Nothing when neither applies. When the face's answer is refused, the full solve runs here (its
+/// result carries every iteration of both; the callback's numbering restarts with it).
+std::optional<Result> solve_before_the_run(const Problem& p, const Settings& settings);
+
+}  // namespace coevo::sdp::detail::fr
