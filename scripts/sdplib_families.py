@@ -31,7 +31,8 @@ usage:
   python3 scripts/sdplib_families.py write FAMILY ARGS... --seed S -o OUT.dat-s
   python3 scripts/sdplib_families.py check-shared [--sdplib ../shared/sdplib]
   python3 scripts/sdplib_families.py table [--coevo build/examples/coevo-sdp] [--only FAMILY]
-        [--seeds 1,2] [--sizes shared|small|held-out|all]
+        [--seeds 1,2] [--sizes shared|small|held-out|all] [--baseline OTHER_COEVO_SDP]
+        [--instances gpp:124:0.02,qap:9]
       # markdown rows: per instance and solver the status, iterations, CPU time, objective and
       # this script's own check of the returned pair (from the data, numpy)
 
@@ -346,11 +347,16 @@ SIZES["all"] = SIZES["small"] + SIZES["held-out"]
 def table(a):
     tmp = tempfile.mkdtemp()
     seeds = [int(s) for s in a.seeds.split(",")]
-    print("| instance | m | seed | coevo status | it | CPU [s] | c'x | check gap / dres / lamX / lamY "
+    print("| instance | m | seed |" + (" baseline coevo status | it | CPU [s] |" if a.baseline else "") +
+          " coevo status | it | CPU [s] | c'x | check gap / dres / lamX / lamY "
           "| CSDP status | it | CPU [s] | value | check gap / dres / lamX / lamY | |coevo - csdp| rel | CPU ratio |")
-    print("|---" * 15 + "|")
+    print("|---" * (18 if a.baseline else 15) + "|")
     sys.stdout.flush()
-    for fam, args in SIZES[a.sizes]:
+    todo = SIZES[a.sizes]
+    if a.instances:
+        todo = [(t.split(":")[0], tuple(float(x) if "." in x else int(x) for x in t.split(":")[1:]))
+                for t in a.instances.split(",")]
+    for fam, args in todo:
         if a.only and fam not in a.only.split(","):
             continue
         for seed in seeds:
@@ -360,6 +366,12 @@ def table(a):
             data = read_sdpa(f)
             co = solve_coevo(a.coevo, f, tmp)
             cc = check_pair(data, *read_solution(co["sol"], data[0])) if co["sol"] else None
+            base = ""
+            if a.baseline:  # another coevo-sdp binary on the same file, in the same run
+                bo = solve_coevo(a.baseline, f, tmp)
+                bc = check_pair(data, *read_solution(bo["sol"], data[0])) if bo["sol"] else None
+                base = " %s (gap %s) | %s | %.2f |" % (bo["status"], "-" if bc is None else "%.0e" % bc["gap"], bo["it"],
+                                                       bo["cpu"])
             cs = solve_csdp(f, tmp)
             if cs["sol"]:
                 # CSDP's solution file: y (= SDPA's x), Z (= X), X (= Y)
@@ -371,8 +383,8 @@ def table(a):
                  if co["obj"] is not None and cs["obj"] is not None else float("nan"))
             worse = RANK.get(co["status"], 0) < RANK.get(cs["status"], 0)
             name = "%s %s" % (fam, " ".join(str(x) for x in args))
-            print("| %s | %d | %d | %s%s | %s | %.2f | %.10g | %s | %s | %d | %.2f | %s | %s | %.1e | %.2f |" % (
-                name, len(p.c), seed, co["status"], " **worse**" if worse else "", co["it"], co["cpu"],
+            print("| %s | %d | %d |%s %s%s | %s | %.2f | %.10g | %s | %s | %d | %.2f | %s | %s | %.1e | %.2f |" % (
+                name, len(p.c), seed, base, co["status"], " **worse**" if worse else "", co["it"], co["cpu"],
                 co["obj"] if co["obj"] is not None else float("nan"), fmt(cc), cs["status"], cs["it"], cs["cpu"],
                 "%.10g" % cs["obj"] if cs["obj"] is not None else "-", fmt(cch), d,
                 co["cpu"] / max(cs["cpu"], 1e-3)))
@@ -428,6 +440,8 @@ def main():
     t = sub.add_parser("table")
     t.add_argument("--coevo", default=os.path.join(root, "build", "examples", "coevo-sdp"))
     t.add_argument("--only", default="")
+    t.add_argument("--baseline", default="", help="a second coevo-sdp binary (e.g. before a change), same run")
+    t.add_argument("--instances", default="", help="comma-separated 'family:arg:arg' overriding --sizes, e.g. gpp:124:0.02")
     t.add_argument("--seeds", default="1,2")
     t.add_argument("--sizes", default="small", choices=sorted(SIZES))
     a = ap.parse_args()

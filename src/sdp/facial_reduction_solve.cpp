@@ -314,7 +314,14 @@ std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vec
             " (c'y is not 0 to that accuracy) and the gap passes the tolerance before X is psd";
       return std::nullopt;
     }
-    if (psd_within(xt)) return xt;
+    // (confirmed by the eigenvalues check_solution uses: at t^K ~ 1e12 the Cholesky test alone can pass
+    // on rounding noise of X's size; a multi-round face's lift then failed the check)
+    if (psd_within(xt)) {
+      if (lambda_min(p.blocks, primal_slack(p, xt)) >= -shift) return xt;
+      why = "at t = " + fmt("%.2g", t) + " the Cholesky test passes but lambda_min(X) < -" + fmt("%.2g", shift) +
+            " (rounding of X's size)";
+      return std::nullopt;
+    }
   }
   return std::nullopt;
 }

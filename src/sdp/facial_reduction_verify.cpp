@@ -126,8 +126,9 @@ TraceBound dual_trace_bound(const Problem& p) {
     tb.why = "no constraint: (D)'s feasible set is the whole cone";
     return tb;
   }
-  // above the dense size: the normal equations of the sparse svec matrix (m x m), as long as m is moderate
-  const bool sparse = static_cast<double>(D) * static_cast<double>(m) > detail::fr::kMaxDenseEntries;
+  // above 1e6 svec entries: the normal equations of the sparse svec matrix (m x m; the dense
+  // column-pivoted QR costs 2 D m^2, 4e9 flops at gpp250's size), as long as m is moderate
+  const bool sparse = static_cast<double>(D) * static_cast<double>(m) > 1e6;
   if (sparse && static_cast<double>(m) * static_cast<double>(m) > detail::fr::kMaxDenseEntries) {
     tb.why = "too large for the least-squares fit (" + std::to_string(D) + " x " + std::to_string(m) + ")";
     return tb;

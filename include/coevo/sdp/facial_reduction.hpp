@@ -63,7 +63,7 @@ ExposingCheck verify_exposing_vector(const Problem& p, const Vec& y, const Expos
 /// A bound on the trace of every feasible Y of (D), proved from the data: x_hat with
 /// S = sum x_hat_i F_i ⪰ lambda_min I, lambda_min > 0 (recomputed from the data, lowered by a rounding
 /// allowance u (m + n_max) sum |x_hat_i| ||F_i||_F), gives lambda_min tr Y <= <S, Y> = c'x_hat for
-/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense up to ~2e7 svec
+/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense up to 1e6 svec
 /// entries, above that the normal equations of the sparse svec matrix, m up to ~4400). `valid` is
 /// false when no positive definite combination was found: (D)'s feasible set may then be unbounded
 /// (an optimum at infinity cannot be excluded).

@@ -9,11 +9,13 @@
 #include <cmath>
 #include <iostream>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/detail/facial_reduction_sparse.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "families_generator.hpp"
@@ -196,6 +198,107 @@ TEST(SdpFamilies, BisectionFaceFromTheDataAndItsFactors) {
     EXPECT_EQ(r.status, Status::Solved) << what << ": " << r.message;
     expect_value(r.info.primal_objective, ref, what);
   }
+}
+
+// The sparse basis of a face the data expose exactly (detail/facial_reduction_sparse.hpp) on gpp C_30:
+// V = [I; -1'] up to a permutation (each column e_j - e_p), every E_jj but the pivot's stays one entry,
+// J is dropped as implied, the reduced problem gives the cycle's closed form, the same value as the
+// orthonormal reduction (reduce_to_face), and its basis is exactly the face (V'1 = 0, angle 0).
+TEST(SdpFamilies, BisectionSparseFaceBasis) {
+  const int n = 30;
+  const Problem p = coevo::test::bisection_problem(coevo::test::cycle_graph(n));
+  const auto y = coevo::sdp::detail::fr::data_exposing_vector(p);
+  ASSERT_TRUE(y.has_value());
+  const auto chk = coevo::sdp::verify_exposing_vector(p, *y);
+  ASSERT_TRUE(chk.valid) << chk.why;
+  const auto red = coevo::sdp::detail::fr::reduce_to_sparse_face(p, *y, chk);
+  ASSERT_TRUE(red.has_value());
+  ASSERT_TRUE(red->valid) << red->why;
+  const coevo::Mat& V = red->V[0];
+  ASSERT_EQ(V.rows(), n);
+  ASSERT_EQ(V.cols(), n - 1);
+  EXPECT_EQ((V.transpose() * coevo::Vec::Ones(n)).cwiseAbs().maxCoeff(), 0.0);  // exactly the face 1-perp
+  for (int j = 0; j < n - 1; ++j) {
+    EXPECT_EQ((V.col(j).array() != 0.0).count(), 2) << "column " << j;
+    EXPECT_EQ(V.col(j).sum(), 0.0);
+  }
+  EXPECT_LE(red->basis_angle, 1e-14);  // (the rounding of the orthonormal Q the bound is computed with)
+  ASSERT_EQ(red->kept.size(), static_cast<std::size_t>(n));  // <J, Y> = 0 dropped
+  EXPECT_EQ(red->kept[0], 1);
+  int single = 0;
+  for (std::size_t i = 1; i < red->problem.F.size(); ++i) single += red->problem.F[i].size() == 1 ? 1 : 0;
+  EXPECT_EQ(single, n - 1);  // the pivot's E_pp becomes 1 1' (dense), every other E_jj one entry
+  const double ref = -0.5 * n * (1.0 - std::cos(2.0 * kPi / n));
+  const auto r = coevo::sdp::solve(red->problem, coevo::sdp::Settings{});
+  EXPECT_EQ(r.status, Status::Solved) << r.message;
+  expect_value(r.info.primal_objective, ref, "reduced gpp C_30, sparse basis");
+  const auto dense = coevo::sdp::reduce_to_face(p, chk.V);
+  ASSERT_TRUE(dense.valid) << dense.why;
+  const auto rd = coevo::sdp::solve(dense.problem, coevo::sdp::Settings{});
+  expect_value(r.info.primal_objective, rd.info.primal_objective, "sparse against orthonormal reduction");
+  // the solver takes this face before its runs: one reduction, no auxiliary problem, the closed form
+  const auto full = solve_checked(p, "gpp C_30 (face from the data, before the runs)");
+  expect_value(full.info.primal_objective, ref, "gpp C_30");
+  EXPECT_EQ(full.facial_reduction.reductions, 1);
+  EXPECT_EQ(full.facial_reduction.auxiliary_iterations, 0);
+  EXPECT_NE(full.message.find("before the runs"), std::string::npos) << full.message;
+}
+
+// Not gpp-specific: the Lovasz theta problem of a random graph (n = 40, no edge among vertices
+// 0..4) with one extra constraint <u u' + w w', Y> = 0 (c = 0, u = e_0 + e_1, w = e_2 - e_3 + 2 e_4:
+// rank 2, sparse) forcing Y u = Y w = 0 (the projector onto the face, scaled, is strictly feasible
+// there: one face). The sparse route (two pivots) and the orthonormal reduction agree; the default
+// solve goes through the face before its runs and its pair checks out on the original data at 1e-8.
+// A rank-one F plus 1e-9 on a diagonal entry outside its support (verified face: the 1e-9 is below
+// the gap) is not of exact low rank: no sparse basis (the orthonormal route applies).
+TEST(SdpFamilies, SparseFaceOfALowRankConstraint) {
+  Graph g0 = coevo::test::random_graph(40, 0.15, 5), g;
+  g.n = g0.n;
+  for (std::size_t e = 0; e < g0.edges.size(); ++e)
+    if (g0.edges[e].second >= 5) {
+      g.edges.push_back(g0.edges[e]);
+      g.weights.push_back(g0.weights[e]);
+    }
+  Problem p = coevo::test::theta_problem(g);
+  const auto i = p.add_variable(0.0);
+  const std::vector<std::pair<int, double>> u{{0, 1.0}, {1, 1.0}}, w{{2, 1.0}, {3, -1.0}, {4, 2.0}};
+  for (const auto* v : {&u, &w})
+    for (const auto& [a, va] : *v)
+      for (const auto& [b, vb] : *v)
+        if (a <= b) p.add_entry(i, 0, a, b, va * vb);
+  p.validate();
+  const auto y = coevo::sdp::detail::fr::data_exposing_vector(p);
+  ASSERT_TRUE(y.has_value());
+  const auto chk = coevo::sdp::verify_exposing_vector(p, *y);
+  ASSERT_TRUE(chk.valid) << chk.why;
+  EXPECT_EQ(chk.rank, 2);
+  const auto red = coevo::sdp::detail::fr::reduce_to_sparse_face(p, *y, chk);
+  ASSERT_TRUE(red.has_value());
+  ASSERT_TRUE(red->valid) << red->why;
+  EXPECT_EQ(red->problem.blocks[0].size, 38);
+  EXPECT_LE(red->basis_angle, 1e-14);
+  const auto rs = coevo::sdp::solve(red->problem, coevo::sdp::Settings{});
+  const auto dense = coevo::sdp::reduce_to_face(p, chk.V);
+  ASSERT_TRUE(dense.valid) << dense.why;
+  const auto rd = coevo::sdp::solve(dense.problem, coevo::sdp::Settings{});
+  ASSERT_EQ(rs.status, Status::Solved) << rs.message;
+  ASSERT_EQ(rd.status, Status::Solved) << rd.message;
+  expect_value(rs.info.primal_objective, rd.info.primal_objective, "sparse against orthonormal reduction");
+  const auto full = solve_checked(p, "theta n = 40 with <u u' + w w', Y> = 0");
+  expect_value(full.info.primal_objective, rd.info.primal_objective, "default solve against the reduced problem");
+  EXPECT_EQ(full.facial_reduction.reductions, 1);
+  // not exact: F = u u' + 1e-9 E_77
+  Problem q = coevo::test::theta_problem(g);
+  const auto iq = q.add_variable(0.0);
+  for (const auto& [a, va] : u)
+    for (const auto& [b, vb] : u)
+      if (a <= b) q.add_entry(iq, 0, a, b, va * vb);
+  q.add_entry(iq, 0, 7, 7, 1e-9);
+  const auto yq = coevo::sdp::detail::fr::data_exposing_vector(q);
+  ASSERT_TRUE(yq.has_value());
+  const auto cq = coevo::sdp::verify_exposing_vector(q, *yq);
+  ASSERT_TRUE(cq.valid) << cq.why;
+  EXPECT_FALSE(coevo::sdp::detail::fr::reduce_to_sparse_face(q, *yq, cq).has_value());
 }
 
 }  // namespace
