@@ -301,27 +301,46 @@ std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vec
   if (!(ys > 0.0)) return std::nullopt;
   const std::size_t K = y_orig.size();
   why = "no t up to " + fmt("%.2g", 1e12 * xs / ys) + " gives a psd X";
-  for (double t = xs / ys; t <= 1e12 * xs / ys; t *= 8.0) {
+  auto at = [&](double t) {
     Vec xt = x;
     double w = t;
     for (std::size_t k = K; k-- > 0;) {  // the first round gets the largest weight t^K
       xt += w * y_orig[k];
       w *= t;
     }
+    return xt;
+  };
+  auto gap_ok = [&](const Vec& xt) { return std::abs(p.c.dot(xt) - dual_objective) <= settings.eps_gap * scale; };
+  for (double t = xs / ys; t <= 1e12 * xs / ys; t *= 8.0) {
+    const Vec xt = at(t);
     if (!xt.allFinite()) return std::nullopt;
-    if (std::abs(p.c.dot(xt) - dual_objective) > settings.eps_gap * scale) {
+    if (!gap_ok(xt)) {
       why = "at t = " + fmt("%.2g", t) + " the cost moves by " + fmt("%.2g", std::abs(p.c.dot(xt - x))) +
             " (c'y is not 0 to that accuracy) and the gap passes the tolerance before X is psd";
       return std::nullopt;
     }
+    if (!psd_within(xt)) continue;
     // (confirmed by the eigenvalues check_solution uses: at t^K ~ 1e12 the Cholesky test alone can pass
     // on rounding noise of X's size; a multi-round face's lift then failed the check)
-    if (psd_within(xt)) {
-      if (lambda_min(p.blocks, primal_slack(p, xt)) >= -shift) return xt;
+    double best = lambda_min(p.blocks, primal_slack(p, xt));
+    if (best < -shift) {
       why = "at t = " + fmt("%.2g", t) + " the Cholesky test passes but lambda_min(X) < -" + fmt("%.2g", shift) +
             " (rounding of X's size)";
       return std::nullopt;
     }
+    // up to two rungs more while lambda_min(X) grows and the gap holds: the coupling of the face with
+    // the range of Z, B (C + t Lambda)^{-1} B', falls like 1/t (a margin beyond the shift)
+    Vec chosen = xt;
+    for (int extra = 0; extra < 2 && best < 0.0; ++extra) {
+      t *= 8.0;
+      const Vec xu = at(t);
+      if (!xu.allFinite() || !gap_ok(xu)) break;
+      const double lm = lambda_min(p.blocks, primal_slack(p, xu));
+      if (!(lm > best)) break;
+      best = lm;
+      chosen = xu;
+    }
+    return chosen;
   }
   return std::nullopt;
 }
