@@ -94,9 +94,11 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
   auto remaining = [&] { return settings.time_limit_s - elapsed_s - timer.seconds(); };
   for (int round = 0; round < settings.facial_reduction_max && remaining() > 0.0; ++round) {
     const std::string tag = "facial reduction " + std::to_string(round + 1) + ": ";
-    // the search may cost at most as much as the runs before it (>= 0.2 s); its iterations count
+    // the search may cost at most three times the wall time of the runs before it (>= 0.2 s; its
+    // iterations count). (Session 13: once the time, the auxiliary problem of qap9 size, 18-23
+    // iterations against the double run's 22, was cut at 11 under a load change: reduced_accuracy.)
     Settings sa = settings;
-    sa.time_limit_s = std::min(remaining(), std::max(0.2, elapsed_s + timer.seconds()));
+    sa.time_limit_s = std::min(remaining(), std::max(0.2, 3.0 * (elapsed_s + timer.seconds())));
     sa.callback = shifted_callback(settings, first_iteration + out.iterations);
     ExposingSearch search;
     if (data_only)
