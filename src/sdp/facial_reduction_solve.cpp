@@ -164,9 +164,15 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
     st.callback = shifted_callback(settings, first_iteration + out.iterations);
     Result r = solve(cur, st);
     out.attempted = true;
+    if (r.status == Status::Interrupted) {  // the checkpoint in the original space (Y = V W V', x lifted)
+      r.Y = face.lift_Y(p, r.Y);
+      r.x = face.lift_x(m, r.x);
+      r.X = primal_slack(p, r.x);
+    }
     out.iterations += r.info.iterations;
     rec.reduced_iterations += r.info.iterations;
-    const std::string reduced_name = tag + "reduced problem (" + (sparse_basis ? "sparse basis, " : "") + "m = " + std::to_string(cur.num_variables()) + ", blocks " +
+    const std::string reduced_name = tag + "reduced problem (" + (sparse_basis ? "sparse basis, " : "") +
+                                     "m = " + std::to_string(cur.num_variables()) + ", blocks " +
                                      dims_of(cur) + ")";
     out.runs.push_back({reduced_name, std::string(coevo::to_string(r.status)), r.info.iterations});
     if (r.status == Status::Solved) {

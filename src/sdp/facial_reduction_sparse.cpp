@@ -288,7 +288,8 @@ std::optional<ReducedProblem> reduce_to_sparse_face(const Problem& p, const Vec&
   auto put = [&](std::size_t target, std::size_t source) {
     for (const auto& [key, v] : img[source]) {
       const auto b = static_cast<Index>(key >> 48);
-      rp.problem.F[target].push_back({b, static_cast<Index>((key >> 24) & 0xffffff), static_cast<Index>(key & 0xffffff), v});
+      const auto row = static_cast<Index>((key >> 24) & 0xffffff), col = static_cast<Index>(key & 0xffffff);
+      rp.problem.F[target].push_back({b, row, col, v});
     }
   };
   put(0, 0);

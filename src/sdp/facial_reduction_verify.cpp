@@ -158,7 +158,8 @@ TraceBound dual_trace_bound(const Problem& p) {
     std::vector<Eigen::Triplet<double>> trip;
     for (Index i = 0; i < m; ++i)
       for (const Entry& e : p.F[static_cast<std::size_t>(i + 1)])
-        trip.emplace_back(static_cast<int>(pos(e)), static_cast<int>(i), (e.row == e.col ? 1.0 : std::sqrt(2.0)) * e.value);
+        trip.emplace_back(static_cast<int>(pos(e)), static_cast<int>(i),
+                          (e.row == e.col ? 1.0 : std::sqrt(2.0)) * e.value);
     SpMat S(static_cast<int>(D), static_cast<int>(m));
     S.setFromTriplets(trip.begin(), trip.end());  // (duplicates summed)
     Mat N = Mat(SpMat(S.transpose() * S));

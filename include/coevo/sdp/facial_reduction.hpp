@@ -82,8 +82,9 @@ TraceBound dual_trace_bound(const Problem& p);
 /// two pivots of few entries, so its F_j stay sparse) solved by Solver with `settings` (facial
 /// reduction, restarts, re-solves and the endgame off; at most 60 iterations; Solver::solve() gives
 /// it at most three times the wall time of the runs before it, >= 0.2 s). An interior-point iterate
-/// lies near the relative interior of that set, so its Z has the largest rank. Nothing when the auxiliary problem is infeasible (a
-/// strictly feasible Y exists) or its answer does not pass verify_exposing_vector.
+/// lies near the relative interior of that set, so its Z has the largest rank. Nothing when the
+/// auxiliary problem is infeasible (a strictly feasible Y exists) or its answer does not pass
+/// verify_exposing_vector.
 /// find_exposing_vector ignores settings.callback; search_exposing_vector passes it to the auxiliary
 /// run and says how many iterations that run made (Solver::solve() counts them in Info::iterations).
 std::optional<Vec> find_exposing_vector(const Problem& p, const Settings& settings = {});

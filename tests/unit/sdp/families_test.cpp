@@ -242,6 +242,16 @@ TEST(SdpFamilies, BisectionSparseFaceBasis) {
   EXPECT_EQ(full.facial_reduction.reductions, 1);
   EXPECT_EQ(full.facial_reduction.auxiliary_iterations, 0);
   EXPECT_NE(full.message.find("before the runs"), std::string::npos) << full.message;
+  // the callback stops the run on the face: the checkpoint is in the original space, 3 iterations
+  coevo::sdp::Settings st;
+  st.callback = [](const coevo::sdp::IterationInfo& ii) { return ii.iteration < 3; };
+  const auto stopped = coevo::sdp::solve(p, st);
+  EXPECT_EQ(stopped.status, Status::Interrupted) << stopped.message;
+  EXPECT_EQ(stopped.info.iterations, 3);
+  ASSERT_EQ(stopped.x.size(), p.num_variables());
+  ASSERT_EQ(stopped.Y.blocks.size(), 1u);
+  EXPECT_EQ(stopped.Y.blocks[0].rows(), n);
+  EXPECT_LE((stopped.Y.blocks[0] * coevo::Vec::Ones(n)).norm(), 1e-12 * (1.0 + stopped.Y.blocks[0].norm()));
 }
 
 // Not gpp-specific: the Lovasz theta problem of a random graph (n = 40, no edge among vertices
