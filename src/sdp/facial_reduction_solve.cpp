@@ -5,6 +5,7 @@
 // can miss).
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -18,6 +19,7 @@
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/detail/facial_reduction_sparse.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 #include "coevo/sdp/solver.hpp"
 
@@ -33,6 +35,7 @@ struct Face {
   std::vector<Mat> V;
   std::vector<std::size_t> orig_block;
   std::vector<Index> orig_constraint;
+  double basis_angle = 0.0;  // sum over the rounds of ReducedProblem::basis_angle (sparse bases)
   explicit Face(const Problem& p);
   void compose(const ReducedProblem& red);
   [[nodiscard]] BlockMatrix lift_Y(const Problem& p, const BlockMatrix& W) const;
@@ -77,7 +80,7 @@ std::function<bool(const IterationInfo&)> shifted_callback(const Settings& setti
 }  // namespace
 
 FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, const Settings& settings, double elapsed_s,
-                                     int first_iteration) {
+                                     int first_iteration, bool data_only) {
   FacialReductionOutcome out;
   Timer timer;
   const Index m = p.num_variables();
@@ -91,14 +94,21 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
   auto remaining = [&] { return settings.time_limit_s - elapsed_s - timer.seconds(); };
   for (int round = 0; round < settings.facial_reduction_max && remaining() > 0.0; ++round) {
     const std::string tag = "facial reduction " + std::to_string(round + 1) + ": ";
-    // the search may cost at most as much as the runs before it (>= 0.2 s); its iterations count
+    // the search may cost at most three times the wall time of the runs before it (>= 0.2 s; its
+    // iterations count). (Session 13: once the time, the auxiliary problem of qap9 size, 18-23
+    // iterations against the double run's 22, was cut at 11 under a load change: reduced_accuracy.)
     Settings sa = settings;
-    sa.time_limit_s = std::min(remaining(), std::max(0.2, elapsed_s + timer.seconds()));
+    sa.time_limit_s = std::min(remaining(), std::max(0.2, 3.0 * (elapsed_s + timer.seconds())));
     sa.callback = shifted_callback(settings, first_iteration + out.iterations);
-    const ExposingSearch search = search_exposing_vector(cur, sa);
+    ExposingSearch search;
+    if (data_only)
+      search.y = detail::fr::data_exposing_vector(cur);
+    else
+      search = search_exposing_vector(cur, sa);
     out.iterations += search.iterations;
     rec.auxiliary_iterations += search.iterations;
-    out.runs.push_back({tag + "auxiliary problem (m = " + std::to_string(cur.num_variables()) + ")",
+    out.runs.push_back({tag + (data_only ? "exposing vector from the data" : "auxiliary problem") + " (m = " +
+                            std::to_string(cur.num_variables()) + ")",
                         search.y ? "verified exposing vector" : "no verified exposing vector (" +
                                                                     std::string(coevo::to_string(search.status)) + ")",
                         search.iterations});
@@ -117,7 +127,14 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
       out.why = join(out.why, "exposing vector refused: " + chk.why);
       break;
     }
-    const ReducedProblem red = reduce_to_face(cur, chk.V);
+    // a face the data expose exactly takes the sparse basis (no dense n^2 x m matrix), else the eigenbasis
+    std::optional<ReducedProblem> sparse = detail::fr::reduce_to_sparse_face(cur, *search.y, chk);
+    const bool sparse_basis = sparse.has_value();
+    if (data_only && !sparse_basis) {
+      out.why = join(out.why, "the face the data expose has no sparse basis (not of exact low rank)");
+      break;
+    }
+    const ReducedProblem red = sparse_basis ? std::move(*sparse) : reduce_to_face(cur, chk.V);
     if (!red.valid) {
       out.why = join(out.why, "reduction refused: " + red.why);
       break;
@@ -147,9 +164,15 @@ FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, con
     st.callback = shifted_callback(settings, first_iteration + out.iterations);
     Result r = solve(cur, st);
     out.attempted = true;
+    if (r.status == Status::Interrupted) {  // the checkpoint in the original space (Y = V W V', x lifted)
+      r.Y = face.lift_Y(p, r.Y);
+      r.x = face.lift_x(m, r.x);
+      r.X = primal_slack(p, r.x);
+    }
     out.iterations += r.info.iterations;
     rec.reduced_iterations += r.info.iterations;
-    const std::string reduced_name = tag + "reduced problem (m = " + std::to_string(cur.num_variables()) + ", blocks " +
+    const std::string reduced_name = tag + "reduced problem (" + (sparse_basis ? "sparse basis, " : "") +
+                                     "m = " + std::to_string(cur.num_variables()) + ", blocks " +
                                      dims_of(cur) + ")";
     out.runs.push_back({reduced_name, std::string(coevo::to_string(r.status)), r.info.iterations});
     if (r.status == Status::Solved) {
@@ -237,6 +260,7 @@ void Face::compose(const ReducedProblem& red) {
   for (Index kidx : red.kept) next_constraint.push_back(orig_constraint[static_cast<std::size_t>(kidx)]);
   orig_block = std::move(next_orig);
   orig_constraint = std::move(next_constraint);
+  basis_angle += red.basis_angle;
 }
 
 BlockMatrix Face::lift_Y(const Problem& p, const BlockMatrix& W) const {
@@ -285,20 +309,46 @@ std::optional<Vec> lift_into_cone(const Problem& p, const Vec& x, const std::vec
   if (!(ys > 0.0)) return std::nullopt;
   const std::size_t K = y_orig.size();
   why = "no t up to " + fmt("%.2g", 1e12 * xs / ys) + " gives a psd X";
-  for (double t = xs / ys; t <= 1e12 * xs / ys; t *= 8.0) {
+  auto at = [&](double t) {
     Vec xt = x;
     double w = t;
     for (std::size_t k = K; k-- > 0;) {  // the first round gets the largest weight t^K
       xt += w * y_orig[k];
       w *= t;
     }
+    return xt;
+  };
+  auto gap_ok = [&](const Vec& xt) { return std::abs(p.c.dot(xt) - dual_objective) <= settings.eps_gap * scale; };
+  for (double t = xs / ys; t <= 1e12 * xs / ys; t *= 8.0) {
+    const Vec xt = at(t);
     if (!xt.allFinite()) return std::nullopt;
-    if (std::abs(p.c.dot(xt) - dual_objective) > settings.eps_gap * scale) {
+    if (!gap_ok(xt)) {
       why = "at t = " + fmt("%.2g", t) + " the cost moves by " + fmt("%.2g", std::abs(p.c.dot(xt - x))) +
             " (c'y is not 0 to that accuracy) and the gap passes the tolerance before X is psd";
       return std::nullopt;
     }
-    if (psd_within(xt)) return xt;
+    if (!psd_within(xt)) continue;
+    // (confirmed by the eigenvalues check_solution uses: at t^K ~ 1e12 the Cholesky test alone can pass
+    // on rounding noise of X's size; a multi-round face's lift then failed the check)
+    double best = lambda_min(p.blocks, primal_slack(p, xt));
+    if (best < -shift) {
+      why = "at t = " + fmt("%.2g", t) + " the Cholesky test passes but lambda_min(X) < -" + fmt("%.2g", shift) +
+            " (rounding of X's size)";
+      return std::nullopt;
+    }
+    // up to two rungs more while lambda_min(X) grows and the gap holds: the coupling of the face with
+    // the range of Z, B (C + t Lambda)^{-1} B', falls like 1/t (a margin beyond the shift)
+    Vec chosen = xt;
+    for (int extra = 0; extra < 2 && best < 0.0; ++extra) {
+      t *= 8.0;
+      const Vec xu = at(t);
+      if (!xu.allFinite() || !gap_ok(xu)) break;
+      const double lm = lambda_min(p.blocks, primal_slack(p, xu));
+      if (!(lm > best)) break;
+      best = lm;
+      chosen = xu;
+    }
+    return chosen;
   }
   return std::nullopt;
 }
@@ -334,9 +384,13 @@ Acceptance accept_lifted(const Problem& p, const Problem& reduced, const Result&
   rec.constraints_kept = reduced.num_variables();
   rec.face_dims.clear();
   rec.V.clear();
-  for (std::size_t k = 0; k < K; ++k) {
+  for (std::size_t k = 0; k < K; ++k) {  // (an orthonormal basis of the face: a sparse basis is not one)
     rec.face_dims.push_back(face.V[k].cols());
-    rec.V.push_back(face.V[k]);
+    const Mat& Vk = face.V[k];
+    const Index r = Vk.cols();
+    const bool orthonormal =
+        (Mat(Vk.transpose() * Vk) - Mat::Identity(r, r)).norm() <= 1e-12 * (1.0 + static_cast<double>(r));
+    rec.V.push_back(orthonormal ? Vk : Mat(Eigen::HouseholderQR<Mat>(Vk).householderQ() * Mat::Identity(Vk.rows(), r)));
   }
   const double trY = detail::fr::block_trace(p, Y);
   rec.face_residual_bound = 0.0;
@@ -346,7 +400,7 @@ Acceptance accept_lifted(const Problem& p, const Problem& reduced, const Result&
   const double T = tb.valid ? tb.bound : std::numeric_limits<double>::infinity();
   rec.trace_bound = T;
   rec.off_face_mass_bound = 0.0;
-  rec.face_angle_bound = 0.0;
+  rec.face_angle_bound = face.basis_angle;  // a sparse basis's own angle to the verified face
   for (const ExposingCheck& c : checks) {
     const double neg = std::max(0.0, -c.lambda_min);
     rec.off_face_mass_bound += (std::abs(c.c_dot_y) + neg * T) / c.lambda_min_range;
@@ -360,7 +414,7 @@ Acceptance accept_lifted(const Problem& p, const Problem& reduced, const Result&
       nX = std::max(nX, X.blocks[k].cwiseAbs().maxCoeff());
       continue;
     }
-    const Mat& Vk = face.V[k];
+    const Mat& Vk = rec.V[k];
     const Mat XV = X.blocks[k] * Vk;
     nB = std::max(nB, spectral_norm(XV - Vk * (Vk.transpose() * XV)));
     nX = std::max(nX, spectral_norm(X.blocks[k]));

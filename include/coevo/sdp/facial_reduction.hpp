@@ -63,9 +63,10 @@ ExposingCheck verify_exposing_vector(const Problem& p, const Vec& y, const Expos
 /// A bound on the trace of every feasible Y of (D), proved from the data: x_hat with
 /// S = sum x_hat_i F_i ⪰ lambda_min I, lambda_min > 0 (recomputed from the data, lowered by a rounding
 /// allowance u (m + n_max) sum |x_hat_i| ||F_i||_F), gives lambda_min tr Y <= <S, Y> = c'x_hat for
-/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense, up to ~2e7 svec
-/// entries). `valid` is false when no positive definite combination was found: (D)'s feasible set
-/// may then be unbounded (an optimum at infinity cannot be excluded).
+/// every feasible Y. x_hat is the least-squares fit sum x_i F_i ~ I (dense up to 1e6 svec
+/// entries, above that the normal equations of the sparse svec matrix, m up to ~4400). `valid` is
+/// false when no positive definite combination was found: (D)'s feasible set may then be unbounded
+/// (an optimum at infinity cannot be excluded).
 struct TraceBound {
   bool valid = false;
   std::string why;          ///< why there is no bound (empty when valid)
@@ -80,9 +81,10 @@ TraceBound dual_trace_bound(const Problem& p);
 /// {y : Z(y) = sum y_i F_i ⪰ 0, c^T y = 0, tr Z(y) = 1} (c^T y = 0 and tr Z = 1 eliminated through
 /// two pivots of few entries, so its F_j stay sparse) solved by Solver with `settings` (facial
 /// reduction, restarts, re-solves and the endgame off; at most 60 iterations; Solver::solve() gives
-/// it at most the time of the runs before it, >= 0.2 s). An interior-point iterate lies near the relative interior of
-/// that set, so its Z has the largest rank. Nothing when the auxiliary problem is infeasible (a
-/// strictly feasible Y exists) or its answer does not pass verify_exposing_vector.
+/// it at most three times the wall time of the runs before it, >= 0.2 s). An interior-point iterate
+/// lies near the relative interior of that set, so its Z has the largest rank. Nothing when the
+/// auxiliary problem is infeasible (a strictly feasible Y exists) or its answer does not pass
+/// verify_exposing_vector.
 /// find_exposing_vector ignores settings.callback; search_exposing_vector passes it to the auxiliary
 /// run and says how many iterations that run made (Solver::solve() counts them in Info::iterations).
 std::optional<Vec> find_exposing_vector(const Problem& p, const Settings& settings = {});
@@ -105,6 +107,10 @@ struct ReducedProblem {
   std::vector<int> block_of;       ///< per original block: its index in problem.blocks, or -1
   std::vector<Index> kept;         ///< 0-based original constraint index of each reduced variable
   double implied_residual = 0.0;   ///< worst relative inconsistency of a dropped constraint's c_i
+  /// sin of the angle between span(V) and the verified face: 0 for reduce_to_face (V is the
+  /// eigenbasis); for detail::fr::reduce_to_sparse_face (V sparse, not orthonormal) a bound
+  /// ||Z Q||_F / lambda_min_range with Q an orthonormal basis of span(V), added to the face's angle.
+  double basis_angle = 0.0;
   /// Y = V W V' (blockwise) of a W of the reduced problem.
   [[nodiscard]] BlockMatrix lift(const std::vector<BlockSpec>& original_blocks, const BlockMatrix& W) const;
   /// x of the reduced problem as an x of the original: zero for the dropped constraints.
@@ -119,9 +125,11 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V);
 /// lifted answer passes the acceptance rule on the original data (FacialReductionRecord, docs/sdp.md
 /// "Acceptance of the face's answer"): a proved trace bound (dual_trace_bound), value_miss_bound <=
 /// eps_gap (1 + |c'x| + |<F_0, Y>|), face_residual_bound <= eps_feas, and the checks of the lifted Y
-/// and of the reduced pair. `failed` supplies the status returned when nothing is found. The callback sees the auxiliary and the reduced
-/// runs' iterations numbered on from first_iteration. `attempted` is false when no reduced problem
-/// was solved.
+/// and of the reduced pair. `failed` supplies the status returned when nothing is found. The
+/// callback sees the auxiliary and the reduced runs' iterations numbered on from first_iteration.
+/// `attempted` is false when no reduced problem was solved. With `data_only` no auxiliary problem
+/// runs: only a face the data expose exactly (detail::fr::data_exposing_vector with the sparse
+/// basis of detail/facial_reduction_sparse.hpp) is used (Solver::solve()'s step before its runs).
 struct FacialReductionOutcome {
   struct Run {
     std::string what, outcome;
@@ -136,6 +144,6 @@ struct FacialReductionOutcome {
   std::vector<Run> runs;   ///< the auxiliary and reduced runs, in order
 };
 FacialReductionOutcome solve_on_face(const Problem& p, const Result& failed, const Settings& settings,
-                                     double elapsed_s, int first_iteration = 0);
+                                     double elapsed_s, int first_iteration = 0, bool data_only = false);
 
 }  // namespace coevo::sdp
