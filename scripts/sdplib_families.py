@@ -31,7 +31,7 @@ usage:
   python3 scripts/sdplib_families.py write FAMILY ARGS... --seed S -o OUT.dat-s
   python3 scripts/sdplib_families.py check-shared [--sdplib ../shared/sdplib]
   python3 scripts/sdplib_families.py table [--coevo build/examples/coevo-sdp] [--only FAMILY]
-        [--seeds 1,2] [--sizes shared|small|held-out|all]
+        [--seeds 1,2] [--sizes shared|small|held-out|all|control|control11]
       # markdown rows: per instance and solver the status, iterations, CPU time, objective and
       # this script's own check of the returned pair (from the data, numpy)
 
@@ -341,6 +341,10 @@ SIZES = {
                  ("control", (7,)), ("control", (11,)), ("qap", (9,)), ("qap", (10,))],
 }
 SIZES["all"] = SIZES["small"] + SIZES["held-out"]
+# SDPLIB's control4..8 sizes (m = 231 .. 861) and control11's (m = 1596), for the control rows of
+# docs/sdp.md ("control at SDPLIB's larger sizes"; --seeds 1,2,3,4: seeds 3-4 held out)
+SIZES["control"] = [("control", (k,)) for k in (4, 5, 6, 7, 8)]
+SIZES["control11"] = [("control", (11,))]
 
 
 def table(a):

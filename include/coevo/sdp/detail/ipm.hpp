@@ -237,6 +237,13 @@ struct IpmPolicy {
   /// run() stops (with its best iterate, work_capped set) before an iteration that would take the
   /// counted work (Ipm::work) above this: the endgame's cost cap, Settings::extended_endgame_cost.
   double work_limit = std::numeric_limits<double>::infinity();
+  /// Past work_limit the run goes on while the checked merit of its iterate rounded to double
+  /// (Ipm::rounded_checked_merit, checked_tolerance_merit) still progresses: it fell below
+  /// progress_past_limit x its value at the last such progress within the last 3 iterations (the
+  /// stall rule of the run on the checked merit, window 3 instead of stall_window); 0: never past
+  /// the limit. The endgame's rule (0.9: the 10% of the stall window): how far it may go depends on
+  /// its own progress, not on a multiple of the double runs' work alone (docs/sdp.md, session 13).
+  double progress_past_limit = 0.0;
   /// The re-solve of Solver::solve() (detail/resolve.hpp): from the given start, sigma >= 0.3 within
   /// 100x of the tolerances (the window of mu in which the rounded pair passes can be narrower than
   /// one Mehrotra step: hinf2), the rounded-pair acceptance, 15 iterations to stall, step halving
@@ -274,6 +281,7 @@ struct IpmPolicy {
     p.accept_rounded = true;
     p.accept_margin = 1.0;
     p.extended_schur = false;
+    p.progress_past_limit = 0.9;
     return p;
   }
 };
@@ -440,6 +448,8 @@ struct Ipm {
   // *sign_indefinite (if given): the rounded X or Y fails its Cholesky or the computed lambda_min(Y)
   // is negative (the old re-solve's test).
   bool rounded_pair_passes(const Settings& st, Result& out, bool* indefinite, bool* sign_indefinite = nullptr) const;
+  // The current iterate rounded to double, checked on `original`: checked_tolerance_merit (resolve.hpp).
+  [[nodiscard]] double rounded_checked_merit(const Settings& st) const;
   // Initial point X0 = start_X * 10 beta I, Y0 = start_Y * 10 alpha I (1 = CSDP's start; the
   // restart of Solver::solve() raises them, see there). After run(): how far the returned iterate
   // outgrew that start, lambda_max(X) / lambda(X0) and lambda_max(Y) / lambda(Y0) over all blocks.

@@ -74,6 +74,16 @@ bool Ipm<Scalar>::rounded_pair_passes(const Settings& st, Result& out, bool* ind
   return true;
 }
 
+// IpmPolicy::progress_past_limit: checked_tolerance_merit of the current iterate rounded to double.
+template <class Scalar>
+double Ipm<Scalar>::rounded_checked_merit(const Settings& st) const {
+  Result r;
+  r.x = x.template cast<double>();
+  to_double_blocks(X, r.X);
+  to_double_blocks(Y, r.Y);
+  return checked_tolerance_merit(original, r, st);
+}
+
 template <class S>
 QuadOutcome resolve_in(const Problem& p, double start_X, double start_Y, const Settings& st, int first_iteration,
                        double elapsed_s) {

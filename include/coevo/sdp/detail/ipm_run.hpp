@@ -121,6 +121,11 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     }
   };
 
+  // IpmPolicy::progress_past_limit: the checked merit at its last 10% progress and that iteration
+  double checked_progress = std::numeric_limits<double>::infinity();
+  int checked_last_progress = 0;
+  constexpr int kPastLimitWindow = 3;
+  int past_limit = 0;  // iterations started past IpmPolicy::work_limit
   int it = 0;
   if (!w.factor_iterates()) {
     finish_with_best(Status::NumericalError, "the initial point is not positive definite");
@@ -330,12 +335,36 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       finish_with_best(Status::TimeLimit, "time limit " + fmt("%g", st.time_limit_s) + " s reached");
       break;
     }
-    if (w.work + w.iteration_work() > w.policy.work_limit) {
-      // Checkpoint: the counted work of the next iteration would exceed IpmPolicy::work_limit.
+    // (IpmPolicy::progress_past_limit: the stall rule on the checked merit, progress = a merit
+    // below f x the one of the last progress, within the last kPastLimitWindow iterations)
+    const double f = w.policy.progress_past_limit;
+    if (f > 0.0) {
+      const double checked = w.rounded_checked_merit(st);
+      if (!(checked >= f * checked_progress)) {  // (also the first: checked_progress is +inf)
+        checked_progress = checked;
+        checked_last_progress = it;
+      }
+    }
+    const bool progressing = f > 0.0 && it > 0 && it - checked_last_progress < kPastLimitWindow;
+    if (w.work + w.iteration_work() > w.policy.work_limit && !progressing) {
+      // Checkpoint: the counted work of the next iteration would exceed IpmPolicy::work_limit (and,
+      // with progress_past_limit, the last iteration did not cut the checked merit by that factor).
       w.work_capped = true;
       finish_with_best(Status::MaxIterations, "work cap of " + fmt("%.3g", w.policy.work_limit) +
-                                                  " flops reached (counted, double-flop equivalents)");
+                                                  " flops reached (counted, double-flop equivalents)" +
+                                                  (past_limit > 0 ? "; went on past it for " + std::to_string(past_limit) +
+                                                                        " iterations while the checked merit fell by >= " +
+                                                                        fmt("%g", 100.0 * (1.0 - f)) + "% within every " +
+                                                                        std::to_string(kPastLimitWindow) + " iterations"
+                                                                  : std::string()));
       break;
+    }
+    if (w.work + w.iteration_work() > w.policy.work_limit) {
+      ++past_limit;
+      if (st.verbose)
+        coevo::log_stream(st.log) << "    (past the work cap: the checked merit fell to " << fmt("%.3g", checked_progress)
+                                  << " x the tolerances at iteration " << w.first_iteration + checked_last_progress
+                                  << ", going on)\n";
     }
 
     // Beyond kExtendedCheapFlops one extended iteration costs ~0.4-1.2 s (control-type LMIs with
