@@ -143,21 +143,6 @@ void congruence(const std::vector<BlockSpec>& blocks, const Scaling& sc, bool in
 }
 
 
-// Worst of the independently recomputed relative errors of a returned pair (certificate.hpp: slack
-// residual, cone violations of X and Y, dual equations, objective gap), +inf when the pair is
-// missing or not finite. Used to pick the better of two failed runs (Solver::solve()).
-double checked_merit(const Problem& p, const Result& r) {
-  if (r.x.size() != p.num_variables() || r.X.blocks.size() != p.blocks.size() || r.Y.blocks.size() != p.blocks.size())
-    return std::numeric_limits<double>::infinity();
-  if (!r.x.allFinite()) return std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < p.blocks.size(); ++k)
-    if (!r.X.blocks[k].allFinite() || !r.Y.blocks[k].allFinite()) return std::numeric_limits<double>::infinity();
-  const SolutionCheck c = check_solution(p, r.x, r.Y, &r.X);
-  const double worst = std::max({c.slack_residual, c.primal_cone_violation, c.dual_cone_violation,
-                                 c.dual_equation_residual, c.rel_gap});
-  return std::isfinite(worst) ? worst : std::numeric_limits<double>::infinity();
-}
-
 // An answer a caller can use as it stands: optimal, optimal at reduced accuracy, or a certificate.
 bool is_answer(Status s) {
   return s == Status::Solved || s == Status::AlmostSolved || s == Status::PrimalInfeasible ||
@@ -214,7 +199,7 @@ const Result& Solver::solve() {
   // Y0 = lambda_max(Y) I of the returned iterate (the old start times its growth, never smaller
   // than the old start). Its answer replaces the first one when it is an answer (optimal, almost
   // optimal or a certificate) or, when both runs failed, when its pair is better by the
-  // independent check (checked_merit): the best checked iterate over both runs is returned.
+  // independent check (detail::checked_tolerance_merit): the best checked iterate over both runs is returned.
   // A restart that fails again after outgrowing its own start tenfold is restarted in turn from
   // the size it reached (at most kMaxRestarts in all: planted pairs 1e8 times the data scale
   // outgrow CSDP's start only ~30x before the first run stalls).
@@ -257,8 +242,8 @@ const Result& Solver::solve() {
     runs.push_back({"restart from a " + fmt("%.3g", m_impl->start_X) + " x / " + fmt("%.3g", m_impl->start_Y) +
                         " x larger initial X / Y",
                     outcome(r2), r2.info.iterations});
-    if (std::isnan(merit_best)) merit_best = checked_merit(m_impl->original, m_result);
-    const double merit2 = checked_merit(m_impl->original, r2);
+    if (std::isnan(merit_best)) merit_best = detail::checked_tolerance_merit(m_impl->original, m_result, st);
+    const double merit2 = detail::checked_tolerance_merit(m_impl->original, r2, st);
     if (interrupted) {
       // Checkpoint: the callback stopped the restart; its iterate is the one being worked on.
       r2.message += " (in restart " + std::to_string(k + 1) + "; the earlier run stopped: " + m_result.message + ")";
@@ -269,7 +254,7 @@ const Result& Solver::solve() {
     }
     if (is_answer(r2.status) || merit2 < merit_best) {
       r2.message += " (restarted, restart " + std::to_string(k + 1) + ", after runs that outgrew their start and stopped: " +
-                    m_result.message + "; checked worst relative error " + fmt("%.2g", merit_best) + " there, " +
+                    m_result.message + "; checked worst error " + fmt("%.2g", merit_best) + " x the tolerances there, " +
                     fmt("%.2g", merit2) + " here)";
       m_result = std::move(r2);
       merit_best = merit2;
@@ -325,7 +310,7 @@ const Result& Solver::solve() {
   };
   if (!tiny && try_facial_reduction()) return m_result;
   // The best checked iterate over all runs (issue 17 item 3): a fallback's best rounded pair that
-  // did not pass is returned when check_solution finds it better (checked_merit) than the returned
+  // did not pass is returned when check_solution finds it better (checked_tolerance_merit) than the returned
   // run's and it does not lower the class (AlmostSolved only when each checked error is within
   // reduced_factor x its tolerance: the accuracy claimed is the one the check proves).
   // run: the index in runs of the fallback; which: what the pair is; merit: its worst checked
@@ -333,7 +318,8 @@ const Result& Solver::solve() {
   auto adopt_best = [&](const std::string& name, std::size_t run, const std::string& which, double merit,
                         Result& best) -> bool {
     const Problem& p0 = m_impl->original;
-    if (best.x.size() == 0 || !(checked_merit(p0, best) < checked_merit(p0, m_result)) ||
+    if (best.x.size() == 0 ||
+        !(detail::checked_tolerance_merit(p0, best, st) < detail::checked_tolerance_merit(p0, m_result, st)) ||
         (best.status != Status::AlmostSolved && m_result.status == Status::AlmostSolved))
       return false;
     runs[run].outcome = which.substr(0, which.find(" (")) + ": " + std::string(coevo::to_string(best.status));

@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/solver.hpp"
 #include "qap_relaxation.hpp"
@@ -55,6 +56,51 @@ void expect_cap_stops_after(int k) {
 TEST(SdpEndgameCap, WorkLimitStopsAfterACountedNumberOfIterations) {
   expect_cap_stops_after<double>(3);
   if (detail::kHasBinary128) expect_cap_stops_after<detail::binary128>(2);
+}
+
+// Session 13 (issue 17 item 4): past the work limit the endgame's rule
+// (IpmPolicy::progress_past_limit, IpmPolicy::endgame()) goes on while the checked merit of the
+// rounded iterate still progresses (10 % below its value at the last progress, within 3
+// iterations). From CSDP's start every early iteration cuts that merit far more, so a limit of 2.5
+// iterations (where the run above stops after 2) no longer stops it there: it ends with a pair that
+// passes the independent check, or at the cap saying it went on past it. A limit below one
+// iteration still stops it before its first (no progress is measured before an iteration).
+TEST(SdpEndgameCap, PastTheWorkLimitOnlyWhileTheCheckedMeritProgresses) {
+  const Problem p = qap(4, 2);
+  detail::Ipm<double> w;
+  w.build(p);
+  w.original = p;
+  const double per_iteration = w.iteration_work();
+  Settings st;
+  st.dual_projection = false;
+  EXPECT_EQ(detail::IpmPolicy::endgame().progress_past_limit, 0.9);
+  EXPECT_EQ(detail::IpmPolicy{}.progress_past_limit, 0.0);  // (Solver's run and the re-solve: never past)
+  w.policy.progress_past_limit = 0.9;
+  w.policy.work_limit = 2.5 * per_iteration;
+  coevo::sdp::Result r;
+  w.run(st, r);
+  std::cout << "[ info ] qap n = 4 seed 2, limit 2.5 iterations, progress rule: " << coevo::to_string(r.status) << ", "
+            << r.info.iterations << " iterations: " << r.message << "\n";
+  EXPECT_GT(r.info.iterations, 2) << r.message;
+  EXPECT_GT(w.work, w.policy.work_limit);
+  if (r.status == Status::Solved) {
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    EXPECT_LE(c.rel_gap, st.eps_gap);
+    EXPECT_LE(c.dual_equation_residual, st.eps_feas);
+    EXPECT_LE(c.slack_residual, st.eps_feas);
+    EXPECT_LE(c.primal_cone_violation, st.eps_feas);
+    EXPECT_TRUE(c.Y_psd_within_rounding);
+  } else {
+    EXPECT_TRUE(w.work_capped) << r.message;
+    EXPECT_NE(r.message.find("went on past it"), std::string::npos) << r.message;
+  }
+  coevo::sdp::Result r0;
+  w.work = 0.0;
+  w.policy.work_limit = 0.5 * per_iteration;
+  w.run(st, r0);
+  EXPECT_TRUE(w.work_capped) << r0.message;
+  EXPECT_EQ(r0.info.iterations, 0) << r0.message;
+  EXPECT_EQ(w.work, 0.0);
 }
 
 // Solver level: the instance of SdpQap.EndgameCostCapReturnsTheDoubleAnswer (AlmostSolved in
