@@ -124,10 +124,13 @@ TEST(SdpQap, EndgameCostCapReturnsTheDoubleAnswer) {
   EXPECT_THROW(coevo::sdp::solve(p, bad), coevo::invalid_input);
 }
 
-// A capped binary128 endgame that stops short of the tolerances returns its last pair when the
+// A binary128 endgame that stops short of the tolerances returns its last pair when the
 // independent check finds it better than the double run's (the best checked iterate over all runs):
-// qap6 size, seed 2, facial reduction off, a cap of 100 x the double runs' work: the double run
-// ends at a relative gap of ~1e-6, the endgame at ~1.7e-8 when the cap stops it.
+// qap6 size, seed 2, facial reduction off, a cap of 100 x the double runs' work and at most 12
+// iterations: the double run ends at a relative gap of ~1e-6, the endgame at ~5e-8 when its
+// iteration limit stops it. (Until session 13 the cap alone stopped it, at 17 iterations and
+// 1.7e-8; since the endgame goes on past its cap while its checked merit progresses, that
+// configuration ends optimal after 21: SdpQapSlow.GeneratedInstancesOfQap6SizeEnd...Budget.)
 TEST(SdpQap, CappedEndgameReturnsItsLastPairWhenTheCheckFindsItBetter) {
   coevo::Mat A, B;
   coevo::test::qap_random_instance(6, 2, A, B);
@@ -141,11 +144,11 @@ TEST(SdpQap, CappedEndgameReturnsItsLastPairWhenTheCheckFindsItBetter) {
   Settings capped;
   capped.facial_reduction = coevo::sdp::FacialReduction::Off;
   capped.extended_endgame_cost = 100.0;
-  capped.extended_endgame_max_iter = 60;
+  capped.extended_endgame_max_iter = 12;
   const auto r1 = coevo::sdp::solve(p, capped);
   ASSERT_EQ(r1.status, Status::AlmostSolved) << r1.message;
   EXPECT_NE(r1.message.find("binary128 endgame, its last pair"), std::string::npos) << r1.message;
-  EXPECT_NE(r1.message.find("cost cap"), std::string::npos) << r1.message;
+  EXPECT_NE(r1.message.find("iteration limit 12"), std::string::npos) << r1.message;
   // the claimed numbers are the check's, and the pair is better than the double run's by the check
   const auto c0 = coevo::sdp::check_solution(p, r0.x, r0.Y, &r0.X);
   const auto c1 = coevo::sdp::check_solution(p, r1.x, r1.Y, &r1.X);
