@@ -87,10 +87,12 @@ struct Settings {
   /// binary128 for at most 6 iterations, and keep that answer only if its pair, rounded to double,
   /// passes check_solution at these tolerances (docs/sdp.md, issue 17 item 4).
   bool extended_endgame = true;
-  /// Cost cap of that endgame (issue 17): at most extended_endgame_cost times the counted work of the
+  /// Cost cap of that endgame (issue 17): extended_endgame_cost times the counted work of the
   /// double runs before it (flops of one model, a binary128 flop = 180, a long double one 24: not
-  /// load-dependent; no iteration starts past the cap) and at most extended_endgame_max_iter
-  /// iterations; when either ends it without a passing pair, the double answer is returned unchanged.
+  /// load-dependent). Past the cap it goes on only while the checked merit of its rounded iterate
+  /// progresses (10% below its value at the last progress within the last 3 iterations; session 13),
+  /// and never beyond extended_endgame_max_iter iterations; when it ends without a passing pair, its
+  /// last pair is returned if the independent check finds it better, else the double answer.
   double extended_endgame_cost = 4.0;
   int extended_endgame_max_iter = 6;
   /// When the runs end AlmostSolved, Stalled or NumericalError (before the binary128 endgame),
