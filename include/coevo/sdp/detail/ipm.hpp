@@ -239,8 +239,8 @@ struct IpmPolicy {
   double work_limit = std::numeric_limits<double>::infinity();
   /// Past work_limit the run goes on while the checked merit of its iterate rounded to double
   /// (Ipm::rounded_checked_merit, checked_tolerance_merit) still progresses: it fell below
-  /// progress_past_limit x its value at the last such progress within the last 3 iterations (the
-  /// stall rule of the run on the checked merit, window 3 instead of stall_window); 0: never past
+  /// progress_past_limit x its value at the last such progress (at first: the start's) within the
+  /// last 3 iterations (the stall rule of the run on the checked merit, window 3); 0: never past
   /// the limit. The endgame's rule (0.9: the 10% of the stall window): how far it may go depends on
   /// its own progress, not on a multiple of the double runs' work alone (docs/sdp.md, session 13).
   double progress_past_limit = 0.0;

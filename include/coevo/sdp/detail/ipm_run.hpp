@@ -122,8 +122,8 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
   };
 
   // IpmPolicy::progress_past_limit: the checked merit at its last 10% progress and that iteration
-  double checked_progress = std::numeric_limits<double>::infinity();
-  int checked_last_progress = 0;
+  double checked_ref = std::numeric_limits<double>::quiet_NaN();  // merit at the last progress (first: the start's)
+  int checked_last_progress = std::numeric_limits<int>::min() / 2;  // (none yet)
   constexpr int kPastLimitWindow = 3;
   int past_limit = 0;  // iterations started past IpmPolicy::work_limit
   int it = 0;
@@ -339,13 +339,15 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     // below f x the one of the last progress, within the last kPastLimitWindow iterations)
     const double f = w.policy.progress_past_limit;
     if (f > 0.0) {
+      // (the start's merit is the reference, not a progress: a run that never gains stops at the limit)
       const double checked = w.rounded_checked_merit(st);
-      if (!(checked >= f * checked_progress)) {  // (also the first: checked_progress is +inf)
-        checked_progress = checked;
+      if (it > 0 && checked < f * checked_ref) {
+        checked_ref = checked;
         checked_last_progress = it;
       }
+      if (it == 0) checked_ref = checked;
     }
-    const bool progressing = f > 0.0 && it > 0 && it - checked_last_progress < kPastLimitWindow;
+    const bool progressing = f > 0.0 && it - checked_last_progress < kPastLimitWindow;
     if (w.work + w.iteration_work() > w.policy.work_limit && !progressing) {
       // Checkpoint: the counted work of the next iteration would exceed IpmPolicy::work_limit (and,
       // with progress_past_limit, the last iteration did not cut the checked merit by that factor).
@@ -362,7 +364,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
     if (w.work + w.iteration_work() > w.policy.work_limit) {
       ++past_limit;
       if (st.verbose)
-        coevo::log_stream(st.log) << "    (past the work cap: the checked merit fell to " << fmt("%.3g", checked_progress)
+        coevo::log_stream(st.log) << "    (past the work cap: the checked merit fell to " << fmt("%.3g", checked_ref)
                                   << " x the tolerances at iteration " << w.first_iteration + checked_last_progress
                                   << ", going on)\n";
     }
