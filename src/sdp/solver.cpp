@@ -217,6 +217,50 @@ const Result& Solver::solve() {
     m_result = std::move(r);
     return m_result;
   };
+  // Facial reduction (issue 17 item 4, facial_reduction.hpp): runs that ended without an optimal
+  // pair on a problem whose (D) has no strictly feasible Y; only when a verified exposing vector exists.
+  // On tiny problems (those the binary128 re-solve below takes) it runs after that re-solve failed:
+  // the re-solve answers merely ill-conditioned problems exactly and at less cost (hinf1: 20
+  // re-solve iterations, against 19 + 175 for an auxiliary and a reduced problem whose face the
+  // acceptance rule then refuses); on larger ones it runs first, before the restarts from growth and
+  // the endgame (docs/sdp.md, "QAP: the face before the restart": a restart runs only when the face
+  // was not found or refused, saving qap9's ~25 restart iterations).
+  // (tiny_problem: binary128 is available and one of its iterations costs at most
+  // kQuadMaxIterationFlops; the re-solve below runs only there, the self-dual embedding also above
+  // it under a cost cap)
+  const bool tiny_problem = detail::quad_mantissa_bits() > 53 &&
+                            detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops;
+  const bool tiny = st.quad_precision_on_failure && tiny_problem;
+  // (true when m_result is the final answer: the face's, or the callback stopped a run)
+  auto try_facial_reduction = [&]() -> bool {
+    if (st.facial_reduction != FacialReduction::Auto || !(timer.seconds() < st.time_limit_s) ||
+        !(m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
+          m_result.status == Status::NumericalError))
+      return false;
+    // (the answer is accepted inside solve_on_face, by its rule on the original data; every
+    // auxiliary and reduced run is counted and named)
+    FacialReductionOutcome fr = solve_on_face(m_impl->original, m_result, st, timer.seconds(), total_iterations());
+    for (const auto& run : fr.runs) runs.push_back({run.what, run.outcome, run.iterations});
+    if (fr.result.status == Status::Solved) {
+      fr.result.message += " (the runs before: " + m_result.message + ")";
+      fr.result.info.setup_time_s = m_result.info.setup_time_s;
+      m_result = std::move(fr.result);
+      returned = runs.size() - 1;
+      m_result.info.iterations = total_iterations();
+      m_result.info.solve_time_s = timer.seconds();
+      m_result.message += runs_note();
+      return true;
+    }
+    if (fr.attempted || !fr.runs.empty()) m_result.message += " (facial reduction: " + fr.why + ")";
+    m_result.info.iterations = total_iterations();
+    if (fr.result.status == Status::Interrupted) {  // checkpoint: the callback stopped a facial reduction run
+      m_result.status = Status::Interrupted;
+      m_result.message += runs_note();
+      return true;
+    }
+    return false;
+  };
+  if (!tiny && try_facial_reduction()) return m_result;
   constexpr double kRestartGrowth = 10.0;
   constexpr int kMaxRestarts = 3;
   double merit_best = std::numeric_limits<double>::quiet_NaN();  // checked merit of m_result, once needed
@@ -267,48 +311,6 @@ const Result& Solver::solve() {
     m_result.info.solve_time_s = timer.seconds();
   }
   m_result.info.iterations = total_iterations();
-  // Facial reduction (issue 17 item 4, facial_reduction.hpp): runs that ended without an optimal
-  // pair on a problem whose (D) has no strictly feasible Y; only when a verified exposing vector exists.
-  // On tiny problems (those the binary128 re-solve below takes) it runs after that re-solve failed:
-  // the re-solve answers merely ill-conditioned problems exactly and at less cost (hinf1: 20
-  // re-solve iterations, against 19 + 175 for an auxiliary and a reduced problem whose face the
-  // acceptance rule then refuses); on larger ones it runs first, before the extended-precision endgame.
-  // (tiny_problem: binary128 is available and one of its iterations costs at most
-  // kQuadMaxIterationFlops; the re-solve below runs only there, the self-dual embedding also above
-  // it under a cost cap)
-  const bool tiny_problem = detail::quad_mantissa_bits() > 53 &&
-                            detail::quad_iteration_flops(m_impl->original) <= detail::kQuadMaxIterationFlops;
-  const bool tiny = st.quad_precision_on_failure && tiny_problem;
-  // (true when m_result is the final answer: the face's, or the callback stopped a run)
-  auto try_facial_reduction = [&]() -> bool {
-    if (st.facial_reduction != FacialReduction::Auto || !(timer.seconds() < st.time_limit_s) ||
-        !(m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
-          m_result.status == Status::NumericalError))
-      return false;
-    // (the answer is accepted inside solve_on_face, by its rule on the original data; every
-    // auxiliary and reduced run is counted and named)
-    FacialReductionOutcome fr = solve_on_face(m_impl->original, m_result, st, timer.seconds(), total_iterations());
-    for (const auto& run : fr.runs) runs.push_back({run.what, run.outcome, run.iterations});
-    if (fr.result.status == Status::Solved) {
-      fr.result.message += " (the runs before: " + m_result.message + ")";
-      fr.result.info.setup_time_s = m_result.info.setup_time_s;
-      m_result = std::move(fr.result);
-      returned = runs.size() - 1;
-      m_result.info.iterations = total_iterations();
-      m_result.info.solve_time_s = timer.seconds();
-      m_result.message += runs_note();
-      return true;
-    }
-    if (fr.attempted || !fr.runs.empty()) m_result.message += " (facial reduction: " + fr.why + ")";
-    m_result.info.iterations = total_iterations();
-    if (fr.result.status == Status::Interrupted) {  // checkpoint: the callback stopped a facial reduction run
-      m_result.status = Status::Interrupted;
-      m_result.message += runs_note();
-      return true;
-    }
-    return false;
-  };
-  if (!tiny && try_facial_reduction()) return m_result;
   // The best checked iterate over all runs (issue 17 item 3): a fallback's best rounded pair that
   // did not pass is returned when check_solution finds it better (checked_tolerance_merit) than the returned
   // run's and it does not lower the class (AlmostSolved only when each checked error is within

@@ -348,7 +348,11 @@ TEST(SdpSolver, RestartKeepsTheBestCheckedPairAndCountsEveryRun) {
         continue;
       }
       ++restarted;
-      EXPECT_NE(r.message.find("(2) restart from a"), std::string::npos) << what << ": " << r.message;
+      // (the restart follows the double run, or the facial reduction runs whose face was not found
+      // or refused: docs/sdp.md, "QAP: the face before the restart")
+      EXPECT_TRUE(r.message.find("(2) restart from a") != std::string::npos ||
+                  r.message.find("(2) facial reduction 1: auxiliary problem") != std::string::npos)
+          << what << ": " << r.message;
       EXPECT_NE(r.message.find("returned: run ("), std::string::npos) << what << ": " << r.message;
       EXPECT_GT(r.info.iterations, r1.info.iterations) << what << ": the restart's iterations are counted";
       int run_count = 1;
