@@ -207,6 +207,9 @@ void qap_through_facial_reduction(int n, unsigned seed) {
   EXPECT_GE(r.info.iterations, fr.auxiliary_iterations + fr.reduced_iterations) << what;
   EXPECT_NE(r.message.find("facial reduction 1: auxiliary problem"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("facial reduction 1: reduced problem"), std::string::npos) << r.message;
+  // the face comes before a restart from growth on these sizes (not tiny): no restart ran (n = 6
+  // seed 3 restarted before it, 87 -> 63 iterations; docs/sdp.md "QAP: the face before the restart")
+  EXPECT_EQ(r.message.find(") restart from a"), std::string::npos) << r.message;
   // the record's claims, recomputed: Y feasible for (D), V'XV ⪰ 0, every w' Y w = 0
   const auto c = coevo::sdp::check_solution(p, r.x, r.Y);
   EXPECT_LE(c.dual_equation_residual, 1e-8) << what;
