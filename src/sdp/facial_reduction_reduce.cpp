@@ -177,9 +177,11 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
     put(l + 1, static_cast<std::size_t>(rp.kept[static_cast<std::size_t>(l)] + 1));
   }
   // Problem::factors of a reduced dense block: V'F_iV = sum over F_i's entries (row, col, w) of
-  // w (v_row v_col' + v_col v_row') (v_a = row a of V), a pool of the n rows of V. Only when every kept
-  // F_i has at most kMaxFactorTerms entries there (gpp's E_ii: 1): the Schur matrix then costs
-  // ~12 T_i T_j per pair instead of a dense pass per constraint (V'E_iiV is dense of rank one).
+  // w (v_row v_col' + v_col v_row') (v_a = row a of V), a pool of the n rows of V, for the kept F_i
+  // with at most kMaxFactorTerms entries there (gpp's E_ii: 1); the longer ones (qap9: 19 of 568,
+  // one with 3322) are left `unfactored`, and the block is described only when they are at most a
+  // quarter of the kept F_i. The Schur pairs of two short F_i then cost ~12 T_i T_j instead of a dense
+  // pass per constraint (V'E_iiV is dense of rank one).
   constexpr std::size_t kMaxFactorTerms = 4;
   for (std::size_t k = 0; k < K; ++k) {
     const int b = rp.block_of[k];
@@ -187,14 +189,16 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
     BlockFactors bf;
     bf.block = b;
     bf.terms.resize(static_cast<std::size_t>(r + 1));
-    bool small = true;
-    for (Index l = 0; l < r && small; ++l) {
+    for (Index l = 0; l < r && 4 * static_cast<Index>(bf.unfactored.size()) <= r; ++l) {
       auto& list = bf.terms[static_cast<std::size_t>(l + 1)];
       for (const Entry& e : p.F[static_cast<std::size_t>(rp.kept[static_cast<std::size_t>(l)] + 1)])
         if (static_cast<std::size_t>(e.block) == k) list.push_back({e.row, e.col, e.row == e.col ? e.value : 2.0 * e.value});
-      small = list.size() <= kMaxFactorTerms;
+      if (list.size() > kMaxFactorTerms) {
+        list.clear();
+        bf.unfactored.push_back(l + 1);
+      }
     }
-    if (!small) continue;
+    if (4 * static_cast<Index>(bf.unfactored.size()) > r) continue;
     bf.V = rp.V[k].transpose().sparseView();
     rp.problem.factors.push_back(std::move(bf));
   }

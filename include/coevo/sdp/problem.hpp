@@ -52,10 +52,13 @@ struct FactorTerm {
 /// LMIs compiled from congruences L'XR (lmi::Model) have this shape with a few terms per F_i;
 /// the solver then forms the Schur matrix from V'YV and V'X^{-1}V. It is a description of the
 /// entries, not extra data: Solver::setup checks that it reproduces them, and write_sdpa ignores it.
+/// It may leave out some F_i (`unfactored`, e.g. the few long ones of a reduced QAP): their pairs
+/// use the entries (the classic kernels), the pairs of two described F_i the factors.
 struct BlockFactors {
   Index block = 0;
   SpMat V;                                     ///< n x r: the pool of vectors
   std::vector<std::vector<FactorTerm>> terms;  ///< per matrix index 0..m (terms[0], F_0, unused)
+  std::vector<Index> unfactored;               ///< matrix indices i in 1..m not described (terms[i] empty)
 };
 
 /// Largest magnitude of a c_i or of an entry of F_0..F_m accepted when m >= 1 (docs/sdp.md, "Extreme
@@ -168,6 +171,11 @@ struct Problem {
             throw invalid_input(where + ": a term of F_" + std::to_string(i) + " refers to vector (" +
                                 std::to_string(t.a) + ", " + std::to_string(t.b) + ") of " +
                                 std::to_string(bf.V.cols()) + " or has a non-finite weight");
+      for (const Index i : bf.unfactored)
+        if (i < 1 || i > num_variables() || !bf.terms[static_cast<std::size_t>(i)].empty())
+          throw invalid_input(where + ": unfactored index " + std::to_string(i) +
+                              (i < 1 || i > num_variables() ? " is outside 1.." + std::to_string(num_variables())
+                                                            : " has terms (expected none)"));
     }
   }
 

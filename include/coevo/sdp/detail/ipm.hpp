@@ -89,7 +89,7 @@ struct DenseBlock {
   std::vector<Term<S>> terms;  // F_1..F_m present here, sorted by nnz descending
   Term<S> f0;
   Mat W, Z;  // LowRank kernel workspace: columns Y u_t and X^{-1} u_t of the terms using it
-  bool factored = false;  // Problem::factors describe every F_i here (checked at setup)
+  bool factored = false;  // Problem::factors describe this block's F_i but its unfactored ones (checked at setup)
   SpMat V;                // their pool of vectors (n x r)
   Mat WV, GY, GX;         // Y V (or X^{-1} V), V'YV, V'X^{-1}V
 };

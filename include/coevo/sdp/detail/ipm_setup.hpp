@@ -88,8 +88,12 @@ void Ipm<Scalar>::build(const Problem& p) {
   // Kernel choice per (block, j) by flop estimate.
   Eigen::SelfAdjointEigenSolver<Mat> es;
   for (auto& D : dense) {
-    std::stable_sort(D.terms.begin(), D.terms.end(),
-                     [](const Term& a, const Term& b) { return a.nnz() > b.nnz(); });
+    // Unfactored terms of a factored block first: a Factored term j pairs only with terms after it,
+    // which then all have factors; an unfactored j covers its pairs with the classic kernels.
+    std::stable_sort(D.terms.begin(), D.terms.end(), [&D](const Term& a, const Term& b) {
+      if (D.factored && a.ft.empty() != b.ft.empty()) return a.ft.empty();
+      return a.nnz() > b.nnz();
+    });
     double tail = 0.0, tail_k = 0.0, tail_kr = 0.0;
     bool tail_factored = true;  // every term after this one has its eigen-factors
     const double n = static_cast<double>(D.n);
@@ -147,6 +151,7 @@ void Ipm<Scalar>::build(const Problem& p) {
       // Factored: Y V, V'YV, V'X^{-1}V once (~4 n nnz(V) + 2 r nnz(V)), then ~12 T_i T_j per pair.
       double tail_t = 0.0;
       for (auto it = D.terms.rbegin(); it != D.terms.rend(); ++it) {
+        if (it->ft.empty()) break;  // the unfactored terms, all before this one
         const double T = static_cast<double>(it->ft.size());
         tail_t += T;
         if (12.0 * T * tail_t < it->cost) it->kernel = Kernel::Factored;
@@ -172,6 +177,7 @@ void Ipm<Scalar>::build(const Problem& p) {
 
 // Problem::factors: check that every described block's F_i are reproduced by their terms (else
 // invalid_input: a wrong description would silently give a wrong Schur matrix), then keep them.
+// An F_i in BlockFactors::unfactored keeps an empty Term::ft: it uses the classic kernels.
 template <class Scalar>
 void Ipm<Scalar>::attach_factors(const Problem& p) {
   for (std::size_t f = 0; f < p.factors.size(); ++f) {
@@ -184,7 +190,10 @@ void Ipm<Scalar>::attach_factors(const Problem& p) {
     std::map<std::pair<int, int>, double> ex;
     const Index nb = p.blocks[static_cast<std::size_t>(bf.block)].size;
     Eigen::MatrixXd acc;  // dense check of a matrix whose expansion has more products than the block has entries
+    std::vector<char> skip(static_cast<std::size_t>(m + 1), 0);  // BlockFactors::unfactored: keep their entries
+    for (const Index i : bf.unfactored) skip[static_cast<std::size_t>(i)] = 1;
     for (Index i = 1; i <= m; ++i) {
+      if (skip[static_cast<std::size_t>(i)]) continue;
       const auto& list = bf.terms[static_cast<std::size_t>(i)];
       ex.clear();
       double products = 0.0;
