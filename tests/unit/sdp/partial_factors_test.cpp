@@ -98,6 +98,9 @@ TEST(SdpPartialFactors, ReducedQapSchurMatrixAgrees) {
       w.Y.blocks[0] = Y;
       w.Xinv.blocks[0] = Xi;
       w.schur();
+      if (!p.factors.empty()) {
+        EXPECT_TRUE(w.fast_kernels_in_use()) << "n = " << n << ": no Factored kernel chosen";
+      }
       return coevo::Mat(w.M.triangularView<Eigen::Lower>());
     };
     const coevo::Mat ref = schur(plain, coevo::sdp::SchurKernel::Dense);
