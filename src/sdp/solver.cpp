@@ -17,6 +17,8 @@
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/hsd.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
+#include "coevo/sdp/detail/polish.hpp"
+#include "coevo/sdp/detail/rescale.hpp"
 #include "coevo/sdp/detail/resolve.hpp"
 #include "coevo/sdp/detail/trivial_problems.hpp"
 #include "coevo/sdp/detail/facial_reduction_sparse.hpp"  // (includes facial_reduction.hpp)
@@ -24,6 +26,10 @@
 namespace coevo::sdp {
 
 struct Solver::Impl : detail::Ipm<double> {};
+
+using detail::Scaling;
+using detail::congruence;
+using detail::make_scaling;
 
 using detail::fmt;
 
@@ -61,18 +67,6 @@ const char* status_code(Status s) noexcept {
 
 namespace {
 
-// Diagonal scaling of a badly scaled problem (the fallback of Solver::solve): per block a
-// congruence F_i -> D F_i D with D_jj = 1/sqrt(max_{i>=1,s} |(F_i)_js|) (diagonal blocks:
-// D_jj^2 = 1/max_i |(F_i)_jj|), then variables x_i = s_i x'_i with s_i = 1/||D F_i D||_F. The
-// scaled pair maps back by x = s .* x', X = D^{-1} X' D^{-1}, Y = D Y' D (so <F_i, Y> and every
-// objective are unchanged).
-struct Scaling {
-  std::vector<Vec> d;  // per block
-  Vec s;
-  Problem scaled;
-  double spread = 1.0;  // max / min of the factors d_j^2 and s_i: ~1 means already well scaled
-};
-
 // Largest eigenvalue over the blocks of M (0 if M does not have the structure of `blocks`).
 double max_eigenvalue(const std::vector<BlockSpec>& blocks, const BlockMatrix& M) {
   if (M.blocks.size() != blocks.size()) return 0.0;
@@ -88,60 +82,6 @@ double max_eigenvalue(const std::vector<BlockSpec>& blocks, const BlockMatrix& M
   }
   return v;
 }
-
-Scaling make_scaling(const Problem& p) {
-  Scaling sc;
-  const Index m = p.num_variables();
-  sc.d.resize(p.blocks.size());
-  for (std::size_t k = 0; k < p.blocks.size(); ++k) sc.d[k] = Vec::Zero(p.blocks[k].size);
-  for (std::size_t i = 1; i < p.F.size(); ++i)
-    for (const Entry& e : p.F[i]) {
-      Vec& dk = sc.d[static_cast<std::size_t>(e.block)];
-      dk(e.row) = std::max(dk(e.row), std::abs(e.value));
-      dk(e.col) = std::max(dk(e.col), std::abs(e.value));
-    }
-  for (auto& dk : sc.d)
-    for (Index j = 0; j < dk.size(); ++j) dk(j) = dk(j) > 0.0 ? 1.0 / std::sqrt(dk(j)) : 1.0;
-  sc.scaled = p;
-  for (auto& list : sc.scaled.F)
-    for (Entry& e : list) {
-      const Vec& dk = sc.d[static_cast<std::size_t>(e.block)];
-      e.value *= dk(e.row) * dk(e.col);
-    }
-  sc.s = Vec::Ones(m);
-  for (Index i = 0; i < m; ++i) {
-    double f2 = 0.0;
-    for (const Entry& e : sc.scaled.F[static_cast<std::size_t>(i + 1)]) f2 += (e.row == e.col ? 1.0 : 2.0) * e.value * e.value;
-    if (f2 > 0.0) sc.s(i) = 1.0 / std::sqrt(f2);
-    for (Entry& e : sc.scaled.F[static_cast<std::size_t>(i + 1)]) e.value *= sc.s(i);
-    sc.scaled.c(i) *= sc.s(i);
-  }
-  sc.scaled.factors.clear();  // a description of the unscaled F_i
-  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-  for (const auto& dk : sc.d)
-    for (Index j = 0; j < dk.size(); ++j) {
-      lo = std::min(lo, dk(j) * dk(j));
-      hi = std::max(hi, dk(j) * dk(j));
-    }
-  for (Index i = 0; i < m; ++i) {
-    lo = std::min(lo, sc.s(i));
-    hi = std::max(hi, sc.s(i));
-  }
-  sc.spread = hi > 0.0 && lo > 0.0 ? hi / lo : 1.0;
-  return sc;
-}
-
-// B -> diag(f(d)) B diag(f(d)) blockwise (f(d) = d or 1/d).
-void congruence(const std::vector<BlockSpec>& blocks, const Scaling& sc, bool inverse, BlockMatrix& B) {
-  for (std::size_t k = 0; k < blocks.size(); ++k) {
-    const Vec f = inverse ? Vec(sc.d[k].cwiseInverse()) : sc.d[k];
-    if (blocks[k].kind == BlockKind::Dense)
-      B.blocks[k] = f.asDiagonal() * B.blocks[k] * f.asDiagonal();
-    else
-      B.blocks[k].col(0) = B.blocks[k].col(0).cwiseProduct(f).cwiseProduct(f);
-  }
-}
-
 
 // An answer a caller can use as it stands: optimal, optimal at reduced accuracy, or a certificate.
 bool is_answer(Status s) {
@@ -205,14 +145,14 @@ const Result& Solver::solve() {
   // outgrow CSDP's start only ~30x before the first run stalls).
   // A fallback run's pair that passed the check (the binary128 re-solve, the self-dual embedding)
   // becomes the answer: the run is listed, the counts and times set, the message composed.
-  auto accept_fallback = [&](const std::string& name, const std::string& why, int iterations,
-                             Result& r) -> const Result& {
+  auto accept_fallback = [&](const std::string& name, const std::string& why, int iterations, Result& r,
+                             const char* checked = "its rounded pair checked") -> const Result& {
     runs.push_back({name, "passed the check", iterations});
     returned = runs.size() - 1;
     r.info.iterations = total_iterations();
     r.info.setup_time_s = m_result.info.setup_time_s;
     r.info.solve_time_s = timer.seconds();
-    r.message = "optimal (" + name + ", its rounded pair checked at the tolerances: " + why + "; double run: " +
+    r.message = "optimal (" + name + ", " + checked + " at the tolerances: " + why + "; double run: " +
                 m_result.message + ")" + runs_note();
     m_result = std::move(r);
     return m_result;
@@ -260,6 +200,29 @@ const Result& Solver::solve() {
     }
     return false;
   };
+  // The orthogonal NT polish in double from the double run's pair (detail/polish.hpp, docs/sdp.md
+  // "control: the orthogonal NT polish"), before facial reduction and the extended-precision runs;
+  // its best checked pair, when none passed, is offered to adopt_best below.
+  detail::PolishOutcome polish;
+  std::size_t polish_run = 0;
+  if (st.orthogonal_polish && (m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
+                               m_result.status == Status::NumericalError) && timer.seconds() < st.time_limit_s) {
+    polish = detail::orthogonal_polish(m_impl->original, m_result.x, m_result.Y, st, m_impl->iteration_work(),
+                                       total_iterations(), timer.seconds());
+    const std::string name = "orthogonal NT polish from run (1)'s pair";
+    if (polish.accepted) return accept_fallback(name, polish.why, polish.iterations, polish.result, "its pair checked");
+    if (polish.started) {
+      runs.push_back({name, polish.interrupted ? "stopped by the callback" : "no iterate passed the check", polish.iterations});
+      polish_run = runs.size() - 1;
+      m_result.info.iterations = total_iterations();
+      m_result.message += " (orthogonal NT polish did not pass: " + polish.why + ")";
+      if (polish.interrupted) {  // checkpoint: the caller stopped it
+        m_result.status = Status::Interrupted;
+        m_result.message += runs_note();
+        return m_result;
+      }
+    }
+  }
   if (!tiny && try_facial_reduction()) return m_result;
   constexpr double kRestartGrowth = 10.0;
   constexpr int kMaxRestarts = 3;
@@ -340,6 +303,10 @@ const Result& Solver::solve() {
     m_result = std::move(best);
     return true;
   };
+  if (polish.best.x.size() > 0)
+    adopt_best("orthogonal NT polish", polish_run,
+               "its best checked pair (iteration " + std::to_string(polish.best.info.iterations) + ")",
+               polish.best_merit, polish.best);
   // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved with its Schur
   // matrix already in long double (control-type LMIs above control3: the dual residual stalls at
   // ~1e-8 .. 3e-7, M's rcond below long double's precision) continues from its pair in binary128,

@@ -95,6 +95,23 @@ struct Settings {
   /// last pair is returned if the independent check finds it better, else the double answer.
   double extended_endgame_cost = 4.0;
   int extended_endgame_max_iter = 6;
+  /// When the double run ends AlmostSolved, Stalled or NumericalError with X = sum x_i F_i - F_0
+  /// and Y positive definite, continue from its pair with the orthogonal NT polish
+  /// (detail/polish.hpp: NT directions in double from a QR factorisation of the square root B' of
+  /// the Schur matrix M = B B', never M itself; docs/sdp.md, "control: the orthogonal NT polish"),
+  /// before facial reduction and the binary128 endgame; its first iterate that passes
+  /// check_solution at these tolerances is returned as optimal. When none passes, its best checked
+  /// iterate is returned if check_solution finds it better than the double run's.
+  bool orthogonal_polish = true;
+  /// At most this many polish iterations (it also stops when its checked merit does not fall by
+  /// 10 % within 3 iterations).
+  int orthogonal_polish_max_iter = 10;
+  /// Not started when B' has more than this many entries (m x D, D = sum n (n + 1) / 2 over the
+  /// blocks; 8 bytes each: 2e7 = 160 MB; SDPLIB's control11 has 1.2e7).
+  double orthogonal_polish_max_entries = 2e7;
+  /// Not started when one polish iteration (mostly the QR of B', 2 m^2 D flops) costs more than
+  /// this many iterations of the double run (Ipm::iteration_work; control6: 2.6, control11: 3.9).
+  double orthogonal_polish_cost = 10.0;
   /// When the runs end AlmostSolved, Stalled or NumericalError (before the binary128 endgame),
   /// look for an exposing vector in the near-null space of the returned Y, verify it, and solve the
   /// problem reduced to the face it exposes; an optimal reduced pair that checks out on the
@@ -127,6 +144,12 @@ struct Settings {
     if (!(hsd_cost > 0)) return "hsd_cost must be > 0, got " + std::to_string(hsd_cost);
     if (extended_endgame_max_iter < 1)
       return "extended_endgame_max_iter must be >= 1, got " + std::to_string(extended_endgame_max_iter);
+    if (orthogonal_polish_max_iter < 1)
+      return "orthogonal_polish_max_iter must be >= 1, got " + std::to_string(orthogonal_polish_max_iter);
+    if (!(orthogonal_polish_max_entries > 0))
+      return "orthogonal_polish_max_entries must be > 0, got " + std::to_string(orthogonal_polish_max_entries);
+    if (!(orthogonal_polish_cost > 0))
+      return "orthogonal_polish_cost must be > 0, got " + std::to_string(orthogonal_polish_cost);
     if (facial_reduction != FacialReduction::Auto && facial_reduction != FacialReduction::Off)
       return "facial_reduction must be Auto or Off, got " + std::to_string(static_cast<int>(facial_reduction));
     if (facial_reduction_max < 1)
