@@ -1,6 +1,7 @@
 // The orthogonal NT polish (detail/polish.hpp; docs/sdp.md, "control: the orthogonal NT polish
 // (session 14)").
 #include "coevo/sdp/detail/polish.hpp"
+#include "coevo/sdp/detail/polish_data.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -19,289 +20,8 @@
 
 namespace coevo::sdp::detail {
 
-namespace {
+using namespace polish;  // NOLINT (the internals, detail/polish_data.hpp)
 
-constexpr double kSqrt2 = 1.4142135623730951;
-
-std::string pfmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-
-// F_i restricted to one block. Dense: the support idx (sorted block indices) and F_i(idx, idx);
-// when a few "hub" indices cover every nonzero (a vertex cover of its sparsity graph, greedy),
-// also the form F = sum_h (e_h u_h' + u_h e_h') with U = [u_h] (q x H) over the support, which
-// makes G^{-1} F G^{-T} = Gh Z' + Z Gh' (Gh = G^{-1} e_h, Z = G^{-1} U) a product of rank 2H.
-// Diagonal: positions idx and values val.
-struct Part {
-  Index block = 0;
-  std::vector<Index> idx;
-  Mat sub;
-  bool hub_form = false;
-  std::vector<Index> hubs;  // local indices into idx
-  Mat U;
-  Vec val;
-};
-
-struct Data {
-  std::vector<BlockSpec> blocks;
-  std::vector<Index> offset;  // first row of each block in B' (svec order: column-major upper triangle)
-  Index D = 0;
-  Index n = 0;
-  std::vector<std::vector<Part>> F;  // per matrix 0..m
-};
-
-Index svec_size(const BlockSpec& b) { return b.kind == BlockKind::Dense ? b.size * (b.size + 1) / 2 : b.size; }
-
-Part dense_part(Index block, Index nk, const std::vector<const Entry*>& list) {
-  Part part;
-  part.block = block;
-  for (const Entry* e : list) {
-    part.idx.push_back(e->row);
-    part.idx.push_back(e->col);
-  }
-  std::sort(part.idx.begin(), part.idx.end());
-  part.idx.erase(std::unique(part.idx.begin(), part.idx.end()), part.idx.end());
-  const auto q = static_cast<Index>(part.idx.size());
-  auto loc = [&](Index r) { return static_cast<Index>(std::lower_bound(part.idx.begin(), part.idx.end(), r) - part.idx.begin()); };
-  part.sub = Mat::Zero(q, q);
-  for (const Entry* e : list) {
-    const Index a = loc(e->row), b = loc(e->col);
-    part.sub(a, b) += e->value;
-    if (a != b) part.sub(b, a) += e->value;
-  }
-  // Greedy vertex cover of the nonzeros (upper triangle of sub).
-  std::vector<std::pair<Index, Index>> nz;
-  for (Index b = 0; b < q; ++b)
-    for (Index a = 0; a <= b; ++a)
-      if (part.sub(a, b) != 0.0) nz.emplace_back(a, b);
-  std::vector<char> covered(nz.size(), 0);
-  std::vector<Index> hubs;
-  std::vector<std::vector<std::size_t>> owned;
-  std::size_t left = nz.size();
-  while (left > 0) {
-    std::vector<Index> degree(static_cast<std::size_t>(q), 0);
-    for (std::size_t t = 0; t < nz.size(); ++t)
-      if (!covered[t]) {
-        ++degree[static_cast<std::size_t>(nz[t].first)];
-        if (nz[t].second != nz[t].first) ++degree[static_cast<std::size_t>(nz[t].second)];
-      }
-    const Index h = static_cast<Index>(std::max_element(degree.begin(), degree.end()) - degree.begin());
-    hubs.push_back(h);
-    owned.emplace_back();
-    for (std::size_t t = 0; t < nz.size(); ++t)
-      if (!covered[t] && (nz[t].first == h || nz[t].second == h)) {
-        covered[t] = 1;
-        owned.back().push_back(t);
-        --left;
-      }
-    if (static_cast<Index>(hubs.size()) * 2 > q) break;  // no gain over the dense product
-  }
-  const auto nn = static_cast<double>(nk), qq = static_cast<double>(q), H = static_cast<double>(hubs.size());
-  if (left == 0 && 2.0 * nn * nn * H + nn * qq * H < 2.0 * nn * qq * qq + 2.0 * nn * nn * qq) {
-    part.hub_form = true;
-    part.hubs = hubs;
-    part.U = Mat::Zero(q, static_cast<Index>(hubs.size()));
-    for (std::size_t j = 0; j < hubs.size(); ++j)
-      for (const std::size_t t : owned[j]) {
-        const auto [a, b] = nz[t];
-        const double v = part.sub(a, b);
-        const Index other = a == hubs[j] ? b : a;
-        part.U(other, static_cast<Index>(j)) += a == b ? 0.5 * v : v;
-      }
-  }
-  return part;
-}
-
-Data gather(const Problem& p) {
-  Data d;
-  d.blocks = p.blocks;
-  for (const auto& b : p.blocks) {
-    d.offset.push_back(d.D);
-    d.D += svec_size(b);
-    d.n += b.size;
-  }
-  d.F.resize(p.F.size());
-  for (std::size_t i = 0; i < p.F.size(); ++i) {
-    std::vector<std::vector<const Entry*>> per(p.blocks.size());
-    for (const Entry& e : p.F[i]) per[static_cast<std::size_t>(e.block)].push_back(&e);
-    for (std::size_t k = 0; k < per.size(); ++k) {
-      if (per[k].empty()) continue;
-      if (p.blocks[k].kind == BlockKind::Dense) {
-        d.F[i].push_back(dense_part(static_cast<Index>(k), p.blocks[k].size, per[k]));
-      } else {
-        Part part;
-        part.block = static_cast<Index>(k);
-        for (const Entry* e : per[k]) part.idx.push_back(e->row);
-        std::sort(part.idx.begin(), part.idx.end());
-        part.idx.erase(std::unique(part.idx.begin(), part.idx.end()), part.idx.end());
-        part.val = Vec::Zero(static_cast<Index>(part.idx.size()));
-        for (const Entry* e : per[k])
-          part.val(std::lower_bound(part.idx.begin(), part.idx.end(), e->row) - part.idx.begin()) += e->value;
-        d.F[i].push_back(std::move(part));
-      }
-    }
-  }
-  return d;
-}
-
-BlockMatrix zeros_like(const Data& d) {
-  BlockMatrix Z;
-  for (const auto& b : d.blocks)
-    Z.blocks.push_back(b.kind == BlockKind::Dense ? Mat::Zero(b.size, b.size) : Mat::Zero(b.size, 1));
-  return Z;
-}
-
-void add_scaled(const Data& d, std::size_t i, double s, BlockMatrix& out) {
-  for (const Part& part : d.F[i]) {
-    Mat& O = out.blocks[static_cast<std::size_t>(part.block)];
-    const auto q = static_cast<Index>(part.idx.size());
-    if (d.blocks[static_cast<std::size_t>(part.block)].kind == BlockKind::Dense) {
-      for (Index b = 0; b < q; ++b)
-        for (Index a = 0; a < q; ++a) O(part.idx[a], part.idx[b]) += s * part.sub(a, b);
-    } else {
-      for (Index a = 0; a < q; ++a) O(part.idx[a], 0) += s * part.val(a);
-    }
-  }
-}
-
-BlockMatrix slack_of(const Data& d, const Vec& x) {
-  BlockMatrix X = zeros_like(d);
-  add_scaled(d, 0, -1.0, X);
-  for (Index i = 0; i < x.size(); ++i) add_scaled(d, static_cast<std::size_t>(i + 1), x(i), X);
-  return X;
-}
-
-double dot(const Data& d, std::size_t i, const BlockMatrix& Y) {
-  double s = 0.0;
-  for (const Part& part : d.F[i]) {
-    const Mat& B = Y.blocks[static_cast<std::size_t>(part.block)];
-    const auto q = static_cast<Index>(part.idx.size());
-    if (d.blocks[static_cast<std::size_t>(part.block)].kind == BlockKind::Dense) {
-      for (Index b = 0; b < q; ++b)
-        for (Index a = 0; a < q; ++a) s += part.sub(a, b) * B(part.idx[a], part.idx[b]);
-    } else {
-      for (Index a = 0; a < q; ++a) s += part.val(a) * B(part.idx[a], 0);
-    }
-  }
-  return s;
-}
-
-// Positive definiteness by Cholesky (dense) or signs (diagonal); the factors when asked.
-bool positive_definite(const Data& d, const BlockMatrix& Z, std::vector<Mat>* factors = nullptr) {
-  if (factors) factors->assign(d.blocks.size(), Mat());
-  for (std::size_t k = 0; k < d.blocks.size(); ++k) {
-    const Mat& B = Z.blocks[k];
-    if (!B.allFinite()) return false;
-    if (d.blocks[k].kind == BlockKind::Dense) {
-      Eigen::LLT<Mat> llt(B);
-      if (llt.info() != Eigen::Success) return false;
-      if (factors) (*factors)[k] = llt.matrixL();
-    } else if (!(B.col(0).minCoeff() > 0.0)) {
-      return false;
-    }
-  }
-  return true;
-}
-
-// The NT scaling of one iterate: per block the scaled point lambda (the diagonal of
-// G^{-1} X G^{-T} = G' Y G) and Gi = G^{-1} = S^{-1/2} U' R' (dense; R'L = U S V'), or
-// w^{-1/2} = (y / x)^{1/4} per position (diagonal blocks, G = w^{1/2}, w = sqrt(x / y)).
-struct Scaling {
-  std::vector<Vec> lam;
-  std::vector<Mat> Gi;
-};
-
-bool nt_scaling(const Data& d, const BlockMatrix& X, const BlockMatrix& Y, Scaling& sc) {
-  std::vector<Mat> L, R;
-  if (!positive_definite(d, X, &L) || !positive_definite(d, Y, &R)) return false;
-  sc.lam.assign(d.blocks.size(), Vec());
-  sc.Gi.assign(d.blocks.size(), Mat());
-  for (std::size_t k = 0; k < d.blocks.size(); ++k) {
-    if (d.blocks[k].kind == BlockKind::Dense) {
-      const Mat A = R[k].transpose() * L[k];
-      Eigen::BDCSVD<Mat> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      const Vec s = svd.singularValues();
-      if (!(s.minCoeff() > 0.0) || !s.allFinite()) return false;
-      sc.lam[k] = s;
-      sc.Gi[k] = s.cwiseSqrt().cwiseInverse().asDiagonal() * svd.matrixU().transpose() * R[k].transpose();
-    } else {
-      const Vec x = X.blocks[k].col(0), y = Y.blocks[k].col(0);
-      sc.lam[k] = x.cwiseProduct(y).cwiseSqrt();
-      sc.Gi[k] = (y.array() / x.array()).sqrt().sqrt().matrix();
-    }
-  }
-  return true;
-}
-
-// Column i of B' = svec(G^{-1} F_i G^{-T}) (sqrt(2) on off-diagonal entries).
-void b_column(const Data& d, const Scaling& sc, std::size_t i, Eigen::Ref<Vec> col) {
-  col.setZero();
-  for (const Part& part : d.F[i]) {
-    const auto k = static_cast<std::size_t>(part.block);
-    const Index o = d.offset[k];
-    const auto q = static_cast<Index>(part.idx.size());
-    if (d.blocks[k].kind == BlockKind::Dense) {
-      const Mat& Gi = sc.Gi[k];
-      const Index nk = Gi.rows();
-      Mat Gs(nk, q);
-      for (Index a = 0; a < q; ++a) Gs.col(a) = Gi.col(part.idx[a]);
-      Mat T;
-      if (part.hub_form) {
-        const Mat Z = Gs * part.U;
-        Mat Gh(nk, static_cast<Index>(part.hubs.size()));
-        for (std::size_t h = 0; h < part.hubs.size(); ++h) Gh.col(static_cast<Index>(h)) = Gs.col(part.hubs[h]);
-        T.noalias() = Gh * Z.transpose();
-        T += Mat(T.transpose());
-      } else {
-        const Mat GF = Gs * part.sub;
-        T.noalias() = GF * Gs.transpose();
-      }
-      for (Index c = 0; c < nk; ++c) {
-        const Index base = o + c * (c + 1) / 2;
-        for (Index r = 0; r < c; ++r) col(base + r) += kSqrt2 * T(r, c);
-        col(base + c) += T(c, c);
-      }
-    } else {
-      const auto g = sc.Gi[k].col(0);  // (y / x)^{1/4}: G^{-1} f G^{-T} = f sqrt(y / x)
-      for (Index a = 0; a < q; ++a) col(o + part.idx[a]) += part.val(a) * g(part.idx[a]) * g(part.idx[a]);
-    }
-  }
-}
-
-Mat smat(const Vec& v, Index o, Index nk) {
-  Mat A(nk, nk);
-  for (Index c = 0; c < nk; ++c) {
-    const Index base = o + c * (c + 1) / 2;
-    for (Index r = 0; r < c; ++r) A(r, c) = A(c, r) = v(base + r) / kSqrt2;
-    A(c, c) = v(base + c);
-  }
-  return A;
-}
-
-// Largest alpha with lambda + alpha smat(dz) positive semidefinite over all blocks (inf if any).
-double max_step(const Data& d, const Scaling& sc, const Vec& dz) {
-  double alpha = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k < d.blocks.size(); ++k) {
-    const Vec& lam = sc.lam[k];
-    const Index o = d.offset[k];
-    double lo;
-    if (d.blocks[k].kind == BlockKind::Dense) {
-      const Vec is = lam.cwiseSqrt().cwiseInverse();
-      const Mat H = is.asDiagonal() * smat(dz, o, lam.size()) * is.asDiagonal();
-      Eigen::SelfAdjointEigenSolver<Mat> es(H, Eigen::EigenvaluesOnly);
-      if (es.info() != Eigen::Success) return 0.0;
-      lo = es.eigenvalues().minCoeff();
-    } else {
-      lo = (dz.segment(o, lam.size()).array() / lam.array()).minCoeff();
-    }
-    if (lo < 0.0) alpha = std::min(alpha, -1.0 / lo);
-  }
-  return alpha;
-}
-
-}  // namespace
 
 Index orthogonal_polish_rows(const Problem& p) {
   Index D = 0;
@@ -459,14 +179,7 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
     const Vec dXs = rt - v;
     double ap = std::min(1.0, st.step_to_boundary * max_step(d, sc, dXs));
     double ad = std::min(1.0, st.step_to_boundary * max_step(d, sc, v));
-    // dY = G^{-T} smat(v) G^{-1}
-    BlockMatrix dY = zeros_like(d);
-    for (std::size_t k = 0; k < d.blocks.size(); ++k) {
-      if (d.blocks[k].kind == BlockKind::Dense)
-        dY.blocks[k] = sc.Gi[k].transpose() * smat(v, d.offset[k], sc.lam[k].size()) * sc.Gi[k];
-      else
-        dY.blocks[k].col(0) = v.segment(d.offset[k], sc.lam[k].size()).cwiseProduct(sc.Gi[k].cwiseAbs2());
-    }
+    const BlockMatrix dY = unscale_dual(d, sc, v);
     // The new pair, each side shortened while its Cholesky fails (rounding at the boundary).
     Vec xn;
     BlockMatrix Xn, Yn;
@@ -552,6 +265,52 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
       break;
     }
   }
+  return out;
+}
+
+DirectionErrors nt_direction_dual_errors(const Problem& p, const Vec& x, const BlockMatrix& Y, double sigma) {
+  const Data d = gather(p);
+  const Index m = p.num_variables();
+  const BlockMatrix X = slack_of(d, x);
+  Scaling sc;
+  if (!nt_scaling(d, X, Y, sc)) throw invalid_input("nt_direction_dual_errors: X or Y is not positive definite");
+  double xy = 0.0;
+  for (std::size_t k = 0; k < d.blocks.size(); ++k) xy += X.blocks[k].cwiseProduct(Y.blocks[k]).sum();
+  const double mu = xy / static_cast<double>(d.n);
+  Vec rd(m);
+  for (Index i = 0; i < m; ++i) rd(i) = p.c(i) - dot(d, static_cast<std::size_t>(i + 1), Y);
+  Mat Bt(d.D, m);
+  for (Index i = 0; i < m; ++i) b_column(d, sc, static_cast<std::size_t>(i + 1), Bt.col(i));
+  Vec rt = Vec::Zero(d.D);  // svec(sigma mu lambda^{-1} - lambda)
+  for (std::size_t k = 0; k < d.blocks.size(); ++k)
+    for (Index j = 0; j < sc.lam[k].size(); ++j)
+      rt(d.offset[k] + (d.blocks[k].kind == BlockKind::Dense ? j * (j + 1) / 2 + j : j)) =
+          sigma * mu / sc.lam[k](j) - sc.lam[k](j);
+  auto dual_error = [&](const Vec& v) {
+    const BlockMatrix dY = unscale_dual(d, sc, v);
+    double e = 0.0;
+    for (Index i = 0; i < m; ++i) e = std::max(e, std::abs(dot(d, static_cast<std::size_t>(i + 1), dY) - rd(i)));
+    return e;
+  };
+  DirectionErrors out;
+  out.rd = rd.cwiseAbs().maxCoeff();
+  {  // normal equations: M dx = B rt - rd, v = rt - B' dx
+    const Mat M = Bt.transpose() * Bt;
+    const double base = 1e-14 * (1.0 + M.diagonal().maxCoeff());
+    Eigen::LLT<Mat> llt(M);
+    for (double shift = base; llt.info() != Eigen::Success && shift < 1e-2 * (1.0 + M.diagonal().maxCoeff()); shift *= 10.0) {
+      llt.compute(M + shift * Mat::Identity(m, m));
+      out.shift = shift;
+    }
+    const Vec dx = llt.solve(Vec(Bt.transpose() * rt - rd));
+    out.normal_equations = dual_error(rt - Bt * dx);
+  }
+  Eigen::HouseholderQR<Eigen::Ref<Mat>> qr(Bt);
+  const auto R = qr.matrixQR().topLeftCorner(m, m).triangularView<Eigen::Upper>();
+  const Vec y = R.transpose().solve(rd);
+  Vec w = qr.householderQ().adjoint() * rt;
+  w.head(m) = y;
+  out.qr = dual_error(qr.householderQ() * w);
   return out;
 }
 

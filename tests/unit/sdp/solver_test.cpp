@@ -17,6 +17,7 @@
 #include "coevo/sdp/detail/resolve.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
 #include "coevo/sdp/solver.hpp"
+#include "control_generator.hpp"
 #include "tolerances.hpp"
 
 namespace {
@@ -495,49 +496,7 @@ TEST(SdpSolver, ReducedAccuracyIsAlmostSolvedAndSaysWhichToleranceWasMet) {
   std::cout << "[ info ] AlmostSolved " << almost << ", Stalled/NumericalError " << failed << " of 60 solves\n";
 }
 
-// A control-type LMI of SDPLIB's "control" kind (control1..control11 have exactly this shape:
-// m = n(n+1)/2 + n + 1, blocks 2n and n): maximise t over symmetric P, diagonal R and t with
-//   [ -(A'P + PA) + sum_k r_k c_k c_k'   -PB     ]
-//   [ -B'P                               diag(r) ]  - t I  ⪰ 0,        P ⪰ I,
-// A, B, C random with entries of the magnitudes of SDPLIB's files (|A|, |B| <= 50, |C| <= 30).
-Problem control_type_lmi(int n, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  coevo::Mat A(n, n), B(n, n), C(n, n);
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      A(i, j) = 50.0 * u(gen);
-      B(i, j) = 50.0 * u(gen);
-      C(i, j) = 30.0 * u(gen);
-    }
-  Problem p;
-  const auto b1 = p.add_block(BlockKind::Dense, 2 * n);
-  const auto b2 = p.add_block(BlockKind::Dense, n);
-  for (int a = 0; a < n; ++a)
-    for (int b = a; b < n; ++b) {
-      const auto v = p.add_variable(0.0);
-      coevo::Mat E = coevo::Mat::Zero(n, n);
-      E(a, b) = E(b, a) = 1.0;
-      coevo::Mat M = coevo::Mat::Zero(2 * n, 2 * n);
-      M.topLeftCorner(n, n) = A.transpose() * E + E * A;
-      M.topRightCorner(n, n) = E * B;
-      M.bottomLeftCorner(n, n) = (E * B).transpose();
-      for (int i = 0; i < 2 * n; ++i)
-        for (int j = i; j < 2 * n; ++j)
-          if (M(i, j) != 0.0) p.add_entry(v, b1, i, j, -M(i, j));
-      p.add_entry(v, b2, a, b, 1.0);
-    }
-  for (int k = 0; k < n; ++k) {
-    const auto v = p.add_variable(0.0);
-    for (int i = 0; i < n; ++i)
-      for (int j = i; j < n; ++j) p.add_entry(v, b1, i, j, -C(k, i) * C(k, j));
-    p.add_entry(v, b1, n + k, n + k, 1.0);
-  }
-  const auto t = p.add_variable(-1.0);
-  for (int i = 0; i < 2 * n; ++i) p.add_entry(t, b1, i, i, -1.0);
-  for (int i = 0; i < n; ++i) p.add_entry(0, b2, i, i, 1.0);
-  return p;
-}
+using coevo::test::control_type_lmi;  // (control_generator.hpp)
 
 // Issue 17 item 4: control-type LMIs larger than control3 (blocks 40 + 20, m = 231, control4's
 // size) ended AlmostSolved ("reduced accuracy": gap 6e-8 .. 2e-7, the dual residual stuck at ~3e-7

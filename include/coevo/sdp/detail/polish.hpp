@@ -60,4 +60,17 @@ Index orthogonal_polish_rows(const Problem& p);
 PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatrix& Y0, const Settings& st,
                                 double double_iteration_work, int first_iteration = 0, double elapsed_s = 0.0);
 
+/// The dual error max_i |<F_i, dY> - rd_i| (rd_i = c_i - <F_i, Y>, dY back from the scaled space,
+/// <F_i, dY> from the data) of the NT direction at (x, Y) (X = sum x_i F_i - F_0, both positive
+/// definite) with centring sigma, solved two ways: by the polish's QR of B', and by the normal
+/// equations, the Cholesky factor of M = B B' (shifted by 1e-14 (1 + max M_ii), times 10 until it
+/// factors, as the double run's Schur matrix). For tests (polish_test.cpp) and measurements.
+struct DirectionErrors {
+  double rd = 0.0;                ///< max_i |rd_i|
+  double qr = 0.0;                ///< dual error of the QR direction
+  double normal_equations = 0.0;  ///< dual error of the Cholesky direction
+  double shift = 0.0;             ///< the diagonal shift the Cholesky factor needed (0: none)
+};
+DirectionErrors nt_direction_dual_errors(const Problem& p, const Vec& x, const BlockMatrix& Y, double sigma);
+
 }  // namespace coevo::sdp::detail
