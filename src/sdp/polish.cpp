@@ -48,6 +48,22 @@ double orthogonal_polish_iteration_flops(const Problem& p) {
   return f;
 }
 
+std::string orthogonal_polish_refusal(const Problem& p, const Settings& st, double double_iteration_work) {
+  const Index m = p.num_variables();
+  const double D = static_cast<double>(orthogonal_polish_rows(p));
+  const double flops = orthogonal_polish_iteration_flops(p);
+  if (m < 1) return "m = 0";
+  if (D * static_cast<double>(m) > st.orthogonal_polish_max_entries)
+    return "B' would have " + pfmt("%.3g", D * static_cast<double>(m)) + " entries, above orthogonal_polish_max_entries = " +
+           pfmt("%g", st.orthogonal_polish_max_entries);
+  if (static_cast<double>(m) > D)
+    return "m = " + std::to_string(m) + " exceeds D = " + pfmt("%.0f", D) + ": the constraints are dependent";
+  if (double_iteration_work > 0.0 && flops > st.orthogonal_polish_cost * double_iteration_work)
+    return "one iteration (" + pfmt("%.3g", flops) + " flops) costs more than orthogonal_polish_cost = " +
+           pfmt("%g", st.orthogonal_polish_cost) + " double iterations (" + pfmt("%.3g", double_iteration_work) + " each)";
+  return {};
+}
+
 PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatrix& Y0, const Settings& st,
                                 double double_iteration_work, int first_iteration, double elapsed_s) {
   PolishOutcome out;
@@ -55,24 +71,12 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
   const Index m = p.num_variables();
   const double D = static_cast<double>(orthogonal_polish_rows(p));
   const double flops = orthogonal_polish_iteration_flops(p);
-  if (m < 1 || x0.size() != m || Y0.blocks.size() != p.blocks.size()) {
+  if (x0.size() != m || Y0.blocks.size() != p.blocks.size()) {
     out.why = "no pair to start from";
     return out;
   }
-  if (D * static_cast<double>(m) > st.orthogonal_polish_max_entries) {
-    out.why = "B' would have " + pfmt("%.3g", D * static_cast<double>(m)) + " entries, above orthogonal_polish_max_entries = " +
-              pfmt("%g", st.orthogonal_polish_max_entries);
-    return out;
-  }
-  if (static_cast<double>(m) > D) {
-    out.why = "m = " + std::to_string(m) + " exceeds D = " + pfmt("%.0f", D) + ": the constraints are dependent";
-    return out;
-  }
-  if (double_iteration_work > 0.0 && flops > st.orthogonal_polish_cost * double_iteration_work) {
-    out.why = "one iteration (" + pfmt("%.3g", flops) + " flops) costs more than orthogonal_polish_cost = " +
-              pfmt("%g", st.orthogonal_polish_cost) + " double iterations (" + pfmt("%.3g", double_iteration_work) + " each)";
-    return out;
-  }
+  out.why = orthogonal_polish_refusal(p, st, double_iteration_work);
+  if (!out.why.empty()) return out;
   const Data d = gather(p);
   Vec x = x0;
   BlockMatrix Y = Y0;

@@ -104,6 +104,10 @@ const Result& Solver::solve() {
   m_impl->start_Y = 1.0;
   m_impl->first_iteration = 0;
   m_impl->work = 0.0;  // (counted over the double runs: the endgame's cost cap)
+  // (a run at reduced accuracy that stops progressing hands over to the orthogonal NT polish after
+  // 3 iterations, not 10, when the polish can start: docs/sdp.md "control: the orthogonal NT polish")
+  m_impl->policy.stall_window_almost =
+      st.orthogonal_polish && detail::orthogonal_polish_refusal(m_impl->original, st, m_impl->iteration_work()).empty() ? 3 : 0;
   m_impl->run(st, m_result);
   bool returned_extended = m_impl->extended_since >= 0;  // the returned run used the long double M
   // Every run is counted (Info::iterations) and named in the message, whichever one is returned.

@@ -212,6 +212,10 @@ struct IpmPolicy {
   /// only with the allowance (docs/sdp.md "Which iterate the re-solve returns").
   bool strict_pass_first = false;
   int stall_window = 10;             ///< stop after this many iterations without 10% progress
+  /// > 0: the stall window once the best iterate is within reduced_factor x the tolerances (an
+  /// AlmostSolved answer in hand). Solver sets 3 when the orthogonal NT polish can take over from
+  /// the run's pair (detail/polish.hpp; docs/sdp.md "control: the orthogonal NT polish").
+  int stall_window_almost = 0;
   double step_shrink = 0.7;          ///< factor on a step whose iterate fails its Cholesky ...
   int step_tries = 10;               ///< ... at most this many times
   double schur_shift_first = 1e-14;  ///< diagonal shifts delta (1 + max M_ii), first ... last (x100)

@@ -322,9 +322,12 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       res.certificate_x = (w.x / static_cast<Scalar>(-pobj)).template cast<double>();
       break;
     }
-    if (it - last_progress >= kStallIterations) {
+    const int stall_window = w.policy.stall_window_almost > 0 && best_merit <= st.reduced_factor
+                                 ? std::min(kStallIterations, w.policy.stall_window_almost)
+                                 : kStallIterations;
+    if (it - last_progress >= stall_window) {
       finish_with_best(Status::Stalled, "no 10% progress of the worst relative error in " +
-                                            std::to_string(kStallIterations) + " iterations");
+                                            std::to_string(stall_window) + " iterations");
       break;
     }
     if (it >= st.max_iter) {

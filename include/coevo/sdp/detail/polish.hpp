@@ -48,6 +48,10 @@ double orthogonal_polish_iteration_flops(const Problem& p);
 /// D, the number of rows of B' (sum of n (n + 1) / 2 over dense blocks, of n over diagonal ones).
 Index orthogonal_polish_rows(const Problem& p);
 
+/// Why the polish would not start on p (the size caps Settings::orthogonal_polish_max_entries and
+/// orthogonal_polish_cost against double_iteration_work, m > D, m = 0); empty when it may.
+std::string orthogonal_polish_refusal(const Problem& p, const Settings& st, double double_iteration_work);
+
 /// The polish from (x0, Y0) (X recomputed from x0): at most st.orthogonal_polish_max_iter
 /// iterations of the NT direction with Mehrotra's predictor-corrector (both solves reuse the QR),
 /// separate primal and dual steps of st.step_to_boundary x the largest keeping X, Y positive
