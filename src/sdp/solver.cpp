@@ -209,8 +209,9 @@ const Result& Solver::solve() {
   // its best checked pair, when none passed, is offered to adopt_best below.
   detail::PolishOutcome polish;
   std::size_t polish_run = 0;
-  if (st.orthogonal_polish && (m_result.status == Status::AlmostSolved || m_result.status == Status::Stalled ||
-                               m_result.status == Status::NumericalError) && timer.seconds() < st.time_limit_s) {
+  // (not after Stalled: far from the optimum, where a local Newton polish gains nothing)
+  if (st.orthogonal_polish && (m_result.status == Status::AlmostSolved || m_result.status == Status::NumericalError) &&
+      timer.seconds() < st.time_limit_s) {
     polish = detail::orthogonal_polish(m_impl->original, m_result.x, m_result.Y, st, m_impl->iteration_work(),
                                        total_iterations(), timer.seconds());
     const std::string name = "orthogonal NT polish from run (1)'s pair";

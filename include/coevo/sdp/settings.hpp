@@ -95,7 +95,7 @@ struct Settings {
   /// last pair is returned if the independent check finds it better, else the double answer.
   double extended_endgame_cost = 4.0;
   int extended_endgame_max_iter = 6;
-  /// When the double run ends AlmostSolved, Stalled or NumericalError with X = sum x_i F_i - F_0
+  /// When the double run ends AlmostSolved or NumericalError with X = sum x_i F_i - F_0
   /// and Y positive definite, continue from its pair with the orthogonal NT polish
   /// (detail/polish.hpp: NT directions in double from a QR factorisation of the square root B' of
   /// the Schur matrix M = B B', never M itself; docs/sdp.md, "control: the orthogonal NT polish"),

@@ -911,7 +911,9 @@ TEST(SdpQuadPrecision, FinishesPlantedPairsThatStallInDouble) {
   for (const auto& [scale, seed] : cases) {
     const auto kp = large_known_pair(seed, 6, {4, 3}, scale);
     const std::string what = "scale " + std::to_string(scale) + " seed " + std::to_string(seed);
-    const auto r = coevo::sdp::solve(kp.p, Settings{});
+    Settings st;  // (the re-solve itself: without the orthogonal polish, which ends seed 11 in double)
+    st.orthogonal_polish = false;
+    const auto r = coevo::sdp::solve(kp.p, st);
     EXPECT_NE(r.message.find("113-bit re-solve"), std::string::npos) << what << ": " << r.message;
     expect_checked_optimal(kp.p, r, kp.p.c.dot(kp.x), 1e-7, what);
     Settings off;  // the switch
