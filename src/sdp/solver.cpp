@@ -109,6 +109,7 @@ const Result& Solver::solve() {
   m_impl->policy.stall_window_almost =
       st.orthogonal_polish && detail::orthogonal_polish_refusal(m_impl->original, st, m_impl->iteration_work()).empty() ? 3 : 0;
   m_impl->run(st, m_result);
+  m_impl->policy.stall_window_almost = 0;  // (the polish follows the first run only: the restarts keep 10)
   bool returned_extended = m_impl->extended_since >= 0;  // the returned run used the long double M
   // Every run is counted (Info::iterations) and named in the message, whichever one is returned.
   struct Run {
