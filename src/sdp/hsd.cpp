@@ -18,6 +18,7 @@
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/ipm.hpp"
+#include "coevo/sdp/detail/resolve.hpp"
 
 namespace coevo::sdp::detail {
 
@@ -213,15 +214,13 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
         else Yd.blocks[k] = Yk.diagonal().template cast<double>();
       }
       const SolutionCheck chk = check_solution(p, xd, Yd);
-      const double merit = std::max({chk.primal_cone_violation / st.eps_feas, chk.dual_cone_violation / st.eps_feas,
-                                     chk.dual_equation_residual / st.eps_feas, chk.rel_gap / st.eps_gap});
+      // (X recomputed from x: checked_primal_error is the primal cone violation)
+      const double merit =
+          std::max({checked_primal_error(chk) / st.eps_feas, chk.dual_cone_violation / st.eps_feas,
+                    chk.dual_equation_residual / st.eps_feas, chk.rel_gap / st.eps_gap});
       IterationInfo ii;
       ii.iteration = r.first_iteration + it;
-      ii.primal_objective = chk.primal_objective;
-      ii.dual_objective = chk.dual_objective;
-      ii.rel_gap = chk.rel_gap;
-      ii.primal_infeasibility = chk.primal_cone_violation;
-      ii.dual_infeasibility = chk.dual_equation_residual;
+      info_from_check(chk, ii);
       ii.mu = static_cast<double>(mu);
       ii.time_s = r.elapsed_s + r.timer.seconds();
       if (st.verbose) {
@@ -244,11 +243,7 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
         res.X = primal_slack(p, xd);
         res.Y = Yd;
         res.info.iterations = it;
-        res.info.primal_objective = chk.primal_objective;
-        res.info.dual_objective = chk.dual_objective;
-        res.info.rel_gap = chk.rel_gap;
-        res.info.primal_infeasibility = chk.primal_cone_violation;
-        res.info.dual_infeasibility = chk.dual_equation_residual;
+        info_from_check(chk, res.info);
         res.info.mu = ii.mu;
         return res;
       };

@@ -15,7 +15,12 @@ struct IterationInfo {
   double primal_objective = 0.0;      ///< c^T x
   double dual_objective = 0.0;        ///< <F_0, Y>
   double rel_gap = 0.0;               ///< |c^T x - <F_0,Y>| / (1 + |c^T x| + |<F_0,Y>|)
-  double primal_infeasibility = 0.0;  ///< ||sum x_i F_i - F_0 - X||_F / (1 + ||F_0||_F)
+  /// An iterate's ||sum x_i F_i - F_0 - X||_F / (1 + ||F_0||_F). Where the numbers are those of an
+  /// independent check (detail::info_from_check: the self-dual embedding's pairs, a best pair
+  /// classed by its check) the larger of that slack residual and the primal cone violation
+  /// max(0, -lambda_min(X)) / (1 + ||F_0||_F), X recomputed from x (the embedding's X is the
+  /// recomputed one: there it is the cone violation).
+  double primal_infeasibility = 0.0;
   double dual_infeasibility = 0.0;    ///< ||(<F_i,Y> - c_i)_i||_2 / (1 + ||c||_2)
   double mu = 0.0;                    ///< <X, Y> / n
   double step_primal = 0.0;           ///< step length taken on (x, X) to reach this iterate

@@ -205,6 +205,69 @@ TEST(SdpHinf, SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs) {
   EXPECT_TRUE(passes(p, hp128.result, 1e-8));
 }
 
+// One meaning of Info::primal_infeasibility for a checked pair (detail::info_from_check): the larger
+// of its slack residual and its primal cone violation. On min x s.t. x I - diag(1, 0) ⪰ 0 at
+// x = 1/2 (1 + ||F_0||_F = 2): X = diag(-1/2, 1/2) has cone violation 1/4; a given X off it by
+// 0.1 e1 e1' has slack residual 0.05 (the cone violation is reported), one off it by I has
+// sqrt(2) / 2 (the slack residual is). The same rule on the embedding's pairs (X recomputed from
+// x: slack residual 0), in its Info, in what its callback sees, and when classed again.
+TEST(SdpCheckedInfo, PrimalInfeasibilityIsTheLargerOfSlackResidualAndConeViolation) {
+  namespace d = coevo::sdp::detail;
+  Problem p;
+  const auto b = p.add_block(BlockKind::Dense, 2);
+  const auto i = p.add_variable(1.0);
+  p.add_entry(i, b, 0, 0, 1.0);
+  p.add_entry(i, b, 1, 1, 1.0);
+  p.add_entry(0, b, 0, 0, 1.0);
+  const coevo::sdp::Settings st;
+  for (const bool slack_larger : {false, true}) {
+    coevo::sdp::Result r;
+    r.x = coevo::Vec::Constant(1, 0.5);
+    r.X = coevo::sdp::BlockMatrix::zeros(p.blocks);
+    r.X.blocks[0] << -0.5, 0.0, 0.0, 0.5;
+    r.X.blocks[0](0, 0) += slack_larger ? 1.0 : 0.1;
+    r.X.blocks[0](1, 1) += slack_larger ? 1.0 : 0.0;
+    r.Y = coevo::sdp::BlockMatrix::zeros(p.blocks);
+    r.Y.blocks[0] = 0.5 * Eigen::Matrix2d::Identity();
+    const double slack = slack_larger ? std::sqrt(2.0) / 2.0 : 0.05;
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    ASSERT_NEAR(c.slack_residual, slack, 1e-15);
+    ASSERT_NEAR(c.primal_cone_violation, 0.25, 1e-15);
+    const double expected = std::max(slack, 0.25);
+    const double merit = d::class_by_check(p, r, st);
+    EXPECT_NEAR(r.info.primal_infeasibility, expected, 1e-15) << slack_larger;
+    EXPECT_EQ(r.info.primal_infeasibility, d::checked_primal_error(c));
+    EXPECT_EQ(merit, expected / st.eps_feas) << "the merit counts the same primal error";
+    EXPECT_EQ(r.status, Status::NumericalError);
+    coevo::sdp::IterationInfo ii;
+    d::info_from_check(c, ii);
+    EXPECT_EQ(ii.primal_infeasibility, r.info.primal_infeasibility);
+    EXPECT_EQ(ii.dual_infeasibility, r.info.dual_infeasibility);
+  }
+  // The embedding, stopped after 2 iterations (no pair passes yet: its X has a cone violation).
+  coevo::sdp::Settings two;
+  two.max_iter = 2;
+  std::vector<coevo::sdp::IterationInfo> seen;
+  two.callback = [&seen](const coevo::sdp::IterationInfo& ii) {
+    seen.push_back(ii);
+    return true;
+  };
+  const auto h = d::hsd_in<double>(p, two);
+  ASSERT_FALSE(h.accepted) << h.why;
+  ASSERT_GE(h.best_iteration, 0) << h.why;
+  ASSERT_LT(static_cast<std::size_t>(h.best_iteration), seen.size());
+  const auto c = coevo::sdp::check_solution(p, h.best.x, h.best.Y, &h.best.X);
+  EXPECT_EQ(c.slack_residual, 0.0) << "the embedding's X is recomputed from x";
+  EXPECT_GT(c.primal_cone_violation, 0.0);
+  EXPECT_EQ(h.best.info.primal_infeasibility, c.primal_cone_violation);
+  EXPECT_EQ(seen[static_cast<std::size_t>(h.best_iteration)].primal_infeasibility,
+            h.best.info.primal_infeasibility);
+  coevo::sdp::Result again = h.best;
+  d::class_by_check(p, again, st);
+  EXPECT_EQ(again.info.primal_infeasibility, h.best.info.primal_infeasibility);
+  EXPECT_EQ(again.status, h.best.status);
+}
+
 // Issue 17 item 3, "return the best checked iterate over all runs": on generated plants with an
 // imaginary-axis mode (both LMIs singular, the optimum at infinity) no run's rounded pair passes
 // at 1e-8 and the embedding stalls near it (tau -> 0 faster than its gap closes). Its best
@@ -235,6 +298,7 @@ TEST(SdpHinf, EmbeddingsBestCheckedPairIsReturnedAtTheAccuracyTheCheckProves) {
     EXPECT_EQ(r.info.primal_objective, c.primal_objective) << what;
     EXPECT_EQ(r.info.dual_objective, c.dual_objective) << what;
     EXPECT_EQ(r.info.dual_infeasibility, c.dual_equation_residual) << what;
+    EXPECT_EQ(r.info.primal_infeasibility, coevo::sdp::detail::checked_primal_error(c)) << what;
     // better by the independent check than the solve without the embedding
     coevo::sdp::Settings off;
     off.hsd_on_failure = false;

@@ -37,10 +37,29 @@ struct QuadOutcome {
   int best_attempt = -1;  ///< 0 = the run from the given start, 1, 2 = its restarts
 };
 
+/// The primal error of a checked pair: max(slack residual, primal cone violation). A pair whose X
+/// is recomputed from x (the embedding's, primal_slack) has slack residual 0 and this is its cone
+/// violation; a run's X may also be off the recomputed slack. Nothing of either is hidden.
+inline double checked_primal_error(const SolutionCheck& c) {
+  return std::max(c.slack_residual, c.primal_cone_violation);
+}
+
+/// The numbers of a checked pair in `info` (Info or IterationInfo, the same field names):
+/// check_solution's objectives and relative gap, primal_infeasibility = checked_primal_error,
+/// dual_infeasibility = its dual equation residual (class_by_check, the embedding's pairs in hsd.cpp).
+template <class InfoT>
+void info_from_check(const SolutionCheck& c, InfoT& info) {
+  info.primal_objective = c.primal_objective;
+  info.dual_objective = c.dual_objective;
+  info.rel_gap = c.rel_gap;
+  info.primal_infeasibility = checked_primal_error(c);
+  info.dual_infeasibility = c.dual_equation_residual;
+}
+
 /// The worst independently checked error of the double pair (x, X, Y) of r relative to its
-/// tolerance: check_solution's slack residual, primal and dual cone violations and dual equations
-/// against st.eps_feas, its relative gap against st.eps_gap; +inf when the pair is missing or not
-/// finite. (chk, if given, receives the check.)
+/// tolerance: check_solution's primal error (checked_primal_error), dual cone violation and dual
+/// equations against st.eps_feas, its relative gap against st.eps_gap; +inf when the pair is
+/// missing or not finite. (chk, if given, receives the check.)
 inline double checked_tolerance_merit(const Problem& p, const Result& r, const Settings& st, SolutionCheck* chk = nullptr) {
   constexpr double inf = std::numeric_limits<double>::infinity();
   if (r.x.size() != p.num_variables() || r.X.blocks.size() != p.blocks.size() || r.Y.blocks.size() != p.blocks.size() ||
@@ -50,29 +69,24 @@ inline double checked_tolerance_merit(const Problem& p, const Result& r, const S
     if (!r.X.blocks[k].allFinite() || !r.Y.blocks[k].allFinite()) return inf;
   const SolutionCheck c = check_solution(p, r.x, r.Y, &r.X);
   if (chk) *chk = c;
-  const double merit = std::max({c.slack_residual / st.eps_feas, c.primal_cone_violation / st.eps_feas,
-                                 c.dual_cone_violation / st.eps_feas, c.dual_equation_residual / st.eps_feas,
-                                 c.rel_gap / st.eps_gap});
+  const double merit = std::max({checked_primal_error(c) / st.eps_feas, c.dual_cone_violation / st.eps_feas,
+                                 c.dual_equation_residual / st.eps_feas, c.rel_gap / st.eps_gap});
   return std::isfinite(merit) ? merit : inf;
 }
 
 /// A pair that did not pass, classed by its check (the accuracy claimed is the one the check
 /// proves): Status::AlmostSolved when checked_tolerance_merit <= st.reduced_factor, else
-/// Status::NumericalError; r's objectives, gap and infeasibilities become the checked ones.
+/// Status::NumericalError; r's objectives, gap and infeasibilities become the checked ones
+/// (info_from_check).
 /// Returns the merit (+inf, r unchanged, when the pair is missing or not finite).
 inline double class_by_check(const Problem& p, Result& r, const Settings& st) {
   SolutionCheck chk;
   const double merit = checked_tolerance_merit(p, r, st, &chk);
   if (!std::isfinite(merit)) return merit;
   r.status = merit <= st.reduced_factor ? Status::AlmostSolved : Status::NumericalError;
-  r.info.primal_objective = chk.primal_objective;
-  r.info.dual_objective = chk.dual_objective;
-  r.info.rel_gap = chk.rel_gap;
-  r.info.primal_infeasibility = chk.slack_residual;
-  r.info.dual_infeasibility = chk.dual_equation_residual;
+  info_from_check(chk, r.info);
   return merit;
 }
-
 
 /// Ipm<S> with IpmPolicy::resolve() on p from X0 = start_X I, Y0 = start_Y I, x0 = 0 (HKM,
 /// Mehrotra predictor-corrector, the Schur kernels of Solver's run, all in S). Every iterate whose
