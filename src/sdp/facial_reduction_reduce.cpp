@@ -9,12 +9,15 @@
 
 #include "coevo/core/errors.hpp"
 #include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/detail/facial_reduction_blocks.hpp"
 #include "coevo/sdp/facial_reduction.hpp"
 
 namespace coevo::sdp {
 
+using detail::fr::add_face_block;
 using detail::fr::block_of_matrix;
 using detail::fr::congruence_of_entries;
+using detail::fr::face_is_zero;
 using detail::fr::fmt;
 using detail::fr::frob_of;
 using detail::fr::is_dense;
@@ -63,16 +66,9 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
         if ((V[k].col(j).array().abs() > 1e-12).count() != 1)
           throw invalid_input("reduce_to_face: V of diagonal block " + std::to_string(k) + " does not select entries");
     identity[k] = r == n;
-    rp.V[k] = identity[k] ? Mat(Mat::Identity(n, n)) : V[k];
-    if (r > 0) {
-      rp.block_of[k] = static_cast<int>(rp.problem.blocks.size());
-      rp.problem.blocks.push_back({p.blocks[k].kind, r});
-    }
+    add_face_block(rp, k, p.blocks[k].kind, identity[k] ? Mat(Mat::Identity(n, n)) : V[k]);
   }
-  if (rp.problem.blocks.empty()) {
-    rp.why = "the face is {0}: every block is forced to zero";
-    return rp;
-  }
+  if (face_is_zero(rp)) return rp;
   const Index m = p.num_variables();
   Index D = 0;  // svec length of the reduced space
   for (const auto& b : rp.problem.blocks) D += b.kind == BlockKind::Dense ? b.size * (b.size + 1) / 2 : b.size;

@@ -16,6 +16,7 @@
 
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/detail/facial_reduction.hpp"
+#include "coevo/sdp/detail/facial_reduction_blocks.hpp"
 #include "coevo/sdp/detail/facial_reduction_sparse.hpp"
 
 namespace coevo::sdp::detail::fr {
@@ -127,16 +128,9 @@ std::optional<ReducedProblem> reduce_to_sparse_face(const Problem& p, const Vec&
         for (Index a = 0; a < n; ++a)
           if (std::abs(chk.V[k](a, t)) > 1e-12) maps[k].row[static_cast<std::size_t>(a)] = {{t, 1.0}};
     }
-    rp.V[k] = maps[k].V;
-    if (r > 0) {
-      rp.block_of[k] = static_cast<int>(rp.problem.blocks.size());
-      rp.problem.blocks.push_back({p.blocks[k].kind, r});
-    }
+    add_face_block(rp, k, p.blocks[k].kind, maps[k].V);
   }
-  if (rp.problem.blocks.empty()) {
-    rp.why = "the face is {0}: every block is forced to zero";
-    return rp;
-  }
+  if (face_is_zero(rp)) return rp;
   // V'F_iV entry by entry: an entry w at (a, b) gives w (u v' + v u') with u = V'e_a, v = V'e_b
   // (w u u' when a = b), accumulated on the upper triangle
   const Index m = p.num_variables();
