@@ -122,6 +122,39 @@ Bracket reference(const Problem& p, unsigned seed, const HinfOptions& o) {
   return {U[1] - (U[0] - U[1]), U[1], x_ref};
 }
 
+// The generated ill-posed plants of the tests below: kind 0 has D12 = 0, kind 1 D21 = 0, kind 2 is
+// a generic square plant; `what` names it in the test messages.
+struct IllPosedPlant {
+  HinfOptions o;
+  unsigned seed = 0;
+  std::string what;
+  Problem p;
+};
+// The first `kinds` kinds (at most 3), seeds 1, 2, 3 each.
+std::vector<IllPosedPlant> ill_posed_plants(int kinds) {
+  constexpr const char* kind_name[] = {"D12 = 0", "D21 = 0", "generic"};
+  std::vector<IllPosedPlant> plants;
+  for (int kind = 0; kind < kinds; ++kind)
+    for (unsigned seed : {1u, 2u, 3u}) {
+      IllPosedPlant c;
+      c.o.singular12 = kind == 0;
+      c.o.singular21 = kind == 1;
+      c.seed = seed;
+      c.what = std::string(kind_name[kind]) + ", seed " + std::to_string(seed);
+      c.p = hinf_problem(seed, c.o);
+      plants.push_back(std::move(c));
+    }
+  return plants;
+}
+
+// c'x and <F_0, Y> of a pair within the reference bracket of its plant, widened by slack each side.
+void expect_in_bracket(const Bracket& br, double primal, double dual, double slack, const std::string& what) {
+  for (const double v : {primal, dual}) {
+    EXPECT_GE(v, br.lo - slack) << what;
+    EXPECT_LE(v, br.hi + slack) << what;
+  }
+}
+
 // Issue 17 item 3 on generated ill-posed instances (singular D12, singular D21, generic square
 // plants, 3 seeds each): every one ends "optimal" with a pair that passes the independent check at
 // 1e-8, its value in the reference bracket. Before the binary128 self-dual embedding (hsd_on_failure
@@ -130,42 +163,32 @@ Bracket reference(const Problem& p, unsigned seed, const HinfOptions& o) {
 // docs/sdp.md table).
 TEST(SdpHinf, IllPosedInstancesEndOptimalInTheReferenceBracket) {
   int rescued = 0;
-  for (int kind = 0; kind < 3; ++kind)
-    for (unsigned seed : {1u, 2u, 3u}) {
-      HinfOptions o;
-      o.singular12 = kind == 0;
-      o.singular21 = kind == 1;
-      const std::string what = std::string(kind == 0 ? "D12 = 0" : kind == 1 ? "D21 = 0" : "generic") +
-                               ", seed " + std::to_string(seed);
-      const Problem p = hinf_problem(seed, o);
-      int last = -1;
-      const auto r = solve_counting(p, last);
-      const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
-      EXPECT_EQ(r.status, Status::Solved) << what << ": " << r.message;
-      EXPECT_TRUE(passes(p, r, 1e-8)) << what << ": " << r.message;
-      EXPECT_EQ(r.info.iterations, last) << what << ": every run's iterations are counted";
-      const Bracket br = reference(p, seed, o);
-      const double slack = 1e-7 * (1 + std::abs(br.hi));
-      EXPECT_GE(c.primal_objective, br.lo - slack) << what << ": " << r.message;
-      EXPECT_LE(c.primal_objective, br.hi + slack) << what << ": " << r.message;
-      EXPECT_GE(c.dual_objective, br.lo - slack) << what;
-      EXPECT_LE(c.dual_objective, br.hi + slack) << what;
-      const bool by_hsd = r.message.find("self-dual embedding") != std::string::npos;
-      if (by_hsd) {
-        ++rescued;
-        EXPECT_GE(c.min_lambda_Y, 0.0) << what << ": the embedding's pair is accepted with Y ⪰ 0";
-        EXPECT_NE(r.message.find("returned: run ("), std::string::npos) << what << ": " << r.message;
-        // Without the embedding the same solve does not end optimal (what it fixes).
-        coevo::sdp::Settings off;
-        off.hsd_on_failure = false;
-        const auto r0 = coevo::sdp::solve(p, off);
-        EXPECT_NE(r0.status, Status::Solved) << what << ": " << r0.message;
-        EXPECT_EQ(r0.message.find("self-dual embedding"), std::string::npos) << what;
-      }
-      std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << (by_hsd ? " (embedding)" : "")
-                << ", c'x = " << c.primal_objective << ", bracket [" << br.lo << ", " << br.hi << "], "
-                << r.info.iterations << " iterations\n";
+  for (const auto& [o, seed, what, p] : ill_posed_plants(3)) {
+    int last = -1;
+    const auto r = solve_counting(p, last);
+    const auto c = coevo::sdp::check_solution(p, r.x, r.Y, &r.X);
+    EXPECT_EQ(r.status, Status::Solved) << what << ": " << r.message;
+    EXPECT_TRUE(passes(p, r, 1e-8)) << what << ": " << r.message;
+    EXPECT_EQ(r.info.iterations, last) << what << ": every run's iterations are counted";
+    const Bracket br = reference(p, seed, o);
+    expect_in_bracket(br, c.primal_objective, c.dual_objective, 1e-7 * (1 + std::abs(br.hi)),
+                      what + ": " + r.message);
+    const bool by_hsd = r.message.find("self-dual embedding") != std::string::npos;
+    if (by_hsd) {
+      ++rescued;
+      EXPECT_GE(c.min_lambda_Y, 0.0) << what << ": the embedding's pair is accepted with Y ⪰ 0";
+      EXPECT_NE(r.message.find("returned: run ("), std::string::npos) << what << ": " << r.message;
+      // Without the embedding the same solve does not end optimal (what it fixes).
+      coevo::sdp::Settings off;
+      off.hsd_on_failure = false;
+      const auto r0 = coevo::sdp::solve(p, off);
+      EXPECT_NE(r0.status, Status::Solved) << what << ": " << r0.message;
+      EXPECT_EQ(r0.message.find("self-dual embedding"), std::string::npos) << what;
     }
+    std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status)
+              << (by_hsd ? " (embedding)" : "") << ", c'x = " << c.primal_objective << ", bracket [" << br.lo
+              << ", " << br.hi << "], " << r.info.iterations << " iterations\n";
+  }
   // 3 of the 9 need the embedding (generic seed 3 passes in the binary128 re-solve since its Y test
   // allows the eigensolver's rounding, SolutionCheck::Y_psd_within_rounding; facial reduction is refused
   // there: the face may miss an optimum at infinity; generic seed 2 since the re-solve's Y test is
@@ -319,14 +342,8 @@ TEST(SdpHinf, EmbeddingsBestCheckedPairIsReturnedAtTheAccuracyTheCheckProves) {
 TEST(SdpHinf, BestCheckedPairAtATighterToleranceLiesInTheReferenceBracket) {
   constexpr double kTol = 1e-11;
   int reduced = 0;
-  for (int kind = 0; kind < 3; ++kind)
-  for (unsigned seed : {1u, 2u, 3u}) {
-    HinfOptions o;
-    o.singular12 = kind == 0;
-    o.singular21 = kind == 1;
-    const std::string what = std::string(kind == 0 ? "D12 = 0" : kind == 1 ? "D21 = 0" : "generic") + ", seed " +
-                             std::to_string(seed) + ", tolerances 1e-11";
-    const Problem p = hinf_problem(seed, o);
+  for (const auto& [o, seed, name, p] : ill_posed_plants(3)) {
+    const std::string what = name + ", tolerances 1e-11";
     coevo::sdp::Settings st;
     st.eps_feas = st.eps_gap = kTol;
     const auto r = coevo::sdp::solve(p, st);
@@ -346,11 +363,8 @@ TEST(SdpHinf, BestCheckedPairAtATighterToleranceLiesInTheReferenceBracket) {
       if (best) ++reduced;
     }
     const Bracket br = reference(p, seed, o);
-    const double slack = std::abs(c.gap) + 1e-7 * (1 + std::abs(br.hi));
-    EXPECT_GE(c.primal_objective, br.lo - slack) << what << ": " << r.message;
-    EXPECT_LE(c.primal_objective, br.hi + slack) << what << ": " << r.message;
-    EXPECT_GE(c.dual_objective, br.lo - slack) << what;
-    EXPECT_LE(c.dual_objective, br.hi + slack) << what;
+    expect_in_bracket(br, c.primal_objective, c.dual_objective,
+                      std::abs(c.gap) + 1e-7 * (1 + std::abs(br.hi)), what + ": " + r.message);
     std::cout << "[ info ] " << what << ": " << coevo::sdp::status_code(r.status) << (best ? " (best checked pair)" : "")
               << ", c'x = " << c.primal_objective << ", relative gap " << c.rel_gap << ", bracket [" << br.lo << ", "
               << br.hi << "]\n";
@@ -503,45 +517,36 @@ TEST(SdpHinf, StateDimensionSixEndsAtLeastReducedAccuracyThroughTheCappedEmbeddi
 // callback) per iteration over the stages.
 TEST(SdpHinf, StagedEmbeddingStartsInDoubleAndKeepsTheChecks) {
   int fewer = 0;
-  for (int kind = 0; kind < 2; ++kind)
-    for (unsigned seed : {1u, 2u, 3u}) {
-      HinfOptions o;
-      o.singular12 = kind == 0;
-      o.singular21 = kind == 1;
-      const std::string what = std::string(kind == 0 ? "D12 = 0" : "D21 = 0") + ", seed " + std::to_string(seed);
-      const Problem p = hinf_problem(seed, o);
-      coevo::sdp::Settings st;
-      int calls = 0, last = -1;
-      bool contiguous = true;
-      st.callback = [&](const coevo::sdp::IterationInfo& ii) {
-        contiguous = contiguous && ii.iteration == last + 1;
-        last = ii.iteration;
-        ++calls;
-        return true;
-      };
-      const auto hs = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(p, st);
-      EXPECT_TRUE(contiguous) << what << ": one check per iteration, numbered on over the stages";
-      EXPECT_EQ(calls, hs.iterations + 1) << what;
-      EXPECT_EQ(hs.stages.rfind("double ", 0), 0u) << what << ": " << hs.stages;
-      st.callback = nullptr;
-      const auto hu = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(
-          p, st, 0, 0.0, std::numeric_limits<double>::infinity(), false);
-      EXPECT_EQ(hu.stages, "binary128 " + std::to_string(hu.iterations)) << what;
-      ASSERT_TRUE(hu.accepted) << what << ": " << hu.why;
-      ASSERT_TRUE(hs.accepted) << what << ": " << hs.why;
-      EXPECT_TRUE(passes(p, hs.result, 1e-8)) << what;
-      const Bracket br = reference(p, seed, o);
-      const double slack = 1e-8 * (1 + std::abs(br.hi));
-      for (double v : {hs.result.info.primal_objective, hs.result.info.dual_objective}) {
-        EXPECT_GE(v, br.lo - slack) << what;
-        EXPECT_LE(v, br.hi + slack) << what;
-      }
-      EXPECT_LT(hs.work, hu.work) << what << ": " << hs.stages;
-      if (hs.work < 0.5 * hu.work) ++fewer;
-      std::cout << "[ info ] " << what << ": staged " << hs.stages << ", counted work " << hs.work << " against "
-                << hu.work << " in binary128 alone; c'x " << hs.result.info.primal_objective << " / "
-                << hu.result.info.primal_objective << "\n";
-    }
+  for (const auto& [o, seed, what, p] : ill_posed_plants(2)) {
+    coevo::sdp::Settings st;
+    int calls = 0, last = -1;
+    bool contiguous = true;
+    st.callback = [&](const coevo::sdp::IterationInfo& ii) {
+      contiguous = contiguous && ii.iteration == last + 1;
+      last = ii.iteration;
+      ++calls;
+      return true;
+    };
+    const auto hs = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(p, st);
+    EXPECT_TRUE(contiguous) << what << ": one check per iteration, numbered on over the stages";
+    EXPECT_EQ(calls, hs.iterations + 1) << what;
+    EXPECT_EQ(hs.stages.rfind("double ", 0), 0u) << what << ": " << hs.stages;
+    st.callback = nullptr;
+    const auto hu = coevo::sdp::detail::hsd_in<coevo::sdp::detail::binary128>(
+        p, st, 0, 0.0, std::numeric_limits<double>::infinity(), false);
+    EXPECT_EQ(hu.stages, "binary128 " + std::to_string(hu.iterations)) << what;
+    ASSERT_TRUE(hu.accepted) << what << ": " << hu.why;
+    ASSERT_TRUE(hs.accepted) << what << ": " << hs.why;
+    EXPECT_TRUE(passes(p, hs.result, 1e-8)) << what;
+    const Bracket br = reference(p, seed, o);
+    expect_in_bracket(br, hs.result.info.primal_objective, hs.result.info.dual_objective,
+                      1e-8 * (1 + std::abs(br.hi)), what);
+    EXPECT_LT(hs.work, hu.work) << what << ": " << hs.stages;
+    if (hs.work < 0.5 * hu.work) ++fewer;
+    std::cout << "[ info ] " << what << ": staged " << hs.stages << ", counted work " << hs.work
+              << " against " << hu.work << " in binary128 alone; c'x " << hs.result.info.primal_objective
+              << " / " << hu.result.info.primal_objective << "\n";
+  }
   EXPECT_GE(fewer, 3) << "the staged start must save at least half the work on most";
 }
 
