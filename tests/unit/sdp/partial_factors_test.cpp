@@ -21,19 +21,11 @@ using coevo::Status;
 using coevo::sdp::Problem;
 
 // The reduced problem of qap_relaxation(A, B) for a random instance of size n, by reduce_to_face on
-// the face orthogonal to the 2n - 1 vectors w of qap_relaxation_reduced.
+// the face of qap_face_basis (the one qap_relaxation_reduced reduces to by its own QR).
 coevo::sdp::ReducedProblem reduced_qap(int n, unsigned seed) {
   coevo::Mat A, B;
   coevo::test::qap_random_instance(n, seed, A, B);
-  const Problem full = coevo::test::qap_relaxation(A, B);
-  const int N = n * n + 1;
-  coevo::Mat Wt = coevo::Mat::Zero(N, 2 * n - 1);
-  for (int k = 0; k < 2 * n - 1; ++k) {
-    Wt(0, k) = -1.0;
-    for (int t = 0; t < n; ++t) Wt(1 + (k < n ? k * n + t : t * n + (k - n + 1)), k) = 1.0;
-  }
-  const coevo::Mat Q = Eigen::HouseholderQR<coevo::Mat>(Wt).householderQ();
-  return coevo::sdp::reduce_to_face(full, {coevo::Mat(Q.rightCols(N - (2 * n - 1)))});
+  return coevo::sdp::reduce_to_face(coevo::test::qap_relaxation(A, B), {coevo::test::qap_face_basis(n)});
 }
 
 // Reference: the same problem with its entries only (no factors), and the independent reduction

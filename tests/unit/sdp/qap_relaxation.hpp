@@ -84,14 +84,12 @@ inline sdp::Problem qap_relaxation(const coevo::Mat& A, const coevo::Mat& B) {
   return p;
 }
 
-/// The facially reduced relaxation of qap_relaxation(A, B) (n = A.rows()): no feasible Y of the full
-/// one is positive definite, since w' Y w = 0 for w = (-1, indicator of facility a) and w = (-1,
-/// indicator of location b) (2n - 1 independent vectors; Zhao, Karisch, Rendl, Wolkowicz 1998).
-/// Y = V W V' with V an orthonormal basis of their orthogonal complement ((n-1)^2 + 1 columns),
-/// F_i -> V' F_i V, and only a linearly independent subset of the constraints (column-pivoted QR
-/// of their svec; the others are implied). Same optimal value, with a strictly feasible W: the
-/// reference for the value of the full problem (scripts/qap_sdp.py --reduced writes the same).
-inline sdp::Problem qap_relaxation_reduced(const sdp::Problem& full, int n) {
+/// The face of qap_relaxation(A, B) (n = A.rows()): no feasible Y of the full relaxation is
+/// positive definite, since w' Y w = 0 for w = (-1, indicator of facility a) and w = (-1, indicator
+/// of location b) (2n - 1 independent vectors; Zhao, Karisch, Rendl, Wolkowicz 1998), so every
+/// feasible Y = V W V' with V (n^2 + 1 x (n-1)^2 + 1) an orthonormal basis of their orthogonal
+/// complement (from a Householder QR of the w).
+inline coevo::Mat qap_face_basis(int n) {
   const int N = n * n + 1;
   coevo::Mat Wt = coevo::Mat::Zero(N, 2 * n - 1);
   for (int k = 0; k < 2 * n - 1; ++k) {
@@ -99,7 +97,16 @@ inline sdp::Problem qap_relaxation_reduced(const sdp::Problem& full, int n) {
     for (int t = 0; t < n; ++t) Wt(1 + (k < n ? k * n + t : t * n + (k - n + 1)), k) = 1.0;
   }
   const coevo::Mat Q = Eigen::HouseholderQR<coevo::Mat>(Wt).householderQ();
-  const coevo::Mat V = Q.rightCols(N - (2 * n - 1));  // orthonormal, orthogonal to every w
+  return Q.rightCols(N - (2 * n - 1));
+}
+
+/// The facially reduced relaxation of qap_relaxation(A, B) on the face of qap_face_basis:
+/// F_i -> V' F_i V, and only a linearly independent subset of the constraints (column-pivoted QR
+/// of their svec; the others are implied). Same optimal value, with a strictly feasible W: the
+/// reference for the value of the full problem (scripts/qap_sdp.py --reduced writes the same).
+inline sdp::Problem qap_relaxation_reduced(const sdp::Problem& full, int n) {
+  const int N = n * n + 1;
+  const coevo::Mat V = qap_face_basis(n);  // orthonormal, orthogonal to every w
   const auto r = static_cast<int>(V.cols());
   auto dense = [&](std::size_t i) {
     coevo::Mat M = coevo::Mat::Zero(N, N);
