@@ -217,11 +217,7 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
     const double merit = checked_tolerance_merit(p, r, st, &chk);
     IterationInfo ii;
     ii.iteration = first_iteration + it;
-    ii.primal_objective = chk.primal_objective;
-    ii.dual_objective = chk.dual_objective;
-    ii.rel_gap = chk.rel_gap;
-    ii.primal_infeasibility = chk.slack_residual;
-    ii.dual_infeasibility = chk.dual_equation_residual;
+    info_from_check(chk, ii);  // (the checked numbers, resolve.hpp's convention)
     ii.mu = mu;
     ii.step_primal = ap;
     ii.step_dual = ad;
