@@ -517,17 +517,13 @@ const Result& Solver::solve() {
     congruence(p.blocks, sc, true, X);
     congruence(p.blocks, sc, false, Y);
     const auto chk = check_solution(p, x, Y, &X);
-    const bool ok = chk.slack_residual <= st.eps_feas && chk.dual_equation_residual <= st.eps_feas &&
+    const bool ok = detail::checked_primal_error(chk) <= st.eps_feas && chk.dual_equation_residual <= st.eps_feas &&
                     chk.rel_gap <= st.eps_gap && chk.min_lambda_Y >= 0.0;
     if (ok) {
       r2.x = std::move(x);
       r2.X = std::move(X);
       r2.Y = std::move(Y);
-      r2.info.primal_objective = chk.primal_objective;
-      r2.info.dual_objective = chk.dual_objective;
-      r2.info.rel_gap = chk.rel_gap;
-      r2.info.primal_infeasibility = chk.slack_residual;
-      r2.info.dual_infeasibility = chk.dual_equation_residual;
+      detail::info_from_check(chk, r2.info);
       r2.status = Status::Solved;
       note(r2, "optimal (tolerances checked on the original data)");
     }

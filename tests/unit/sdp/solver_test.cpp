@@ -238,7 +238,7 @@ TEST(SdpResolvePolicy, AcceptsOnlyTheCheckedRoundedPair) {
   EXPECT_EQ(q.result.status, Status::Solved);
   const auto c = coevo::sdp::check_solution(kp.p, q.result.x, q.result.Y, &q.result.X);
   EXPECT_EQ(q.result.info.rel_gap, c.rel_gap);
-  EXPECT_EQ(q.result.info.primal_infeasibility, c.slack_residual);
+  EXPECT_EQ(q.result.info.primal_infeasibility, coevo::sdp::detail::checked_primal_error(c));
   EXPECT_EQ(q.result.info.dual_infeasibility, c.dual_equation_residual);
   EXPECT_NE(q.why.find("rounded pair"), std::string::npos) << q.why;
   Settings three;

@@ -65,11 +65,7 @@ bool Ipm<Scalar>::rounded_pair_passes(const Settings& st, Result& out, bool* ind
   out.x = std::move(xd);
   out.X = std::move(Xd);
   out.Y = std::move(Yd);
-  out.info.primal_objective = chk.primal_objective;
-  out.info.dual_objective = chk.dual_objective;
-  out.info.rel_gap = chk.rel_gap;
-  out.info.primal_infeasibility = chk.slack_residual;
-  out.info.dual_infeasibility = chk.dual_equation_residual;
+  info_from_check(chk, out.info);
   out.info.mu = chk.complementarity / static_cast<double>(std::max<Index>(ntot, 1));
   return true;
 }
