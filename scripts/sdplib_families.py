@@ -192,6 +192,87 @@ def qap(n, seed):
     return p
 
 
+def truss(dim, free, fixed, loads, bars, seed):
+    """Multi-load truss topology design in the form of SDPLIB's truss1 / truss2 (the SDPPACK files
+    of A. Nemirovski): a ground structure of `free` + `fixed` nodes on a jittered grid in `dim`
+    dimensions (fixed nodes: the x = 0 face), the `bars` shortest node pairs that touch a free node
+    (then fixed-fixed pairs, which carry no displacement: truss1 has one), `loads` unit forces
+    f_l, each on one free node. Bar j with unit direction e_j and length L_j gives the row b_j =
+    (+e_j at one end, -e_j at the other) / L_j over the d = dim * free displacements.
+    Variables (SDPA (P), x = (-tau, u_1..u_k, -lam_1..-lam_k)), one block of size k + 1 per bar:
+        [[diag(lam_l), (b_j'u_l)_l], [., tau]] >= 0, and the LP row 1 - sum_l lam_l >= 0,
+        min tau - 2 sum_l f_l'u_l    (c = (-1, -2 f_1, .., -2 f_k, 0, .., 0)),
+    i.e. tau >= sum_l (b_j'u_l)^2 / lam_l on every bar: the dual of min_t max_l f_l'A(t)^{-1}f_l
+    over bar volumes t >= 0, sum t = 1, A(t) = sum_j t_j b_j b_j' (Ben-Tal-Nemirovski).
+    m = 1 + k d + k, blocks: `bars` x S(k+1) + L1."""
+    rng = np.random.default_rng(seed)
+    n = free + fixed
+    side = int(np.ceil(n ** (1.0 / dim)))
+    while True:  # a grid with at least `fixed` points on its x = 0 face and n points in all
+        grid = sorted(itertools.product(range(side), repeat=dim), key=lambda q: (q[0],) + q[1:])
+        face = [q for q in grid if q[0] == 0]
+        if len(face) >= fixed and len(grid) >= n:
+            break
+        side += 1
+    rest = [q for q in grid if q[0] != 0] + face[fixed:]
+    pick = rng.choice(len(rest), size=free, replace=False)
+    pts = np.array([list(rest[i]) for i in sorted(pick)] + [list(q) for q in face[:fixed]], float)
+    pts += 0.1 * rng.uniform(-1, 1, pts.shape)  # no bar exactly along an axis: no zero entries
+    d = dim * free
+    pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
+    movable = sorted((p for p in pairs if p[0] < free), key=lambda p: np.linalg.norm(pts[p[0]] - pts[p[1]]))
+    if bars > len(pairs):
+        raise SystemExit("truss: %d bars asked, the ground structure has %d node pairs" % (bars, len(pairs)))
+
+    def row(a, b):
+        e = pts[b] - pts[a]
+        L = np.linalg.norm(e)
+        r = np.zeros(d)
+        for end, sign in ((a, -1.0), (b, 1.0)):
+            if end < free:
+                r[dim * end:dim * end + dim] = sign * e / L / L
+        return r
+    # first the shortest bars that stiffen the structure (raise the rank of B), then the shortest
+    # of the rest, then fixed-fixed pairs
+    stiff, rest_bars, basis = [], [], np.zeros((0, d))
+    for q in movable:
+        r = row(*q)
+        if len(stiff) < bars and basis.shape[0] < d and np.linalg.matrix_rank(np.vstack([basis, r])) > basis.shape[0]:
+            stiff.append(q)
+            basis = np.vstack([basis, r])
+        else:
+            rest_bars.append(q)
+    chosen = sorted((stiff + rest_bars + [q for q in pairs if q[0] >= free])[:bars])
+    Bm = np.array([row(*q) for q in chosen])
+    if np.linalg.matrix_rank(Bm) < d:  # dependent F_i: the stiffness A(t) is singular for every t
+        raise SystemExit("truss: the %d bars do not make the %d displacements stiff (rank %d)" % (
+            bars, d, np.linalg.matrix_rank(Bm)))
+    f = np.zeros((loads, d))
+    for l in range(loads):
+        node = rng.integers(free)
+        v = rng.normal(size=dim)
+        f[l, dim * node:dim * node + dim] = v / np.linalg.norm(v)
+    k = loads
+    p = Sdp([k + 1] * len(chosen) + [1], "truss topology design dim=%d free=%d fixed=%d loads=%d bars=%d seed=%d" % (
+        dim, free, fixed, loads, len(chosen), seed))
+    lp = len(chosen)
+    t = p.var(-1.0)
+    for j in range(len(chosen)):
+        p.add(t, j, k, k, -1.0)
+    for l in range(k):
+        for i in range(d):
+            v = p.var(-2.0 * f[l, i])
+            for j in np.nonzero(Bm[:, i])[0]:
+                p.add(v, j, l, k, Bm[j, i])
+    for l in range(k):
+        v = p.var(0.0)
+        for j in range(len(chosen)):
+            p.add(v, j, l, l, -1.0)
+        p.add(v, lp, 0, 0, 1.0)
+    p.add(0, lp, 0, 0, -1.0)
+    return p
+
+
 def make(family, args, seed):
     if family == "mcp":
         return mcp(int(args[0]), float(args[1]), seed)
@@ -203,6 +284,8 @@ def make(family, args, seed):
         return control(int(args[0]), seed)
     if family == "qap":
         return qap(int(args[0]), seed)
+    if family == "truss":
+        return truss(*(int(a) for a in args), seed)
     raise SystemExit("unknown family " + family)
 
 
@@ -346,6 +429,11 @@ SIZES["all"] = SIZES["small"] + SIZES["held-out"]
 # docs/sdp.md ("control at SDPLIB's larger sizes"; --seeds 1,2,3,4: seeds 3-4 held out)
 SIZES["control"] = [("control", (k,)) for k in (4, 5, 6, 7, 8)]
 SIZES["control11"] = [("control", (11,))]
+# SDPLIB's truss3..8 (README table: m, n = total order): truss5/6/7 exactly (m 208 / 172 / 86,
+# 33 x S10, 225 x S2, 150 x S2 + L1); truss3 (m 27, n 31), truss4 (m 12, n 19) and truss8 (m 496,
+# n 628) have no exact fit in this form with stiff bars (see docs/sdp.md): same blocks, m 23 / 11 / 505
+SIZES["truss"] = [("truss", (2, 5, 2, 2, 10)), ("truss", (3, 3, 3, 1, 9)), ("truss", (2, 11, 3, 9, 33)),
+                  ("truss", (2, 85, 5, 1, 225)), ("truss", (2, 42, 4, 1, 150)), ("truss", (3, 9, 4, 18, 33))]
 
 
 def table(a):
@@ -425,6 +513,25 @@ def check_shared(a):
             same = same and all(len(x) == len(y) for x, y in zip(ref[2][1:], gen[2][1:]))
         print("%-9s blocks %s m %d costs %s unit-diagonal F_i %d | generated: %s %d %s %d | F_0 off-diagonal %s vs %s: %s" % (
             name, sr[0], sr[1], sr[2], sr[3], sg[0], sg[1], sg[2], sg[3], off(ref[2]), off(gen[2]),
+            "same structure" if same else "DIFFERENT"))
+        ok = ok and same
+    # truss: per F_i the number of entries, their in-block positions and the number of blocks, as
+    # a multiset (the bar order is not SDPLIB's), F_0, c_1 and the costs of lambda_1..k
+    def truss_signature(blocks, c, F):
+        k = blocks[0] - 1
+        per = sorted((len(d), tuple(sorted(set((r, s) for (_, r, s) in d))), len(set(b for (b, _, _) in d)))
+                     for d in F[1:])
+        return (blocks, len(c), float(c[0]), [float(x) for x in c[-k:]], sorted(F[0].items()), per)
+    for name, args in (("truss1", (2, 2, 2, 1, 6)), ("truss2", (3, 6, 3, 3, 33))):
+        ref = read_sdpa(os.path.join(a.sdplib, name + ".dat-s"))
+        f = tempfile.mktemp(suffix=".dat-s")
+        make("truss", args, 1).write(f)
+        gen = read_sdpa(f)
+        sr, sg = truss_signature(*ref), truss_signature(*gen)
+        same = sr == sg
+        print("%-9s blocks %d x S%d + %s m %d, F_i entry counts %s | generated truss %s: %d x S%d + %s m %d, %s: %s" % (
+            name, len(sr[0]) - 1, sr[0][0], sr[0][-1], sr[1], sorted(set(x[0] for x in sr[5])),
+            " ".join(map(str, args)), len(sg[0]) - 1, sg[0][0], sg[0][-1], sg[1], sorted(set(x[0] for x in sg[5])),
             "same structure" if same else "DIFFERENT"))
         ok = ok and same
     return 0 if ok else 1
