@@ -537,6 +537,45 @@ def check_shared(a):
     return 0 if ok else 1
 
 
+def truss_single_load_value(path):
+    """SDP value of a single-load truss file (truss(...) with loads = 1, or SDPLIB's truss1), by
+    linear programming instead: min_u max_j (b_j'u)^2 - 2 f'u = -rho^2 with rho = max f'u over
+    |b_j'u| <= 1 = min sum_j |q_j| s.t. B'q = f (the force form; scipy's HiGHS)."""
+    from scipy.optimize import linprog
+    blocks, c, F = read_sdpa(path)
+    if blocks[0] != 2:
+        raise SystemExit("%s: not a single-load truss file (first block S%d)" % (path, blocks[0]))
+    nb, d = len(blocks) - 1, len(c) - 2
+    B = np.zeros((nb, d))
+    for i in range(2, 2 + d):
+        for (b, r, s), v in F[i].items():
+            B[b, i - 2] = v
+    res = linprog(np.ones(2 * nb), A_eq=np.hstack([B.T, -B.T]), b_eq=-c[1:1 + d] / 2.0, bounds=(0, None),
+                  method="highs")
+    return -res.fun ** 2 if res.status == 0 else None
+
+
+def check_truss(a):
+    """The truss form's value, independently of both SDP solvers: the LP value of single-load
+    files against SDPLIB's refined truss1 value and against CSDP on generated instances."""
+    ok = True
+    v = truss_single_load_value(os.path.join(a.sdplib, "truss1.dat-s"))
+    ref = -8.999996315  # ../shared/sdplib/optimal-values.tsv (VSDP 2012 enclosure)
+    print("truss1 (shared): LP value %.10g, SDPLIB refined %.10g, rel. diff %.1e" % (v, ref, abs(v - ref) / abs(ref)))
+    ok = ok and abs(v - ref) <= 1e-8 * abs(ref)
+    for args in ((2, 2, 2, 1, 6), (3, 3, 3, 1, 9), (2, 42, 4, 1, 150), (2, 85, 5, 1, 225)):
+        for seed in (1, 2, 3):
+            f = tempfile.mktemp(suffix=".dat-s")
+            make("truss", args, seed).write(f)
+            v = truss_single_load_value(f)
+            cs = solve_csdp(f, tempfile.mkdtemp())
+            rel = abs(v - cs["obj"]) / max(1.0, abs(v))
+            print("truss %s seed %d: LP value %.10g, CSDP %s %.10g, rel. diff %.1e" % (
+                " ".join(map(str, args)), seed, v, cs["status"], cs["obj"], rel))
+            ok = ok and rel <= 1e-6
+    return 0 if ok else 1
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -548,6 +587,8 @@ def main():
     c = sub.add_parser("check-shared")
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     c.add_argument("--sdplib", default=os.path.join(root, "..", "shared", "sdplib"))
+    ct = sub.add_parser("check-truss")
+    ct.add_argument("--sdplib", default=os.path.join(root, "..", "shared", "sdplib"))
     t = sub.add_parser("table")
     t.add_argument("--coevo", default=os.path.join(root, "build", "examples", "coevo-sdp"))
     t.add_argument("--only", default="")
@@ -561,6 +602,8 @@ def main():
         return 0
     if a.cmd == "check-shared":
         return check_shared(a)
+    if a.cmd == "check-truss":
+        return check_truss(a)
     table(a)
     return 0
 
