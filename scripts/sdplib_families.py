@@ -273,6 +273,72 @@ def truss(dim, free, fixed, loads, bars, seed):
     return p
 
 
+def arch(cols, rows, seed, omega=0.371):
+    """Minimum-volume frame with a lower bound on its fundamental frequency, in the form of
+    SDPLIB's arch0 (Nakamura-Ohsaki 1992; contributed by K. Fujisawa): a cols x rows grid of nodes,
+    cells 2 wide and 1 high, frame (beam) elements on every horizontal and vertical edge and both
+    diagonals of every cell; 3 displacements (u, v, rotation) per node, the two bottom corners
+    pinned (rotation free); a non-structural mass on each interior bottom node. Element j with
+    area a_j (EA = 9800 a_j, EI = 6.125 a_j, mass rho = a_j per length) gives F_j = K_j - omega
+    M_j (stiffness minus omega times the consistent mass, global coordinates), c_j = L_j:
+        min sum_j L_j a_j  s.t.  sum_j a_j (K_j - omega M_j) - omega M_0 >= 0,  a_j >= 1e-6
+    (F_0 = omega M_0 on the dense block, 1e-6 on the LP block, F_j's LP entry 1). The masses
+    omega M_0 are 1 (seed 0: arch0's) or uniform in [0.5, 2] per node (seed >= 1)."""
+    rng = np.random.default_rng(seed)
+    E_A, E_I = 9800.0, 6.125
+    nodes = [(2.0 * i, 1.0 * r) for r in range(rows) for i in range(cols)]
+    pins = {0, cols - 1}
+    dof, nd = {}, 0
+    for q in range(len(nodes)):  # pinned nodes keep their rotation only
+        dof[q] = [None, None, nd] if q in pins else [nd, nd + 1, nd + 2]
+        nd += 1 if q in pins else 3
+    elems = []
+    for r in range(rows):
+        for i in range(cols):
+            q = r * cols + i
+            if i + 1 < cols:
+                elems.append((q, q + 1))
+            if r + 1 < rows:
+                elems.append((q, q + cols))
+            if i + 1 < cols and r + 1 < rows:
+                elems.append((q, q + cols + 1))
+                elems.append((q + 1, q + cols))
+    mass = [1.0 if seed == 0 else rng.uniform(0.5, 2.0) for _ in range(cols - 2)]
+    p = Sdp([nd, -len(elems)], "frame with a frequency bound (arch type) %dx%d seed=%d omega=%g" % (
+        cols, rows, seed, omega))
+    for j, (a, b) in enumerate(elems):
+        d = np.subtract(nodes[b], nodes[a])
+        L = float(np.linalg.norm(d))
+        cs, sn = d / L
+        K = np.zeros((6, 6))
+        K[np.ix_([0, 3], [0, 3])] = E_A / L * np.array([[1, -1], [-1, 1]])
+        K[np.ix_([1, 2, 4, 5], [1, 2, 4, 5])] = E_I / L ** 3 * np.array(
+            [[12, 6 * L, -12, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
+             [-12, -6 * L, 12, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]])
+        M = np.zeros((6, 6))
+        M[np.ix_([0, 3], [0, 3])] = L / 6.0 * np.array([[2, 1], [1, 2]])
+        M[np.ix_([1, 2, 4, 5], [1, 2, 4, 5])] = L / 420.0 * np.array(
+            [[156, 22 * L, 54, -13 * L], [22 * L, 4 * L * L, 13 * L, -3 * L * L],
+             [54, 13 * L, 156, -22 * L], [-13 * L, -3 * L * L, -22 * L, 4 * L * L]])
+        T = np.zeros((6, 6))
+        for o in (0, 3):
+            T[o:o + 3, o:o + 3] = [[cs, sn, 0], [-sn, cs, 0], [0, 0, 1]]
+        G = T.T @ (K - omega * M) @ T
+        G[np.abs(G) < 1e-9 * np.abs(G).max()] = 0.0  # exact zeros of axis-parallel elements
+        glob = dof[a] + dof[b]
+        v = p.var(L)
+        for x in range(6):
+            for y in range(x, 6):
+                if glob[x] is not None and glob[y] is not None:
+                    p.add(v, 0, glob[x], glob[y], G[x, y])
+        p.add(v, 1, j, j, 1.0)
+        p.add(0, 1, j, j, 1e-6)
+    for i in range(1, cols - 1):
+        for t in dof[i][:2]:
+            p.add(0, 0, t, t, omega / 0.371 * mass[i - 1])
+    return p
+
+
 def make(family, args, seed):
     if family == "mcp":
         return mcp(int(args[0]), float(args[1]), seed)
@@ -284,6 +350,8 @@ def make(family, args, seed):
         return control(int(args[0]), seed)
     if family == "qap":
         return qap(int(args[0]), seed)
+    if family == "arch":
+        return arch(int(args[0]), int(args[1]), seed, *(float(x) for x in args[2:]))
     if family == "truss":
         return truss(*(int(a) for a in args), seed)
     raise SystemExit("unknown family " + family)
@@ -434,6 +502,8 @@ SIZES["control11"] = [("control", (11,))]
 # n 628) have no exact fit in this form with stiff bars (see docs/sdp.md): same blocks, m 23 / 11 / 505
 SIZES["truss"] = [("truss", (2, 5, 2, 2, 10)), ("truss", (3, 3, 3, 1, 9)), ("truss", (2, 11, 3, 9, 33)),
                   ("truss", (2, 85, 5, 1, 225)), ("truss", (2, 42, 4, 1, 150)), ("truss", (3, 9, 4, 18, 33))]
+# arch0's size (SDPLIB's arch2/4/8 share it): masses random per seed, omega = arch0's, 2x, 8x
+SIZES["arch"] = [("arch", (11, 5, 0.371)), ("arch", (11, 5, 0.742)), ("arch", (11, 5, 2.968))]
 
 
 def table(a):
@@ -534,6 +604,19 @@ def check_shared(a):
             " ".join(map(str, args)), len(sg[0]) - 1, sg[0][0], sg[0][-1], sg[1], sorted(set(x[0] for x in sg[5])),
             "same structure" if same else "DIFFERENT"))
         ok = ok and same
+    # arch: arch0 itself at seed 0 (unit masses): blocks, m, the costs (bar lengths), F_0, and as
+    # multisets the entry count of every F_i and its values to 1e-3 (element order and signs differ)
+    ref = read_sdpa(os.path.join(a.sdplib, "arch0.dat-s"))
+    f = tempfile.mktemp(suffix=".dat-s")
+    make("arch", (11, 5), 0).write(f)
+    gen = read_sdpa(f)
+    sig = lambda blocks, c, F: (blocks, len(c), sorted(np.round(c, 6).tolist()), sorted(F[0].items()),
+                                sorted(len(d) for d in F[1:]),
+                                sorted(tuple(sorted(round(v, 3) for v in d.values())) for d in F[1:]))
+    same = sig(*ref) == sig(*gen)
+    print("arch0     blocks %s m %d | generated arch 11 5 (seed 0): %s m %d, costs, F_0, F_i entry counts and values: %s" % (
+        ref[0], len(ref[1]), gen[0], len(gen[1]), "same structure" if same else "DIFFERENT"))
+    ok = ok and same
     return 0 if ok else 1
 
 
