@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""SDPLIB's families mcp, theta, gpp, control and qap at their held-out sizes, as SDPA files, and a
+"""SDPLIB's families mcp, theta, gpp, control, qap, truss and arch at their held-out sizes, as SDPA files, and a
 sweep of coevo-sdp against CSDP on them (issue 17, item 4: "no problem of the SDPLIB families ...
 classed worse than CSDP classes it").
 
@@ -22,16 +22,23 @@ cites) in the layout of the family's shared SDPLIB member, checked against it by
   qap N        scripts/qap_sdp.py's random nug-like instance (qap9: N = 9, m = 748;
                qap10: N = 10, m = 1021).
 
+  truss DIM FREE FIXED LOADS BARS   multi-load truss topology design in truss1/truss2's form
+               (see truss()): BARS x S(LOADS + 1) + L1, m = 1 + LOADS (DIM FREE + 1).
+               truss1 = 2 2 2 1 6, truss2 = 3 6 3 3 33 (same layout), SDPLIB's truss5/6/7 sizes
+               2 11 3 9 33 (m 208), 2 85 5 1 225 (m 172), 2 42 4 1 150 (m 86); truss3/4/8 nearest.
+  arch  COLS ROWS [OMEGA]   minimum-volume frame with a frequency bound (see arch()); 11 5 with
+               seed 0 is arch0 (same matrices up to element order and signs, same value).
+
 SDPLIB's mcp124-k .. mcp500-k and gpp124-k .. gpp500-k (k = 1..4) differ in graph density; the
-densities used here (0.02, 0.1 by default) bracket the sparse and the moderate ones. truss, arch
-and infd/infp are not generated (truss/arch need the Ben-Tal-Nemirovski ground structures, not
-reproduced here honestly).
+densities used here (0.02, 0.1 by default) bracket the sparse and the moderate ones. infd/infp are
+not generated.
 
 usage:
   python3 scripts/sdplib_families.py write FAMILY ARGS... --seed S -o OUT.dat-s
   python3 scripts/sdplib_families.py check-shared [--sdplib ../shared/sdplib]
+  python3 scripts/sdplib_families.py check-truss [--sdplib ../shared/sdplib]   # single-load values by LP
   python3 scripts/sdplib_families.py table [--coevo build/examples/coevo-sdp] [--only FAMILY]
-        [--seeds 1,2] [--sizes shared|small|held-out|all|control|control11] [--baseline OTHER_COEVO_SDP]
+        [--seeds 1,2] [--sizes shared|small|held-out|all|control|control11|truss|arch] [--baseline OTHER_COEVO_SDP]
         [--instances gpp:124:0.02,qap:9]
       # markdown rows: per instance and solver the status, iterations, CPU time, objective and
       # this script's own check of the returned pair (from the data, numpy)
