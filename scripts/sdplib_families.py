@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""SDPLIB's families mcp, theta, gpp, control and qap at their held-out sizes, as SDPA files, and a
+"""SDPLIB's families mcp, theta, gpp, control, qap, truss and arch at their held-out sizes, as SDPA files, and a
 sweep of coevo-sdp against CSDP on them (issue 17, item 4: "no problem of the SDPLIB families ...
 classed worse than CSDP classes it").
 
@@ -22,16 +22,23 @@ cites) in the layout of the family's shared SDPLIB member, checked against it by
   qap N        scripts/qap_sdp.py's random nug-like instance (qap9: N = 9, m = 748;
                qap10: N = 10, m = 1021).
 
+  truss DIM FREE FIXED LOADS BARS   multi-load truss topology design in truss1/truss2's form
+               (see truss()): BARS x S(LOADS + 1) + L1, m = 1 + LOADS (DIM FREE + 1).
+               truss1 = 2 2 2 1 6, truss2 = 3 6 3 3 33 (same layout), SDPLIB's truss5/6/7 sizes
+               2 11 3 9 33 (m 208), 2 85 5 1 225 (m 172), 2 42 4 1 150 (m 86); truss3/4/8 nearest.
+  arch  COLS ROWS [OMEGA]   minimum-volume frame with a frequency bound (see arch()); 11 5 with
+               seed 0 is arch0 (same matrices up to element order and signs, same value).
+
 SDPLIB's mcp124-k .. mcp500-k and gpp124-k .. gpp500-k (k = 1..4) differ in graph density; the
-densities used here (0.02, 0.1 by default) bracket the sparse and the moderate ones. truss, arch
-and infd/infp are not generated (truss/arch need the Ben-Tal-Nemirovski ground structures, not
-reproduced here honestly).
+densities used here (0.02, 0.1 by default) bracket the sparse and the moderate ones. infd/infp are
+not generated.
 
 usage:
   python3 scripts/sdplib_families.py write FAMILY ARGS... --seed S -o OUT.dat-s
   python3 scripts/sdplib_families.py check-shared [--sdplib ../shared/sdplib]
+  python3 scripts/sdplib_families.py check-truss [--sdplib ../shared/sdplib]   # single-load values by LP
   python3 scripts/sdplib_families.py table [--coevo build/examples/coevo-sdp] [--only FAMILY]
-        [--seeds 1,2] [--sizes shared|small|held-out|all|control|control11] [--baseline OTHER_COEVO_SDP]
+        [--seeds 1,2] [--sizes shared|small|held-out|all|control|control11|truss|arch] [--baseline OTHER_COEVO_SDP]
         [--instances gpp:124:0.02,qap:9]
       # markdown rows: per instance and solver the status, iterations, CPU time, objective and
       # this script's own check of the returned pair (from the data, numpy)
@@ -192,6 +199,153 @@ def qap(n, seed):
     return p
 
 
+def truss(dim, free, fixed, loads, bars, seed):
+    """Multi-load truss topology design in the form of SDPLIB's truss1 / truss2 (the SDPPACK files
+    of A. Nemirovski): a ground structure of `free` + `fixed` nodes on a jittered grid in `dim`
+    dimensions (fixed nodes: the x = 0 face), the `bars` shortest node pairs that touch a free node
+    (then fixed-fixed pairs, which carry no displacement: truss1 has one), `loads` unit forces
+    f_l, each on one free node. Bar j with unit direction e_j and length L_j gives the row b_j =
+    (+e_j at one end, -e_j at the other) / L_j over the d = dim * free displacements.
+    Variables (SDPA (P), x = (-tau, u_1..u_k, -lam_1..-lam_k)), one block of size k + 1 per bar:
+        [[diag(lam_l), (b_j'u_l)_l], [., tau]] >= 0, and the LP row 1 - sum_l lam_l >= 0,
+        min tau - 2 sum_l f_l'u_l    (c = (-1, -2 f_1, .., -2 f_k, 0, .., 0)),
+    i.e. tau >= sum_l (b_j'u_l)^2 / lam_l on every bar: the dual of min_t max_l f_l'A(t)^{-1}f_l
+    over bar volumes t >= 0, sum t = 1, A(t) = sum_j t_j b_j b_j' (Ben-Tal-Nemirovski).
+    m = 1 + k d + k, blocks: `bars` x S(k+1) + L1."""
+    rng = np.random.default_rng(seed)
+    n = free + fixed
+    side = int(np.ceil(n ** (1.0 / dim)))
+    while True:  # a grid with at least `fixed` points on its x = 0 face and n points in all
+        grid = sorted(itertools.product(range(side), repeat=dim), key=lambda q: (q[0],) + q[1:])
+        face = [q for q in grid if q[0] == 0]
+        if len(face) >= fixed and len(grid) >= n:
+            break
+        side += 1
+    rest = [q for q in grid if q[0] != 0] + face[fixed:]
+    pick = rng.choice(len(rest), size=free, replace=False)
+    pts = np.array([list(rest[i]) for i in sorted(pick)] + [list(q) for q in face[:fixed]], float)
+    pts += 0.1 * rng.uniform(-1, 1, pts.shape)  # no bar exactly along an axis: no zero entries
+    d = dim * free
+    pairs = [(a, b) for a in range(n) for b in range(a + 1, n)]
+    movable = sorted((p for p in pairs if p[0] < free), key=lambda p: np.linalg.norm(pts[p[0]] - pts[p[1]]))
+    if bars > len(pairs):
+        raise SystemExit("truss: %d bars asked, the ground structure has %d node pairs" % (bars, len(pairs)))
+
+    def row(a, b):
+        e = pts[b] - pts[a]
+        L = np.linalg.norm(e)
+        r = np.zeros(d)
+        for end, sign in ((a, -1.0), (b, 1.0)):
+            if end < free:
+                r[dim * end:dim * end + dim] = sign * e / L / L
+        return r
+    # first the shortest bars that stiffen the structure (raise the rank of B), then the shortest
+    # of the rest, then fixed-fixed pairs
+    stiff, rest_bars, basis = [], [], np.zeros((0, d))
+    for q in movable:
+        r = row(*q)
+        if len(stiff) < bars and basis.shape[0] < d and np.linalg.matrix_rank(np.vstack([basis, r])) > basis.shape[0]:
+            stiff.append(q)
+            basis = np.vstack([basis, r])
+        else:
+            rest_bars.append(q)
+    chosen = sorted((stiff + rest_bars + [q for q in pairs if q[0] >= free])[:bars])
+    Bm = np.array([row(*q) for q in chosen])
+    if np.linalg.matrix_rank(Bm) < d:  # dependent F_i: the stiffness A(t) is singular for every t
+        raise SystemExit("truss: the %d bars do not make the %d displacements stiff (rank %d)" % (
+            bars, d, np.linalg.matrix_rank(Bm)))
+    f = np.zeros((loads, d))
+    for l in range(loads):
+        node = rng.integers(free)
+        v = rng.normal(size=dim)
+        f[l, dim * node:dim * node + dim] = v / np.linalg.norm(v)
+    k = loads
+    p = Sdp([k + 1] * len(chosen) + [1], "truss topology design dim=%d free=%d fixed=%d loads=%d bars=%d seed=%d" % (
+        dim, free, fixed, loads, len(chosen), seed))
+    lp = len(chosen)
+    t = p.var(-1.0)
+    for j in range(len(chosen)):
+        p.add(t, j, k, k, -1.0)
+    for l in range(k):
+        for i in range(d):
+            v = p.var(-2.0 * f[l, i])
+            for j in np.nonzero(Bm[:, i])[0]:
+                p.add(v, j, l, k, Bm[j, i])
+    for l in range(k):
+        v = p.var(0.0)
+        for j in range(len(chosen)):
+            p.add(v, j, l, l, -1.0)
+        p.add(v, lp, 0, 0, 1.0)
+    p.add(0, lp, 0, 0, -1.0)
+    return p
+
+
+def arch(cols, rows, seed, omega=0.371):
+    """Minimum-volume frame with a lower bound on its fundamental frequency, in the form of
+    SDPLIB's arch0 (Nakamura-Ohsaki 1992; contributed by K. Fujisawa): a cols x rows grid of nodes,
+    cells 2 wide and 1 high, frame (beam) elements on every horizontal and vertical edge and both
+    diagonals of every cell; 3 displacements (u, v, rotation) per node, the two bottom corners
+    pinned (rotation free); a non-structural mass on each interior bottom node. Element j with
+    area a_j (EA = 9800 a_j, EI = 6.125 a_j, mass rho = a_j per length) gives F_j = K_j - omega
+    M_j (stiffness minus omega times the consistent mass, global coordinates), c_j = L_j:
+        min sum_j L_j a_j  s.t.  sum_j a_j (K_j - omega M_j) - omega M_0 >= 0,  a_j >= 1e-6
+    (F_0 = omega M_0 on the dense block, 1e-6 on the LP block, F_j's LP entry 1). The masses
+    omega M_0 are 1 (seed 0: arch0's) or uniform in [0.5, 2] per node (seed >= 1)."""
+    rng = np.random.default_rng(seed)
+    E_A, E_I = 9800.0, 6.125
+    nodes = [(2.0 * i, 1.0 * r) for r in range(rows) for i in range(cols)]
+    pins = {0, cols - 1}
+    dof, nd = {}, 0
+    for q in range(len(nodes)):  # pinned nodes keep their rotation only
+        dof[q] = [None, None, nd] if q in pins else [nd, nd + 1, nd + 2]
+        nd += 1 if q in pins else 3
+    elems = []
+    for r in range(rows):
+        for i in range(cols):
+            q = r * cols + i
+            if i + 1 < cols:
+                elems.append((q, q + 1))
+            if r + 1 < rows:
+                elems.append((q, q + cols))
+            if i + 1 < cols and r + 1 < rows:
+                elems.append((q, q + cols + 1))
+                elems.append((q + 1, q + cols))
+    mass = [1.0 if seed == 0 else rng.uniform(0.5, 2.0) for _ in range(cols - 2)]
+    p = Sdp([nd, -len(elems)], "frame with a frequency bound (arch type) %dx%d seed=%d omega=%g" % (
+        cols, rows, seed, omega))
+    for j, (a, b) in enumerate(elems):
+        d = np.subtract(nodes[b], nodes[a])
+        L = float(np.linalg.norm(d))
+        cs, sn = d / L
+        K = np.zeros((6, 6))
+        K[np.ix_([0, 3], [0, 3])] = E_A / L * np.array([[1, -1], [-1, 1]])
+        K[np.ix_([1, 2, 4, 5], [1, 2, 4, 5])] = E_I / L ** 3 * np.array(
+            [[12, 6 * L, -12, 6 * L], [6 * L, 4 * L * L, -6 * L, 2 * L * L],
+             [-12, -6 * L, 12, -6 * L], [6 * L, 2 * L * L, -6 * L, 4 * L * L]])
+        M = np.zeros((6, 6))
+        M[np.ix_([0, 3], [0, 3])] = L / 6.0 * np.array([[2, 1], [1, 2]])
+        M[np.ix_([1, 2, 4, 5], [1, 2, 4, 5])] = L / 420.0 * np.array(
+            [[156, 22 * L, 54, -13 * L], [22 * L, 4 * L * L, 13 * L, -3 * L * L],
+             [54, 13 * L, 156, -22 * L], [-13 * L, -3 * L * L, -22 * L, 4 * L * L]])
+        T = np.zeros((6, 6))
+        for o in (0, 3):
+            T[o:o + 3, o:o + 3] = [[cs, sn, 0], [-sn, cs, 0], [0, 0, 1]]
+        G = T.T @ (K - omega * M) @ T
+        G[np.abs(G) < 1e-9 * np.abs(G).max()] = 0.0  # exact zeros of axis-parallel elements
+        glob = dof[a] + dof[b]
+        v = p.var(L)
+        for x in range(6):
+            for y in range(x, 6):
+                if glob[x] is not None and glob[y] is not None:
+                    p.add(v, 0, glob[x], glob[y], G[x, y])
+        p.add(v, 1, j, j, 1.0)
+        p.add(0, 1, j, j, 1e-6)
+    for i in range(1, cols - 1):
+        for t in dof[i][:2]:
+            p.add(0, 0, t, t, omega / 0.371 * mass[i - 1])
+    return p
+
+
 def make(family, args, seed):
     if family == "mcp":
         return mcp(int(args[0]), float(args[1]), seed)
@@ -203,6 +357,10 @@ def make(family, args, seed):
         return control(int(args[0]), seed)
     if family == "qap":
         return qap(int(args[0]), seed)
+    if family == "arch":
+        return arch(int(args[0]), int(args[1]), seed, *(float(x) for x in args[2:]))
+    if family == "truss":
+        return truss(*(int(a) for a in args), seed)
     raise SystemExit("unknown family " + family)
 
 
@@ -346,6 +504,13 @@ SIZES["all"] = SIZES["small"] + SIZES["held-out"]
 # docs/sdp.md ("control at SDPLIB's larger sizes"; --seeds 1,2,3,4: seeds 3-4 held out)
 SIZES["control"] = [("control", (k,)) for k in (4, 5, 6, 7, 8)]
 SIZES["control11"] = [("control", (11,))]
+# SDPLIB's truss3..8 (README table: m, n = total order): truss5/6/7 exactly (m 208 / 172 / 86,
+# 33 x S10, 225 x S2, 150 x S2 + L1); truss3 (m 27, n 31), truss4 (m 12, n 19) and truss8 (m 496,
+# n 628) have no exact fit in this form with stiff bars (see docs/sdp.md): same blocks, m 23 / 11 / 505
+SIZES["truss"] = [("truss", (2, 5, 2, 2, 10)), ("truss", (3, 3, 3, 1, 9)), ("truss", (2, 11, 3, 9, 33)),
+                  ("truss", (2, 85, 5, 1, 225)), ("truss", (2, 42, 4, 1, 150)), ("truss", (3, 9, 4, 18, 33))]
+# arch0's size (SDPLIB's arch2/4/8 share it): masses random per seed, omega = arch0's, 2x, 8x
+SIZES["arch"] = [("arch", (11, 5, 0.371)), ("arch", (11, 5, 0.742)), ("arch", (11, 5, 2.968))]
 
 
 def table(a):
@@ -427,6 +592,77 @@ def check_shared(a):
             name, sr[0], sr[1], sr[2], sr[3], sg[0], sg[1], sg[2], sg[3], off(ref[2]), off(gen[2]),
             "same structure" if same else "DIFFERENT"))
         ok = ok and same
+    # truss: per F_i the number of entries, their in-block positions and the number of blocks, as
+    # a multiset (the bar order is not SDPLIB's), F_0, c_1 and the costs of lambda_1..k
+    def truss_signature(blocks, c, F):
+        k = blocks[0] - 1
+        per = sorted((len(d), tuple(sorted(set((r, s) for (_, r, s) in d))), len(set(b for (b, _, _) in d)))
+                     for d in F[1:])
+        return (blocks, len(c), float(c[0]), [float(x) for x in c[-k:]], sorted(F[0].items()), per)
+    for name, args in (("truss1", (2, 2, 2, 1, 6)), ("truss2", (3, 6, 3, 3, 33))):
+        ref = read_sdpa(os.path.join(a.sdplib, name + ".dat-s"))
+        f = tempfile.mktemp(suffix=".dat-s")
+        make("truss", args, 1).write(f)
+        gen = read_sdpa(f)
+        sr, sg = truss_signature(*ref), truss_signature(*gen)
+        same = sr == sg
+        print("%-9s blocks %d x S%d + %s m %d, F_i entry counts %s | generated truss %s: %d x S%d + %s m %d, %s: %s" % (
+            name, len(sr[0]) - 1, sr[0][0], sr[0][-1], sr[1], sorted(set(x[0] for x in sr[5])),
+            " ".join(map(str, args)), len(sg[0]) - 1, sg[0][0], sg[0][-1], sg[1], sorted(set(x[0] for x in sg[5])),
+            "same structure" if same else "DIFFERENT"))
+        ok = ok and same
+    # arch: arch0 itself at seed 0 (unit masses): blocks, m, the costs (bar lengths), F_0, and as
+    # multisets the entry count of every F_i and its values to 1e-3 (element order and signs differ)
+    ref = read_sdpa(os.path.join(a.sdplib, "arch0.dat-s"))
+    f = tempfile.mktemp(suffix=".dat-s")
+    make("arch", (11, 5), 0).write(f)
+    gen = read_sdpa(f)
+    sig = lambda blocks, c, F: (blocks, len(c), sorted(np.round(c, 6).tolist()), sorted(F[0].items()),
+                                sorted(len(d) for d in F[1:]),
+                                sorted(tuple(sorted(round(v, 3) for v in d.values())) for d in F[1:]))
+    same = sig(*ref) == sig(*gen)
+    print("arch0     blocks %s m %d | generated arch 11 5 (seed 0): %s m %d, costs, F_0, F_i entry counts and values: %s" % (
+        ref[0], len(ref[1]), gen[0], len(gen[1]), "same structure" if same else "DIFFERENT"))
+    ok = ok and same
+    return 0 if ok else 1
+
+
+def truss_single_load_value(path):
+    """SDP value of a single-load truss file (truss(...) with loads = 1, or SDPLIB's truss1), by
+    linear programming instead: min_u max_j (b_j'u)^2 - 2 f'u = -rho^2 with rho = max f'u over
+    |b_j'u| <= 1 = min sum_j |q_j| s.t. B'q = f (the force form; scipy's HiGHS)."""
+    from scipy.optimize import linprog
+    blocks, c, F = read_sdpa(path)
+    if blocks[0] != 2:
+        raise SystemExit("%s: not a single-load truss file (first block S%d)" % (path, blocks[0]))
+    nb, d = len(blocks) - 1, len(c) - 2
+    B = np.zeros((nb, d))
+    for i in range(2, 2 + d):
+        for (b, r, s), v in F[i].items():
+            B[b, i - 2] = v
+    res = linprog(np.ones(2 * nb), A_eq=np.hstack([B.T, -B.T]), b_eq=-c[1:1 + d] / 2.0, bounds=(0, None),
+                  method="highs")
+    return -res.fun ** 2 if res.status == 0 else None
+
+
+def check_truss(a):
+    """The truss form's value, independently of both SDP solvers: the LP value of single-load
+    files against SDPLIB's refined truss1 value and against CSDP on generated instances."""
+    ok = True
+    v = truss_single_load_value(os.path.join(a.sdplib, "truss1.dat-s"))
+    ref = -8.999996315  # ../shared/sdplib/optimal-values.tsv (VSDP 2012 enclosure)
+    print("truss1 (shared): LP value %.10g, SDPLIB refined %.10g, rel. diff %.1e" % (v, ref, abs(v - ref) / abs(ref)))
+    ok = ok and abs(v - ref) <= 1e-8 * abs(ref)
+    for args in ((2, 2, 2, 1, 6), (3, 3, 3, 1, 9), (2, 42, 4, 1, 150), (2, 85, 5, 1, 225)):
+        for seed in (1, 2, 3):
+            f = tempfile.mktemp(suffix=".dat-s")
+            make("truss", args, seed).write(f)
+            v = truss_single_load_value(f)
+            cs = solve_csdp(f, tempfile.mkdtemp())
+            rel = abs(v - cs["obj"]) / max(1.0, abs(v))
+            print("truss %s seed %d: LP value %.10g, CSDP %s %.10g, rel. diff %.1e" % (
+                " ".join(map(str, args)), seed, v, cs["status"], cs["obj"], rel))
+            ok = ok and rel <= 1e-6
     return 0 if ok else 1
 
 
@@ -441,6 +677,8 @@ def main():
     c = sub.add_parser("check-shared")
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     c.add_argument("--sdplib", default=os.path.join(root, "..", "shared", "sdplib"))
+    ct = sub.add_parser("check-truss")
+    ct.add_argument("--sdplib", default=os.path.join(root, "..", "shared", "sdplib"))
     t = sub.add_parser("table")
     t.add_argument("--coevo", default=os.path.join(root, "build", "examples", "coevo-sdp"))
     t.add_argument("--only", default="")
@@ -454,6 +692,8 @@ def main():
         return 0
     if a.cmd == "check-shared":
         return check_shared(a)
+    if a.cmd == "check-truss":
+        return check_truss(a)
     table(a)
     return 0
 
