@@ -426,15 +426,6 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       // that still exceeds its tolerance: the direction then no longer reduces the dual residual
       // and the steps collapse (hinf2 from iteration 16: error 1e-3 against ||rd|| = 5e-6,
       // rcond(M) 2e-18, step lengths 4e-3).
-      if (w.policy.stall_window_almost > 0 && best_merit <= st.reduced_factor &&
-          ii.rel_gap <= st.reduced_factor * st.eps_gap) {
-        // (the orthogonal NT polish can take over from the best pair, an AlmostSolved answer in
-        // hand: it keeps the dual equations at a fraction of the long double Schur matrix's cost;
-        // docs/sdp.md "control: the orthogonal NT polish")
-        finish_with_best(Status::Stalled, "the double Schur solve no longer meets the dual equations (" +
-                                              fmt("%.2e", w.last_refine_error) + " after refinement)");
-        break;
-      }
       w.extended = true;
       w.extended_since = it;
       if (st.verbose)
