@@ -54,6 +54,7 @@ import json
 import os
 import re
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -516,6 +517,10 @@ SIZES["arch"] = [("arch", (11, 5, 0.371)), ("arch", (11, 5, 0.742)), ("arch", (1
 def table(a):
     tmp = tempfile.mkdtemp()
     seeds = [int(s) for s in a.seeds.split(",")]
+    if a.require_not_worse and shutil.which("csdp") is None:
+        print("table --require-not-worse: csdp is not installed (Debian: coinor-csdp); skipped")
+        return 77  # (ctest's SKIP_RETURN_CODE)
+    failures = []
     print("| instance | m | seed |" + (" baseline coevo status | it | CPU [s] |" if a.baseline else "") +
           " coevo status | it | CPU [s] | c'x | check gap / dres / lamX / lamY "
           "| CSDP status | it | CPU [s] | value | check gap / dres / lamX / lamY | |coevo - csdp| rel | CPU ratio |")
@@ -552,12 +557,24 @@ def table(a):
                  if co["obj"] is not None and cs["obj"] is not None else float("nan"))
             worse = RANK.get(co["status"], 0) < RANK.get(cs["status"], 0)
             name = "%s %s" % (fam, " ".join(str(x) for x in args))
+            if worse:
+                failures.append("%s seed %d: coevo %s, CSDP %s" % (name, seed, co["status"], cs["status"]))
+            if co["status"] == "optimal" and (cc is None or not cc["gap"] <= 1e-8):
+                failures.append("%s seed %d: coevo says optimal, the numpy check's relative gap is %s" % (
+                    name, seed, "-" if cc is None else "%.1e" % cc["gap"]))
             print("| %s | %d | %d |%s %s%s | %s | %.2f | %.10g | %s | %s | %d | %.2f | %s | %s | %.1e | %.2f |" % (
                 name, len(p.c), seed, base, co["status"], " **worse**" if worse else "", co["it"], co["cpu"],
                 co["obj"] if co["obj"] is not None else float("nan"), fmt(cc), cs["status"], cs["it"], cs["cpu"],
                 "%.10g" % cs["obj"] if cs["obj"] is not None else "-", fmt(cch), d,
                 co["cpu"] / max(cs["cpu"], 1e-3)))
             sys.stdout.flush()
+    if a.require_not_worse:
+        for f in failures:
+            print("FAIL: " + f)
+        print("%d row(s) failed: classed worse than CSDP, or optimal with a numpy gap above 1e-8" % len(failures)
+              if failures else "every row: not classed worse than CSDP; every optimal pair's numpy gap <= 1e-8")
+        return 1 if failures else 0
+    return 0
 
 
 def check_shared(a):
@@ -686,6 +703,9 @@ def main():
     t.add_argument("--instances", default="", help="comma-separated 'family:arg:arg' overriding --sizes, e.g. gpp:124:0.02")
     t.add_argument("--seeds", default="1,2")
     t.add_argument("--sizes", default="small", choices=sorted(SIZES))
+    t.add_argument("--require-not-worse", action="store_true",
+                   help="exit 1 if a row is classed worse than CSDP or an optimal pair's numpy gap exceeds 1e-8; "
+                        "exit 77 (skipped) without csdp (the ctest SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp)")
     a = ap.parse_args()
     if a.cmd == "write":
         make(a.family, a.args, a.seed).write(a.o)
@@ -694,8 +714,7 @@ def main():
         return check_shared(a)
     if a.cmd == "check-truss":
         return check_truss(a)
-    table(a)
-    return 0
+    return table(a)
 
 
 if __name__ == "__main__":

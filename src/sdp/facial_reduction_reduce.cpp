@@ -18,7 +18,7 @@ using detail::fr::add_face_block;
 using detail::fr::block_of_matrix;
 using detail::fr::congruence_of_entries;
 using detail::fr::face_is_zero;
-using detail::fr::fmt;
+using detail::fmt;
 using detail::fr::frob_of;
 using detail::fr::is_dense;
 using detail::fr::kMaxDenseEntries;

@@ -25,7 +25,7 @@
 
 namespace coevo::sdp {
 
-using detail::fr::fmt;
+using detail::fmt;
 
 namespace {
 

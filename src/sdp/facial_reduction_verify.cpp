@@ -20,7 +20,7 @@ namespace coevo::sdp {
 
 using detail::fr::block_eig;
 using detail::fr::BlockEig;
-using detail::fr::fmt;
+using detail::fmt;
 using detail::fr::is_dense;
 
 ExposingCheck verify_exposing_vector(const Problem& p, const Vec& y, const ExposingTolerances& tol) {

@@ -43,12 +43,6 @@ MatS<S> sym(const MatS<S>& A) {
   return (A + A.transpose()) / S(2);
 }
 
-std::string fmt_(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-
 // The data in S: F_0 and c, every block of F_0 dense; A*(x), A(Y) and the Schur matrix come from
 // the sparse operators and kernels of detail::Ipm<S> (ipm.hpp), built once on the same problem.
 template <class S>
@@ -263,7 +257,7 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
         out.result = as_result(Status::Solved);
         out.accepted = true;
         out.why = "tolerances met by the rounded pair (x, Y) / tau of embedding iteration " + std::to_string(it) +
-                  " (tau = " + fmt_("%.2e", out.last_tau) + ")";
+                  " (tau = " + fmt("%.2e", out.last_tau) + ")";
         return end_stage(StageEnd::Done);
       }
       if (it >= st.max_iter) {
@@ -275,14 +269,14 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
       r.collapse = 0;
       if (!last) return end_stage(StageEnd::Next);
       out.why = "its rounded pairs left the best one (" + std::to_string(kHsdCollapseIterations) +
-                " iterations above " + fmt_("%g", kHsdCollapseFactor) + " x its " + fmt_("%.2g", r.best) +
-                " x the tolerances, tau = " + fmt_("%.2e", out.last_tau) + ")";
+                " iterations above " + fmt("%g", kHsdCollapseFactor) + " x its " + fmt("%.2g", r.best) +
+                " x the tolerances, tau = " + fmt("%.2e", out.last_tau) + ")";
       return end_stage(StageEnd::Done);
     }
     if (it - r.best_at >= 15) {
       if (!last) return end_stage(StageEnd::Next);
-      out.why = "no 10% progress of the checked rounded pair in 15 iterations (best " + fmt_("%.2g", r.best) +
-                " x the tolerances, tau = " + fmt_("%.2e", out.last_tau) + ")";
+      out.why = "no 10% progress of the checked rounded pair in 15 iterations (best " + fmt("%.2g", r.best) +
+                " x the tolerances, tau = " + fmt("%.2e", out.last_tau) + ")";
       return end_stage(StageEnd::Done);
     }
     if (r.elapsed_s + r.timer.seconds() >= st.time_limit_s) {
@@ -299,9 +293,9 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
       if (!progressing || out.work + next > kHsdHardCap * r.work_limit) {
         out.work_capped = true;
         const std::string reason =
-            progressing ? "the hard cap " + fmt_("%g", kHsdHardCap) + " x" : std::string("no longer progressing");
-        out.why = "its cost cap of " + fmt_("%.3g", r.work_limit) + " flops was reached (" + reason + "; best " +
-                  fmt_("%.2g", r.best) + " x the tolerances)";
+            progressing ? "the hard cap " + fmt("%g", kHsdHardCap) + " x" : std::string("no longer progressing");
+        out.why = "its cost cap of " + fmt("%.3g", r.work_limit) + " flops was reached (" + reason + "; best " +
+                  fmt("%.2g", r.best) + " x the tolerances)";
         return end_stage(StageEnd::Done);
       }
       out.beyond_cap = true;
@@ -434,7 +428,7 @@ void finish(Run& r) {
   r.out.why += " (iterations: " + r.stages;
   if (r.out.beyond_cap)
     r.out.why +=
-        "; continued past its cost cap of " + fmt_("%.3g", r.work_limit) + " flops while its best pair improved";
+        "; continued past its cost cap of " + fmt("%.3g", r.work_limit) + " flops while its best pair improved";
   r.out.why += ")";
 }
 

@@ -54,18 +54,19 @@ std::string orthogonal_polish_refusal(const Problem& p, const Settings& st, doub
   const double flops = orthogonal_polish_iteration_flops(p);
   if (m < 1) return "m = 0";
   if (D * static_cast<double>(m) > st.orthogonal_polish_max_entries)
-    return "B' would have " + pfmt("%.3g", D * static_cast<double>(m)) + " entries, above orthogonal_polish_max_entries = " +
-           pfmt("%g", st.orthogonal_polish_max_entries);
+    return "B' would have " + fmt("%.3g", D * static_cast<double>(m)) + " entries, above orthogonal_polish_max_entries = " +
+           fmt("%g", st.orthogonal_polish_max_entries);
   if (static_cast<double>(m) > D)
-    return "m = " + std::to_string(m) + " exceeds D = " + pfmt("%.0f", D) + ": the constraints are dependent";
+    return "m = " + std::to_string(m) + " exceeds D = " + fmt("%.0f", D) + ": the constraints are dependent";
   if (double_iteration_work > 0.0 && flops > st.orthogonal_polish_cost * double_iteration_work)
-    return "one iteration (" + pfmt("%.3g", flops) + " flops) costs more than orthogonal_polish_cost = " +
-           pfmt("%g", st.orthogonal_polish_cost) + " double iterations (" + pfmt("%.3g", double_iteration_work) + " each)";
+    return "one iteration (" + fmt("%.3g", flops) + " flops) costs more than orthogonal_polish_cost = " +
+           fmt("%g", st.orthogonal_polish_cost) + " double iterations (" + fmt("%.3g", double_iteration_work) + " each)";
   return {};
 }
 
 PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatrix& Y0, const Settings& st,
-                                double double_iteration_work, int first_iteration, double elapsed_s) {
+                                double double_iteration_work, int first_iteration, double elapsed_s,
+                                double work_limit) {
   PolishOutcome out;
   Timer timer;
   const Index m = p.num_variables();
@@ -98,9 +99,9 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
     out.start_merit = merit_of(x, X, Y, r0);
   }
   if (st.verbose)
-    coevo::log_stream(st.log) << "    (orthogonal NT polish: m = " << m << ", B' " << pfmt("%.0f", D) << " x " << m
-                              << ", " << pfmt("%.3g", flops) << " flops per iteration; the start's checked merit "
-                              << pfmt("%.3g", out.start_merit) << " x the tolerances)\n";
+    coevo::log_stream(st.log) << "    (orthogonal NT polish: m = " << m << ", B' " << fmt("%.0f", D) << " x " << m
+                              << ", " << fmt("%.3g", flops) << " flops per iteration; the start's checked merit "
+                              << fmt("%.3g", out.start_merit) << " x the tolerances)\n";
   const auto ntot = static_cast<double>(d.n);
   const auto Dn = static_cast<Index>(D);
   double ref = out.start_merit;
@@ -111,6 +112,10 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
   for (int it = 1; it <= st.orthogonal_polish_max_iter; ++it) {
     if (!(timer.seconds() + elapsed_s < st.time_limit_s)) {
       out.why = "the time limit was reached";
+      break;
+    }
+    if (out.work + flops > work_limit) {
+      out.why = "its work cap (" + fmt("%.3g", work_limit) + " flops, twice the double run's counted work) was reached";
       break;
     }
     // mu, the dual residual, B' and its QR.
@@ -247,9 +252,9 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
       out.result = std::move(r);
       out.result.status = Status::Solved;
       out.result.info = out.best.info;
-      out.why = "iteration " + std::to_string(it) + ": checked relative gap " + pfmt("%.1e", chk.rel_gap) +
-                ", dual equations " + pfmt("%.1e", chk.dual_equation_residual) + ", cone violations " +
-                pfmt("%.1e", chk.primal_cone_violation) + " / " + pfmt("%.1e", chk.dual_cone_violation);
+      out.why = "iteration " + std::to_string(it) + ": checked relative gap " + fmt("%.1e", chk.rel_gap) +
+                ", dual equations " + fmt("%.1e", chk.dual_equation_residual) + ", cone violations " +
+                fmt("%.1e", chk.primal_cone_violation) + " / " + fmt("%.1e", chk.dual_cone_violation);
       break;
     }
     if (merit < 0.9 * ref) {
@@ -257,7 +262,7 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
       last_progress = it;
     } else if (it - last_progress >= 3) {
       out.why = "no progress: the checked merit did not fall by 10 % within 3 iterations (best " +
-                pfmt("%.3g", out.best_merit) + " x the tolerances)";
+                fmt("%.3g", out.best_merit) + " x the tolerances)";
       break;
     }
     if (!nt_scaling(d, X, Y, sc)) {

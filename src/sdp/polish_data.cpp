@@ -13,12 +13,6 @@
 namespace coevo::sdp::detail::polish {
 
 
-std::string pfmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
-
 
 
 Index svec_size(const BlockSpec& b) { return b.kind == BlockKind::Dense ? b.size * (b.size + 1) / 2 : b.size; }

@@ -110,7 +110,10 @@ const Result& Solver::solve() {
       st.orthogonal_polish && detail::orthogonal_polish_refusal(m_impl->original, st, m_impl->iteration_work()).empty() ? 3 : 0;
   m_impl->run(st, m_result);
   m_impl->policy.stall_window_almost = 0;  // (the polish follows the first run only: the restarts keep 10)
-  bool returned_extended = m_impl->extended_since >= 0;  // the returned run used the long double M
+  // The returned run used the long double M, or handed over to the polish where it would have
+  // switched to it (the binary128 endgame below then runs as after a long double run).
+  auto reached_extended = [&] { return m_impl->extended_since >= 0 || m_impl->handed_over >= 0; };
+  bool returned_extended = reached_extended();
   // Every run is counted (Info::iterations) and named in the message, whichever one is returned.
   struct Run {
     std::string what;
@@ -213,8 +216,10 @@ const Result& Solver::solve() {
   // (not after Stalled: far from the optimum, where a local Newton polish gains nothing)
   if (st.orthogonal_polish && (m_result.status == Status::AlmostSolved || m_result.status == Status::NumericalError) &&
       timer.seconds() < st.time_limit_s) {
+    // (its counted work at most twice the double run's: one polish iteration may cost up to
+    // orthogonal_polish_cost double iterations)
     polish = detail::orthogonal_polish(m_impl->original, m_result.x, m_result.Y, st, m_impl->iteration_work(),
-                                       total_iterations(), timer.seconds());
+                                       total_iterations(), timer.seconds(), 2.0 * m_impl->work);
     const std::string name = "orthogonal NT polish from run (1)'s pair";
     if (polish.accepted) return accept_fallback(name, polish.why, polish.iterations, polish.result, "its pair checked");
     if (polish.started) {
@@ -230,6 +235,47 @@ const Result& Solver::solve() {
     }
   }
   if (!tiny && try_facial_reduction()) return m_result;
+  // A run that handed its pair over to the polish where it would have switched to the long double
+  // Schur matrix (ipm_run.hpp) resumes from that pair when the polish did not pass, without the
+  // hand-over: at its first iteration it meets the same test and takes the path it left (the long
+  // double matrix, or double again where that does not reduce the dual error). The polish replaced
+  // that path, so its failure must not lose it (qap6-size relaxations without facial reduction
+  // reach a 10x smaller gap there before the binary128 endgame). After facial reduction, which
+  // answers the problems it applies to from run (1)'s Y without this path.
+  if (m_impl->handed_over >= 0 && timer.seconds() < st.time_limit_s) {
+    Settings st2 = st;
+    st2.time_limit_s = st.time_limit_s - timer.seconds();
+    Result r2;
+    r2.info.setup_time_s = m_result.info.setup_time_s;
+    m_impl->first_iteration = total_iterations();
+    const detail::IpmPolicy first_policy = m_impl->policy;
+    m_impl->policy.start = detail::IpmPolicy::Start::Warm;
+    m_impl->warm_x = m_result.x;
+    m_impl->warm_X = m_result.X;
+    m_impl->warm_Y = m_result.Y;
+    m_impl->run(st2, r2);
+    m_impl->policy = first_policy;
+    runs.push_back({"double run resumed from run (1)'s pair", outcome(r2),
+                    r2.info.iterations});
+    const double merit1 = detail::checked_tolerance_merit(m_impl->original, m_result, st);
+    const double merit2 = detail::checked_tolerance_merit(m_impl->original, r2, st);
+    if (r2.status == Status::Interrupted || is_answer(r2.status) || merit2 < merit1) {
+      r2.message += " (resumed from the pair the first run handed to the polish: " + m_result.message + ")";
+      m_result = std::move(r2);
+      returned = runs.size() - 1;
+      returned_extended = true;
+      m_result.info.iterations = total_iterations();
+      if (m_result.status == Status::Solved || m_result.status == Status::Interrupted) {
+        m_result.info.solve_time_s = timer.seconds();
+        m_result.message += runs_note();
+        return m_result;
+      }
+    } else {
+      m_result.message += " (the resumed run ended with a worse checked pair: " + fmt("%.2g", merit2) + " against " +
+                          fmt("%.2g", merit1) + ": " + r2.message + ")";
+      m_result.info.iterations = total_iterations();
+    }
+  }
   constexpr double kRestartGrowth = 10.0;
   constexpr int kMaxRestarts = 3;
   double merit_best = std::numeric_limits<double>::quiet_NaN();  // checked merit of m_result, once needed
@@ -272,7 +318,7 @@ const Result& Solver::solve() {
       m_result = std::move(r2);
       merit_best = merit2;
       returned = runs.size() - 1;
-      returned_extended = m_impl->extended_since >= 0;
+      returned_extended = reached_extended();
     } else {
       m_result.message += " (restart " + std::to_string(k + 1) + " also stopped, with a worse checked pair: " +
                           fmt("%.2g", merit2) + " against " + fmt("%.2g", merit_best) + " here: " + r2.message + ")";
@@ -309,10 +355,19 @@ const Result& Solver::solve() {
     m_result = std::move(best);
     return true;
   };
-  if (polish.best.x.size() > 0)
-    adopt_best("orthogonal NT polish", polish_run,
-               "its best checked pair (iteration " + std::to_string(polish.best.info.iterations) + ")",
-               polish.best_merit, polish.best);
+  // The polish's best checked pair is offered after the binary128 endgame when the runs' answer is
+  // AlmostSolved: the endgame continues the interior-point path from their pair, not from the
+  // polish's, which has left the central path (qap6-size relaxation seed 2, facial reduction off:
+  // the endgame stalls from the polish's pair and reaches a 12x smaller gap from the runs'). Before
+  // it otherwise (an AlmostSolved polish pair after a NumericalError run then starts the endgame).
+  auto offer_polish_best = [&] {
+    if (polish.best.x.size() > 0)
+      adopt_best("orthogonal NT polish", polish_run,
+                 "its best checked pair (iteration " + std::to_string(polish.best.info.iterations) + ")",
+                 polish.best_merit, polish.best);
+    polish.best = Result{};
+  };
+  if (m_result.status != Status::AlmostSolved) offer_polish_best();
   // Extended-precision endgame (issue 17 item 4): a run that ended AlmostSolved with its Schur
   // matrix already in long double (control-type LMIs above control3: the dual residual stalls at
   // ~1e-8 .. 3e-7, M's rcond below long double's precision) continues from its pair in binary128,
@@ -372,6 +427,7 @@ const Result& Solver::solve() {
       return m_result;
     }
   }
+  offer_polish_best();
   // (the re-solve's best checked attempt, offered by adopt_best after facial reduction, which
   // looks for its exposing vector in the double runs' Y)
   Result resolve_best;

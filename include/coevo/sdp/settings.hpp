@@ -115,8 +115,10 @@ struct Settings {
   /// blocks; 8 bytes each: 2e7 = 160 MB; SDPLIB's control11 has 1.2e7).
   double orthogonal_polish_max_entries = 2e7;
   /// Not started when one polish iteration (mostly the QR of B', 2 m^2 D flops) costs more than
-  /// this many iterations of the double run (Ipm::iteration_work; control6: 2.6, control11: 3.9).
-  double orthogonal_polish_cost = 10.0;
+  /// this many iterations of the double run (Ipm::iteration_work; control6: 2.6, control11: 3.9,
+  /// SDPLIB-size arch: 15-20). Its iterations together are also capped at twice the double run's
+  /// counted work.
+  double orthogonal_polish_cost = 30.0;
   /// When the runs end AlmostSolved, Stalled or NumericalError (before the binary128 endgame),
   /// look for an exposing vector in the near-null space of the returned Y, verify it, and solve the
   /// problem reduced to the face it exposes; an optimal reduced pair that checks out on the

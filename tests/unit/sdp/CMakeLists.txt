@@ -4,3 +4,26 @@ coevo_add_gtest(coevo_sdp_hinf_tests SOURCES hinf_test.cpp LABELS unit)
 coevo_add_gtest(coevo_sdp_polish_tests SOURCES polish_test.cpp LABELS unit)
 coevo_add_gtest(coevo_sdp_families_tests SOURCES families_test.cpp LABELS unit)
 coevo_add_gtest(coevo_sdp_families_slow_tests SOURCES families_slow_test.cpp LABELS slow)
+
+# Generated arch and truss instances (scripts/sdplib_families.py, SDPLIB's arch0 / truss5 sizes)
+# against CSDP (issue 17: "no problem of the SDPLIB families ... classed worse than CSDP classes
+# it"): not classed worse, and every optimal pair's gap <= 1e-8 by the script's numpy check. arch
+# seed 6 was classed worse until session 15 (the polish's per-iteration cost cap). Skipped (77)
+# without csdp; not registered without an interpreter that imports numpy or without the tools.
+if(COEVO_BUILD_EXAMPLES)
+  set(_coevo_families_python /usr/bin/python3)
+  if(NOT EXISTS "${_coevo_families_python}")
+    find_program(_coevo_families_python python3)
+  endif()
+  execute_process(COMMAND "${_coevo_families_python}" -c "import numpy" RESULT_VARIABLE _numpy_rc OUTPUT_QUIET ERROR_QUIET)
+  if(_numpy_rc EQUAL 0)
+    add_test(NAME SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp
+             COMMAND "${_coevo_families_python}" "${PROJECT_SOURCE_DIR}/scripts/sdplib_families.py" table
+                     --coevo "$<TARGET_FILE:coevo-sdp>" --require-not-worse --seeds 1,2,3,4,5,6
+                     --instances "arch:11:5:0.371,truss:2:11:3:9:33")
+    set_tests_properties(SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp PROPERTIES
+                         LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
+  else()
+    message(STATUS "SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp: not registered (${_coevo_families_python} cannot import numpy)")
+  endif()
+endif()

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "coevo/sdp/detail/format.hpp"
 #include "coevo/sdp/problem.hpp"
 
 namespace coevo::sdp::detail::fr {
@@ -18,12 +19,6 @@ namespace coevo::sdp::detail::fr {
 // Sizes above which the dense linear algebra of the search / the reduction / the trace bound is not
 // attempted (stored transformed matrices m * sum n_k^2, svec matrix rows * m): ~160 MB of doubles.
 constexpr double kMaxDenseEntries = 2e7;
-
-inline std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
-}
 
 inline bool is_dense(const Problem& p, std::size_t k) { return p.blocks[k].kind == BlockKind::Dense; }
 

@@ -49,6 +49,7 @@
 #include "coevo/core/log.hpp"
 #include "coevo/core/timer.hpp"
 #include "coevo/sdp/certificate.hpp"
+#include "coevo/sdp/detail/format.hpp"
 #include "coevo/sdp/problem.hpp"
 #include "coevo/sdp/result.hpp"
 #include "coevo/sdp/settings.hpp"
@@ -155,12 +156,6 @@ void add_lp_schur(const LpBlock<T>& L, const Eigen::Matrix<T, Eigen::Dynamic, Ei
         Mout(i, j) += static_cast<S>(list[a].second) * list[b].second * d;
       }
   }
-}
-
-inline std::string fmt(const char* f, double a) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, a);
-  return buf;
 }
 
 // The scalar-typed block-diagonal matrix of Ipm<S>: sdp::BlockMatrix for double (the type the
@@ -326,6 +321,9 @@ struct Ipm {
   bool extended = false;
   bool extended_failed = false;  // tried once and it did not reduce the error: not again
   int extended_since = -1;  // iteration at which `extended` was switched on
+  // iteration at which the run stopped to hand its best pair to the orthogonal NT polish instead
+  // of switching to the long double Schur matrix (IpmPolicy::stall_window_almost > 0); -1: it did not
+  int handed_over = -1;
   MatE ME;
   Eigen::LLT<MatE> lltME;
   Vec solve_schur(const Vec& r) const {

@@ -17,6 +17,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
   w.extended = false;
   w.extended_failed = false;
   w.extended_since = -1;
+  w.handed_over = -1;
   w.refine_tol = 0.1 * st.eps_feas * (1.0 + w.norm_c);
   w.forced = st.schur_kernel;
   w.work_capped = false;
@@ -426,6 +427,17 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       // that still exceeds its tolerance: the direction then no longer reduces the dual residual
       // and the steps collapse (hinf2 from iteration 16: error 1e-3 against ||rd|| = 5e-6,
       // rcond(M) 2e-18, step lengths 4e-3).
+      if (w.policy.stall_window_almost > 0 && best_merit <= st.reduced_factor &&
+          ii.rel_gap <= st.reduced_factor * st.eps_gap) {
+        // With an AlmostSolved pair in hand and the orthogonal NT polish able to start, hand the
+        // best pair over to it: it keeps the dual equations at a fraction of the long double Schur
+        // matrix's cost (docs/sdp.md "control: the orthogonal NT polish"). Where it fails, the
+        // solver's binary128 endgame runs as after a long double run (Solver::solve).
+        w.handed_over = it;
+        finish_with_best(Status::Stalled, "the double Schur solve no longer meets the dual equations (" +
+                                              fmt("%.2e", w.last_refine_error) + " after refinement)");
+        break;
+      }
       w.extended = true;
       w.extended_since = it;
       if (st.verbose)

@@ -60,9 +60,11 @@ std::string orthogonal_polish_refusal(const Problem& p, const Settings& st, doub
 /// iterations, at the iteration cap, or when a factorisation fails. double_iteration_work: the
 /// flops of one iteration of the double run (Ipm::iteration_work), for the cost cap
 /// st.orthogonal_polish_cost. The log and the callback number the iterations from first_iteration
-/// and time them from elapsed_s.
+/// and time them from elapsed_s. work_limit: no iteration starts that would take the counted work
+/// (PolishOutcome::work) above it (Solver::solve: twice the double run's counted work).
 PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatrix& Y0, const Settings& st,
-                                double double_iteration_work, int first_iteration = 0, double elapsed_s = 0.0);
+                                double double_iteration_work, int first_iteration = 0, double elapsed_s = 0.0,
+                                double work_limit = std::numeric_limits<double>::infinity());
 
 /// The dual error max_i |<F_i, dY> - rd_i| (rd_i = c_i - <F_i, Y>, dY back from the scaled space,
 /// <F_i, dY> from the data) of the NT direction at (x, Y) (X = sum x_i F_i - F_0, both positive

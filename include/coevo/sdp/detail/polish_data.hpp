@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "coevo/sdp/detail/format.hpp"
 #include "coevo/sdp/problem.hpp"
 
 namespace coevo::sdp::detail::polish {
@@ -41,7 +42,6 @@ struct Scaling {
 
 inline constexpr double kSqrt2 = 1.4142135623730951;
 
-std::string pfmt(const char* f, double a);
 Index svec_size(const BlockSpec& b);
 Data gather(const Problem& p);
 BlockMatrix zeros_like(const Data& d);
