@@ -110,8 +110,7 @@ const Result& Solver::solve() {
       st.orthogonal_polish && detail::orthogonal_polish_refusal(m_impl->original, st, m_impl->iteration_work()).empty() ? 3 : 0;
   m_impl->run(st, m_result);
   m_impl->policy.stall_window_almost = 0;  // (the polish follows the first run only: the restarts keep 10)
-  // The returned run used the long double M, or handed over to the polish where it would have
-  // switched to it (the binary128 endgame below then runs as after a long double run).
+  // (the returned run used the long double M, or handed over to the polish where it would have)
   auto reached_extended = [&] { return m_impl->extended_since >= 0 || m_impl->handed_over >= 0; };
   bool returned_extended = reached_extended();
   // Every run is counted (Info::iterations) and named in the message, whichever one is returned.
@@ -235,28 +234,17 @@ const Result& Solver::solve() {
     }
   }
   if (!tiny && try_facial_reduction()) return m_result;
-  // A run that handed its pair over to the polish where it would have switched to the long double
-  // Schur matrix (ipm_run.hpp) resumes from that pair when the polish did not pass, without the
-  // hand-over: at its first iteration it meets the same test and takes the path it left (the long
-  // double matrix, or double again where that does not reduce the dual error). The polish replaced
-  // that path, so its failure must not lose it (qap6-size relaxations without facial reduction
-  // reach a 10x smaller gap there before the binary128 endgame). After facial reduction, which
-  // answers the problems it applies to from run (1)'s Y without this path.
+  // A run that handed its pair to the polish where it would have switched to the long double Schur
+  // matrix (ipm_run.hpp) resumes from that pair when the polish did not pass: its first iteration
+  // meets the same test and takes the path the polish replaced (docs/sdp.md, session 15).
   if (m_impl->handed_over >= 0 && timer.seconds() < st.time_limit_s) {
     Settings st2 = st;
     st2.time_limit_s = st.time_limit_s - timer.seconds();
     Result r2;
     r2.info.setup_time_s = m_result.info.setup_time_s;
     m_impl->first_iteration = total_iterations();
-    const detail::IpmPolicy first_policy = m_impl->policy;
-    m_impl->policy.start = detail::IpmPolicy::Start::Warm;
-    m_impl->warm_x = m_result.x;
-    m_impl->warm_X = m_result.X;
-    m_impl->warm_Y = m_result.Y;
-    m_impl->run(st2, r2);
-    m_impl->policy = first_policy;
-    runs.push_back({"double run resumed from run (1)'s pair", outcome(r2),
-                    r2.info.iterations});
+    m_impl->run_from(m_result, st2, r2);
+    runs.push_back({"double run resumed from run (1)'s pair", outcome(r2), r2.info.iterations});
     const double merit1 = detail::checked_tolerance_merit(m_impl->original, m_result, st);
     const double merit2 = detail::checked_tolerance_merit(m_impl->original, r2, st);
     if (r2.status == Status::Interrupted || is_answer(r2.status) || merit2 < merit1) {
@@ -355,11 +343,9 @@ const Result& Solver::solve() {
     m_result = std::move(best);
     return true;
   };
-  // The polish's best checked pair is offered after the binary128 endgame when the runs' answer is
-  // AlmostSolved: the endgame continues the interior-point path from their pair, not from the
-  // polish's, which has left the central path (qap6-size relaxation seed 2, facial reduction off:
-  // the endgame stalls from the polish's pair and reaches a 12x smaller gap from the runs'). Before
-  // it otherwise (an AlmostSolved polish pair after a NumericalError run then starts the endgame).
+  // The polish's best pair is offered after the endgame when the runs' answer is AlmostSolved (the
+  // endgame continues the central path from their pair; from the polish's it can stall: docs/sdp.md,
+  // session 15), before it otherwise (an AlmostSolved polish pair then starts the endgame).
   auto offer_polish_best = [&] {
     if (polish.best.x.size() > 0)
       adopt_best("orthogonal NT polish", polish_run,

@@ -441,6 +441,17 @@ struct Ipm {
     return policy.extended_schur && extended_build_flops() <= kExtendedFlops;
   }
   void run(const Settings& st, Result& res);  // the method from the default start
+  // run() from the pair (x, X, Y) of `from` (IpmPolicy::Start::Warm), the policy otherwise kept:
+  // Solver::solve()'s resume of a run that handed over to the polish.
+  void run_from(const Result& from, const Settings& st, Result& res) {
+    const IpmPolicy kept = policy;
+    policy.start = IpmPolicy::Start::Warm;
+    warm_x = from.x;
+    warm_X = from.X;
+    warm_Y = from.Y;
+    run(st, res);
+    policy = kept;
+  }
   void initial_point(Scalar& alpha, Scalar& beta);  // sets x, X, Y; returns CSDP's alpha, beta
   // IpmPolicy::accept_rounded: the current iterate rounded to double and checked on `original`
   // (check_solution at the tolerances of st, SolutionCheck::Y_psd_within_rounding, Cholesky of the
