@@ -515,11 +515,11 @@ SIZES["arch"] = [("arch", (11, 5, 0.371)), ("arch", (11, 5, 0.742)), ("arch", (1
 
 
 def table(a):
-    tmp = tempfile.mkdtemp()
     seeds = [int(s) for s in a.seeds.split(",")]
     if a.require_not_worse and shutil.which("csdp") is None:
         print("table --require-not-worse: csdp is not installed (Debian: coinor-csdp); skipped")
         return 77  # (ctest's SKIP_RETURN_CODE)
+    tmp = tempfile.mkdtemp()
     failures = []
     print("| instance | m | seed |" + (" baseline coevo status | it | CPU [s] |" if a.baseline else "") +
           " coevo status | it | CPU [s] | c'x | check gap / dres / lamX / lamY "

@@ -77,6 +77,8 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
     return out;
   }
   out.why = orthogonal_polish_refusal(p, st, double_iteration_work);
+  if (out.why.empty() && flops > work_limit)
+    out.why = "one iteration (" + fmt("%.3g", flops) + " flops) is above its work cap of " + fmt("%.3g", work_limit) + " flops";
   if (!out.why.empty()) return out;
   const Data d = gather(p);
   Vec x = x0;
@@ -115,7 +117,7 @@ PolishOutcome orthogonal_polish(const Problem& p, const Vec& x0, const BlockMatr
       break;
     }
     if (out.work + flops > work_limit) {
-      out.why = "its work cap (" + fmt("%.3g", work_limit) + " flops, twice the double run's counted work) was reached";
+      out.why = "its work cap (" + fmt("%.3g", work_limit) + " flops) was reached";
       break;
     }
     // mu, the dual residual, B' and its QR.

@@ -108,6 +108,7 @@ const Result& Solver::solve() {
   // 3 iterations, not 10, when the polish can start: docs/sdp.md "control: the orthogonal NT polish")
   m_impl->policy.stall_window_almost =
       st.orthogonal_polish && detail::orthogonal_polish_refusal(m_impl->original, st, m_impl->iteration_work()).empty() ? 3 : 0;
+  m_impl->policy.polish_iteration_work = detail::orthogonal_polish_iteration_flops(m_impl->original);
   m_impl->run(st, m_result);
   m_impl->policy.stall_window_almost = 0;  // (the polish follows the first run only: the restarts keep 10)
   // (the returned run used the long double M, or handed over to the polish where it would have)
@@ -234,34 +235,34 @@ const Result& Solver::solve() {
     }
   }
   if (!tiny && try_facial_reduction()) return m_result;
-  // A run that handed its pair to the polish where it would have switched to the long double Schur
-  // matrix (ipm_run.hpp) resumes from that pair when the polish did not pass: its first iteration
-  // meets the same test and takes the path the polish replaced (docs/sdp.md, session 15).
+  // A run that handed its pair to the polish (ipm_run.hpp) resumes from it when the polish did not
+  // pass, on the path the polish replaced: the long double Schur matrix (docs/sdp.md, session 15).
   if (m_impl->handed_over >= 0 && timer.seconds() < st.time_limit_s) {
-    Settings st2 = st;
-    st2.time_limit_s = st.time_limit_s - timer.seconds();
+    if (!polish.started) m_result.message += " (orthogonal NT polish not started: " + polish.why + ")";
     Result r2;
     r2.info.setup_time_s = m_result.info.setup_time_s;
-    m_impl->first_iteration = total_iterations();
-    m_impl->run_from(m_result, st2, r2);
+    m_impl->run_from(m_result, st, total_iterations(), timer.seconds(), r2);
     runs.push_back({"double run resumed from run (1)'s pair", outcome(r2), r2.info.iterations});
     const double merit1 = detail::checked_tolerance_merit(m_impl->original, m_result, st);
     const double merit2 = detail::checked_tolerance_merit(m_impl->original, r2, st);
-    if (r2.status == Status::Interrupted || is_answer(r2.status) || merit2 < merit1) {
+    // (an answer replaces a non-answer, never the reverse; otherwise the check decides)
+    const bool answer1 = is_answer(m_result.status), answer2 = is_answer(r2.status);
+    const bool better = r2.status == Status::Interrupted || r2.status == Status::Solved || (answer2 && !answer1) ||
+                        (merit2 < merit1 && (answer2 || !answer1));
+    if (better) {
       r2.message += " (resumed from the pair the first run handed to the polish: " + m_result.message + ")";
       m_result = std::move(r2);
       returned = runs.size() - 1;
       returned_extended = true;
-      m_result.info.iterations = total_iterations();
-      if (m_result.status == Status::Solved || m_result.status == Status::Interrupted) {
-        m_result.info.solve_time_s = timer.seconds();
-        m_result.message += runs_note();
-        return m_result;
-      }
     } else {
       m_result.message += " (the resumed run ended with a worse checked pair: " + fmt("%.2g", merit2) + " against " +
                           fmt("%.2g", merit1) + ": " + r2.message + ")";
-      m_result.info.iterations = total_iterations();
+    }
+    m_result.info.iterations = total_iterations();
+    m_result.info.solve_time_s = timer.seconds();
+    if (m_result.status == Status::Solved || m_result.status == Status::Interrupted) {
+      m_result.message += runs_note();
+      return m_result;
     }
   }
   constexpr double kRestartGrowth = 10.0;

@@ -11,10 +11,9 @@ coevo_add_gtest(coevo_sdp_families_slow_tests SOURCES families_slow_test.cpp LAB
 # seed 6 was classed worse until session 15 (the polish's per-iteration cost cap). Skipped (77)
 # without csdp; not registered without an interpreter that imports numpy or without the tools.
 if(COEVO_BUILD_EXAMPLES)
-  set(_coevo_families_python /usr/bin/python3)
-  if(NOT EXISTS "${_coevo_families_python}")
-    find_program(_coevo_families_python python3)
-  endif()
+  # (Debian's interpreter, which has python3-numpy, before whatever python3 comes first on PATH)
+  find_program(COEVO_FAMILIES_PYTHON python3 HINTS /usr/bin NO_CACHE)
+  set(_coevo_families_python "${COEVO_FAMILIES_PYTHON}")
   execute_process(COMMAND "${_coevo_families_python}" -c "import numpy" RESULT_VARIABLE _numpy_rc OUTPUT_QUIET ERROR_QUIET)
   if(_numpy_rc EQUAL 0)
     add_test(NAME SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp

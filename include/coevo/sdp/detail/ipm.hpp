@@ -209,8 +209,12 @@ struct IpmPolicy {
   int stall_window = 10;             ///< stop after this many iterations without 10% progress
   /// > 0: the stall window once the best iterate is within reduced_factor x the tolerances (an
   /// AlmostSolved answer in hand). Solver sets 3 when the orthogonal NT polish can take over from
-  /// the run's pair (detail/polish.hpp; docs/sdp.md "control: the orthogonal NT polish").
+  /// the run's pair (detail/polish.hpp; docs/sdp.md "control: the orthogonal NT polish"). It also
+  /// switches on the hand-over: where the run would switch to the long double Schur matrix with
+  /// such a pair in hand, it stops (Ipm::handed_over) if twice its counted work affords one polish
+  /// iteration (polish_iteration_work, the polish's own work cap).
   int stall_window_almost = 0;
+  double polish_iteration_work = 0.0;  ///< flops of one polish iteration (orthogonal_polish_iteration_flops)
   double step_shrink = 0.7;          ///< factor on a step whose iterate fails its Cholesky ...
   int step_tries = 10;               ///< ... at most this many times
   double schur_shift_first = 1e-14;  ///< diagonal shifts delta (1 + max M_ii), first ... last (x100)
@@ -442,15 +446,27 @@ struct Ipm {
   }
   void run(const Settings& st, Result& res);  // the method from the default start
   // run() from the pair (x, X, Y) of `from` (IpmPolicy::Start::Warm), the policy otherwise kept:
-  // Solver::solve()'s resume of a run that handed over to the polish.
-  void run_from(const Result& from, const Settings& st, Result& res) {
+  // Solver::solve()'s resume of a run that handed over to the polish, its iterations numbered from
+  // first_iter and timed from elapsed_s (the time limit of st counts from the solve's start).
+  // growth_X / growth_Y stay those of the earlier run (a warm start has no start scale to grow from).
+  void run_from(const Result& from, const Settings& st, int first_iter, double elapsed_s, Result& res) {
     const IpmPolicy kept = policy;
+    const Scalar gX = growth_X, gY = growth_Y;
     policy.start = IpmPolicy::Start::Warm;
     warm_x = from.x;
     warm_X = from.X;
     warm_Y = from.Y;
-    run(st, res);
+    first_iteration = first_iter;
+    time_offset = elapsed_s;
+    Settings st2 = st;
+    st2.time_limit_s = st.time_limit_s - elapsed_s;
+    run(st2, res);
+    time_offset = 0.0;
     policy = kept;
+    growth_X = gX;
+    growth_Y = gY;
+    warm_x = coevo::Vec();
+    warm_X = warm_Y = sdp::BlockMatrix();
   }
   void initial_point(Scalar& alpha, Scalar& beta);  // sets x, X, Y; returns CSDP's alpha, beta
   // IpmPolicy::accept_rounded: the current iterate rounded to double and checked on `original`

@@ -428,13 +428,15 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       // and the steps collapse (hinf2 from iteration 16: error 1e-3 against ||rd|| = 5e-6,
       // rcond(M) 2e-18, step lengths 4e-3).
       if (w.policy.stall_window_almost > 0 && best_merit <= st.reduced_factor &&
-          ii.rel_gap <= st.reduced_factor * st.eps_gap) {
+          ii.rel_gap <= st.reduced_factor * st.eps_gap && 2.0 * w.work >= w.policy.polish_iteration_work) {
         // With an AlmostSolved pair in hand and the orthogonal NT polish able to start, hand the
         // best pair over to it: it keeps the dual equations at a fraction of the long double Schur
-        // matrix's cost (docs/sdp.md "control: the orthogonal NT polish"). Where it fails, the
-        // solver's binary128 endgame runs as after a long double run (Solver::solve).
+        // matrix's cost (docs/sdp.md "control: the orthogonal NT polish"). Where it fails,
+        // Solver::solve() resumes this run from that pair (Ipm::run_from), then the binary128
+        // endgame runs as after a long double run (docs/sdp.md, session 15).
         w.handed_over = it;
-        finish_with_best(Status::Stalled, "the double Schur solve no longer meets the dual equations (" +
+        finish_with_best(Status::Stalled, "stopped to hand its best pair to the orthogonal NT polish: the double Schur "
+                                          "solve no longer meets the dual equations (" +
                                               fmt("%.2e", w.last_refine_error) + " after refinement)");
         break;
       }
