@@ -108,7 +108,9 @@ const Result& Solver::solve() {
   // 3 iterations, not 10, when the polish can start: docs/sdp.md "control: the orthogonal NT polish")
   m_impl->policy.stall_window_almost =
       st.orthogonal_polish && detail::orthogonal_polish_refusal(m_impl->original, st, m_impl->iteration_work()).empty() ? 3 : 0;
-  m_impl->policy.polish_iteration_work = detail::orthogonal_polish_iteration_flops(m_impl->original);
+  // (the polish's work cap: kPolishWorkShare x the double run's counted work; the hand-over waits until it affords one iteration)
+  constexpr double kPolishWorkShare = 2.0;
+  m_impl->policy.handover_min_work = detail::orthogonal_polish_iteration_flops(m_impl->original) / kPolishWorkShare;
   m_impl->run(st, m_result);
   m_impl->policy.stall_window_almost = 0;  // (the polish follows the first run only: the restarts keep 10)
   // (the returned run used the long double M, or handed over to the polish where it would have)
@@ -216,10 +218,8 @@ const Result& Solver::solve() {
   // (not after Stalled: far from the optimum, where a local Newton polish gains nothing)
   if (st.orthogonal_polish && (m_result.status == Status::AlmostSolved || m_result.status == Status::NumericalError) &&
       timer.seconds() < st.time_limit_s) {
-    // (its counted work at most twice the double run's: one polish iteration may cost up to
-    // orthogonal_polish_cost double iterations)
     polish = detail::orthogonal_polish(m_impl->original, m_result.x, m_result.Y, st, m_impl->iteration_work(),
-                                       total_iterations(), timer.seconds(), 2.0 * m_impl->work);
+                                       total_iterations(), timer.seconds(), kPolishWorkShare * m_impl->work);
     const std::string name = "orthogonal NT polish from run (1)'s pair";
     if (polish.accepted) return accept_fallback(name, polish.why, polish.iterations, polish.result, "its pair checked");
     if (polish.started) {

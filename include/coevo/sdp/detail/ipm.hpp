@@ -211,10 +211,10 @@ struct IpmPolicy {
   /// AlmostSolved answer in hand). Solver sets 3 when the orthogonal NT polish can take over from
   /// the run's pair (detail/polish.hpp; docs/sdp.md "control: the orthogonal NT polish"). It also
   /// switches on the hand-over: where the run would switch to the long double Schur matrix with
-  /// such a pair in hand, it stops (Ipm::handed_over) if twice its counted work affords one polish
-  /// iteration (polish_iteration_work, the polish's own work cap).
+  /// such a pair in hand, it stops (Ipm::handed_over) once its counted work (Ipm::work) reaches
+  /// handover_min_work (Solver: what the polish's work cap needs for one polish iteration).
   int stall_window_almost = 0;
-  double polish_iteration_work = 0.0;  ///< flops of one polish iteration (orthogonal_polish_iteration_flops)
+  double handover_min_work = 0.0;
   double step_shrink = 0.7;          ///< factor on a step whose iterate fails its Cholesky ...
   int step_tries = 10;               ///< ... at most this many times
   double schur_shift_first = 1e-14;  ///< diagonal shifts delta (1 + max M_ii), first ... last (x100)

@@ -428,7 +428,7 @@ void Ipm<Scalar>::run(const Settings& st, Result& res) {
       // and the steps collapse (hinf2 from iteration 16: error 1e-3 against ||rd|| = 5e-6,
       // rcond(M) 2e-18, step lengths 4e-3).
       if (w.policy.stall_window_almost > 0 && best_merit <= st.reduced_factor &&
-          ii.rel_gap <= st.reduced_factor * st.eps_gap && 2.0 * w.work >= w.policy.polish_iteration_work) {
+          ii.rel_gap <= st.reduced_factor * st.eps_gap && w.work >= w.policy.handover_min_work) {
         // With an AlmostSolved pair in hand and the orthogonal NT polish able to start, hand the
         // best pair over to it: it keeps the dual equations at a fraction of the long double Schur
         // matrix's cost (docs/sdp.md "control: the orthogonal NT polish"). Where it fails,
