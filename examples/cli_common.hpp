@@ -52,6 +52,7 @@ inline constexpr ExitCode sdp_exit_codes[] = {
     {5, "time_limit", "the wall-clock limit --time-limit was reached"},
     {6, "numerical_error", "the solver stopped on numerical trouble or a stall, tolerances not met"},
     {7, "reduced_accuracy", "solved only to reduced accuracy (the tolerances times sdp::Settings::reduced_factor)"},
+    {8, "not_solved", "--check-solution: the pair misses the tolerances by more than sdp::Settings::reduced_factor times"},
     {10, "bad_input", "bad command line, unreadable or malformed file, invalid settings, or a problem above --max-memory"},
     {11, "internal_error", "an unexpected exception (a bug: please report it)"},
     {12, "io_error", "the --write-solution file cannot be written"},

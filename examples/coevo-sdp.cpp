@@ -57,6 +57,52 @@ std::string spread_note(const coevo::sdp::Problem& p, coevo::Status s) {
          "or the objective so that the magnitudes are comparable, see docs/sdp.md \"Extreme data\")";
 }
 
+/// --check-solution: the pair (x, X, Y) of a solution file in CSDP's layout (coevo-sdp
+/// --write-solution, `csdp FILE SOL`) checked on the data of `file` by the check coevo classes its
+/// own answers with (sdp::check_solution, sdp::tolerance_merit), no solve: "optimal" when every
+/// checked error is within its tolerance, "reduced_accuracy" within reduced_factor times, else
+/// "not_solved". Used to class another solver's answer as coevo's are classed (docs/sdp.md).
+int check_solution_file(const coevo::sdp::Problem& p, const std::string& file, const std::string& sol_path,
+                        const coevo::sdp::Settings& st, bool json) {
+  const coevo::sdp::SolutionFile sol = coevo::sdp::read_solution(p, sol_path);
+  // (a file without X, e.g. x and Y only: X is recomputed from x and no slack residual is measured)
+  const coevo::sdp::SolutionCheck chk = coevo::sdp::check_solution(p, sol.x, sol.Y, sol.has_X ? &sol.X : nullptr);
+  const double merit = coevo::sdp::tolerance_merit(chk, st.eps_feas, st.eps_gap);
+  const std::string_view status = merit <= 1.0 ? "optimal" : merit <= st.reduced_factor ? "reduced_accuracy" : "not_solved";
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "the pair of '%s' checked on the data of '%s' (no solve): worst error %.2g x the tolerances "
+                "(relative gap %.2e, primal cone violation %.2e, slack residual %.2e, dual cone violation %.2e, "
+                "dual equations %.2e; --tol %.0e, reduced accuracy up to %g x%s)",
+                sol_path.c_str(), file.c_str(), merit, chk.rel_gap, chk.primal_cone_violation, chk.slack_residual,
+                chk.dual_cone_violation, chk.dual_equation_residual, st.eps_gap, st.reduced_factor,
+                sol.has_X ? "" : "; the file has no X: X recomputed from x");
+  if (json) {
+    nlohmann::json j;
+    j["status"] = status;
+    j["message"] = std::string(buf);
+    j["merit"] = merit;
+    j["primal_objective"] = chk.primal_objective;
+    j["dual_objective"] = chk.dual_objective;
+    j["rel_gap"] = chk.rel_gap;
+    j["primal_cone_violation"] = chk.primal_cone_violation;
+    j["slack_residual"] = chk.slack_residual;
+    j["dual_cone_violation"] = chk.dual_cone_violation;
+    j["dual_equation_residual"] = chk.dual_equation_residual;
+    j["min_lambda_X"] = chk.min_lambda_X;
+    j["min_lambda_Y"] = chk.min_lambda_Y;
+    j["m"] = p.num_variables();
+    j["blocks"] = p.num_blocks();
+    std::cout << cli::dump(j) << "\n";
+  } else {
+    std::cout << "status: " << status << "\n" << cli::escape_bytes(buf) << "\n";
+    std::snprintf(buf, sizeof buf, "primal objective c^T x   = %.10e\ndual objective <F_0, Y>  = %.10e\n",
+                  chk.primal_objective, chk.dual_objective);
+    std::cout << buf;
+  }
+  return cli::exit_code_of(cli::sdp_exit_codes, status);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -92,8 +138,13 @@ int main(int argc, char** argv) {
   app.add_option("--max-memory", max_memory,
                  "refuse a problem whose estimated memory exceeds this (e.g. 8G, 512M; default: "
                  "$COEVO_MAX_MEMORY, else the machine's physical memory)");
-  app.add_option("--write-solution", solution_out,
-                 "write x, X and Y in CSDP's solution layout to this file");
+  auto* write_opt = app.add_option("--write-solution", solution_out,
+                                    "write x, X and Y in CSDP's solution layout to this file");
+  std::string check_path;
+  app.add_option("--check-solution", check_path,
+                 "do not solve: check the pair (x, X, Y) of this file in CSDP's solution layout (--write-solution's,\n"
+                 "or CSDP's own) on FILE's data with coevo's independent check at --tol, and class it")
+      ->excludes(write_opt);
   try {
     cli::apply_number_rules(app);  // every numeric flag: a finite decimal number (cli_common.hpp)
     app.parse(argc, argv);
@@ -149,6 +200,10 @@ int main(int argc, char** argv) {
                                                           [](const auto& a, const auto& b) { return a.size < b.size; })
                                              ->size) +
                           ")");
+    if (!check_path.empty()) {
+      cli::check_input_file(check_path, "--check-solution");
+      return check_solution_file(problem, file, check_path, settings, json);
+    }
     r = coevo::sdp::solve(problem, settings);
     r.message += spread_note(problem, r.status);
   } catch (const coevo::invalid_input& e) {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the file readers with libFuzzer (docs/fuzzing.md).
 #   bash scripts/fuzz.sh                          # every target, 600 s each, one after the other
-#   bash scripts/fuzz.sh --time 60 --target sdpa  # one target (sdpa | instance | edge_list | gnep | problem)
+#   bash scripts/fuzz.sh --time 60 --target sdpa  # one target (sdpa | instance | edge_list | gnep | problem | solution)
 #   bash scripts/fuzz.sh --no-build ...           # reuse build-fuzz as it is
 # Configures build-fuzz/ with clang and -DCOEVO_BUILD_FUZZERS=ON (ASan + UBSan + libFuzzer),
 # builds fuzz_<target>, and runs it on a working copy of tests/fuzz/corpus/<target> and
@@ -14,7 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
 time_s=600
-targets="sdpa instance edge_list gnep problem"
+targets="sdpa instance edge_list gnep problem solution"
 build=1
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 for t in $targets; do
-  case "$t" in sdpa|instance|edge_list|gnep|problem) ;; *) echo "fuzz.sh: unknown target '$t' (sdpa, instance, edge_list, gnep, problem)" >&2; exit 2 ;; esac
+  case "$t" in sdpa|instance|edge_list|gnep|problem|solution) ;; *) echo "fuzz.sh: unknown target '$t' (sdpa, instance, edge_list, gnep, problem, solution)" >&2; exit 2 ;; esac
 done
 bdir=${FUZZ_BUILD_DIR:-$src/build-fuzz}
 work=${FUZZ_WORK:-/tmp/coevo-fuzz}

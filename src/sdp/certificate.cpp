@@ -112,6 +112,18 @@ SolutionCheck check_solution(const Problem& problem, const Vec& x, const BlockMa
   return r;
 }
 
+double tolerance_merit(const SolutionCheck& c, double eps_feas, double eps_gap) {
+  // (each term checked: std::max drops a NaN that is not its first argument)
+  const double terms[] = {c.slack_residual / eps_feas, c.primal_cone_violation / eps_feas,
+                          c.dual_cone_violation / eps_feas, c.dual_equation_residual / eps_feas, c.rel_gap / eps_gap};
+  double merit = 0.0;
+  for (const double t : terms) {
+    if (!std::isfinite(t)) return std::numeric_limits<double>::infinity();
+    merit = std::max(merit, t);
+  }
+  return merit;
+}
+
 bool PrimalInfeasibilityCheck::valid(double tol) const {
   return f0_dot_y > 0.0 && equation_residual <= tol * f_scale && lambda_min >= -tol;
 }

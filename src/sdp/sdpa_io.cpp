@@ -1,4 +1,5 @@
-// SDPA sparse format reader/writer (see include/coevo/sdp/sdpa_io.hpp for the layout).
+// SDPA sparse format reader/writer and the CSDP-layout solution files (see
+// include/coevo/sdp/sdpa_io.hpp for the layouts).
 #include "coevo/sdp/sdpa_io.hpp"
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <ostream>
 #include <sstream>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "coevo/core/text_lines.hpp"
@@ -335,6 +337,79 @@ void write_solution(const Problem& problem, const Vec& x, const BlockMatrix& X,
       }
     }
   out.precision(old_prec);
+}
+
+SolutionFile parse_solution(const Problem& problem, std::istream& in, const std::string& source) {
+  problem.validate();
+  Tokenizer tk(in, source);
+  tk.skip_leading_comments();
+  const long m = static_cast<long>(problem.num_variables());
+  const long nb = static_cast<long>(problem.num_blocks());
+  SolutionFile sol;
+  sol.x = Vec::Zero(m);
+  // x on its own line (as write_solution and CSDP write it): a short line is refused, naming it
+  if (m > 0) {
+    const auto xs = tk.next_line_tokens();
+    const long x_line = tk.lineno();
+    if (xs.empty()) tk.fail("unexpected end of file, expected x_1 .. x_" + std::to_string(m) + " on one line");
+    if (static_cast<long>(xs.size()) != m)
+      tk.fail_at(x_line, "expected the m = " + std::to_string(m) + " entries of x on this line, found " +
+                             std::to_string(xs.size()));
+    for (long i = 0; i < m; ++i) {
+      const auto& tok = xs[static_cast<std::size_t>(i)];
+      sol.x(i) = tk.parse_double(tok, "x_" + std::to_string(i + 1));
+      if (std::abs(sol.x(i)) > max_abs_value)
+        tk.fail_at(x_line, "x_" + std::to_string(i + 1) + " = " + tok + Problem::too_large_note());
+    }
+  }
+  sol.X = BlockMatrix::zeros(problem.blocks);
+  sol.Y = BlockMatrix::zeros(problem.blocks);
+  // each position once: (matrix, block, i, j) -> the line that gave it
+  std::unordered_map<std::string, long> seen;
+  for (;;) {
+    const auto toks = tk.next_line_tokens();
+    if (toks.empty()) break;
+    if (toks.size() != 5)
+      tk.fail("expected an entry 'matrix block i j value' (matrix 1 = X, 2 = Y), found " +
+              std::to_string(toks.size()) + " field(s)");
+    const long w = tk.parse_int(toks[0], "a matrix number (1 = X, 2 = Y)");
+    const long blk = tk.parse_int(toks[1], "a block number");
+    long i = tk.parse_int(toks[2], "a row index");
+    long j = tk.parse_int(toks[3], "a column index");
+    const double v = tk.parse_double(toks[4], "an entry value");
+    if (w != 1 && w != 2) tk.fail("matrix number must be 1 (X) or 2 (Y), found " + std::to_string(w));
+    if (blk < 1 || blk > nb)
+      tk.fail("block number must lie in [1, " + std::to_string(nb) + "], found " + std::to_string(blk));
+    const auto& b = problem.blocks[static_cast<std::size_t>(blk - 1)];
+    if (i < 1 || i > b.size || j < 1 || j > b.size)
+      tk.fail("indices (" + std::to_string(i) + ", " + std::to_string(j) + ") must lie in [1, " +
+              std::to_string(b.size) + "] for block " + std::to_string(blk));
+    if (b.kind == BlockKind::Diagonal && i != j)
+      tk.fail("off-diagonal entry (" + std::to_string(i) + ", " + std::to_string(j) + ") in diagonal (LP) block " +
+              std::to_string(blk));
+    if (std::abs(v) > max_abs_value) tk.fail("entry value " + toks[4] + Problem::too_large_note());
+    if (i > j) std::swap(i, j);
+    const std::string key = std::to_string(w) + " " + std::to_string(blk) + " " + std::to_string(i) + " " + std::to_string(j);
+    const auto [it, fresh] = seen.emplace(key, tk.lineno());
+    if (!fresh)
+      tk.fail("entry (" + std::to_string(i) + ", " + std::to_string(j) + ") of " + (w == 1 ? "X" : "Y") + " block " +
+              std::to_string(blk) + " is given twice (first on line " + std::to_string(it->second) + ")");
+    if (w == 1) sol.has_X = true;
+    Mat& B = (w == 1 ? sol.X : sol.Y).blocks[static_cast<std::size_t>(blk - 1)];
+    if (b.kind == BlockKind::Diagonal) {
+      B(i - 1, 0) = v;
+    } else {
+      B(i - 1, j - 1) = v;
+      B(j - 1, i - 1) = v;
+    }
+  }
+  return sol;
+}
+
+SolutionFile read_solution(const Problem& problem, const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw parse_error(path.string() + ": cannot open file for reading");
+  return parse_solution(problem, in, path.string());
 }
 
 }  // namespace coevo::sdp

@@ -106,6 +106,26 @@ if(COEVO_BUILD_EXAMPLES)
                   ${_market} --json --quiet --tables --quick --methods exact,bogus)
   coevo_edge_test(cli_design_methods_empty_name 1 bad_input "--methods: expected a comma-separated list"
                   ${_design} --json --quiet --methods , "${PROJECT_SOURCE_DIR}/tests/fuzz/corpus/problem/small.json")
+  # --check-solution: a pair classed by coevo's own check, no solve (min x s.t. [[x, -1], [-1, x]] ⪰ 0,
+  # x* = 1, Y* = ones / 2, by hand); every malformed class of the reader is in the unit tests
+  coevo_edge_test(cli_sdp_check_closed_form 0 optimal "worst error 0 x the tolerances"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/optimal_closed_form.sol")
+  coevo_edge_test(cli_sdp_check_reduced 7 reduced_accuracy "worst error 10 x the tolerances \\(relative gap 1.00e-07"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/optimal_gap_1e-7.sol")
+  coevo_edge_test(cli_sdp_check_wrong 8 not_solved "worst error 2.5e\\+07 x the tolerances"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/optimal_wrong_x.sol")
+  coevo_edge_test(cli_sdp_check_without_X 0 optimal "the file has no X: X recomputed from x"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/optimal_x_and_y_only.sol")
+  coevo_edge_test(cli_sdp_check_tol 0 optimal "worst error 0.1 x" ${_sdp} --json --tol 1e-6 "${_edge}/optimal.dat-s"
+                  --check-solution "${_edge}/optimal_gap_1e-7.sol")
+  coevo_edge_test(cli_sdp_check_short_x 10 bad_input "solution_two_x.sol:1: expected the m = 1 entries of x on this line, found 2"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/solution_two_x.sol")
+  coevo_edge_test(cli_sdp_check_twice 10 bad_input "solution_twice.sol:3: entry \\(1, 2\\) of Y block 1 is given twice"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/solution_twice.sol")
+  coevo_edge_test(cli_sdp_check_directory 10 bad_input "--check-solution: expected a file, found a directory"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}")
+  coevo_edge_test(cli_sdp_check_and_write 10 bad_input "--write-solution excludes --check-solution"
+                  ${_sdp} --json "${_edge}/optimal.dat-s" --check-solution "${_edge}/optimal_closed_form.sol" --write-solution x.sol)
   # an output path that is the input file
   file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/edge")
   configure_file("${_tiny}" "${CMAKE_CURRENT_BINARY_DIR}/edge/tiny_copy.dat-s" COPYONLY)

@@ -4,7 +4,7 @@
 # including CI's gcc + ASan/UBSan pass, replays the seed corpus and every crash ever found.
 # With -DCOEVO_BUILD_FUZZERS=ON (clang; the top-level CMakeLists.txt instruments everything):
 # the libFuzzer executables fuzz_<target>, run by scripts/fuzz.sh.
-set(_coevo_fuzz_targets sdpa instance edge_list gnep problem)
+set(_coevo_fuzz_targets sdpa instance edge_list gnep problem solution)
 if(COEVO_BUILD_FUZZERS)
   # The fuzzers link only the readers and what they call (src/sdp/sdpa_io.cpp, src/dynamics/,
   # the CHOLMOD adapter), instrumented: the whole library under ASan + coverage builds for over
@@ -51,6 +51,9 @@ foreach(t IN LISTS _coevo_fuzz_targets)
       target_sources(fuzz_${t} PRIVATE "${PROJECT_SOURCE_DIR}/src/problem/problem.cpp" "${PROJECT_SOURCE_DIR}/src/problem/io.cpp"
                                        "${PROJECT_SOURCE_DIR}/src/problem/expression.cpp")
       target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_gne nlohmann_json::nlohmann_json muparser::muparser)
+    elseif(t STREQUAL "solution")  # parse_solution and the check --check-solution prints (certificate.cpp)
+      target_sources(fuzz_${t} PRIVATE "${PROJECT_SOURCE_DIR}/src/sdp/certificate.cpp")
+      target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_readers nlohmann_json::nlohmann_json)
     else()
       target_link_libraries(fuzz_${t} PRIVATE coevo_fuzz_readers nlohmann_json::nlohmann_json)
     endif()

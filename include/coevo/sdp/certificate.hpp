@@ -51,6 +51,13 @@ struct SolutionCheck {
 SolutionCheck check_solution(const Problem& problem, const Vec& x, const BlockMatrix& Y,
                              const BlockMatrix* X_given = nullptr);
 
+/// The worst error of a checked pair relative to its tolerance, the rule Solver::solve() classes
+/// its own pairs by (detail::checked_tolerance_merit): the primal error max(slack residual,
+/// primal cone violation), the dual cone violation and the dual equation residual over eps_feas,
+/// the relative gap over eps_gap. <= 1: the pair meets the tolerances; <= Settings::reduced_factor:
+/// reduced accuracy. +inf when a number is not finite.
+double tolerance_merit(const SolutionCheck& check, double eps_feas, double eps_gap);
+
 /// Farkas certificate that (P) is infeasible: Y ⪰ 0, <F_i, Y> = 0 (i >= 1), <F_0, Y> > 0.
 /// Numbers are for Y / <F_0, Y> (so the normalised objective is 1).
 struct PrimalInfeasibilityCheck {

@@ -1,4 +1,4 @@
-// SDPA sparse format (.dat-s) reader and writer, and a CSDP-style solution writer.
+// SDPA sparse format (.dat-s) reader and writer, and a CSDP-style solution writer and reader.
 //
 // File layout (1-based indices in the file; Problem is 0-based):
 //   comment lines beginning with '"' or '*' before the data
@@ -43,5 +43,24 @@ void write_sdpa(const Problem& problem, const std::filesystem::path& path);
 /// triangle of the primal slack X = sum x_i F_i - F_0 and "2 blk i j v" for Y (1-based).
 void write_solution(const Problem& problem, const Vec& x, const BlockMatrix& X,
                     const BlockMatrix& Y, std::ostream& out);
+
+/// A primal-dual pair as a solution file gives it (write_solution's layout, which is CSDP's:
+/// `csdp FILE SOL` writes y = SDPA's x, then "1 ..." for its Z = X and "2 ..." for its X = Y).
+struct SolutionFile {
+  Vec x;          ///< (P) variable, m entries
+  BlockMatrix X;  ///< the slack as written (matrix 1); entries not in the file are 0
+  BlockMatrix Y;  ///< (D) variable (matrix 2); entries not in the file are 0
+  bool has_X = false;  ///< the file gave at least one entry of X (else X is only the zero default)
+};
+
+/// Parses a solution of `problem` in CSDP's layout from `in` (`source` names it in messages):
+/// optional comment lines ('"' or '*'); x on one line, exactly m decimal numbers; then entries
+/// "w blk i j value" (w = 1 for X, 2 for Y; 1-based; i > j is swapped, an entry of a diagonal
+/// block needs i = j; each position at most once). Values must be finite, |value| <= max_abs_value.
+/// Malformed input throws coevo::parse_error naming the source, the line and what was expected.
+SolutionFile parse_solution(const Problem& problem, std::istream& in, const std::string& source = "<stream>");
+
+/// Reads a solution file of `problem` (parse_solution). Throws coevo::parse_error.
+SolutionFile read_solution(const Problem& problem, const std::filesystem::path& path);
 
 }  // namespace coevo::sdp

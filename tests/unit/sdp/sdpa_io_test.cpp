@@ -404,4 +404,128 @@ TEST(SdpaRead, TokensMustBeDecimalNumbersAndEntriesHaveFiveFields) {
   EXPECT_EQ(p.F[0][0].value, 1e-3);
 }
 
+// Solution files in CSDP's layout (parse_solution, coevo-sdp --check-solution): what
+// write_solution writes is read back exactly, a file as CSDP writes it (18 digits, trailing
+// blanks) is read, and every malformed class is refused naming the line.
+Problem solution_problem() {
+  Problem p;
+  const auto b0 = p.add_block(BlockKind::Dense, 3);
+  const auto b1 = p.add_block(BlockKind::Diagonal, 2);
+  const auto i1 = p.add_variable(1.0);
+  const auto i2 = p.add_variable(-0.5);
+  p.add_entry(0, b0, 0, 1, 1.0);
+  p.add_entry(i1, b0, 0, 0, 1.0);
+  p.add_entry(i1, b0, 2, 2, 2.0);
+  p.add_entry(i2, b1, 1, 1, -1.0);
+  p.add_entry(i2, b0, 1, 2, 0.25);
+  p.validate();
+  return p;
+}
+
+TEST(SolutionRead, WriteSolutionReadsBackExactly) {
+  const Problem p = solution_problem();
+  Eigen::VectorXd x(2);
+  x << 1.0 / 3.0, -2.718281828459045e11;
+  auto X = coevo::sdp::primal_slack(p, x);
+  auto Y = coevo::sdp::BlockMatrix::zeros(p.blocks);
+  Y.blocks[0] << 0.5, 1e-300, -0.1, 1e-300, 2.0, 0.0, -0.1, 0.0, 3.0;
+  Y.blocks[1] << 0.0, 7.25;
+  std::ostringstream out;
+  coevo::sdp::write_solution(p, x, X, Y, out);
+  std::istringstream in(out.str());
+  const auto sol = coevo::sdp::parse_solution(p, in, "sol");
+  EXPECT_EQ(sol.x, x);
+  for (std::size_t k = 0; k < p.blocks.size(); ++k) {
+    EXPECT_EQ(sol.X.blocks[k], X.blocks[k]) << "block " << k;
+    EXPECT_EQ(sol.Y.blocks[k], Y.blocks[k]) << "block " << k;
+  }
+}
+
+TEST(SolutionRead, ReadsCsdpsLayout) {
+  const Problem p = solution_problem();
+  // CSDP writes x with %.18e and a trailing blank, then "1 ..." (its Z) and "2 ..." (its X)
+  std::istringstream in(
+      "1.000000000000000000e+00 -2.500000000000000000e-01 \n"
+      "1 1 1 1 1.000000000000000000e+00 \n"
+      "1 1 2 1 -1.000000000000000000e+00 \n"
+      "1 2 2 2 2.500000000000000000e-01 \n"
+      "2 1 3 3 4.000000000000000000e+00 \n"
+      "2 2 1 1 5.000000000000000000e-01 \n");
+  const auto sol = coevo::sdp::parse_solution(p, in, "csdp");
+  EXPECT_EQ(sol.x(0), 1.0);
+  EXPECT_EQ(sol.x(1), -0.25);
+  EXPECT_EQ(sol.X.blocks[0](0, 1), -1.0);  // given below the diagonal: both triangles
+  EXPECT_EQ(sol.X.blocks[0](1, 0), -1.0);
+  EXPECT_EQ(sol.X.blocks[1](1, 0), 0.25);
+  EXPECT_EQ(sol.Y.blocks[0](2, 2), 4.0);
+  EXPECT_EQ(sol.Y.blocks[1](0, 0), 0.5);
+  EXPECT_EQ(sol.Y.blocks[0](0, 0), 0.0);  // absent: zero
+  EXPECT_TRUE(sol.has_X);
+  std::istringstream y_only("1 2\n2 1 1 1 1\n");
+  EXPECT_FALSE(coevo::sdp::parse_solution(p, y_only, "y only").has_X);
+}
+
+void expect_solution_error(const std::string& text, const std::string& needle) {
+  const Problem p = solution_problem();
+  std::istringstream in(text);
+  try {
+    (void)coevo::sdp::parse_solution(p, in, "bad");
+    ADD_FAILURE() << "no error for:\n" << text;
+  } catch (const coevo::parse_error& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos)
+        << "message '" << e.what() << "' lacks '" << needle << "'";
+  }
+}
+
+TEST(SolutionRead, MalformedSolutionsNameTheLine) {
+  expect_solution_error("", "bad:0: unexpected end of file, expected x_1 .. x_2 on one line");
+  expect_solution_error("1\n2\n", "bad:1: expected the m = 2 entries of x on this line, found 1");
+  expect_solution_error("1 2 3\n", "bad:1: expected the m = 2 entries of x on this line, found 3");
+  expect_solution_error("1 nan\n", "bad:1: x_2 is not finite");
+  expect_solution_error("1 1e100\n1 1 1 1 1e151\n", "bad:2: entry value 1e151: |value| above 1e+150");
+  expect_solution_error("1 1e151\n", "bad:1: x_2 = 1e151: |value| above 1e+150");
+  const std::string x = "1 2\n";
+  expect_solution_error(x + "1 1 1 1\n", "bad:2: expected an entry 'matrix block i j value'");
+  expect_solution_error(x + "1 1 1 1 1 1\n", "found 6 field(s)");
+  expect_solution_error(x + "3 1 1 1 1\n", "bad:2: matrix number must be 1 (X) or 2 (Y), found 3");
+  expect_solution_error(x + "0 1 1 1 1\n", "matrix number must be 1 (X) or 2 (Y), found 0");
+  expect_solution_error(x + "1 3 1 1 1\n", "bad:2: block number must lie in [1, 2], found 3");
+  expect_solution_error(x + "2 1 4 1 1\n", "bad:2: indices (4, 1) must lie in [1, 3] for block 1");
+  expect_solution_error(x + "2 2 1 2 1\n", "bad:2: off-diagonal entry (1, 2) in diagonal (LP) block 2");
+  expect_solution_error(x + "2 1 1 2 1\n\n2 1 2 1 1\n", "bad:4: entry (1, 2) of Y block 1 is given twice (first on line 2)");
+  expect_solution_error(x + "2 1 1 1 0x1p3\n", "bad:2: expected an entry value (a decimal number), found '0x1p3'");
+  expect_solution_error(x + "2 1 1 1 1" + std::string(1, '\0') + "\n", "found '1\\x00'");
+  // X and Y at the same position are two entries
+  std::istringstream ok(x + "1 1 1 1 1\n2 1 1 1 2\n");
+  const auto sol = coevo::sdp::parse_solution(solution_problem(), ok, "ok");
+  EXPECT_EQ(sol.X.blocks[0](0, 0), 1.0);
+  EXPECT_EQ(sol.Y.blocks[0](0, 0), 2.0);
+}
+
+// tolerance_merit is the class rule of the solver's own pairs (detail::checked_tolerance_merit):
+// on the closed-form optimum of min x s.t. [[x, -1], [-1, x]] ⪰ 0 (x* = 1, Y* = 1/2 ones) it is 0,
+// it scales with the perturbation, and a non-finite number gives +inf.
+TEST(SolutionRead, ToleranceMeritClassesThePairLikeTheSolver) {
+  Problem p;
+  const auto b = p.add_block(BlockKind::Dense, 2);
+  const auto i = p.add_variable(1.0);
+  p.add_entry(i, b, 0, 0, 1.0);
+  p.add_entry(i, b, 1, 1, 1.0);
+  p.add_entry(0, b, 0, 1, 1.0);
+  Eigen::VectorXd x(1);
+  x << 1.0;
+  auto Y = coevo::sdp::BlockMatrix::zeros(p.blocks);
+  Y.blocks[0].setConstant(0.5);
+  EXPECT_EQ(coevo::sdp::tolerance_merit(coevo::sdp::check_solution(p, x, Y), 1e-8, 1e-8), 0.0);
+  x << 1.0 + 3e-7;  // X stays ⪰ 0, Y feasible: only the relative gap (x - 1) / (1 + x + 1) ~ 1e-7 counts
+  const double rel_gap = (x(0) - 1.0) / (2.0 + x(0));
+  const auto chk = coevo::sdp::check_solution(p, x, Y);
+  EXPECT_NEAR(coevo::sdp::tolerance_merit(chk, 1e-8, 1e-8), rel_gap / 1e-8, 1e-7);
+  EXPECT_NEAR(coevo::sdp::tolerance_merit(chk, 1e-8, 1e-6), rel_gap / 1e-6, 1e-9);
+  EXPECT_GT(coevo::sdp::tolerance_merit(chk, 1e-8, 1e-8), 9.99);
+  auto bad = chk;
+  bad.dual_equation_residual = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(coevo::sdp::tolerance_merit(bad, 1e-8, 1e-8), std::numeric_limits<double>::infinity());
+}
+
 }  // namespace

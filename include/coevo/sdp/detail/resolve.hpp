@@ -69,9 +69,7 @@ inline double checked_tolerance_merit(const Problem& p, const Result& r, const S
     if (!r.X.blocks[k].allFinite() || !r.Y.blocks[k].allFinite()) return inf;
   const SolutionCheck c = check_solution(p, r.x, r.Y, &r.X);
   if (chk) *chk = c;
-  const double merit = std::max({checked_primal_error(c) / st.eps_feas, c.dual_cone_violation / st.eps_feas,
-                                 c.dual_equation_residual / st.eps_feas, c.rel_gap / st.eps_gap});
-  return std::isfinite(merit) ? merit : inf;
+  return tolerance_merit(c, st.eps_feas, st.eps_gap);
 }
 
 /// A pair that did not pass, classed by its check (the accuracy claimed is the one the check

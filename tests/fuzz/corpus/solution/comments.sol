@@ -1,0 +1,4 @@
+"a comment"
+* another
+0 0
+2 1 3 3 4
