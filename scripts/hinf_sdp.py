@@ -35,11 +35,15 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sdplib_families import RANK, checked_class, effective_rank  # noqa: E402
 
 
 def null_basis(M, tol=1e-10):
@@ -221,7 +225,9 @@ def child_cpu():
     return r.ru_utime + r.ru_stime
 
 
-def run_csdp(path, m, blocks, times=None):
+def run_csdp(path, m, blocks, times=None, checker=None):
+    """CSDP on path: its status, iterations and pair; with checker (a coevo-sdp binary) also the class
+    its pair earns by coevo's check (checked_class), as a fifth value."""
     with tempfile.TemporaryDirectory() as d:
         sol = os.path.join(d, "sol")
         t0 = child_cpu()
@@ -236,6 +242,8 @@ def run_csdp(path, m, blocks, times=None):
             if line.startswith("Iter:"):
                 it = int(line.split()[1])
         x, Y = read_solution(sol, m, blocks) if os.path.exists(sol) else (None, None)
+        if checker:
+            return status, it, x, Y, checked_class(checker, path, sol if os.path.exists(sol) else None, d)
     return status, it, x, Y
 
 
@@ -279,6 +287,10 @@ def main():
     ap.add_argument("--record", default=None, help="table: append one JSON line per instance to this file")
     ap.add_argument("--no-reference", action="store_true",
                     help="table: skip the bounded versions (no bracket; for timing runs)")
+    ap.add_argument("--require-not-worse", choices=["claimed", "checked"], default=None,
+                    help="table: exit 1 if coevo's class is below CSDP's on a row: below the class CSDP claims, or "
+                         "below the lower of its claim and the class its pair earns by coevo-sdp --check-solution; "
+                         "exit 77 (ctest's skip) without csdp")
     for k in ("n", "m1", "m2", "p1", "p2"):
         ap.add_argument("--" + k, type=int, default=3 if k == "n" else 1)
     for k in ("singular12", "singular21", "axis"):
@@ -289,6 +301,9 @@ def main():
         write_sdpa(a.out, c, blocks, F, f"hinf_sdp.py seed {a.seed} {kw_of(a)}")
         print(f"{a.out}: m = {len(c)}, blocks {blocks}")
         return
+    if a.require_not_worse and shutil.which("csdp") is None:
+        print("table --require-not-worse: csdp is not installed (Debian: coinor-csdp); skipped")
+        sys.exit(77)
     d = a.dir or tempfile.mkdtemp()
     os.makedirs(d, exist_ok=True)
     tag = "D12=0" if a.singular12 else "D21=0" if a.singular21 else "axis" if a.axis else "generic"
@@ -297,8 +312,9 @@ def main():
     c0, blocks0, _ = instance(1, **kw_of(a))
     print(f"(m = {len(c0)}, blocks {' '.join(str(b) for b in blocks0)}; times are CPU seconds of the process)")
     print("| plant | seed | reference bracket [U(1e6) - (U(1e5) - U(1e6)), U(1e6)] | CSDP status, it, s | CSDP c'x, <F0,Y> | "
-          "CSDP off | coevo status, it, s | returned by | coevo c'x, <F0,Y> | coevo off |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "CSDP off | CSDP's pair by coevo's check | coevo status, it, s | returned by | coevo c'x, <F0,Y> | coevo off |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    worse_claimed = worse_checked = 0
     record = open(a.record, "a") if a.record else None
     for s in parse_seeds(a.seeds):
         c, blocks, F = instance(s, **kw_of(a))
@@ -333,7 +349,7 @@ def main():
             return max(lo - v, v - hi, 0.0) / scale
 
         ct, et = [], []
-        cs, cit, cx, cY = run_csdp(path, len(c), blocks, ct)
+        cs, cit, cx, cY, cs_checked = run_csdp(path, len(c), blocks, ct, checker=a.coevo)
         cc = check_pair(c, blocks, F, cx, cY) if cx is not None else {}
         j, ex, eY = run_coevo(a.coevo, path, len(c), blocks, et)
         ec = check_pair(c, blocks, F, ex, eY) if ex is not None else {}
@@ -341,15 +357,27 @@ def main():
         coff = max(off(cc.get('pobj', nan)), off(cc.get('dobj', nan)))
         eoff = max(off(ec.get('pobj', nan)), off(ec.get('dobj', nan)))
         by = returned_by(j.get("message", ""))
+        # coevo's class below CSDP's claim, and below the class CSDP's pair bears out
+        worse = RANK.get(j.get("status"), 0) < RANK.get(cs, 0)
+        worse_pair = RANK.get(j.get("status"), 0) < effective_rank(cs, cs_checked)
+        worse_claimed += worse
+        worse_checked += worse_pair
         print(f"| {tag} | {s} | [{lo:.8g}, {hi:.8g}] | {cs}, {cit}, {ct[0]:.2f} | {cc.get('pobj', nan):.8g}, "
-              f"{cc.get('dobj', nan):.8g} | {coff:.1e} | {j.get('status')}, {j.get('iterations')}, {et[0]:.2f} | {by} | "
+              f"{cc.get('dobj', nan):.8g} | {coff:.1e} | {cs_checked}{' **coevo worse**' if worse_pair else ''} | "
+              f"{j.get('status')}{' **worse than the claim**' if worse else ''}, {j.get('iterations')}, {et[0]:.2f} | {by} | "
               f"{ec.get('pobj', nan):.8g}, {ec.get('dobj', nan):.8g} | {eoff:.1e} |", flush=True)
         if record:
             record.write(json.dumps(dict(tag=tag, seed=s, n=a.n, m=len(c), blocks=blocks, lo=lo, hi=hi, U=list(U.values()),
-                                         csdp=dict(status=cs, it=cit, cpu=ct[0], off=coff, **cc),
+                                         csdp=dict(status=cs, checked=cs_checked, it=cit, cpu=ct[0], off=coff, **cc),
                                          coevo=dict(status=j.get("status"), it=j.get("iterations"), cpu=et[0], off=eoff,
                                                     message=j.get("message", ""), **ec))) + "\n")
             record.flush()
+    print(f"classed worse than CSDP: {worse_claimed} row(s) by CSDP's claimed class, {worse_checked} by the class "
+          "its pair bears out (coevo-sdp --check-solution)")
+    if a.require_not_worse:
+        bad = worse_claimed if a.require_not_worse == "claimed" else worse_checked
+        print(f"--require-not-worse {a.require_not_worse}: {'FAIL' if bad else 'ok'}")
+        sys.exit(1 if bad else 0)
 
 
 def returned_by(msg):

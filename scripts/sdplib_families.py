@@ -488,7 +488,28 @@ def solve_csdp(f, tmp):
 
 
 # coevo's classes against CSDP's: optimal ~ success, reduced_accuracy ~ partial
-RANK = {"optimal": 2, "success": 2, "reduced_accuracy": 1, "partial": 1}
+# (CSDP's return code 0 is "success" in this script's log parsing, "solved" in hinf_sdp.py's)
+RANK = {"optimal": 2, "success": 2, "solved": 2, "reduced_accuracy": 1, "partial": 1}
+
+
+def checked_class(coevo, f, sol, cwd):
+    """The class a solution file's pair earns by coevo's own check on the data of f, the rule
+    coevo classes its own answers by (`coevo-sdp f --check-solution sol`: optimal, reduced_accuracy
+    or not_solved; "-" without a file, "error" if the check did not answer)."""
+    if not sol:
+        return "-"
+    p = subprocess.run([coevo, "--json", f, "--check-solution", sol], stdout=subprocess.PIPE,
+                       stderr=subprocess.STDOUT, text=True, cwd=cwd, timeout=3600)
+    try:
+        return json.loads(p.stdout.strip().splitlines()[-1])["status"]
+    except Exception:
+        return "error"
+
+
+def effective_rank(claimed, checked):
+    """A solver's class as far as its returned pair supports it: the lower of its claim and of what
+    coevo's check of the pair finds (a claim the pair does not bear out counts as the pair's class)."""
+    return min(RANK.get(claimed, 0), RANK.get(checked, 0))
 
 
 SIZES = {
@@ -523,8 +544,10 @@ def table(a):
     failures = []
     print("| instance | m | seed |" + (" baseline coevo status | it | CPU [s] |" if a.baseline else "") +
           " coevo status | it | CPU [s] | c'x | check gap / dres / lamX / lamY "
-          "| CSDP status | it | CPU [s] | value | check gap / dres / lamX / lamY | |coevo - csdp| rel | CPU ratio |")
-    print("|---" * (18 if a.baseline else 15) + "|")
+          "| CSDP status | CSDP's pair by coevo's check | it | CPU [s] | value | check gap / dres / lamX / lamY "
+          "| |coevo - csdp| rel | CPU ratio |")
+    print("|---" * (19 if a.baseline else 16) + "|")
+    worse_claimed = worse_checked = 0
     sys.stdout.flush()
     todo = SIZES[a.sizes]
     if a.instances:
@@ -556,18 +579,26 @@ def table(a):
             d = (abs(co["obj"] - cs["obj"]) / max(1.0, abs(cs["obj"]))
                  if co["obj"] is not None and cs["obj"] is not None else float("nan"))
             worse = RANK.get(co["status"], 0) < RANK.get(cs["status"], 0)
+            # CSDP's class as its pair bears it out (coevo-sdp --check-solution, the rule of coevo's own answers)
+            cs_checked = checked_class(a.coevo, f, cs["sol"], tmp)
+            worse_pair = RANK.get(co["status"], 0) < effective_rank(cs["status"], cs_checked)
+            worse_claimed += worse
+            worse_checked += worse_pair
             name = "%s %s" % (fam, " ".join(str(x) for x in args))
             if worse:
                 failures.append("%s seed %d: coevo %s, CSDP %s" % (name, seed, co["status"], cs["status"]))
             if co["status"] == "optimal" and (cc is None or not cc["gap"] <= 1e-8):
                 failures.append("%s seed %d: coevo says optimal, the numpy check's relative gap is %s" % (
                     name, seed, "-" if cc is None else "%.1e" % cc["gap"]))
-            print("| %s | %d | %d |%s %s%s | %s | %.2f | %.10g | %s | %s | %d | %.2f | %s | %s | %.1e | %.2f |" % (
+            print("| %s | %d | %d |%s %s%s | %s | %.2f | %.10g | %s | %s | %s%s | %d | %.2f | %s | %s | %.1e | %.2f |" % (
                 name, len(p.c), seed, base, co["status"], " **worse**" if worse else "", co["it"], co["cpu"],
-                co["obj"] if co["obj"] is not None else float("nan"), fmt(cc), cs["status"], cs["it"], cs["cpu"],
+                co["obj"] if co["obj"] is not None else float("nan"), fmt(cc), cs["status"], cs_checked,
+                " **coevo worse**" if worse_pair else "", cs["it"], cs["cpu"],
                 "%.10g" % cs["obj"] if cs["obj"] is not None else "-", fmt(cch), d,
                 co["cpu"] / max(cs["cpu"], 1e-3)))
             sys.stdout.flush()
+    print("classed worse than CSDP: %d row(s) by CSDP's claimed class, %d by the class its pair bears out "
+          "(coevo-sdp --check-solution)" % (worse_claimed, worse_checked))
     if a.require_not_worse:
         for f in failures:
             print("FAIL: " + f)

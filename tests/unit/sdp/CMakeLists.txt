@@ -22,6 +22,25 @@ if(COEVO_BUILD_EXAMPLES)
                      --instances "arch:11:5:0.371,truss:2:11:3:9:33")
     set_tests_properties(SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp PROPERTIES
                          LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
+    # Generated ill-posed hinf LMIs (scripts/hinf_sdp.py; hinf1's size n = 3 and hinf12's n = 6, seeds
+    # 1-3, four plant kinds): coevo's class is never below the class CSDP's pair earns by coevo's
+    # own check (the lower of CSDP's claim and `coevo-sdp --check-solution` on its solution file).
+    # Read against CSDP's claim alone, D12 = 0 seed 3 at n = 3 and n = 6 are below (CSDP "solved"
+    # and "partial", its pairs 9.7e-4 and 1.5e-2 off in the real relative gap: docs/sdp.md,
+    # "Classes against CSDP's, claimed and checked").
+    foreach(_n 3 6)
+      foreach(_kind singular12 singular21 generic axis)
+        set(_flag "--${_kind}")
+        if(_kind STREQUAL "generic")
+          set(_flag "")
+        endif()
+        add_test(NAME SdpHinf.GeneratedNotBelowCsdpsCheckedClass.${_kind}.n${_n}
+                 COMMAND "${_coevo_families_python}" "${PROJECT_SOURCE_DIR}/scripts/hinf_sdp.py" table --no-reference
+                         --coevo "$<TARGET_FILE:coevo-sdp>" --n ${_n} ${_flag} --seeds 1-3 --require-not-worse checked)
+        set_tests_properties(SdpHinf.GeneratedNotBelowCsdpsCheckedClass.${_kind}.n${_n} PROPERTIES
+                             LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 900)
+      endforeach()
+    endforeach()
   else()
     message(STATUS "SdpFamilies.GeneratedArchAndTrussNotWorseThanCsdp: not registered (${_coevo_families_python} cannot import numpy)")
   endif()
