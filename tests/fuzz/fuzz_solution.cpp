@@ -15,26 +15,10 @@
 #include "coevo/core/errors.hpp"
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
+#include "solution_problem.hpp"
 #include "tool_output.hpp"
 
 namespace {
-
-// m = 2, blocks 3 (dense) and -2 (diagonal): the layout of sdpa_io_test.cpp's solution tests
-coevo::sdp::Problem make_problem() {
-  using coevo::sdp::BlockKind;
-  coevo::sdp::Problem p;
-  const auto b0 = p.add_block(BlockKind::Dense, 3);
-  const auto b1 = p.add_block(BlockKind::Diagonal, 2);
-  const auto i1 = p.add_variable(1.0);
-  const auto i2 = p.add_variable(-0.5);
-  p.add_entry(0, b0, 0, 1, 1.0);
-  p.add_entry(i1, b0, 0, 0, 1.0);
-  p.add_entry(i1, b0, 2, 2, 2.0);
-  p.add_entry(i2, b1, 1, 1, -1.0);
-  p.add_entry(i2, b0, 1, 2, 0.25);
-  p.validate();
-  return p;
-}
 
 [[noreturn]] void finding(const char* what) {
   std::fprintf(stderr, "fuzz_solution: %s\n", what);
@@ -44,7 +28,7 @@ coevo::sdp::Problem make_problem() {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const coevo::sdp::Problem problem = make_problem();
+  static const coevo::sdp::Problem problem = coevo::fuzz::solution_problem();
   const std::string text(reinterpret_cast<const char*>(data), size);
   std::istringstream in(text);
   coevo::sdp::SolutionFile sol;

@@ -16,6 +16,7 @@
 #include "coevo/gne/file_game.hpp"
 #include "coevo/problem/io.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
+#include "solution_problem.hpp"
 
 namespace {
 
@@ -207,6 +208,7 @@ namespace {
 // other file is accepted (so the fuzzers start from inputs that reach the whole reader).
 TEST(SeedCorpus, GoodFilesParseAndBadFilesAreClearErrors) {
   const fs::path root = COEVO_FUZZ_CORPUS_DIR;
+  const coevo::sdp::Problem solution = coevo::fuzz::solution_problem();  // the problem of fuzz_solution
   int good = 0, bad = 0;
   for (const auto& f : fs::recursive_directory_iterator(root)) {
     if (!f.is_regular_file()) continue;
@@ -221,6 +223,7 @@ TEST(SeedCorpus, GoodFilesParseAndBadFilesAreClearErrors) {
       else if (target == "edge_list") (void)dyn::parse_edge_list(is, f.path().string());
       else if (target == "gnep") (void)coevo::gne::parse_gnep(text, f.path().string());
       else if (target == "problem") (void)coevo::problem::parse_problem(text, f.path().string());
+      else if (target == "solution") (void)coevo::sdp::parse_solution(solution, is, f.path().string());
       else if (f.path().extension() == ".mtx") (void)dyn::parse_matrix_market(is, f.path().string());
       else (void)dyn::parse_instance(text, f.path().string());
     } catch (const coevo::invalid_input& e) {

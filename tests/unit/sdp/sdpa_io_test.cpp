@@ -11,6 +11,7 @@
 #include "coevo/sdp/certificate.hpp"
 #include "coevo/sdp/sdpa_io.hpp"
 #include "coevo/sdp/solver.hpp"
+#include "../../fuzz/solution_problem.hpp"
 #include "shared_data.hpp"
 
 namespace {
@@ -407,20 +408,7 @@ TEST(SdpaRead, TokensMustBeDecimalNumbersAndEntriesHaveFiveFields) {
 // Solution files in CSDP's layout (parse_solution, coevo-sdp --check-solution): what
 // write_solution writes is read back exactly, a file as CSDP writes it (18 digits, trailing
 // blanks) is read, and every malformed class is refused naming the line.
-Problem solution_problem() {
-  Problem p;
-  const auto b0 = p.add_block(BlockKind::Dense, 3);
-  const auto b1 = p.add_block(BlockKind::Diagonal, 2);
-  const auto i1 = p.add_variable(1.0);
-  const auto i2 = p.add_variable(-0.5);
-  p.add_entry(0, b0, 0, 1, 1.0);
-  p.add_entry(i1, b0, 0, 0, 1.0);
-  p.add_entry(i1, b0, 2, 2, 2.0);
-  p.add_entry(i2, b1, 1, 1, -1.0);
-  p.add_entry(i2, b0, 1, 2, 0.25);
-  p.validate();
-  return p;
-}
+using coevo::fuzz::solution_problem;  // (tests/fuzz/solution_problem.hpp: the fuzz target's problem)
 
 TEST(SolutionRead, WriteSolutionReadsBackExactly) {
   const Problem p = solution_problem();
