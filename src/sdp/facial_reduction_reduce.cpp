@@ -108,7 +108,14 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
     if (cn(i) > 0.0) S.col(i) /= cn(i);
     else S.col(i).setZero();
   }
-  Eigen::ColPivHouseholderQR<Mat> qr(S);
+  // (S = Q R by the blocked Householder QR, then the column-pivoted QR of R: R = Q'S has S's column
+  // norms and column dependencies, so the rank and the pivots are S's, at the cost of a pivoted QR
+  // of an m x m matrix instead of a D x m one: qap9's face 0.28 s -> 0.06 s)
+  const Index k0 = std::min(D, m);
+  const Eigen::HouseholderQR<Mat> q0(S);
+  Mat R0 = q0.matrixQR().topRows(k0);
+  R0.triangularView<Eigen::StrictlyLower>().setZero();
+  Eigen::ColPivHouseholderQR<Mat> qr(R0);
   qr.setThreshold(1e-10);
   const Index rank = qr.rank();
   std::vector<bool> is_kept(static_cast<std::size_t>(m), false);
@@ -129,14 +136,24 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
   }
   const Eigen::HouseholderQR<Mat> qk(Sk);
   const double cscale = p.c.cwiseAbs().maxCoeff();
+  // the least-squares alpha of every dropped column in one solve (blocked: qap9's 180 columns
+  // 0.35-0.5 s -> ~0.05 s one by one)
+  std::vector<Index> dropped;
+  for (Index j = 0; j < m; ++j)
+    if (!is_kept[static_cast<std::size_t>(j)] && cn(j) > 0.0) dropped.push_back(j);
+  Mat Sd(D, static_cast<Index>(dropped.size()));
+  for (std::size_t t = 0; t < dropped.size(); ++t) Sd.col(static_cast<Index>(t)) = S.col(dropped[t]);
+  const Mat alphas = qk.solve(Sd);
+  const Mat resids = Sk * alphas - Sd;
+  std::size_t next = 0;  // the position of j in `dropped`
   for (Index j = 0; j < m; ++j) {
     if (is_kept[static_cast<std::size_t>(j)]) continue;
     double pred = 0.0, size = 0.0, resid = 0.0;
     if (cn(j) > 0.0) {
-      const Vec alpha = qk.solve(Vec(S.col(j)));
-      resid = (Sk * alpha - S.col(j)).norm();
-      pred = cn(j) * alpha.dot(ck);
-      size = cn(j) * alpha.cwiseAbs().dot(ck.cwiseAbs());
+      const auto t = static_cast<Index>(next++);
+      resid = resids.col(t).norm();
+      pred = cn(j) * alphas.col(t).dot(ck);
+      size = cn(j) * alphas.col(t).cwiseAbs().dot(ck.cwiseAbs());
     }
     const double off = std::abs(p.c(j) - pred) / (std::abs(p.c(j)) + size + cscale + 1e-300);
     rp.implied_residual = std::max(rp.implied_residual, off);

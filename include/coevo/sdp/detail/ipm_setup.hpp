@@ -34,13 +34,26 @@ void Ipm<Scalar>::build(const Problem& p) {
   }
   // merge duplicates, drop zeros: (matrix, block, row, col) -> value
   std::vector<double> fnorm2(static_cast<std::size_t>(m + 1), 0.0);
+  // (a sorted copy of the entries, merged in file order: a std::map per entry cost 0.4 s on the
+  // 1.2e6 entries of qap9's reduced problem)
+  std::vector<Entry> acc;
+  const auto position = [](const Entry& a, const Entry& b) {
+    return std::tie(a.block, a.row, a.col) < std::tie(b.block, b.row, b.col);
+  };
   for (std::size_t i = 0; i < p.F.size(); ++i) {
-    std::map<std::tuple<Index, Index, Index>, double> acc;
-    for (const auto& e : p.F[i]) acc[{e.block, e.row, e.col}] += e.value;
+    acc.assign(p.F[i].begin(), p.F[i].end());
+    std::stable_sort(acc.begin(), acc.end(), position);
+    std::size_t merged = 0;
+    for (std::size_t e = 0; e < acc.size(); ++e) {
+      if (merged > 0 && !position(acc[merged - 1], acc[e])) acc[merged - 1].value += acc[e].value;
+      else acc[merged++] = acc[e];
+    }
+    acc.resize(merged);
     std::map<Index, Term> terms;  // per dense block
-    for (const auto& [key, val] : acc) {
+    for (const Entry& entry : acc) {
+      const double val = entry.value;
       if (val == 0.0) continue;
-      const auto [blk, r, s] = key;
+      const Index blk = entry.block, r = entry.row, s = entry.col;
       fnorm2[i] += (r == s ? 1.0 : 2.0) * val * val;
       const auto kk = static_cast<std::size_t>(blk);
       if (spec[kk].kind == BlockKind::Diagonal) {
@@ -200,7 +213,9 @@ void Ipm<Scalar>::attach_factors(const Problem& p) {
       for (const FactorTerm& t : list)
         products += static_cast<double>(V.col(static_cast<int>(t.a)).nonZeros()) *
                     static_cast<double>(V.col(static_cast<int>(t.b)).nonZeros());
-      if (products > static_cast<double>(nb) * static_cast<double>(nb)) {
+      // (dense when the expansion is not far below the block's size: a std::map entry per product
+      // cost 0.25 s on qap9's reduced problem, 65 x 65 products per term in a block of 65)
+      if (16.0 * products > static_cast<double>(nb) * static_cast<double>(nb)) {
         acc = Eigen::MatrixXd::Zero(nb, nb);
         for (const FactorTerm& t : list) {
           const Eigen::VectorXd va = V.col(static_cast<int>(t.a)).toDense();
