@@ -71,16 +71,17 @@ int check_solution_file(const coevo::sdp::Problem& p, const std::string& file, c
   const std::string_view status = merit <= 1.0 ? "optimal" : merit <= st.reduced_factor ? "reduced_accuracy" : "not_solved";
   char buf[512];
   std::snprintf(buf, sizeof buf,
-                "the pair of '%s' checked on the data of '%s' (no solve): worst error %.2g x the tolerances "
+                " (no solve): worst error %.2g x the tolerances "
                 "(relative gap %.2e, primal cone violation %.2e, slack residual %.2e, dual cone violation %.2e, "
-                "dual equations %.2e; --tol %.0e, reduced accuracy up to %g x%s)",
-                sol_path.c_str(), file.c_str(), merit, chk.rel_gap, chk.primal_cone_violation, chk.slack_residual,
-                chk.dual_cone_violation, chk.dual_equation_residual, st.eps_gap, st.reduced_factor,
+                "dual equations %.2e; --tol %g, reduced accuracy up to %g x%s)",
+                merit, chk.rel_gap, chk.primal_cone_violation, chk.slack_residual, chk.dual_cone_violation,
+                chk.dual_equation_residual, st.eps_gap, st.reduced_factor,
                 sol.has_X ? "" : "; the file has no X: X recomputed from x");
+  const std::string message = "the pair of '" + sol_path + "' checked on the data of '" + file + "'" + buf;
   if (json) {
     nlohmann::json j;
     j["status"] = status;
-    j["message"] = std::string(buf);
+    j["message"] = message;
     j["merit"] = merit;
     j["primal_objective"] = chk.primal_objective;
     j["dual_objective"] = chk.dual_objective;
@@ -95,7 +96,7 @@ int check_solution_file(const coevo::sdp::Problem& p, const std::string& file, c
     j["blocks"] = p.num_blocks();
     std::cout << cli::dump(j) << "\n";
   } else {
-    std::cout << "status: " << status << "\n" << cli::escape_bytes(buf) << "\n";
+    std::cout << "status: " << status << "\n" << cli::escape_bytes(message) << "\n";
     std::snprintf(buf, sizeof buf, "primal objective c^T x   = %.10e\ndual objective <F_0, Y>  = %.10e\n",
                   chk.primal_objective, chk.dual_objective);
     std::cout << buf;

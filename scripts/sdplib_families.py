@@ -495,15 +495,18 @@ RANK = {"optimal": 2, "success": 2, "solved": 2, "reduced_accuracy": 1, "partial
 def checked_class(coevo, f, sol, cwd):
     """The class a solution file's pair earns by coevo's own check on the data of f, the rule
     coevo classes its own answers by (`coevo-sdp f --check-solution sol`: optimal, reduced_accuracy
-    or not_solved; "-" without a file, "error" if the check did not answer)."""
+    or not_solved; "-" without a file; "error" if the check did not answer with one of those)."""
     if not sol:
         return "-"
-    p = subprocess.run([coevo, "--json", f, "--check-solution", sol], stdout=subprocess.PIPE,
-                       stderr=subprocess.STDOUT, text=True, cwd=cwd, timeout=3600)
+    # (absolute paths: cwd is the solver's folder, and the binary or the files may be given relative)
+    exe = os.path.abspath(coevo) if os.sep in coevo else coevo
+    p = subprocess.run([exe, "--json", os.path.abspath(f), "--check-solution", os.path.abspath(sol)],
+                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=cwd, timeout=3600)
     try:
-        return json.loads(p.stdout.strip().splitlines()[-1])["status"]
+        status = json.loads(p.stdout.strip().splitlines()[-1])["status"]
     except Exception:
         return "error"
+    return status if status in ("optimal", "reduced_accuracy", "not_solved") else "error"
 
 
 def effective_rank(claimed, checked):

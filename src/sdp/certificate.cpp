@@ -101,8 +101,12 @@ SolutionCheck check_solution(const Problem& problem, const Vec& x, const BlockMa
         dense ? double(problem.blocks[k].size) * std::numeric_limits<double>::epsilon() / 2 * Y.blocks[k].norm() : 0.0;
     if (!(r.lambda_min_Y[k] >= -allowance)) r.Y_psd_within_rounding = false;
   }
-  r.primal_cone_violation = std::max(0.0, -r.min_lambda_X) / (1.0 + f0_norm);
-  r.dual_cone_violation = std::max(0.0, -r.min_lambda_Y) / (1.0 + c_norm);
+  // (a NaN eigenvalue is an unbounded violation: std::max(0.0, NaN) would return 0)
+  const auto violation = [](double lambda_min) {
+    return std::isnan(lambda_min) ? std::numeric_limits<double>::infinity() : std::max(0.0, -lambda_min);
+  };
+  r.primal_cone_violation = violation(r.min_lambda_X) / (1.0 + f0_norm);
+  r.dual_cone_violation = violation(r.min_lambda_Y) / (1.0 + c_norm);
   if (X_given) {
     double s = 0.0;
     for (std::size_t k = 0; k < problem.blocks.size(); ++k)

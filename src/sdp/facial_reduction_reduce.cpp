@@ -111,15 +111,16 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
   // (S = Q R by the blocked Householder QR, then the column-pivoted QR of R: R = Q'S has S's column
   // norms and column dependencies, so the rank and the pivots are S's, at the cost of a pivoted QR
   // of an m x m matrix instead of a D x m one: qap9's face 0.28 s -> 0.06 s)
-  const Index k0 = std::min(D, m);
-  const Eigen::HouseholderQR<Mat> q0(S);
-  Mat R0 = q0.matrixQR().topRows(k0);
-  R0.triangularView<Eigen::StrictlyLower>().setZero();
-  Eigen::ColPivHouseholderQR<Mat> qr(R0);
-  qr.setThreshold(1e-10);
-  const Index rank = qr.rank();
   std::vector<bool> is_kept(static_cast<std::size_t>(m), false);
-  for (Index j = 0; j < rank; ++j) is_kept[static_cast<std::size_t>(qr.colsPermutation().indices()(j))] = true;
+  {  // (its own scope: the factors are freed before the implied check allocates)
+    const Index k0 = std::min(D, m);
+    Mat R0 = Eigen::HouseholderQR<Mat>(S).matrixQR().topRows(k0);
+    R0.triangularView<Eigen::StrictlyLower>().setZero();
+    Eigen::ColPivHouseholderQR<Mat> qr(R0);
+    qr.setThreshold(1e-10);
+    const Index rank = qr.rank();
+    for (Index j = 0; j < rank; ++j) is_kept[static_cast<std::size_t>(qr.colsPermutation().indices()(j))] = true;
+  }
   for (Index i = 0; i < m; ++i)
     if (is_kept[static_cast<std::size_t>(i)]) rp.kept.push_back(i);
   if (rp.kept.empty()) {

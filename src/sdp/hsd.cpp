@@ -209,9 +209,7 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
       }
       const SolutionCheck chk = check_solution(p, xd, Yd);
       // (X recomputed from x: checked_primal_error is the primal cone violation)
-      const double merit =
-          std::max({checked_primal_error(chk) / st.eps_feas, chk.dual_cone_violation / st.eps_feas,
-                    chk.dual_equation_residual / st.eps_feas, chk.rel_gap / st.eps_gap});
+      const double merit = tolerance_merit(chk, st.eps_feas, st.eps_gap);  // (+inf on a NaN term)
       IterationInfo ii;
       ii.iteration = r.first_iteration + it;
       info_from_check(chk, ii);

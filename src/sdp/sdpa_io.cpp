@@ -12,7 +12,6 @@
 #include <ostream>
 #include <sstream>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "coevo/core/text_lines.hpp"
@@ -364,8 +363,20 @@ SolutionFile parse_solution(const Problem& problem, std::istream& in, const std:
   }
   sol.X = BlockMatrix::zeros(problem.blocks);
   sol.Y = BlockMatrix::zeros(problem.blocks);
-  // each position once: (matrix, block, i, j) -> the line that gave it
-  std::unordered_map<std::string, long> seen;
+  // each position once: a bit per position of the upper triangle (1/8 byte per entry of X and Y)
+  std::vector<std::vector<bool>> seen(2 * static_cast<std::size_t>(nb));
+  const auto position = [&](long w, long blk, long i, long j) -> std::vector<bool>::reference {
+    const auto& b = problem.blocks[static_cast<std::size_t>(blk - 1)];
+    auto& bits = seen[2 * static_cast<std::size_t>(blk - 1) + static_cast<std::size_t>(w - 1)];
+    if (bits.empty())
+      bits.resize(b.kind == BlockKind::Diagonal ? static_cast<std::size_t>(b.size)
+                                                : static_cast<std::size_t>(b.size) * static_cast<std::size_t>(b.size + 1) / 2);
+    // (1-based i <= j; column-major upper triangle)
+    const auto at = b.kind == BlockKind::Diagonal
+                        ? static_cast<std::size_t>(i - 1)
+                        : static_cast<std::size_t>(j - 1) * static_cast<std::size_t>(j) / 2 + static_cast<std::size_t>(i - 1);
+    return bits[at];
+  };
   for (;;) {
     const auto toks = tk.next_line_tokens();
     if (toks.empty()) break;
@@ -389,11 +400,11 @@ SolutionFile parse_solution(const Problem& problem, std::istream& in, const std:
               std::to_string(blk));
     if (std::abs(v) > max_abs_value) tk.fail("entry value " + toks[4] + Problem::too_large_note());
     if (i > j) std::swap(i, j);
-    const std::string key = std::to_string(w) + " " + std::to_string(blk) + " " + std::to_string(i) + " " + std::to_string(j);
-    const auto [it, fresh] = seen.emplace(key, tk.lineno());
-    if (!fresh)
+    auto bit = position(w, blk, i, j);
+    if (bit)
       tk.fail("entry (" + std::to_string(i) + ", " + std::to_string(j) + ") of " + (w == 1 ? "X" : "Y") + " block " +
-              std::to_string(blk) + " is given twice (first on line " + std::to_string(it->second) + ")");
+              std::to_string(blk) + " is given twice (on this line and an earlier one)");
+    bit = true;
     if (w == 1) sol.has_X = true;
     Mat& B = (w == 1 ? sol.X : sol.Y).blocks[static_cast<std::size_t>(blk - 1)];
     if (b.kind == BlockKind::Diagonal) {

@@ -480,7 +480,7 @@ TEST(SolutionRead, MalformedSolutionsNameTheLine) {
   expect_solution_error(x + "1 3 1 1 1\n", "bad:2: block number must lie in [1, 2], found 3");
   expect_solution_error(x + "2 1 4 1 1\n", "bad:2: indices (4, 1) must lie in [1, 3] for block 1");
   expect_solution_error(x + "2 2 1 2 1\n", "bad:2: off-diagonal entry (1, 2) in diagonal (LP) block 2");
-  expect_solution_error(x + "2 1 1 2 1\n\n2 1 2 1 1\n", "bad:4: entry (1, 2) of Y block 1 is given twice (first on line 2)");
+  expect_solution_error(x + "2 1 1 2 1\n\n2 1 2 1 1\n", "bad:4: entry (1, 2) of Y block 1 is given twice (on this line and an earlier one)");
   expect_solution_error(x + "2 1 1 1 0x1p3\n", "bad:2: expected an entry value (a decimal number), found '0x1p3'");
   expect_solution_error(x + "2 1 1 1 1" + std::string(1, '\0') + "\n", "found '1\\x00'");
   // X and Y at the same position are two entries

@@ -216,12 +216,15 @@ void Ipm<Scalar>::attach_factors(const Problem& p) {
       // (dense when the expansion is not far below the block's size: a std::map entry per product
       // cost 0.25 s on qap9's reduced problem, 65 x 65 products per term in a block of 65)
       if (16.0 * products > static_cast<double>(nb) * static_cast<double>(nb)) {
+        // (the products through the sparse columns: products + nb^2 operations, whatever the terms)
         acc = Eigen::MatrixXd::Zero(nb, nb);
-        for (const FactorTerm& t : list) {
-          const Eigen::VectorXd va = V.col(static_cast<int>(t.a)).toDense();
-          const Eigen::VectorXd vb = V.col(static_cast<int>(t.b)).toDense();
-          acc.noalias() += (0.5 * t.weight) * (va * vb.transpose() + vb * va.transpose());
-        }
+        for (const FactorTerm& t : list)
+          for (SpMat::InnerIterator ia(V, static_cast<int>(t.a)); ia; ++ia)
+            for (SpMat::InnerIterator ib(V, static_cast<int>(t.b)); ib; ++ib) {
+              const double w = 0.5 * t.weight * ia.value() * ib.value();
+              acc(ia.row(), ib.row()) += w;
+              acc(ib.row(), ia.row()) += w;
+            }
         double big = acc.cwiseAbs().maxCoeff();
         const int slot = pos[static_cast<std::size_t>(i)];
         if (slot >= 0) {
