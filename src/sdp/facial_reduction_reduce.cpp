@@ -144,8 +144,9 @@ ReducedProblem reduce_to_face(const Problem& p, const std::vector<Mat>& V) {
     if (!is_kept[static_cast<std::size_t>(j)] && cn(j) > 0.0) dropped.push_back(j);
   Mat Sd(D, static_cast<Index>(dropped.size()));
   for (std::size_t t = 0; t < dropped.size(); ++t) Sd.col(static_cast<Index>(t)) = S.col(dropped[t]);
-  const Mat alphas = qk.solve(Sd);
-  const Mat resids = Sk * alphas - Sd;
+  // (no solve with zero columns: Eigen binds a reference to their null data, a UBSan report)
+  const Mat alphas = dropped.empty() ? Mat(r, 0) : Mat(qk.solve(Sd));
+  const Mat resids = dropped.empty() ? Mat(D, 0) : Mat(Sk * alphas - Sd);
   std::size_t next = 0;  // the position of j in `dropped`
   for (Index j = 0; j < m; ++j) {
     if (is_kept[static_cast<std::size_t>(j)]) continue;
