@@ -197,6 +197,7 @@ StageEnd run_stage(Run& r, Data<S>& d, State<S>& z, bool last, bool checked_firs
     const int it = r.it;
     out.iterations = it;
     out.last_tau = static_cast<double>(tau);
+    out.last_kappa = static_cast<double>(kappa);
     const S mu = (dot(X, Y) + tau * kappa) / nn;
     if (check) {
       // (x, Y) / tau rounded to double and checked independently (certificate.hpp)

@@ -64,7 +64,6 @@ const char* status_code(Status s) noexcept {
   }
 }
 
-
 namespace {
 
 // Largest eigenvalue over the blocks of M (0 if M does not have the structure of `blocks`).
@@ -509,6 +508,7 @@ const Result& Solver::solve() {
                    "its best rounded pair (x, Y) / tau, iteration " + std::to_string(h.best_iteration) +
                        ", tau = " + fmt("%.2e", h.best_tau),
                    h.best_merit, h.best);
+      if (!h.interrupted) m_result.message += detail::ill_posed_note(h);
     }
   }
   // The counts and the list of runs go into every answer returned from here on.

@@ -28,6 +28,14 @@ if(COEVO_BUILD_EXAMPLES)
     # Read against CSDP's claim alone, D12 = 0 seed 3 at n = 3 and n = 6 are below (CSDP "solved"
     # and "partial", its pairs 9.7e-4 and 1.5e-2 off in the real relative gap: docs/sdp.md,
     # "Classes against CSDP's, claimed and checked").
+    # The diagnosis of the message where the embedding's tau and kappa both vanish (detail::ill_posed_note):
+    # the generated D12 = 0, n = 6, seed 3 instance that ends numerical_error (docs/sdp.md).
+    add_test(NAME SdpHinf.IllPosedDiagnosisInTheMessage
+             COMMAND sh -c "\"$0\" \"$1\" write --n 6 --singular12 --seed 3 -o \"$3\" > /dev/null && \"$2\" --json \"$3\""
+                     "${_coevo_families_python}" "${PROJECT_SOURCE_DIR}/scripts/hinf_sdp.py" "$<TARGET_FILE:coevo-sdp>"
+                     "${CMAKE_CURRENT_BINARY_DIR}/hinf_d12_n6_s3.dat-s")
+    set_tests_properties(SdpHinf.IllPosedDiagnosisInTheMessage PROPERTIES LABELS unit TIMEOUT 300
+                         PASS_REGULAR_EXPRESSION "diagnosis: the problem looks ill-posed: the self-dual embedding's tau and kappa both fell.*\"status\":\"numerical_error\"")
     foreach(_n 3 6)
       foreach(_kind singular12 singular21 generic axis)
         set(_flag "--${_kind}")

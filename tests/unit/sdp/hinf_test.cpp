@@ -228,6 +228,35 @@ TEST(SdpHinf, SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs) {
   EXPECT_TRUE(passes(p, hp128.result, 1e-8));
 }
 
+// The diagnosis of an embedding that stopped with tau and kappa both near 0 (detail::ill_posed_note):
+// said only when both are at or below kIllPosedTauKappa; never on the closed form above, whose tau
+// stays near 1 / (1 + |x*| + |Y*|). Solver-level: ctest SdpHinf.IllPosedDiagnosisInTheMessage.
+TEST(SdpHinf, IllPosedNoteOnlyWhenTauAndKappaBothVanish) {
+  using coevo::sdp::detail::ill_posed_note;
+  using coevo::sdp::detail::kIllPosedTauKappa;
+  coevo::sdp::detail::HsdOutcome h;
+  h.last_tau = 2.9e-15;
+  h.last_kappa = 1.1e-14;
+  const std::string note = ill_posed_note(h);
+  EXPECT_NE(note.find("looks ill-posed"), std::string::npos) << note;
+  EXPECT_NE(note.find("tau = 2.9e-15, kappa = 1.1e-14"), std::string::npos) << note;
+  h.last_kappa = 10 * kIllPosedTauKappa;  // kappa bounded away from 0: not this diagnosis
+  EXPECT_TRUE(ill_posed_note(h).empty());
+  h.last_kappa = kIllPosedTauKappa;
+  h.last_tau = 10 * kIllPosedTauKappa;  // tau bounded away from 0: an optimal pair may exist
+  EXPECT_TRUE(ill_posed_note(h).empty());
+  h.last_tau = 0.0;  // never ran
+  EXPECT_TRUE(ill_posed_note(h).empty());
+  Problem q;  // the closed form of SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs
+  const auto b = q.add_block(BlockKind::Dense, 2);
+  const auto i = q.add_variable(1.0);
+  q.add_entry(i, b, 0, 0, 1.0);
+  q.add_entry(i, b, 1, 1, 1.0);
+  q.add_entry(0, b, 0, 1, -1.0);
+  const auto hd = coevo::sdp::detail::hsd_in<double>(q, coevo::sdp::Settings{});
+  EXPECT_TRUE(ill_posed_note(hd).empty()) << "tau " << hd.last_tau << ", kappa " << hd.last_kappa;
+}
+
 // One meaning of Info::primal_infeasibility for a checked pair (detail::info_from_check): the larger
 // of its slack residual and its primal cone violation. On min x s.t. x I - diag(1, 0) ⪰ 0 at
 // x = 1/2 (1 + ||F_0||_F = 2): X = diag(-1/2, 1/2) has cone violation 1/4; a given X off it by

@@ -17,6 +17,7 @@
 //
 // hsd_in<S> is defined in src/sdp/hsd.cpp for double, long double and binary128.
 #pragma once
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -34,6 +35,7 @@ struct HsdOutcome {
   Result result;
   int iterations = 0;
   double last_tau = 0.0;       ///< tau of the last iterate (-> 0: no optimal pair is attained)
+  double last_kappa = 0.0;     ///< kappa of the last iterate (-> 0 too: no infeasibility certificate either)
   double best_merit = 0.0;     ///< worst checked error / its tolerance of the best rounded pair seen
   /// The rounded pair with the smallest checked merit seen, also when none passed (the best
   /// checked iterate of issue 17 item 3; Solver::solve() returns it when it beats the other runs'):
@@ -94,6 +96,29 @@ inline constexpr double kHsdStageSwitchError = 1e-8;
 /// docs/sdp.md "hinf: the last instances"), else after 15 iterations without a 10% better pair.
 inline constexpr int kHsdCollapseIterations = 3;
 inline constexpr double kHsdCollapseFactor = 100.0;
+
+/// The embedding starts at tau = kappa = 1. Where it stops with both at or below kIllPosedTauKappa,
+/// the maximally complementary solution it tends to has tau = kappa = 0 (de Klerk, Roos and Terlaky
+/// 1997): no optimal pair with zero gap is attained and no improving ray certifies infeasibility,
+/// i.e. the optimum is approached only at infinity, or there is a positive duality gap, or the
+/// problem is weakly infeasible. (Measured at the stop on the generated hinf instances that end
+/// below optimal: tau 3e-14 .. 3e-15, kappa 2e-16 .. 1e-14; docs/sdp.md "Classes against CSDP's".)
+inline constexpr double kIllPosedTauKappa = 1e-10;
+
+/// The diagnosis Solver::solve() appends to its message when the embedding ran, did not pass and
+/// stopped with tau and kappa both near 0; empty otherwise.
+inline std::string ill_posed_note(const HsdOutcome& h) {
+  if (!(h.last_tau > 0.0 && h.last_tau <= kIllPosedTauKappa && h.last_kappa >= 0.0 && h.last_kappa <= kIllPosedTauKappa))
+    return {};
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "tau = %.1e, kappa = %.1e", h.last_tau, h.last_kappa);
+  return std::string(" (diagnosis: the problem looks ill-posed: the self-dual embedding's tau and kappa both fell from 1 "
+                     "to ~0 (") +
+         buf +
+         " at its stop), so no optimal pair is attained at a finite size and no certificate of infeasibility "
+         "exists: an optimum approached only as x or Y grows without bound, a positive duality gap or a weakly "
+         "infeasible problem; the values returned are approximate (docs/sdp.md \"Ill-posed hinf\"))";
+}
 
 extern template HsdOutcome hsd_in<double>(const Problem&, const Settings&, int, double, double, bool);
 extern template HsdOutcome hsd_in<long double>(const Problem&, const Settings&, int, double, double, bool);
