@@ -200,13 +200,19 @@ TEST(SdpHinf, IllPosedInstancesEndOptimalInTheReferenceBracket) {
 // [x 1; 1 x] ⪰ 0 (x* = 1, well posed: tau stays away from 0), in double and binary128; and on an
 // ill-posed instance in double, where it stops without a passing pair (tau -> 0 needs the binary128
 // digits) and says so.
-TEST(SdpHinf, SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs) {
+// min x s.t. [[x, 1], [1, x]] ⪰ 0: well posed, x* = 1.
+Problem closed_form_problem() {
   Problem q;
   const auto b = q.add_block(BlockKind::Dense, 2);
   const auto i = q.add_variable(1.0);
   q.add_entry(i, b, 0, 0, 1.0);
   q.add_entry(i, b, 1, 1, 1.0);
   q.add_entry(0, b, 0, 1, -1.0);
+  return q;
+}
+
+TEST(SdpHinf, SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs) {
+  const Problem q = closed_form_problem();
   coevo::sdp::Settings st;
   const auto hd = coevo::sdp::detail::hsd_in<double>(q, st);
   ASSERT_TRUE(hd.accepted) << hd.why;
@@ -247,13 +253,7 @@ TEST(SdpHinf, IllPosedNoteOnlyWhenTauAndKappaBothVanish) {
   EXPECT_TRUE(ill_posed_note(h).empty());
   h.last_tau = 0.0;  // never ran
   EXPECT_TRUE(ill_posed_note(h).empty());
-  Problem q;  // the closed form of SelfDualEmbeddingAloneAcceptsOnlyCheckedPairs
-  const auto b = q.add_block(BlockKind::Dense, 2);
-  const auto i = q.add_variable(1.0);
-  q.add_entry(i, b, 0, 0, 1.0);
-  q.add_entry(i, b, 1, 1, 1.0);
-  q.add_entry(0, b, 0, 1, -1.0);
-  const auto hd = coevo::sdp::detail::hsd_in<double>(q, coevo::sdp::Settings{});
+  const auto hd = coevo::sdp::detail::hsd_in<double>(closed_form_problem(), coevo::sdp::Settings{});
   EXPECT_TRUE(ill_posed_note(hd).empty()) << "tau " << hd.last_tau << ", kappa " << hd.last_kappa;
 }
 

@@ -104,15 +104,21 @@ TEST(SdpaRead, EverySdplibFileRoundTrips) {
   EXPECT_GE(count, 14);
 }
 
-void expect_parse_error(const std::string& text, const std::string& needle) {
+// `read` (a reader on an istream, source "bad") refuses `text` with a parse_error whose message has `needle`.
+template <class Read>
+void expect_refused(Read read, const std::string& text, const std::string& needle) {
   std::istringstream in(text);
   try {
-    (void)coevo::sdp::parse_sdpa(in, "bad");
+    read(in);
     ADD_FAILURE() << "no error for:\n" << text;
   } catch (const coevo::parse_error& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos)
         << "message '" << e.what() << "' lacks '" << needle << "'";
   }
+}
+
+void expect_parse_error(const std::string& text, const std::string& needle) {
+  expect_refused([](std::istream& in) { (void)coevo::sdp::parse_sdpa(in, "bad"); }, text, needle);
 }
 
 TEST(SdpaRead, MalformedFilesNameTheLine) {
@@ -455,14 +461,7 @@ TEST(SolutionRead, ReadsCsdpsLayout) {
 
 void expect_solution_error(const std::string& text, const std::string& needle) {
   const Problem p = solution_problem();
-  std::istringstream in(text);
-  try {
-    (void)coevo::sdp::parse_solution(p, in, "bad");
-    ADD_FAILURE() << "no error for:\n" << text;
-  } catch (const coevo::parse_error& e) {
-    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos)
-        << "message '" << e.what() << "' lacks '" << needle << "'";
-  }
+  expect_refused([&p](std::istream& in) { (void)coevo::sdp::parse_solution(p, in, "bad"); }, text, needle);
 }
 
 TEST(SolutionRead, MalformedSolutionsNameTheLine) {
